@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.20)
+project(saferoute VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless the caller asks otherwise: the tools are numerical and are timed.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SAFEROUTE_WERROR "Treat compiler warnings as errors" ON)
+option(SAFEROUTE_BENCHMARKS "Build the Google Benchmark kernels" ON)
+
+# Every dependency is a Debian package (scripts/install-deps installs them).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt>=3.11)
+
+# Warnings for project code only (imported targets are system headers).
+add_library(saferoute_warnings INTERFACE)
+target_compile_options(saferoute_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                    -Wconversion -Wno-sign-conversion)
+if(SAFEROUTE_WERROR)
+  target_compile_options(saferoute_warnings INTERFACE -Werror)
+endif()
+
+enable_testing()
+add_subdirectory(lib)
+add_subdirectory(tools)
+add_subdirectory(tests)
+if(SAFEROUTE_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

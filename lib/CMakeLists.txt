@@ -1,0 +1,7 @@
+# Modules, bottom first; dependencies point down only (docs/architecture.md).
+add_subdirectory(io)
+add_subdirectory(signal)
+add_subdirectory(features)
+add_subdirectory(experiment)
+add_subdirectory(sim)
+add_subdirectory(cli)

@@ -1,0 +1,96 @@
+#include "experiment/recordings.hpp"
+
+#include <algorithm>
+
+#include "io/file.hpp"
+
+namespace saferoute::experiment {
+
+TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name) {
+  TimeAxis axis;
+  axis.source = table.source();
+  axis.t_s = table.numbers(name);
+  const std::size_t col = table.column_index(name);
+  axis.line.resize(table.rows());
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    axis.line[i] = table.location(i, col).line;
+    if (i == 0) continue;
+    const double prev = axis.t_s[i - 1], t = axis.t_s[i];
+    if (t == prev) {
+      io::fail_data("duplicate time stamp " + name + " = " + table.cell(i, col) + " (also on line " +
+                        std::to_string(axis.line[i - 1]) + ")",
+                    table.location(i, col));
+    }
+    if (t < prev) {
+      io::fail_data("time goes backwards: " + name + " = " + table.cell(i, col) + " after " +
+                        table.cell(i - 1, col) + " (rows must be sorted by time)",
+                    table.location(i, col));
+    }
+  }
+  return axis;
+}
+
+PositionTrack read_position_track(const std::string& path) {
+  const io::CsvTable table = io::CsvTable::read(path);
+  PositionTrack track;
+  track.time = read_time_axis(table);
+  track.position_m = {table.numbers("x_m"), table.numbers("y_m"), table.numbers("z_m")};
+  if (table.rows() == 0) io::fail_data("no samples", table.header_location());
+  return track;
+}
+
+std::vector<Event> read_events(const std::string& path) {
+  const io::CsvTable table = io::CsvTable::read(path);
+  const std::vector<std::string> flights = table.strings("flight");
+  const std::vector<double> start = table.numbers("start_s");
+  const std::vector<double> end = table.numbers("end_s");
+  const std::size_t start_col = table.column_index("start_s");
+  const std::size_t end_col = table.column_index("end_s");
+  std::vector<Event> events;
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    if (!(end[i] > start[i])) io::fail_data("event ends before it starts", table.location(i, end_col));
+    if (i > 0 && start[i] < end[i - 1]) {
+      io::fail_data("event starts before the previous one ends (events must be sorted and not overlap)",
+                    table.location(i, start_col));
+    }
+    events.push_back({flights[i], start[i], end[i]});
+  }
+  return events;
+}
+
+Signal read_signal(const std::string& path, const std::string& column, std::optional<double> rate_hz) {
+  const io::CsvTable table = io::CsvTable::read(path);
+  Signal signal;
+  signal.value = table.numbers(column);
+  if (table.has_column("t_s") && !rate_hz) {
+    signal.time = read_time_axis(table);
+  } else {
+    if (!rate_hz || !(*rate_hz > 0.0)) {
+      io::fail_data("no t_s column: give the sampling rate (--rate)", table.header_location());
+    }
+    signal.time.source = table.source();
+    const std::size_t col = table.column_index(column);
+    for (std::size_t i = 0; i < table.rows(); ++i) {
+      signal.time.t_s.push_back(static_cast<double>(i) / *rate_hz);
+      signal.time.line.push_back(table.location(i, col).line);
+    }
+  }
+  if (signal.value.empty()) io::fail_data("no samples", table.header_location());
+  return signal;
+}
+
+void check_no_gap(const TimeAxis& axis, double max_gap_s, double from_s, double to_s) {
+  for (std::size_t i = 1; i < axis.t_s.size(); ++i) {
+    const double a = axis.t_s[i - 1], b = axis.t_s[i];
+    // Only the part of the step inside the window counts: the pause before a flight is not
+    // a gap in that flight.
+    if (std::min(b, to_s) - std::max(a, from_s) > max_gap_s) {
+      io::fail_data("gap of " + io::format_fixed(b - a, 3) + " s in the samples (from t_s = " +
+                        io::format_fixed(a, 3) + "), more than the allowed " +
+                        io::format_fixed(max_gap_s, 3) + " s",
+                    axis.location(i));
+    }
+  }
+}
+
+}  // namespace saferoute::experiment

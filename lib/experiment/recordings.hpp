@@ -1,0 +1,57 @@
+// Readers for the per-participant files of an experiment folder (sample_data/README.md):
+// robot.csv / head.csv (t_s, x_m, y_m, z_m), events.csv (flight, start_s, end_s) and
+// one-column signals (t_s plus a value column). Every reader rejects what would give
+// silent garbage later: missing columns, non-numbers, NaN, unsorted or repeated time
+// stamps, with the file, line and column of the first offence.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/csv.hpp"
+
+namespace saferoute::experiment {
+
+// Time stamps with the input line of each, for messages about them later.
+struct TimeAxis {
+  std::string source;
+  std::vector<double> t_s;
+  std::vector<std::size_t> line;
+  io::Location location(std::size_t i) const { return {source, line.at(i), 1}; }
+};
+
+struct PositionTrack {
+  TimeAxis time;
+  std::array<std::vector<double>, 3> position_m;  // x, y, z
+};
+
+struct Event {
+  std::string flight;
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
+struct Signal {
+  TimeAxis time;
+  std::vector<double> value;
+};
+
+// Time stamps from column `name` of `table`; Error(data) unless strictly increasing.
+TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name = "t_s");
+
+PositionTrack read_position_track(const std::string& path);
+// Sorted by start, start < end, no overlaps.
+std::vector<Event> read_events(const std::string& path);
+// The values of `column`, timed by the t_s column, or by rate_hz (t = i / rate) when the
+// file has no t_s column (e.g. a Biopac or NeuroKit export).
+Signal read_signal(const std::string& path, const std::string& column,
+                   std::optional<double> rate_hz = std::nullopt);
+
+// Error(data) at the first step between consecutive samples of which more than max_gap_s
+// lies inside [from_s, to_s].
+void check_no_gap(const TimeAxis& axis, double max_gap_s, double from_s, double to_s);
+
+}  // namespace saferoute::experiment

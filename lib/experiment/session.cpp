@@ -1,0 +1,56 @@
+#include "experiment/session.hpp"
+
+#include <filesystem>
+
+#include "io/file.hpp"
+
+namespace saferoute::experiment {
+namespace fs = std::filesystem;
+
+namespace {
+
+void default_path(std::string& path, const fs::path& folder, const char* name, bool only_if_exists) {
+  if (!path.empty() || folder.empty()) return;
+  const fs::path candidate = folder / name;
+  if (!only_if_exists || io::file_exists(candidate.string())) path = candidate.string();
+}
+
+}  // namespace
+
+SessionInputs load_session(SessionPaths paths) {
+  const fs::path folder = paths.folder.empty() ? fs::path() : fs::path(paths.folder).lexically_normal();
+  if (!folder.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) throw io::Error(io::ExitCode::no_input, "no such participant folder", {paths.folder});
+  }
+  default_path(paths.robot, folder, "robot.csv", false);
+  default_path(paths.events, folder, "events.csv", false);
+  default_path(paths.head, folder, "head.csv", true);
+  default_path(paths.study, folder.empty() ? fs::path() : folder.parent_path(), "study.json", true);
+  if (paths.robot.empty() || paths.events.empty()) {
+    io::fail_usage("give a participant folder, or both --robot and --events");
+  }
+  if (paths.subject.empty()) {
+    paths.subject = (folder.empty() ? fs::path(paths.robot).lexically_normal().parent_path() : folder)
+                        .filename().string();
+    if (paths.subject.empty()) io::fail_usage("cannot tell the subject id: give --subject");
+  }
+
+  SessionInputs in;
+  in.subject = paths.subject;
+  in.robot = read_position_track(paths.robot);
+  in.events = read_events(paths.events);
+  if (!paths.head.empty()) {
+    in.head = read_position_track(paths.head);
+  } else if (paths.head_position_m) {
+    in.head_position_m = *paths.head_position_m;
+  } else if (!paths.study.empty()) {
+    in.head_position_m = head_position_of(read_study(paths.study), in.subject, paths.study);
+  } else {
+    io::fail_usage("no head position: give --study, --head or --head-position");
+  }
+  in.phasic = read_signal(paths.phasic, paths.phasic_column, paths.phasic_rate_hz);
+  return in;
+}
+
+}  // namespace saferoute::experiment

@@ -1,0 +1,27 @@
+// Where one participant's files are, and loading them into SessionInputs. A participant
+// folder supplies defaults (robot.csv, events.csv, head.csv if present, ../study.json,
+// the folder's name as subject id); explicit paths override each.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "experiment/extract.hpp"
+
+namespace saferoute::experiment {
+
+struct SessionPaths {
+  std::string folder;  // participant folder, optional
+  std::string robot, events, head, study;
+  std::string phasic;  // required; "-" for stdin
+  std::string phasic_column = "driver";
+  std::optional<double> phasic_rate_hz;    // when the phasic file has no t_s column
+  std::optional<Position> head_position_m;  // fixed head position instead of study.json
+  std::string subject;
+};
+
+// Resolves the defaults and reads every file. Error(usage) when a needed file is not
+// named and cannot be found; Error(no_input) / Error(data) from the readers.
+SessionInputs load_session(SessionPaths paths);
+
+}  // namespace saferoute::experiment

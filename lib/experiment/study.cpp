@@ -1,0 +1,96 @@
+#include "experiment/study.hpp"
+
+#include <cmath>
+
+namespace saferoute::experiment {
+namespace {
+
+Position read_position(const io::Json& value, const std::string& source, const std::string& pointer) {
+  if (!value.is_array() || value.size() != 3) {
+    io::fail_data("'" + pointer + "' must be an array of three numbers (m)", {source});
+  }
+  Position p{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
+      io::fail_data("'" + pointer + "' must hold finite numbers", {source});
+    }
+    p[i] = value[i].get<double>();
+  }
+  return p;
+}
+
+}  // namespace
+
+StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
+  if (!doc.is_object()) io::fail_data("study must be a JSON object", {source});
+  const io::Json& format = io::require_member(doc, "format", source);
+  if (format != kStudyFormat) io::fail_data("'/format' must be \"" + std::string(kStudyFormat) + "\"", {source});
+  const double version = io::require_number(doc, "format_version", source);
+  if (version != kStudyFormatVersion) {
+    io::fail_data("unsupported '/format_version' " + io::Json(version).dump() + " (this is version " +
+                      std::to_string(kStudyFormatVersion) + ")",
+                  {source});
+  }
+  StudyInfo study;
+  study.description = doc.value("description", "");
+  const io::Json& scene = io::require_member(doc, "scene", source);
+  study.head_position_m = read_position(io::require_member(scene, "head_position_m", source, "/scene"),
+                                        source, "/scene/head_position_m");
+  if (scene.contains("flight_altitude_m")) {
+    study.flight_altitude_m = io::require_number(scene, "flight_altitude_m", source, "/scene");
+  }
+  if (doc.contains("eda_rate_hz")) study.eda_rate_hz = io::require_number(doc, "eda_rate_hz", source);
+  if (doc.contains("robot_rate_hz")) study.robot_rate_hz = io::require_number(doc, "robot_rate_hz", source);
+  const io::Json& list = io::require_member(doc, "participants", source);
+  if (!list.is_array()) io::fail_data("'/participants' must be an array", {source});
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string pointer = "/participants/" + std::to_string(i);
+    const io::Json& id = io::require_member(list[i], "id", source, pointer);
+    if (!id.is_string() || id.get<std::string>().empty() ||
+        id.get<std::string>().find_first_of("/\\") != std::string::npos) {
+      io::fail_data("'" + pointer + "/id' must be a non-empty folder name", {source});
+    }
+    ParticipantInfo info{id.get<std::string>(), std::nullopt};
+    if (list[i].contains("head_position_m")) {
+      info.head_position_m = read_position(list[i]["head_position_m"], source, pointer + "/head_position_m");
+    }
+    study.participants.push_back(std::move(info));
+  }
+  if (doc.contains("simulation")) study.simulation = doc["simulation"];
+  return study;
+}
+
+StudyInfo read_study(const std::string& path) {
+  return study_from_json(io::read_json(path), path == "-" ? "<stdin>" : path);
+}
+
+io::Json study_to_json(const StudyInfo& study) {
+  io::Json doc;
+  doc["format"] = kStudyFormat;
+  doc["format_version"] = kStudyFormatVersion;
+  doc["description"] = study.description;
+  doc["scene"] = {{"head_position_m", study.head_position_m},
+                  {"flight_altitude_m", study.flight_altitude_m},
+                  {"frame", "x forward (along the forward road), y left, z up; origin at the "
+                            "junction on the ground; metres"}};
+  if (study.eda_rate_hz > 0) doc["eda_rate_hz"] = study.eda_rate_hz;
+  if (study.robot_rate_hz > 0) doc["robot_rate_hz"] = study.robot_rate_hz;
+  doc["participants"] = io::Json::array();
+  for (const ParticipantInfo& p : study.participants) {
+    io::Json entry = {{"id", p.id}};
+    if (p.head_position_m) entry["head_position_m"] = *p.head_position_m;
+    doc["participants"].push_back(entry);
+  }
+  if (!study.simulation.is_null()) doc["simulation"] = study.simulation;
+  return doc;
+}
+
+Position head_position_of(const StudyInfo& study, const std::string& participant_id,
+                          const std::string& source) {
+  for (const ParticipantInfo& p : study.participants) {
+    if (p.id == participant_id) return p.head_position_m.value_or(study.head_position_m);
+  }
+  io::fail_data("participant '" + participant_id + "' is not listed in the study", {source});
+}
+
+}  // namespace saferoute::experiment

@@ -1,0 +1,258 @@
+#include "io/csv.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+#include <system_error>
+
+#include "io/file.hpp"
+
+namespace saferoute::io {
+namespace {
+
+struct Field {
+  std::string text;
+  std::uint32_t column;  // 1-based
+};
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// Splits one line (without its newline) into fields.
+std::vector<Field> split_line(std::string_view line, const std::string& source,
+                              std::size_t line_no) {
+  std::vector<Field> fields;
+  std::size_t pos = 0;
+  while (true) {
+    std::size_t start = pos;
+    while (start < line.size() && is_blank(line[start])) ++start;
+    Field field{{}, static_cast<std::uint32_t>(start + 1)};
+    if (start < line.size() && line[start] == '"') {
+      std::size_t i = start + 1;
+      bool closed = false;
+      while (i < line.size()) {
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            field.text += '"';
+            i += 2;
+            continue;
+          }
+          closed = true;
+          ++i;
+          break;
+        }
+        field.text += line[i++];
+      }
+      if (!closed) fail_data("unterminated quoted field", {source, line_no, start + 1});
+      while (i < line.size() && is_blank(line[i])) ++i;
+      if (i < line.size() && line[i] != ',') {
+        fail_data("unexpected character after quoted field", {source, line_no, i + 1});
+      }
+      pos = i;
+    } else {
+      const std::size_t comma = line.find(',', pos);
+      const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
+      field.text = std::string(trim(line.substr(pos, end - pos)));
+      pos = end;
+    }
+    fields.push_back(std::move(field));
+    if (pos >= line.size()) break;
+    ++pos;  // skip the comma
+    if (pos == line.size()) {  // trailing comma: one more, empty field
+      fields.push_back({{}, static_cast<std::uint32_t>(pos + 1)});
+      break;
+    }
+  }
+  return fields;
+}
+
+}  // namespace
+
+CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions options) {
+  CsvTable table;
+  table.source_ = std::move(source);
+  std::size_t line_no = 0;
+  std::size_t pos = 0;
+  bool have_header = false;
+  while (pos < text.size()) {
+    std::size_t newline = text.find('\n', pos);
+    if (newline == std::string_view::npos) newline = text.size();
+    std::string_view line = text.substr(pos, newline - pos);
+    pos = newline + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line_no == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // UTF-8 BOM
+    if (trim(line).empty() || line.front() == '#') continue;
+    if (line.find('\0') != std::string_view::npos) {
+      fail_data("binary data (NUL byte) in CSV", {table.source_, line_no, 0});
+    }
+    std::vector<Field> fields = split_line(line, table.source_, line_no);
+    if (!have_header) {
+      for (const Field& f : fields) {
+        if (f.text.empty()) fail_data("empty column name in header", {table.source_, line_no, f.column});
+        if (std::count(table.header_.begin(), table.header_.end(), f.text) > 0) {
+          fail_data("duplicate column '" + f.text + "' in header", {table.source_, line_no, f.column});
+        }
+        table.header_.push_back(f.text);
+      }
+      table.header_line_ = line_no;
+      have_header = true;
+      continue;
+    }
+    if (fields.size() != table.header_.size()) {
+      const std::size_t col = fields.size() > table.header_.size()
+                                  ? fields[table.header_.size()].column
+                                  : line.size() + 1;
+      fail_data("expected " + std::to_string(table.header_.size()) + " fields, found " +
+                    std::to_string(fields.size()),
+                {table.source_, line_no, col});
+    }
+    if (options.allow_repeated_header &&
+        std::equal(fields.begin(), fields.end(), table.header_.begin(),
+                   [](const Field& f, const std::string& h) { return f.text == h; })) {
+      continue;
+    }
+    table.row_line_.push_back(line_no);
+    for (Field& f : fields) {
+      table.cells_.push_back(std::move(f.text));
+      table.cell_column_.push_back(f.column);
+    }
+  }
+  if (!have_header) fail_data("no header row (empty input)", {table.source_});
+  return table;
+}
+
+CsvTable CsvTable::read(const std::string& path, CsvOptions options) {
+  return parse(read_text(path), display_name(path), options);
+}
+
+bool CsvTable::has_column(std::string_view name) const {
+  return std::find(header_.begin(), header_.end(), name) != header_.end();
+}
+
+std::size_t CsvTable::column_index(std::string_view name) const {
+  const auto it = std::find(header_.begin(), header_.end(), name);
+  if (it == header_.end()) {
+    std::string have;
+    for (const std::string& h : header_) have += (have.empty() ? "" : ", ") + h;
+    fail_data("missing column '" + std::string(name) + "' (columns: " + have + ")",
+              header_location());
+  }
+  return static_cast<std::size_t>(it - header_.begin());
+}
+
+const std::string& CsvTable::cell(std::size_t row, std::size_t column) const {
+  return cells_.at(row * header_.size() + column);
+}
+
+Location CsvTable::location(std::size_t row, std::size_t column) const {
+  return {source_, row_line_.at(row), cell_column_.at(row * header_.size() + column)};
+}
+
+double parse_number(std::string_view field, const Location& where, bool allow_non_finite) {
+  if (field.empty()) fail_data("empty field where a number is expected", where);
+  double value = 0.0;
+  const char* first = field.data();
+  const char* last = field.data() + field.size();
+  if (*first == '+') ++first;  // from_chars does not take a leading '+'
+  const auto [end, ec] = std::from_chars(first, last, value);
+  if (ec == std::errc::result_out_of_range) fail_data("number out of range: '" + std::string(field) + "'", where);
+  if (ec != std::errc() || end != last) fail_data("not a number: '" + std::string(field) + "'", where);
+  if (!allow_non_finite && !std::isfinite(value)) {
+    fail_data("non-finite value '" + std::string(field) + "'", where);
+  }
+  return value;
+}
+
+std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_finite) const {
+  const std::size_t col = column_index(name);
+  std::vector<double> out(rows());
+  for (std::size_t r = 0; r < rows(); ++r) {
+    out[r] = parse_number(cell(r, col), location(r, col), allow_non_finite);
+  }
+  return out;
+}
+
+std::vector<std::string> CsvTable::strings(std::string_view name) const {
+  const std::size_t col = column_index(name);
+  std::vector<std::string> out(rows());
+  for (std::size_t r = 0; r < rows(); ++r) out[r] = cell(r, col);
+  return out;
+}
+
+std::string format_fixed(double value, int decimals) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+  char buffer[64];
+  const auto [end, ec] =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
+  std::string out = ec == std::errc() ? std::string(buffer, end)
+                                      : std::to_string(value);  // |value| > 1e40: never in practice
+  if (out.find('.') != std::string::npos) {
+    while (out.back() == '0') out.pop_back();
+    if (out.back() == '.') out.pop_back();
+  }
+  if (out == "-0") out = "0";
+  return out;
+}
+
+CsvWriter::CsvWriter(std::vector<CsvColumn> columns, bool write_header)
+    : columns_(std::move(columns)) {
+  if (!write_header) return;
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    text_ += (i ? "," : "") + columns_[i].name;
+  }
+  text_ += '\n';
+}
+
+void CsvWriter::comment(std::string_view text) {
+  if (rows_ > 0 || cell_ > 0) throw std::logic_error("CSV comment after the first row");
+  text_.insert(0, "# " + std::string(text) + "\n");
+}
+
+void CsvWriter::separator() {
+  if (cell_ >= columns_.size()) throw std::logic_error("CSV row has too many cells");
+  if (cell_ > 0) text_ += ',';
+}
+
+CsvWriter& CsvWriter::add(double value) {
+  separator();
+  text_ += format_fixed(value, columns_[cell_].decimals);
+  ++cell_;
+  return *this;
+}
+
+CsvWriter& CsvWriter::add(std::string_view text) {
+  separator();
+  const bool quote = text.find_first_of(",\"") != std::string_view::npos;
+  if (!quote) {
+    text_ += text;
+  } else {
+    text_ += '"';
+    for (char c : text) text_ += (c == '"') ? std::string("\"\"") : std::string(1, c);
+    text_ += '"';
+  }
+  ++cell_;
+  return *this;
+}
+
+CsvWriter& CsvWriter::add(long long value) {
+  separator();
+  text_ += std::to_string(value);
+  ++cell_;
+  return *this;
+}
+
+void CsvWriter::end_row() {
+  if (cell_ != columns_.size()) throw std::logic_error("CSV row has too few cells");
+  text_ += '\n';
+  cell_ = 0;
+  ++rows_;
+}
+
+}  // namespace saferoute::io

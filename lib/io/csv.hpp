@@ -1,0 +1,95 @@
+// Strict CSV: a header row, then rows with exactly as many fields. Lines starting with '#'
+// are comments (anywhere; typically metadata before the header). Blank lines are skipped.
+// Fields may be double-quoted (no embedded newlines); unquoted fields are trimmed of spaces.
+// Numbers are parsed with std::from_chars (locale-independent); every error names the
+// file, line and column.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/error.hpp"
+
+namespace saferoute::io {
+
+struct CsvOptions {
+  // Accept a data row equal to the header and skip it (a stream of concatenated files).
+  bool allow_repeated_header = false;
+};
+
+class CsvTable {
+ public:
+  // `source` names the input in messages (a path, or "<stdin>").
+  static CsvTable parse(std::string_view text, std::string source, CsvOptions options = {});
+  // Reads `path` ("-" for stdin) and parses it.
+  static CsvTable read(const std::string& path, CsvOptions options = {});
+
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& header() const { return header_; }
+  std::size_t rows() const { return row_line_.size(); }
+  std::size_t columns() const { return header_.size(); }
+
+  bool has_column(std::string_view name) const;
+  // Index of a column; Error(data) naming the header line if there is no such column.
+  std::size_t column_index(std::string_view name) const;
+
+  const std::string& cell(std::size_t row, std::size_t column) const;
+  // Where a cell starts in the input (file, line, column).
+  Location location(std::size_t row, std::size_t column) const;
+  Location header_location() const { return {source_, header_line_, 0}; }
+
+  // A whole column as numbers. Rejects empty fields, text and (unless allow_non_finite)
+  // NaN and infinities, naming the cell.
+  std::vector<double> numbers(std::string_view name, bool allow_non_finite = false) const;
+  std::vector<std::string> strings(std::string_view name) const;
+
+ private:
+  std::string source_;
+  std::vector<std::string> header_;
+  std::size_t header_line_ = 0;
+  std::vector<std::string> cells_;           // row-major, rows() * columns()
+  std::vector<std::size_t> row_line_;        // 1-based input line of each row
+  std::vector<std::uint32_t> cell_column_;   // 1-based character column of each cell
+};
+
+// Parses a whole field as a double; Error(data) at `where` if it is not one.
+double parse_number(std::string_view field, const Location& where, bool allow_non_finite = false);
+
+// Fixed-point with `decimals` digits, trailing zeros removed ("1.500" -> "1.5", "-0" -> "0").
+// Deterministic and locale-independent.
+std::string format_fixed(double value, int decimals);
+
+struct CsvColumn {
+  std::string name;
+  int decimals = 6;  // for numeric cells
+};
+
+// Builds CSV text row by row; write it with write_text().
+class CsvWriter {
+ public:
+  explicit CsvWriter(std::vector<CsvColumn> columns, bool write_header = true);
+
+  // A "# ..." line; only before the first row.
+  void comment(std::string_view text);
+  CsvWriter& add(double value);
+  CsvWriter& add(std::string_view text);
+  CsvWriter& add(long long value);
+  CsvWriter& add(int value) { return add(static_cast<long long>(value)); }
+  // Ends the row; throws std::logic_error if it does not have one cell per column.
+  void end_row();
+
+  const std::string& text() const { return text_; }
+  std::size_t rows() const { return rows_; }
+
+ private:
+  void separator();
+  std::vector<CsvColumn> columns_;
+  std::string text_;
+  std::size_t cell_ = 0;
+  std::size_t rows_ = 0;
+};
+
+}  // namespace saferoute::io

@@ -1,0 +1,24 @@
+// Whole-file input and atomic output. "-" means stdin / stdout everywhere, so no tool
+// has to think about it (as htslib's hopen does).
+#pragma once
+
+#include <string>
+
+namespace saferoute::io {
+
+// The name used in messages: "<stdin>" / "<stdout>" for "-", else the path itself.
+std::string display_name(const std::string& path, bool output = false);
+
+// Reads a whole file (or stdin for "-"). Throws Error(no_input) if it does not exist or
+// cannot be opened, Error(io) if reading fails.
+std::string read_text(const std::string& path);
+
+// Writes `content` to `path` atomically: to a temporary file in the same folder, flushed
+// and closed, then renamed over `path`. On failure nothing is left at `path` (an older
+// file there stays untouched) and Error(io) is thrown. "-" writes to stdout and flushes.
+void write_text(const std::string& path, const std::string& content);
+
+// True if `path` names an existing regular file (never true for "-").
+bool file_exists(const std::string& path);
+
+}  // namespace saferoute::io

@@ -1,0 +1,31 @@
+// A smoothing differentiator: at each query time, a least-squares polynomial is fitted to
+// the samples within +-half_window of it, and its value and slope there are returned.
+// On uniform samples this is the Savitzky-Golay filter; unlike SG it also takes tracker
+// data with jittered or missing time stamps, and evaluates at any time (so it resamples
+// and differentiates in one step). Raw finite differences of noisy tracker positions are
+// far too noisy for velocities.
+#pragma once
+
+#include <span>
+#include <vector>
+
+namespace saferoute::signal {
+
+struct LocalPolynomialOptions {
+  double half_window_s = 0.25;  // samples within +-this of the query are fitted
+  int degree = 2;               // 1 (local line) .. 4
+};
+
+struct ValueAndRate {
+  std::vector<double> value;  // smoothed signal at the queries
+  std::vector<double> rate;   // its time derivative (units per second)
+};
+
+// t strictly increasing; each query must have at least degree + 2 samples in its window
+// (so the fit is overdetermined and smooths): throws std::invalid_argument otherwise.
+// Near the ends of the data the window is one-sided, and the fit extrapolates less well.
+ValueAndRate local_polynomial_fit(std::span<const double> t, std::span<const double> x,
+                                  std::span<const double> queries,
+                                  const LocalPolynomialOptions& options = {});
+
+}  // namespace saferoute::signal

@@ -1,0 +1,119 @@
+// Every parameter of the simulated VR study, with its default. They are written into
+// study.json ("simulation.parameters") and can be overridden with a JSON file of the same
+// shape (vr-simulate --params). Units are in the names.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "io/json.hpp"
+
+namespace saferoute::sim {
+
+struct SceneParameters {
+  // Seated participant at the junction; world frame x forward, y left, z up (m), origin at
+  // the junction on the ground. The forward road runs along +x, the left road along +y,
+  // the right road along -y.
+  std::array<double, 3> head_position_m{0.0, 0.0, 1.2};
+  double flight_altitude_m = 1.6;
+  double road_length_m = 150.0;  // flights appear and vanish this far out along a road
+};
+
+// One of the three routes; it is flown there (from -> to) and back (to -> from).
+struct RouteParameters {
+  std::string from;  // "forward", "left" or "right"
+  std::string to;
+  std::array<double, 2> pass_point_m{0.0, 0.0};
+  double corner_radius_m = 2.5;
+  double cruise_speed_there_mps = 5.0;
+  double cruise_speed_back_mps = 5.0;
+};
+
+struct MotionParameters {
+  double max_accel_mps2 = 1.5;
+  double max_lateral_accel_mps2 = 2.0;
+};
+
+struct TimelineParameters {
+  double baseline_s = 90.0;  // no robot, EDA settles
+  double pause_min_s = 30.0;
+  double pause_max_s = 40.0;
+  double tail_s = 20.0;  // recording goes on after the last flight
+};
+
+struct TrackingParameters {
+  double robot_rate_hz = 90.0;
+  double position_noise_m = 0.002;  // s.d. of tracker noise per axis
+};
+
+struct EdaParameters {
+  double rate_hz = 32.0;
+  double tau_rise_s = 0.75;   // Bateman impulse response: e^(-t/decay) - e^(-t/rise)
+  double tau_decay_s = 2.0;
+  double noise_uS = 0.003;    // s.d. of white sensor noise
+  double quantum_uS = 0.001;  // ADC resolution; 0 for none
+  double tonic_min_uS = 2.0;  // participant's tonic level ~ U(min, max)
+  double tonic_max_uS = 8.0;
+  double tonic_drift_sd_uS = 0.3;         // slow Ornstein-Uhlenbeck wander of the tonic level
+  double tonic_drift_time_constant_s = 60.0;
+  double tonic_trend_sd_uS_per_min = 0.05;  // per-participant linear trend ~ N(0, sd)
+};
+
+// The ground-truth arousal response while the participant attends to the robot:
+//   arousal(t) = offset + gain * exp(-d / distance_scale) * (1 + approach_gain * max(0, -ddot) / approach_speed_scale)
+// evaluated on the robot's state at t - latency (0 while no robot is in the scene).
+struct ResponseParameters {
+  double distance_scale_m = 8.0;
+  double approach_gain = 0.6;
+  double approach_speed_scale_mps = 4.0;
+  double latency_s = 1.0;
+  double gain_median_uS_per_s = 0.5;  // per participant ~ log-normal(median, log_sd)
+  double gain_log_sd = 0.35;
+  double offset_max_uS_per_s = 0.03;  // per participant ~ U(0, max)
+  double noise_sd_uS_per_s = 0.03;    // Ornstein-Uhlenbeck noise on the attentive driver
+  double noise_time_constant_s = 0.5;
+};
+
+// Attention: a continuous-time two-state Markov chain (exponential dwell times).
+struct AttentionParameters {
+  double mean_attentive_s = 20.0;
+  double mean_distracted_s = 6.0;
+};
+
+// The random source while distracted: a floor with noise, plus SCR-like Gaussian pulses
+// arriving as a Poisson process; a multimodal, skewed distribution that ignores the robot.
+struct DistractionParameters {
+  double floor_uS_per_s = 0.01;
+  double floor_noise_sd_uS_per_s = 0.005;
+  double spike_rate_per_s = 0.15;
+  double spike_area_median_uS = 0.5;  // log-normal pulse area (driver integral)
+  double spike_area_log_sd = 0.5;
+  double spike_width_s = 0.4;  // s.d. of the Gaussian pulse
+};
+
+struct SimulationParameters {
+  SceneParameters scene;
+  std::vector<RouteParameters> routes = default_routes();
+  MotionParameters motion;
+  TimelineParameters timeline;
+  TrackingParameters tracking;
+  EdaParameters eda;
+  ResponseParameters response;
+  AttentionParameters attention;
+  DistractionParameters distraction;
+
+  static std::vector<RouteParameters> default_routes();
+};
+
+io::Json to_json(const SimulationParameters& p);
+// Defaults overridden by `overrides` (any subset of the members). Unknown members and
+// values out of range are Error(data) naming `source` and the member's JSON pointer.
+SimulationParameters parameters_from_json(const io::Json& overrides, const std::string& source);
+// Throws Error(data) for inconsistent or out-of-range values.
+void validate(const SimulationParameters& p, const std::string& source);
+
+// Unit vector from the junction along a named road; Error(data) for an unknown name.
+std::array<double, 2> road_direction(const std::string& road, const std::string& source);
+
+}  // namespace saferoute::sim

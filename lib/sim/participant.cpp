@@ -1,0 +1,168 @@
+#include "sim/participant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "features/features.hpp"
+#include "sim/physiology.hpp"
+#include "sim/random.hpp"
+
+namespace saferoute::sim {
+namespace {
+
+// Independent random streams per participant, so that changing how one part draws does
+// not reshuffle the others.
+enum Stream : std::uint64_t { kDraws = 1, kOrder, kAttention, kResponseNoise, kDistraction, kTonic,
+                              kSensor, kTracking };
+
+// The internal simulation step: an integer fraction of the EDA period, at least 128 Hz,
+// so that SCR pulses are resolved whatever the output rate.
+std::size_t substeps(double eda_rate_hz) {
+  return static_cast<std::size_t>(std::max(1.0, std::ceil(128.0 / eda_rate_hz)));
+}
+
+std::vector<FlightEvent> make_timeline(const SimulationParameters& p, const std::vector<Flight>& flights,
+                                       std::vector<std::size_t>& order, Rng& rng) {
+  order.resize(flights.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  rng.shuffle(order.begin(), order.end());
+  std::vector<FlightEvent> events;
+  double t = p.timeline.baseline_s;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (k > 0) t += rng.uniform(p.timeline.pause_min_s, p.timeline.pause_max_s);
+    const Flight& f = flights[order[k]];
+    events.push_back({f.id, t, t + f.path.duration_s()});
+    t += f.path.duration_s();
+  }
+  return events;
+}
+
+// The robot's state at time t, if one is in the scene.
+const Flight* active_flight(const std::vector<Flight>& flights, const std::vector<std::size_t>& order,
+                            const std::vector<FlightEvent>& events, double t, double& t_in_flight) {
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    if (t >= events[k].start_s && t <= events[k].end_s) {
+      t_in_flight = t - events[k].start_s;
+      return &flights[order[k]];
+    }
+  }
+  return nullptr;
+}
+
+double quantise(double value, double quantum) {
+  return quantum > 0.0 ? quantum * std::round(value / quantum) : value;
+}
+
+}  // namespace
+
+std::vector<Flight> make_flights(const SimulationParameters& p) {
+  std::vector<Flight> flights;
+  const MotionLimits base{0.0, p.motion.max_accel_mps2, p.motion.max_lateral_accel_mps2};
+  for (const RouteParameters& r : p.routes) {
+    const auto from = road_direction(r.from, "parameters");
+    const auto to = road_direction(r.to, "parameters");
+    RouteSpec there{from, to, r.pass_point_m, r.corner_radius_m, p.scene.road_length_m,
+                    p.scene.flight_altitude_m};
+    RouteSpec back = there;
+    std::swap(back.entry_direction, back.exit_direction);
+    MotionLimits there_limits = base, back_limits = base;
+    there_limits.cruise_speed_mps = r.cruise_speed_there_mps;
+    back_limits.cruise_speed_mps = r.cruise_speed_back_mps;
+    flights.push_back({r.from + "-" + r.to, FlightPath(there, there_limits)});
+    flights.push_back({r.to + "-" + r.from, FlightPath(back, back_limits)});
+  }
+  return flights;
+}
+
+std::string participant_id(std::size_t index, std::size_t count) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, count >= 100 ? "P%03zu" : "P%02zu", index + 1);
+  return buffer;
+}
+
+ParticipantRecording simulate_participant(const SimulationParameters& p,
+                                          const std::vector<Flight>& flights,
+                                          std::uint64_t study_seed, std::size_t index,
+                                          const std::string& id) {
+  const std::uint64_t seed = derive_seed(study_seed, index);
+  ParticipantRecording rec;
+  Rng draws(derive_seed(seed, kDraws));
+  rec.draws = {id, seed,
+               draws.lognormal(p.response.gain_median_uS_per_s, p.response.gain_log_sd),
+               draws.uniform(0.0, p.response.offset_max_uS_per_s),
+               draws.uniform(p.eda.tonic_min_uS, p.eda.tonic_max_uS),
+               draws.normal(0.0, p.eda.tonic_trend_sd_uS_per_min)};
+  Rng order_rng(derive_seed(seed, kOrder));
+  std::vector<std::size_t> order;
+  rec.events = make_timeline(p, flights, order, order_rng);
+  const double duration = rec.events.back().end_s + p.timeline.tail_s;
+
+  // Physiology on the internal grid.
+  const std::size_t m = substeps(p.eda.rate_hz);
+  const double dt = 1.0 / (p.eda.rate_hz * static_cast<double>(m));
+  const auto n_out = static_cast<std::size_t>(std::floor(duration * p.eda.rate_hz)) + 1;
+  const std::size_t n = (n_out - 1) * m + m;
+  Rng attention_rng(derive_seed(seed, kAttention)), noise_rng(derive_seed(seed, kResponseNoise)),
+      distraction_rng(derive_seed(seed, kDistraction)), tonic_rng(derive_seed(seed, kTonic));
+  const std::vector<std::uint8_t> attentive = simulate_attention(n, dt, p.attention, attention_rng);
+  const std::vector<double> response_noise = ornstein_uhlenbeck(
+      n, dt, p.response.noise_sd_uS_per_s, p.response.noise_time_constant_s, noise_rng);
+  const std::vector<double> distraction = distraction_source(n, dt, p.distraction, distraction_rng);
+  const std::vector<double> drift = ornstein_uhlenbeck(n, dt, p.eda.tonic_drift_sd_uS,
+                                                       p.eda.tonic_drift_time_constant_s, tonic_rng);
+  std::vector<double> arousal(n), driver(n), tonic(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = dt * static_cast<double>(i);
+    double t_in = 0.0, response = 0.0;
+    if (const Flight* f = active_flight(flights, order, rec.events, t - p.response.latency_s, t_in)) {
+      const RobotState s = f->path.state_at(t_in);
+      const auto x = features::compute_features<double>(s.position_m, s.velocity_mps,
+                                                        p.scene.head_position_m);
+      response = robot_response(x[features::kD], x[features::kDdot], p.response);
+    }
+    arousal[i] = rec.draws.response_offset_uS_per_s + rec.draws.response_gain_uS_per_s * response;
+    driver[i] = attentive[i] ? std::max(0.0, arousal[i] + response_noise[i]) : distraction[i];
+    tonic[i] = std::max(0.5, rec.draws.tonic_level_uS + drift[i] +
+                                 rec.draws.tonic_trend_uS_per_min * t / 60.0);
+  }
+  const std::vector<double> phasic = bateman_convolve(driver, dt, p.eda.tau_rise_s, p.eda.tau_decay_s);
+
+  // Recorded at the EDA rate: SC with sensor noise and quantisation; the truth beside it.
+  Rng sensor_rng(derive_seed(seed, kSensor));
+  for (std::size_t k = 0; k < n_out; ++k) {
+    const std::size_t i = k * m;
+    rec.t_s.push_back(static_cast<double>(k) / p.eda.rate_hz);
+    const double sc = tonic[i] + phasic[i] + sensor_rng.normal(0.0, p.eda.noise_uS);
+    rec.sc_uS.push_back(quantise(std::max(sc, p.eda.quantum_uS), p.eda.quantum_uS));
+    // The driver's mean over the sample's interval, centred on it (keeps pulse areas).
+    const std::size_t lo = i >= m / 2 ? i - m / 2 : 0;
+    const std::size_t hi = std::min(n, lo + m);
+    double sum = 0.0;
+    for (std::size_t j = lo; j < hi; ++j) sum += driver[j];
+    rec.driver_true.push_back(sum / static_cast<double>(hi - lo));
+    rec.tonic_true.push_back(tonic[i]);
+    rec.arousal_true.push_back(arousal[i]);
+    rec.attentive.push_back(attentive[i]);
+  }
+
+  // The tracker logs the robot while it is in the scene.
+  Rng tracking_rng(derive_seed(seed, kTracking));
+  for (std::size_t k = 0; k < rec.events.size(); ++k) {
+    const FlightEvent& e = rec.events[k];
+    const auto first = static_cast<long long>(std::ceil(e.start_s * p.tracking.robot_rate_hz));
+    const auto last = static_cast<long long>(std::floor(e.end_s * p.tracking.robot_rate_hz));
+    for (long long j = first; j <= last; ++j) {
+      const double t = static_cast<double>(j) / p.tracking.robot_rate_hz;
+      const RobotState s = flights[order[k]].path.state_at(t - e.start_s);
+      const double sd = p.tracking.position_noise_m;
+      rec.robot_t_s.push_back(t);
+      rec.robot_x_m.push_back(s.position_m[0] + tracking_rng.normal(0.0, sd));
+      rec.robot_y_m.push_back(s.position_m[1] + tracking_rng.normal(0.0, sd));
+      rec.robot_z_m.push_back(s.position_m[2] + tracking_rng.normal(0.0, sd));
+    }
+  }
+  return rec;
+}
+
+}  // namespace saferoute::sim

@@ -1,0 +1,83 @@
+#include "sim/physiology.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace saferoute::sim {
+
+std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s, const AttentionParameters& p,
+                                             Rng& rng) {
+  std::vector<std::uint8_t> state(n);
+  const double p_attentive = p.mean_attentive_s / (p.mean_attentive_s + p.mean_distracted_s);
+  std::uint8_t current = rng.uniform() < p_attentive ? 1 : 0;
+  // Time (s) at which the current dwell ends; exponential dwells make the chain Markov.
+  double switch_at = rng.exponential(current ? p.mean_attentive_s : p.mean_distracted_s);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = dt_s * static_cast<double>(i);
+    while (t >= switch_at) {
+      current = static_cast<std::uint8_t>(1 - current);
+      switch_at += rng.exponential(current ? p.mean_attentive_s : p.mean_distracted_s);
+    }
+    state[i] = current;
+  }
+  return state;
+}
+
+std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s, Rng& rng) {
+  std::vector<double> x(n);
+  const double a = std::exp(-dt_s / tau_s);
+  const double innovation = sd * std::sqrt(1.0 - a * a);
+  double value = sd * rng.normal();
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = value;
+    value = a * value + innovation * rng.normal();
+  }
+  return x;
+}
+
+std::vector<double> distraction_source(std::size_t n, double dt_s, const DistractionParameters& p,
+                                       Rng& rng) {
+  std::vector<double> x(n);
+  for (double& v : x) v = p.floor_uS_per_s + std::abs(rng.normal(0.0, p.floor_noise_sd_uS_per_s));
+  const double duration = dt_s * static_cast<double>(n);
+  const double reach = 4.0 * p.spike_width_s;  // a pulse is negligible beyond 4 s.d.
+  const double norm = 1.0 / (p.spike_width_s * std::sqrt(2.0 * std::numbers::pi));
+  if (p.spike_rate_per_s <= 0.0) return x;
+  for (double onset = rng.exponential(1.0 / p.spike_rate_per_s); onset < duration;
+       onset += rng.exponential(1.0 / p.spike_rate_per_s)) {
+    const double area = rng.lognormal(p.spike_area_median_uS, p.spike_area_log_sd);
+    const auto first = static_cast<std::size_t>(std::max(0.0, std::ceil((onset - reach) / dt_s)));
+    const auto last = std::min(n, static_cast<std::size_t>(std::floor((onset + reach) / dt_s)) + 1);
+    for (std::size_t i = first; i < last; ++i) {
+      const double u = (dt_s * static_cast<double>(i) - onset) / p.spike_width_s;
+      x[i] += area * norm * std::exp(-0.5 * u * u);
+    }
+  }
+  return x;
+}
+
+double robot_response(double distance_m, double distance_rate_mps, const ResponseParameters& p) {
+  const double approach = std::max(0.0, -distance_rate_mps) / p.approach_speed_scale_mps;
+  return std::exp(-distance_m / p.distance_scale_m) * (1.0 + p.approach_gain * approach);
+}
+
+std::vector<double> bateman_convolve(const std::vector<double>& driver, double dt_s,
+                                     double tau_rise_s, double tau_decay_s) {
+  // Each exponential e^(-t/tau) convolved with a step-held input obeys
+  //   y[i] = e^(-dt/tau) y[i-1] + tau (1 - e^(-dt/tau)) u[i].
+  const double a_decay = std::exp(-dt_s / tau_decay_s);
+  const double a_rise = std::exp(-dt_s / tau_rise_s);
+  const double g_decay = tau_decay_s * (1.0 - a_decay);
+  const double g_rise = tau_rise_s * (1.0 - a_rise);
+  std::vector<double> out(driver.size());
+  double slow = 0.0, fast = 0.0;
+  for (std::size_t i = 0; i < driver.size(); ++i) {
+    slow = a_decay * slow + g_decay * driver[i];
+    fast = a_rise * fast + g_rise * driver[i];
+    out[i] = (slow - fast) / (tau_decay_s - tau_rise_s);
+  }
+  return out;
+}
+
+}  // namespace saferoute::sim

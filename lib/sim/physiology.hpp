@@ -1,0 +1,36 @@
+// Building blocks of the simulated electrodermal physiology. All series are on a uniform
+// grid with step dt_s.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/parameters.hpp"
+#include "sim/random.hpp"
+
+namespace saferoute::sim {
+
+// Attention as a continuous-time Markov chain sampled every dt: 1 = attentive,
+// 0 = distracted. Dwell times are exponential with the given means; the first state is
+// drawn from the stationary distribution.
+std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s, const AttentionParameters& p,
+                                             Rng& rng);
+
+// Ornstein-Uhlenbeck noise with stationary s.d. `sd` and time constant `tau_s` (exact
+// discretisation), starting from its stationary distribution.
+std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s, Rng& rng);
+
+// The distracted random source: floor + |noise| + Gaussian SCR pulses (Poisson onsets).
+std::vector<double> distraction_source(std::size_t n, double dt_s, const DistractionParameters& p,
+                                       Rng& rng);
+
+// The response to the robot: exp(-d/scale) * (1 + gain * max(0, -ddot) / speed_scale).
+double robot_response(double distance_m, double distance_rate_mps, const ResponseParameters& p);
+
+// Convolution of a driver (uS/s) with the Bateman impulse response
+//   h(t) = (e^(-t/tau_decay) - e^(-t/tau_rise)) / (tau_decay - tau_rise),  unit area,
+// by the exact recursion of its two exponentials (the driver is held over each step).
+std::vector<double> bateman_convolve(const std::vector<double>& driver, double dt_s,
+                                     double tau_rise_s, double tau_decay_s);
+
+}  // namespace saferoute::sim

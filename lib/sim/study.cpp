@@ -1,0 +1,144 @@
+#include "sim/study.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "io/version.hpp"
+#include "experiment/study.hpp"
+#include "io/csv.hpp"
+#include "io/file.hpp"
+
+namespace saferoute::sim {
+namespace fs = std::filesystem;
+
+io::Json simulated_study_json(const StudyOptions& o, const std::vector<Flight>& flights,
+                              const std::vector<ParticipantDraws>& draws) {
+  const SimulationParameters& p = o.parameters;
+  experiment::StudyInfo info;
+  info.description = "Simulated VR study: a seated participant at a three-way intersection watches "
+                     "six drone flights (vr-simulate).";
+  info.head_position_m = p.scene.head_position_m;
+  info.flight_altitude_m = p.scene.flight_altitude_m;
+  info.eda_rate_hz = p.eda.rate_hz;
+  info.robot_rate_hz = p.tracking.robot_rate_hz;
+  io::Json flight_list = io::Json::array();
+  for (const Flight& f : flights) {
+    flight_list.push_back({{"id", f.id},
+                           {"duration_s", f.path.duration_s()},
+                           {"length_m", f.path.length_m()},
+                           {"closest_distance_m", f.path.closest_distance_m(p.scene.head_position_m)}});
+  }
+  io::Json people = io::Json::array();
+  for (const ParticipantDraws& d : draws) {
+    info.participants.push_back({d.id, std::nullopt});
+    people.push_back({{"id", d.id},
+                      {"seed", d.seed},
+                      {"response_gain_uS_per_s", d.response_gain_uS_per_s},
+                      {"response_offset_uS_per_s", d.response_offset_uS_per_s},
+                      {"tonic_level_uS", d.tonic_level_uS},
+                      {"tonic_trend_uS_per_min", d.tonic_trend_uS_per_min}});
+  }
+  info.simulation = {{"generator", std::string("vr-simulate ") + kVersion},
+                     {"seed", o.seed},
+                     {"subjects", o.subjects},
+                     {"parameters", to_json(p)},
+                     {"flights", flight_list},
+                     {"participants", people}};
+  return experiment::study_to_json(info);
+}
+
+std::string eda_csv(const ParticipantRecording& r) {
+  io::CsvWriter w({{"t_s", 6}, {"sc_uS", 5}});
+  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+    w.add(r.t_s[i]).add(r.sc_uS[i]);
+    w.end_row();
+  }
+  return w.text();
+}
+
+std::string robot_csv(const ParticipantRecording& r) {
+  io::CsvWriter w({{"t_s", 6}, {"x_m", 4}, {"y_m", 4}, {"z_m", 4}});
+  for (std::size_t i = 0; i < r.robot_t_s.size(); ++i) {
+    w.add(r.robot_t_s[i]).add(r.robot_x_m[i]).add(r.robot_y_m[i]).add(r.robot_z_m[i]);
+    w.end_row();
+  }
+  return w.text();
+}
+
+std::string events_csv(const ParticipantRecording& r) {
+  io::CsvWriter w({{"flight", 0}, {"start_s", 6}, {"end_s", 6}});
+  for (const FlightEvent& e : r.events) {
+    w.add(e.flight).add(e.start_s).add(e.end_s);
+    w.end_row();
+  }
+  return w.text();
+}
+
+std::string truth_csv(const ParticipantRecording& r) {
+  io::CsvWriter w({{"t_s", 6}, {"attentive", 0}, {"driver_true", 6}, {"tonic_true", 5},
+                   {"arousal_true", 6}});
+  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+    w.add(r.t_s[i]).add(static_cast<int>(r.attentive[i])).add(r.driver_true[i]);
+    w.add(r.tonic_true[i]).add(r.arousal_true[i]);
+    w.end_row();
+  }
+  return w.text();
+}
+
+namespace {
+
+// Removes the half-built folder unless it was moved into place.
+struct TemporaryFolder {
+  fs::path path;
+  bool keep = false;
+  ~TemporaryFolder() {
+    std::error_code ec;
+    if (!keep) fs::remove_all(path, ec);
+  }
+};
+
+void make_folder(const fs::path& path) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec) throw io::Error(io::ExitCode::io, "cannot create folder: " + ec.message(), {path.string()});
+}
+
+}  // namespace
+
+void write_simulated_study(const std::string& folder, const StudyOptions& o, bool replace,
+                           const std::function<void(std::size_t, std::size_t)>& progress) {
+  const fs::path target = fs::path(folder).lexically_normal();
+  std::error_code ec;
+  if (fs::exists(target, ec) && !replace) {
+    throw io::Error(io::ExitCode::usage, "output folder exists (use --force to replace it)", {folder});
+  }
+  if (!target.parent_path().empty()) make_folder(target.parent_path());
+  TemporaryFolder tmp{fs::path(target.string() + ".tmp." + std::to_string(::getpid()))};
+  fs::remove_all(tmp.path, ec);
+  make_folder(tmp.path);
+
+  const std::vector<Flight> flights = make_flights(o.parameters);
+  std::vector<ParticipantDraws> draws;
+  for (std::size_t i = 0; i < o.subjects; ++i) {
+    const std::string id = participant_id(i, o.subjects);
+    const ParticipantRecording r = simulate_participant(o.parameters, flights, o.seed, i, id);
+    const fs::path dir = tmp.path / id;
+    make_folder(dir);
+    io::write_text((dir / "eda.csv").string(), eda_csv(r));
+    io::write_text((dir / "robot.csv").string(), robot_csv(r));
+    io::write_text((dir / "events.csv").string(), events_csv(r));
+    io::write_text((dir / "truth.csv").string(), truth_csv(r));
+    draws.push_back(r.draws);
+    if (progress) progress(i + 1, o.subjects);
+  }
+  io::write_json((tmp.path / "study.json").string(), simulated_study_json(o, flights, draws));
+
+  if (fs::exists(target, ec)) fs::remove_all(target, ec);
+  if (ec) throw io::Error(io::ExitCode::io, "cannot replace folder: " + ec.message(), {folder});
+  fs::rename(tmp.path, target, ec);
+  if (ec) throw io::Error(io::ExitCode::io, "cannot move folder into place: " + ec.message(), {folder});
+  tmp.keep = true;
+}
+
+}  // namespace saferoute::sim

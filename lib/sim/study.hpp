@@ -1,0 +1,36 @@
+// A whole simulated study, written as an experiment folder (sample_data/README.md):
+// study.json plus P01/ ... with eda.csv, robot.csv, events.csv and the hidden truth.csv.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "io/json.hpp"
+#include "sim/participant.hpp"
+
+namespace saferoute::sim {
+
+struct StudyOptions {
+  std::size_t subjects = 56;
+  std::uint64_t seed = 1;
+  SimulationParameters parameters;
+};
+
+// The study.json document of a simulated study (participants' draws included).
+io::Json simulated_study_json(const StudyOptions& options, const std::vector<Flight>& flights,
+                              const std::vector<ParticipantDraws>& draws);
+
+// The four CSV files of one participant.
+std::string eda_csv(const ParticipantRecording& r);
+std::string robot_csv(const ParticipantRecording& r);
+std::string events_csv(const ParticipantRecording& r);
+std::string truth_csv(const ParticipantRecording& r);
+
+// Simulates and writes the study to `folder`. The folder appears complete or not at all:
+// it is built beside the target and renamed into place. An existing folder is an error
+// unless `replace` is set. `progress` is called after each participant.
+void write_simulated_study(const std::string& folder, const StudyOptions& options, bool replace,
+                           const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+
+}  // namespace saferoute::sim

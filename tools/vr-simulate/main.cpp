@@ -1,0 +1,60 @@
+// vr-simulate: writes a simulated VR study (the paper's Section II) as an experiment folder.
+#include <iostream>
+
+#include "cli/tool.hpp"
+#include "io/json.hpp"
+#include "io/log.hpp"
+#include "sim/study.hpp"
+
+using namespace saferoute;
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Simulate the paper's VR study: participants seated at a three-way intersection watch six\n"
+      "drone flights (three routes, each flown both ways) after a 90 s baseline, with 30-40 s\n"
+      "pauses, while their skin conductance is recorded. Writes an experiment folder with the\n"
+      "hidden ground truth beside the recordings.",
+      "vr-simulate"};
+  std::string output;
+  std::size_t subjects = 56;
+  std::uint64_t seed = 1;
+  double eda_rate = 32.0, robot_rate = 90.0;
+  std::string params_file;
+  bool force = false, print_params = false;
+  app.add_option("-o,--output", output, "Experiment folder to write (created; see --force)")->type_name("DIR");
+  app.add_option("--subjects", subjects, "Number of participants, P01 ...")->check(CLI::Range(1, 999))->capture_default_str();
+  app.add_option("--seed", seed, "Random seed: the same seed gives byte-identical files")->capture_default_str();
+  app.add_option("--rate", eda_rate, "Skin-conductance sampling rate in Hz (eda.rate_hz)")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  app.add_option("--robot-rate", robot_rate, "Tracker rate of robot.csv in Hz (tracking.robot_rate_hz)")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  app.add_option("--params", params_file, "JSON file overriding any simulation parameter (the shape of --print-params)")->type_name("FILE");
+  app.add_flag("--force", force, "Replace the output folder if it exists");
+  app.add_flag("--print-params", print_params, "Print the parameters (defaults, --params, --rate applied) as JSON on stdout and exit");
+  cli::add_common_options(app,
+      "Output folder: study.json (scene, participants, every simulation parameter and each\n"
+      "participant's hidden draws) and per participant P01/ ...:\n"
+      "  eda.csv     t_s, sc_uS                      skin conductance at --rate\n"
+      "  robot.csv   t_s, x_m, y_m, z_m              robot position while it flies, --robot-rate\n"
+      "  events.csv  flight, start_s, end_s          the six flights in the order flown\n"
+      "  truth.csv   t_s, attentive, driver_true (uS/s), tonic_true (uS), arousal_true (uS/s)\n"
+      "Frame: x forward, y left, z up (m), origin at the junction on the ground.\n"
+      "Example: vr-simulate --subjects 4 --seed 7 -o study");
+  return cli::run_tool(app, argc, argv, [&] {
+    sim::StudyOptions options;
+    options.subjects = subjects;
+    options.seed = seed;
+    io::Json overrides = params_file.empty() ? io::Json::object() : io::read_json(params_file);
+    if (app.count("--rate")) overrides["eda"]["rate_hz"] = eda_rate;
+    if (app.count("--robot-rate")) overrides["tracking"]["robot_rate_hz"] = robot_rate;
+    options.parameters = sim::parameters_from_json(overrides, params_file.empty() ? "--params" : params_file);
+    if (print_params) {
+      std::cout << sim::to_json(options.parameters).dump(2) << '\n';
+      return;
+    }
+    if (output.empty()) io::fail_usage("--output DIR is required");
+    sim::write_simulated_study(output, options, force, [](std::size_t done, std::size_t total) {
+      if (done == total || done % 10 == 0) {
+        io::info("simulated " + std::to_string(done) + " of " + std::to_string(total) + " participants");
+      }
+    });
+  });
+}
