@@ -1,1 +1,25 @@
+include(Catch)
 
+# Unit tests: one executable per library module.
+function(saferoute_unit_test name)
+  add_executable(${name} unit/${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} Catch2::Catch2WithMain saferoute_warnings)
+  catch_discover_tests(${name} TEST_PREFIX "${name} ")
+endfunction()
+
+saferoute_unit_test(test_csv saferoute_io)
+saferoute_unit_test(test_file_json saferoute_io)
+saferoute_unit_test(test_signal saferoute_signal)
+saferoute_unit_test(test_features saferoute_features)
+saferoute_unit_test(test_sim saferoute_sim)
+saferoute_unit_test(test_experiment saferoute_experiment)
+
+# End-to-end tests: the real binaries on real files (tests/cli/*.sh).
+file(GLOB cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
+foreach(script ${cli_tests})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME "cli: ${name}" COMMAND bash ${script})
+  set_tests_properties("cli: ${name}" PROPERTIES
+    ENVIRONMENT "BIN=${PROJECT_BINARY_DIR}/bin;SRC=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 300)
+endforeach()

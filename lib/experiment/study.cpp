@@ -27,7 +27,7 @@ StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
   if (format != kStudyFormat) io::fail_data("'/format' must be \"" + std::string(kStudyFormat) + "\"", {source});
   const double version = io::require_number(doc, "format_version", source);
   if (version != kStudyFormatVersion) {
-    io::fail_data("unsupported '/format_version' " + io::Json(version).dump() + " (this is version " +
+    io::fail_data("unsupported '/format_version' " + doc["format_version"].dump() + " (this is version " +
                       std::to_string(kStudyFormatVersion) + ")",
                   {source});
   }

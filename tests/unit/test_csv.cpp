@@ -1,0 +1,95 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "io/csv.hpp"
+
+using saferoute::io::CsvTable;
+using saferoute::io::CsvWriter;
+using saferoute::io::Error;
+using saferoute::io::ExitCode;
+using saferoute::io::format_fixed;
+
+namespace {
+// The full message ("file:line:col: what") of the Error that `f` throws.
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    CHECK(e.code() == ExitCode::data);
+    return e.what();
+  }
+  FAIL("no error thrown");
+  return {};
+}
+}  // namespace
+
+TEST_CASE("CSV: header, comments, CRLF, quotes and spaces", "[io][csv]") {
+  const CsvTable t = CsvTable::parse("# exported by X\n# rate 32\nt_s, sc_uS,\"note\"\r\n0, 1.5,\"a, b\"\r\n\n0.5,2,\"say \"\"hi\"\"\"\n",
+                                     "f.csv");
+  REQUIRE(t.header() == std::vector<std::string>{"t_s", "sc_uS", "note"});
+  REQUIRE(t.rows() == 2);
+  CHECK(t.numbers("sc_uS") == std::vector<double>{1.5, 2.0});
+  CHECK(t.cell(0, 2) == "a, b");
+  CHECK(t.cell(1, 2) == "say \"hi\"");
+  CHECK(t.location(1, 1).line == 6);
+  CHECK(t.location(1, 1).column == 5);
+}
+
+TEST_CASE("CSV: numbers are strict", "[io][csv]") {
+  const CsvTable t = CsvTable::parse("a,b\n1,abc\n2,\n3,nan\n4,inf\n+5,1e3\n6,1.5x\n", "f.csv");
+  CHECK(error_of([&] { t.numbers("b"); }) == "f.csv:2:3: not a number: 'abc'");
+  const CsvTable empty = CsvTable::parse("a,b\n1,\n", "f.csv");
+  CHECK(error_of([&] { empty.numbers("b"); }) == "f.csv:2:3: empty field where a number is expected");
+  const CsvTable nan = CsvTable::parse("a\nnan\n", "f.csv");
+  CHECK(error_of([&] { nan.numbers("a"); }) == "f.csv:2:1: non-finite value 'nan'");
+  CHECK(std::isnan(nan.numbers("a", true)[0]));
+  const CsvTable inf = CsvTable::parse("a\n-inf\n", "f.csv");
+  CHECK_THROWS_AS(inf.numbers("a"), Error);
+  const CsvTable plus = CsvTable::parse("a,b\n+5,1e3\n", "f.csv");
+  CHECK(plus.numbers("a")[0] == 5.0);
+  CHECK(plus.numbers("b")[0] == 1000.0);
+  const CsvTable trailing = CsvTable::parse("a\n1.5x\n", "f.csv");
+  CHECK(error_of([&] { trailing.numbers("a"); }) == "f.csv:2:1: not a number: '1.5x'");
+}
+
+TEST_CASE("CSV: structural errors name line and column", "[io][csv]") {
+  CHECK(error_of([] { CsvTable::parse("a,b\n1,2,3\n", "f.csv"); }) == "f.csv:2:5: expected 2 fields, found 3");
+  CHECK(error_of([] { CsvTable::parse("a,b\n1\n", "f.csv"); }) == "f.csv:2:2: expected 2 fields, found 1");
+  CHECK(error_of([] { CsvTable::parse("a,a\n", "f.csv"); }) == "f.csv:1:3: duplicate column 'a' in header");
+  CHECK(error_of([] { CsvTable::parse("a,,b\n", "f.csv"); }) == "f.csv:1:3: empty column name in header");
+  CHECK(error_of([] { CsvTable::parse("# only a comment\n\n", "f.csv"); }) == "f.csv: no header row (empty input)");
+  CHECK(error_of([] { CsvTable::parse("a\n\"open\n", "f.csv"); }) == "f.csv:2:1: unterminated quoted field");
+  const CsvTable t = CsvTable::parse("t_s,x\n1,2\n", "f.csv");
+  CHECK(error_of([&] { t.column_index("y_m"); }) == "f.csv:1: missing column 'y_m' (columns: t_s, x)");
+}
+
+TEST_CASE("CSV: repeated headers only when asked", "[io][csv]") {
+  const std::string stream = "a,b\n1,2\na,b\n3,4\n";
+  CHECK_THROWS_AS(CsvTable::parse(stream, "s").numbers("a"), Error);
+  const CsvTable t = CsvTable::parse(stream, "s", {.allow_repeated_header = true});
+  CHECK(t.numbers("a") == std::vector<double>{1, 3});
+}
+
+TEST_CASE("format_fixed is compact and deterministic", "[io][csv]") {
+  CHECK(format_fixed(1.5, 3) == "1.5");
+  CHECK(format_fixed(2.0, 6) == "2");
+  CHECK(format_fixed(-0.00001, 3) == "0");
+  CHECK(format_fixed(0.03125, 6) == "0.03125");
+  CHECK(format_fixed(-12.3456789, 4) == "-12.3457");
+  CHECK(format_fixed(100.0, 0) == "100");
+}
+
+TEST_CASE("CsvWriter output reads back", "[io][csv]") {
+  CsvWriter w({{"name", 0}, {"t_s", 3}, {"n", 0}});
+  w.comment("made by a test");
+  w.add("a,b").add(0.1234).add(7);
+  w.end_row();
+  CsvWriter short_row({{"a", 0}, {"b", 0}});
+  CHECK_THROWS_AS(short_row.add("x").end_row(), std::logic_error);
+  const CsvTable t = CsvTable::parse(w.text(), "w");
+  CHECK(w.text().rfind("# made by a test\n", 0) == 0);
+  CHECK(t.cell(0, 0) == "a,b");
+  CHECK(t.numbers("t_s")[0] == 0.123);
+  CHECK(t.numbers("n")[0] == 7);
+}

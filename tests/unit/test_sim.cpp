@@ -1,0 +1,255 @@
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "features/features.hpp"
+#include "io/error.hpp"
+#include "sim/flight_path.hpp"
+#include "sim/parameters.hpp"
+#include "sim/participant.hpp"
+#include "sim/physiology.hpp"
+#include "sim/random.hpp"
+#include "sim/study.hpp"
+
+using namespace saferoute::sim;
+
+namespace {
+double distance(const Vec3& a, const Vec3& b) {
+  return std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2));
+}
+}  // namespace
+
+TEST_CASE("random numbers are reproducible and well distributed", "[sim][random]") {
+  Rng a(7), b(7), c(8);
+  CHECK(a.normal() == b.normal());
+  CHECK(a.uniform() != c.uniform());
+  Rng r(1);
+  double sum = 0, sum_sq = 0, exp_sum = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double z = r.normal();
+    sum += z;
+    sum_sq += z * z;
+    exp_sum += r.exponential(3.0);
+  }
+  // Standard errors: 1/sqrt(n) = 2.2e-3 for the mean, 3.2e-3 for the variance,
+  // 3/sqrt(n) = 6.7e-3 for the exponential's mean; the margins are about 5 of them.
+  CHECK(std::abs(sum / n) < 0.011);
+  CHECK(std::abs(sum_sq / n - 1.0) < 0.016);
+  CHECK(std::abs(exp_sum / n - 3.0) < 0.034);
+  CHECK(derive_seed(1, 0) != derive_seed(1, 1));
+  CHECK(derive_seed(1, 0) != derive_seed(2, 0));
+}
+
+TEST_CASE("flight path: a straight route at cruise speed", "[sim][path]") {
+  const FlightPath path({{0, 1}, {0, -1}, {3.0, 0.0}, 0.0, 150.0, 1.6}, {5.0, 1.5, 2.0});
+  CHECK(path.length_m() == Approx(300.0));
+  CHECK(path.duration_s() == Approx(60.0).epsilon(1e-6));
+  const RobotState mid = path.state_at(30.0);
+  CHECK(mid.position_m[0] == Approx(3.0));
+  CHECK(mid.position_m[1] == Approx(0.0).margin(1e-6));
+  CHECK(mid.position_m[2] == Approx(1.6));
+  CHECK(mid.velocity_mps[1] == Approx(-5.0));
+  CHECK(path.closest_distance_m({0, 0, 1.2}) == Approx(std::sqrt(9.0 + 0.16)).margin(1e-4));
+}
+
+TEST_CASE("flight path: a turn keeps its speed and acceleration limits", "[sim][path]") {
+  const MotionLimits limits{6.0, 1.5, 2.0};
+  const double radius = 2.5;
+  const FlightPath path({{1, 0}, {0, 1}, {2.0, 2.0}, radius, 150.0, 1.6}, limits);
+  // Sampled every 10 ms: speed within the cruise speed, |dv/dt| within the combined limit
+  // (longitudinal and lateral are never both active: the lateral cap holds the speed
+  // constant on the arc), and the arc's speed within sqrt(a_lat R).
+  const double dt = 0.01;
+  double min_speed = 1e9;
+  for (double t = dt; t < path.duration_s(); t += dt) {
+    const RobotState a = path.state_at(t - dt), b = path.state_at(t);
+    CHECK(b.speed_mps <= limits.cruise_speed_mps + 1e-9);
+    const double accel = distance(b.velocity_mps, a.velocity_mps) / dt;
+    CHECK(accel <= std::hypot(limits.max_accel_mps2, limits.max_lateral_accel_mps2) * 1.02);
+    min_speed = std::min(min_speed, b.speed_mps);
+  }
+  CHECK(min_speed == Approx(std::sqrt(limits.max_lateral_accel_mps2 * radius)).epsilon(0.01));
+  const RobotState start = path.state_at(0.0), end = path.state_at(path.duration_s());
+  CHECK(start.position_m[0] == Approx(152.0));
+  CHECK(end.position_m[1] == Approx(152.0));
+  // The fillet centre is at (4.5, 4.5); the closest point is 2.5 m nearer the origin.
+  CHECK(path.closest_distance_m({0, 0, 1.6}) == Approx(std::sqrt(2.0) * 4.5 - radius).margin(1e-3));
+}
+
+TEST_CASE("Bateman convolution: unit area, analytic peak time", "[sim][physiology]") {
+  const double dt = 1.0 / 1000.0, rise = 0.75, decay = 2.0;
+  std::vector<double> impulse(30000, 0.0);
+  impulse[0] = 1.0 / dt;  // unit area
+  const auto h = bateman_convolve(impulse, dt, rise, decay);
+  double area = 0.0;
+  for (double v : h) area += v * dt;
+  CHECK(area == Approx(1.0).epsilon(1e-3));
+  const auto peak = std::max_element(h.begin(), h.end()) - h.begin();
+  const double t_peak = std::log(decay / rise) * rise * decay / (decay - rise);
+  CHECK(static_cast<double>(peak) * dt == Approx(t_peak).margin(2 * dt));
+  const auto step = bateman_convolve(std::vector<double>(40000, 1.0), dt, rise, decay);
+  CHECK(step.back() == Approx(1.0).epsilon(1e-6));
+}
+
+TEST_CASE("attention dwell times match their parameters", "[sim][physiology]") {
+  // 400,000 s at 20 Hz: ~15,000 episodes of each state, so the mean dwell's standard error
+  // is 0.8%; 4% is five of them, plus at most dt / mean (0.8%) of discretisation.
+  const AttentionParameters p{20.0, 6.0};
+  Rng rng(3);
+  const double dt = 0.05;
+  const auto s = simulate_attention(8000000, dt, p, rng);
+  double sums[2] = {0, 0};
+  double counts[2] = {0, 0};
+  std::size_t start = 0;
+  for (std::size_t i = 1; i <= s.size(); ++i) {
+    if (i == s.size() || s[i] != s[i - 1]) {
+      if (start > 0 && i < s.size()) {  // censored first and last episodes left out
+        sums[s[i - 1]] += dt * static_cast<double>(i - start);
+        ++counts[s[i - 1]];
+      }
+      start = i;
+    }
+  }
+  CHECK(sums[1] / counts[1] == Approx(20.0).epsilon(0.04));
+  CHECK(sums[0] / counts[0] == Approx(6.0).epsilon(0.04));
+}
+
+TEST_CASE("parameters: defaults round-trip, unknown and bad values are refused", "[sim][parameters]") {
+  const SimulationParameters defaults;
+  const auto round = parameters_from_json(to_json(defaults), "t");
+  CHECK(to_json(round) == to_json(defaults));
+  const auto changed = parameters_from_json({{"attention", {{"mean_attentive_s", 12.5}}}}, "t");
+  CHECK(changed.attention.mean_attentive_s == 12.5);
+  CHECK(changed.attention.mean_distracted_s == defaults.attention.mean_distracted_s);
+  using saferoute::io::Error;
+  CHECK_THROWS_WITH(parameters_from_json({{"attention", {{"mean_attentive", 1}}}}, "p.json"),
+                    "p.json: unknown parameter '/attention/mean_attentive'");
+  CHECK_THROWS_AS(parameters_from_json({{"eda", {{"tau_decay_s", 0.5}}}}, "p.json"), Error);
+  CHECK_THROWS_AS(parameters_from_json({{"eda", {{"rate_hz", "fast"}}}}, "p.json"), Error);
+  CHECK_THROWS_AS(parameters_from_json({{"routes", {{{"from", "up"}, {"to", "left"}}}}}, "p.json"), Error);
+}
+
+namespace {
+std::vector<ParticipantRecording> simulate(std::size_t count, std::uint64_t seed, const SimulationParameters& p = {}) {
+  const auto flights = make_flights(p);
+  std::vector<ParticipantRecording> out;
+  for (std::size_t i = 0; i < count; ++i) out.push_back(simulate_participant(p, flights, seed, i, participant_id(i, count)));
+  return out;
+}
+}  // namespace
+
+TEST_CASE("a simulated session has the paper's structure", "[sim][study]") {
+  const SimulationParameters p;
+  const auto flights = make_flights(p);
+  REQUIRE(flights.size() == 6);
+  std::set<std::string> ids;
+  for (const Flight& f : flights) ids.insert(f.id);
+  CHECK(ids.size() == 6);
+  for (const ParticipantRecording& r : simulate(8, 11)) {
+    // Six distinct flights, each once; 90 s with no robot; pauses of 30 to 40 s.
+    REQUIRE(r.events.size() == 6);
+    std::set<std::string> flown;
+    for (const FlightEvent& e : r.events) flown.insert(e.flight);
+    CHECK(flown == ids);
+    CHECK(r.events.front().start_s == Approx(90.0));
+    CHECK(r.robot_t_s.front() >= 90.0);
+    for (std::size_t k = 1; k < 6; ++k) {
+      const double pause = r.events[k].start_s - r.events[k - 1].end_s;
+      CHECK(pause >= 30.0);
+      CHECK(pause <= 40.0);
+    }
+    const double duration = r.t_s.back();
+    CHECK(duration > 540.0);  // "about ten minutes"
+    CHECK(duration < 720.0);
+    // Every flight starts and ends beyond 60 m and passes within a few metres.
+    for (const FlightEvent& e : r.events) {
+      double closest = 1e9, first = -1, last = -1;
+      for (std::size_t i = 0; i < r.robot_t_s.size(); ++i) {
+        if (r.robot_t_s[i] < e.start_s || r.robot_t_s[i] > e.end_s) continue;
+        const double d = distance({r.robot_x_m[i], r.robot_y_m[i], r.robot_z_m[i]}, p.scene.head_position_m);
+        if (first < 0) first = d;
+        last = d;
+        closest = std::min(closest, d);
+      }
+      CHECK(first > 60.0);
+      CHECK(last > 60.0);
+      CHECK(closest < 5.0);
+      CHECK(closest > 1.0);
+    }
+    CHECK(*std::min_element(r.sc_uS.begin(), r.sc_uS.end()) > 0.0);
+    CHECK(*std::min_element(r.driver_true.begin(), r.driver_true.end()) >= 0.0);
+    // No response to the robot before it appears (latency included).
+    for (std::size_t i = 0; r.t_s[i] < 90.0; ++i) CHECK(r.arousal_true[i] == Approx(r.draws.response_offset_uS_per_s));
+  }
+}
+
+TEST_CASE("the attention truth of a study matches its dwell parameters", "[sim][study]") {
+  // 30 sessions of ~610 s hold ~650 attentive and ~650 distracted episodes after the
+  // censored ones are removed: standard errors of about 4% of each mean. 15% is ~4 of them.
+  double sums[2] = {0, 0}, counts[2] = {0, 0};
+  for (const ParticipantRecording& r : simulate(30, 5)) {
+    const double dt = r.t_s[1] - r.t_s[0];
+    std::size_t start = 0;
+    for (std::size_t i = 1; i <= r.attentive.size(); ++i) {
+      if (i == r.attentive.size() || r.attentive[i] != r.attentive[i - 1]) {
+        if (start > 0 && i < r.attentive.size()) {
+          sums[r.attentive[i - 1]] += dt * static_cast<double>(i - start);
+          ++counts[r.attentive[i - 1]];
+        }
+        start = i;
+      }
+    }
+  }
+  const SimulationParameters p;
+  CHECK(sums[1] / counts[1] == Approx(p.attention.mean_attentive_s).epsilon(0.15));
+  CHECK(sums[0] / counts[0] == Approx(p.attention.mean_distracted_s).epsilon(0.15));
+}
+
+TEST_CASE("the attentive driver follows the response, the distracted one does not", "[sim][study]") {
+  // Correlation of driver and ground-truth arousal after the baseline: clearly positive
+  // while attentive, near zero while distracted (the model's assumption). The attentive
+  // driver carries Ornstein-Uhlenbeck noise (s.d. 0.03 uS/s) of the order of the
+  // response's own spread over a session, so its correlation is well below 1.
+  const auto r = simulate(1, 21).front();
+  auto correlation = [&](std::uint8_t state) {
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, n = 0;
+    for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+      if (r.attentive[i] != state || r.t_s[i] < 90.0) continue;
+      const double x = r.arousal_true[i], y = r.driver_true[i];
+      sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, ++n;
+    }
+    return (sxy / n - sx / n * sy / n) / std::sqrt((sxx / n - sx * sx / n / n) * (syy / n - sy * sy / n / n));
+  };
+  CHECK(correlation(1) > 0.6);
+  CHECK(std::abs(correlation(0)) < 0.2);
+}
+
+TEST_CASE("simulation is deterministic and per-participant", "[sim][study]") {
+  const auto a = simulate(3, 99), b = simulate(3, 99), c = simulate(3, 100);
+  CHECK(eda_csv(a[1]) == eda_csv(b[1]));
+  CHECK(robot_csv(a[2]) == robot_csv(b[2]));
+  CHECK(truth_csv(a[0]) == truth_csv(b[0]));
+  CHECK(eda_csv(a[0]) != eda_csv(c[0]));
+  // A participant does not depend on how many others the study has.
+  const auto bigger = simulate(5, 99);
+  CHECK(truth_csv(bigger[2]) == truth_csv(a[2]));
+}
+
+TEST_CASE("any EDA rate from 4 Hz to 1000 Hz works, non-integer ones too", "[sim][study]") {
+  for (double rate : {4.0, 31.25, 1000.0}) {
+    SimulationParameters p;
+    p.eda.rate_hz = rate;
+    const auto r = simulate(1, 4, p).front();
+    CHECK(r.t_s[1] - r.t_s[0] == Approx(1.0 / rate));
+    CHECK(r.t_s.size() == static_cast<std::size_t>(std::floor(r.t_s.back() * rate + 1e-9)) + 1);
+    CHECK(*std::min_element(r.sc_uS.begin(), r.sc_uS.end()) > 0.0);
+    // The driver's interval means keep its integral whatever the rate: ~mean 0.05 uS/s.
+    double sum = 0;
+    for (double v : r.driver_true) sum += v;
+    const double mean = sum / static_cast<double>(r.driver_true.size());
+    CHECK(mean > 0.02);
+    CHECK(mean < 0.1);
+  }
+}
