@@ -27,15 +27,21 @@ int parse_failure(CLI::App& app, const CLI::ParseError& e) {
 void add_common_options(CLI::App& app, const std::string& footer) {
   app.add_flag("-q,--quiet", g_quiet, "Print no progress messages on stderr (warnings still show)");
   app.set_version_flag("--version", std::string("saferoute ") + kVersion);
+  app.get_formatter()->column_width(28);
   app.footer(footer + (footer.empty() ? "" : "\n\n") +
              "Exit status: 0 success, 64 usage error, 65 bad input data, 66 input missing,\n"
              "74 read/write error, 70 internal error. Messages go to stderr as\n"
              "'" + app.get_name() + ": file:line:column: what'; stdout carries data only.");
 }
 
+CLI::Validator quiet(CLI::Validator validator) {
+  validator.description("");
+  return validator;
+}
+
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description) {
-  return app.add_option(name, value, description)->expected(3)->delimiter(',')->type_name("X,Y,Z");
+  return app.add_option(name, value, description)->expected(3)->delimiter(',')->option_text("X,Y,Z");
 }
 
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {

@@ -17,6 +17,10 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
 // `footer` comes first in the footer: formats of inputs and outputs, examples.
 void add_common_options(CLI::App& app, const std::string& footer = "");
 
+// A validator whose description stays out of the option's type name in --help (the
+// option's own description states the range, in words, with the unit).
+CLI::Validator quiet(CLI::Validator validator);
+
 // A position "X,Y,Z" in metres as an option.
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description);

@@ -6,6 +6,26 @@
 #include <string>
 
 namespace saferoute::signal {
+namespace {
+
+// The half-width to use at q: the requested one, or, in a gap, the distance to the
+// farthest of the `needed` samples nearest to q.
+double window_half_width(std::span<const double> t, double q, double half_window, std::size_t needed) {
+  const auto in_window = std::upper_bound(t.begin(), t.end(), q + half_window) -
+                         std::lower_bound(t.begin(), t.end(), q - half_window);
+  if (static_cast<std::size_t>(in_window) >= needed) return half_window;
+  // Merge outwards from q, taking the nearer neighbour each time.
+  std::size_t right = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), q) - t.begin());
+  std::size_t left = right;  // samples [left, right) taken
+  double reach = 0.0;
+  for (std::size_t taken = 0; taken < needed; ++taken) {
+    const bool take_left = right == t.size() || (left > 0 && q - t[left - 1] <= t[right] - q);
+    reach = take_left ? q - t[--left] : t[right++] - q;
+  }
+  return std::max(half_window, reach * (1.0 + 1e-12));
+}
+
+}  // namespace
 
 ValueAndRate local_polynomial_fit(std::span<const double> t, std::span<const double> x,
                                   std::span<const double> queries,
@@ -17,19 +37,19 @@ ValueAndRate local_polynomial_fit(std::span<const double> t, std::span<const dou
   for (std::size_t i = 1; i < t.size(); ++i) {
     if (!(t[i] > t[i - 1])) throw std::invalid_argument("local_polynomial_fit: t not increasing");
   }
-  const double h = options.half_window_s;
   const int terms = options.degree + 1;
+  const auto needed = static_cast<std::size_t>(terms + 1);
+  if (t.size() < needed) {
+    throw std::invalid_argument("local_polynomial_fit: " + std::to_string(t.size()) +
+                                " samples, need at least " + std::to_string(needed));
+  }
   ValueAndRate out{std::vector<double>(queries.size()), std::vector<double>(queries.size())};
   for (std::size_t k = 0; k < queries.size(); ++k) {
     const double q = queries[k];
+    const double h = window_half_width(t, q, options.half_window_s, needed);
     const auto lo = std::lower_bound(t.begin(), t.end(), q - h);
     const auto hi = std::upper_bound(t.begin(), t.end(), q + h);
     const auto n = static_cast<Eigen::Index>(hi - lo);
-    if (n < terms + 1) {
-      throw std::invalid_argument("local_polynomial_fit: only " + std::to_string(n) +
-                                  " samples within the window at t = " + std::to_string(q) +
-                                  " s (need " + std::to_string(terms + 1) + ")");
-    }
     // Vandermonde in the scaled time u = (t - q) / h in [-1, 1], which keeps it well
     // conditioned whatever the rate; solved by Householder QR.
     Eigen::MatrixXd vander(n, terms);

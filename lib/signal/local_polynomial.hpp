@@ -21,9 +21,11 @@ struct ValueAndRate {
   std::vector<double> rate;   // its time derivative (units per second)
 };
 
-// t strictly increasing; each query must have at least degree + 2 samples in its window
-// (so the fit is overdetermined and smooths): throws std::invalid_argument otherwise.
-// Near the ends of the data the window is one-sided, and the fit extrapolates less well.
+// t strictly increasing, with at least degree + 2 samples (so the fit is overdetermined
+// and smooths): throws std::invalid_argument otherwise. Where fewer than degree + 2
+// samples lie within +-half_window of a query (in a gap of the data), the window widens
+// to the nearest degree + 2 samples. Near the ends of the data the window is one-sided,
+// and the fit's slope is noisier (about 8x the variance of a centred window).
 ValueAndRate local_polynomial_fit(std::span<const double> t, std::span<const double> x,
                                   std::span<const double> queries,
                                   const LocalPolynomialOptions& options = {});

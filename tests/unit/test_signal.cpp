@@ -108,8 +108,18 @@ TEST_CASE("local polynomial fit: velocity on a circle and under tracker noise", 
   CHECK(std::sqrt(sum_sq / static_cast<double>(q.size())) < 1e-2);
 }
 
-TEST_CASE("local polynomial fit refuses windows with too few samples", "[signal]") {
-  const std::vector<double> t{0.0, 1.0, 2.0, 3.0}, x{0, 1, 2, 3};
-  CHECK_THROWS_AS(local_polynomial_fit(t, x, std::vector<double>{1.5}, {0.6, 2}), std::invalid_argument);
-  CHECK_NOTHROW(local_polynomial_fit(t, x, std::vector<double>{1.5}, {2.0, 2}));
+TEST_CASE("local polynomial fit widens its window across gaps", "[signal]") {
+  // A line sampled at 90 Hz with a 1.5 s hole: inside the hole the window reaches the
+  // nearest samples, and the fit is still exact.
+  std::vector<double> t, x;
+  for (double s : sampled(90.0, 0.0, 5.0)) {
+    if (s > 2.0 && s < 3.5) continue;
+    t.push_back(s);
+    x.push_back(2.0 * s + 1.0);
+  }
+  const auto fit = local_polynomial_fit(t, x, std::vector<double>{2.2, 2.75, 3.4}, {0.25, 2});
+  for (std::size_t i = 0; i < 3; ++i) CHECK(fit.rate[i] == Approx(2.0).margin(1e-9));
+  CHECK(fit.value[1] == Approx(6.5).margin(1e-9));
+  const std::vector<double> few_t{0.0, 1.0, 2.0}, few_x{0, 1, 2};
+  CHECK_THROWS_AS(local_polynomial_fit(few_t, few_x, std::vector<double>{1.0}, {5.0, 2}), std::invalid_argument);
 }

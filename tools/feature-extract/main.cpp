@@ -29,23 +29,23 @@ int main(int argc, char** argv) {
   app.add_option("--head", paths.head, "Head track CSV (t_s, x_m, y_m, z_m); overrides the fixed head position")->type_name("FILE");
   cli::add_position_option(app, "--head-position", head_position, "Fixed head position in m, world frame (instead of study.json)");
   app.add_option("--phasic", paths.phasic, "Phasic signal CSV, or - for stdin (e.g. eda-preprocess output)")->type_name("FILE")->required();
-  app.add_option("--phasic-column", paths.phasic_column, "Column of the phasic signal (driver_true for truth.csv)")->capture_default_str();
-  app.add_option("--phasic-rate", phasic_rate, "Sampling rate in Hz of a phasic file without a t_s column")->check(CLI::PositiveNumber);
-  app.add_option("--subject", paths.subject, "Subject id written in every row (default: the participant folder's name)");
-  app.add_option("--rate", options.rate_hz, "Sample rate in Hz (grid t = k / rate)")->check(CLI::Range(0.01, 1000.0))->capture_default_str();
+  app.add_option("--phasic-column", paths.phasic_column, "Column of the phasic signal (driver_true for truth.csv)")->type_name("NAME")->capture_default_str();
+  app.add_option("--phasic-rate", phasic_rate, "Sampling rate in Hz of a phasic file without a t_s column")->type_name("HZ")->check(cli::quiet(CLI::PositiveNumber));
+  app.add_option("--subject", paths.subject, "Subject id written in every row (default: the participant folder's name)")->type_name("ID");
+  app.add_option("--rate", options.rate_hz, "Sample rate in Hz, 0.01 to 1000 (grid t = k / rate)")->type_name("HZ")->check(cli::quiet(CLI::Range(0.01, 1000.0)))->capture_default_str();
   app.add_option("--absent", absent, "Samples while no robot is in the scene: drop, or park the robot at --park-position at rest")
-      ->check(CLI::IsMember({"drop", "park"}))->capture_default_str();
+      ->type_name("drop|park")->check(cli::quiet(CLI::IsMember({"drop", "park"})))->capture_default_str();
   cli::add_position_option(app, "--park-position", park, "Where an absent robot is parked, m, world frame (default 150,0,1.6)");
   app.add_option("--baseline", baseline, "With --absent park: keep or drop the samples before the first flight")
-      ->check(CLI::IsMember({"keep", "drop"}))->capture_default_str();
+      ->type_name("keep|drop")->check(cli::quiet(CLI::IsMember({"keep", "drop"})))->capture_default_str();
   app.add_option("--normalize", normalise, "y = phasic / its standard deviation over the kept samples (std), or as is (none)")
-      ->check(CLI::IsMember({"std", "none"}))->capture_default_str();
+      ->type_name("std|none")->check(cli::quiet(CLI::IsMember({"std", "none"})))->capture_default_str();
   app.add_option("--max-gap", options.max_gap_s, "Largest step in s allowed between samples within a flight, in the phasic signal and the head track")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--smooth-window", options.smoothing.half_window_s, "Half-width in s of the local polynomial fit that smooths positions and estimates velocities")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--smooth-degree", options.smoothing.degree, "Degree of that local polynomial")->check(CLI::Range(1, 4))->capture_default_str();
-  app.add_option("-o,--output", output, "Output CSV, or - for stdout (written atomically)")->capture_default_str();
+      ->type_name("S")->check(cli::quiet(CLI::PositiveNumber))->capture_default_str();
+  app.add_option("--smooth-window", options.smoothing.half_window_s, "Half-width in s of the local polynomial fit that smooths positions and estimates velocities (widened to the nearest samples in a gap)")
+      ->type_name("S")->check(cli::quiet(CLI::PositiveNumber))->capture_default_str();
+  app.add_option("--smooth-degree", options.smoothing.degree, "Degree of that local polynomial, 1 to 4")->type_name("N")->check(cli::quiet(CLI::Range(1, 4)))->capture_default_str();
+  app.add_option("-o,--output", output, "Output CSV, or - for stdout (written atomically)")->type_name("FILE")->capture_default_str();
   cli::add_common_options(app,
       "Output columns: subject, t_s, d_m, ddot_mps, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, y\n"
       "  x_m..z_m, vx_mps..vz_mps  robot position (m) and velocity (m/s) relative to the head\n"

@@ -22,10 +22,10 @@ int main(int argc, char** argv) {
   std::string params_file;
   bool force = false, print_params = false;
   app.add_option("-o,--output", output, "Experiment folder to write (created; see --force)")->type_name("DIR");
-  app.add_option("--subjects", subjects, "Number of participants, P01 ...")->check(CLI::Range(1, 999))->capture_default_str();
-  app.add_option("--seed", seed, "Random seed: the same seed gives byte-identical files")->capture_default_str();
-  app.add_option("--rate", eda_rate, "Skin-conductance sampling rate in Hz (eda.rate_hz)")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
-  app.add_option("--robot-rate", robot_rate, "Tracker rate of robot.csv in Hz (tracking.robot_rate_hz)")->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  app.add_option("--subjects", subjects, "Number of participants P01 ..., 1 to 999")->type_name("N")->check(cli::quiet(CLI::Range(1, 999)))->capture_default_str();
+  app.add_option("--seed", seed, "Random seed: the same seed gives byte-identical files")->type_name("N")->capture_default_str();
+  app.add_option("--rate", eda_rate, "Skin-conductance sampling rate in Hz, 1 to 10000 (sets eda.rate_hz)")->type_name("HZ")->check(cli::quiet(CLI::Range(1.0, 10000.0)))->capture_default_str();
+  app.add_option("--robot-rate", robot_rate, "Tracker rate of robot.csv in Hz, 1 to 10000 (sets tracking.robot_rate_hz)")->type_name("HZ")->check(cli::quiet(CLI::Range(1.0, 10000.0)))->capture_default_str();
   app.add_option("--params", params_file, "JSON file overriding any simulation parameter (the shape of --print-params)")->type_name("FILE");
   app.add_flag("--force", force, "Replace the output folder if it exists");
   app.add_flag("--print-params", print_params, "Print the parameters (defaults, --params, --rate applied) as JSON on stdout and exit");

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# feature-extract end to end on a simulated study: outputs, stdin, and every bad input.
+source "$(dirname "$0")/lib.sh"
+fx="$BIN/feature-extract"
+"$BIN/vr-simulate" --subjects 2 --seed 3 -o "$TMP/s" --quiet
+P="$TMP/s/P01"
+truth=(--phasic "$P/truth.csv" --phasic-column driver_true)
+as_p01=(--study "$TMP/s/study.json" --subject P01 "${truth[@]}")  # for copies of P01
+
+expect 0 'wrote [0-9]+ samples of P01' "$fx" "$P" "${truth[@]}" -o "$TMP/a.csv"
+check "stdout empty with -o" test ! -s "$TMP/out"
+check "header" grep -qx 'subject,t_s,d_m,ddot_mps,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,y' <(grep -v '^#' "$TMP/a.csv" | head -1)
+"$PY" - "$TMP/a.csv" "$P/events.csv" <<'PYEOF' || fail "samples do not match the session"
+import csv, sys
+rows = list(csv.DictReader(line for line in open(sys.argv[1]) if not line.startswith("#")))
+events = list(csv.DictReader(open(sys.argv[2])))
+assert all(r["subject"] == "P01" for r in rows)
+t = [float(r["t_s"]) for r in rows]
+assert all(abs(x * 10 - round(x * 10)) < 1e-6 for x in t), "10 Hz grid"
+for e in events:  # every flight sampled at 10 Hz from start to end
+    inside = [x for x in t if float(e["start_s"]) <= x <= float(e["end_s"])]
+    assert abs(len(inside) - 10 * (float(e["end_s"]) - float(e["start_s"]))) <= 1.0, e
+assert len(t) == sum(1 for x in t if any(float(e["start_s"]) <= x <= float(e["end_s"]) for e in events)), "drop: flights only"
+d = [float(r["d_m"]) for r in rows]
+assert min(d) < 5 and max(d) > 140, (min(d), max(d))
+y = [float(r["y"]) for r in rows]
+m = sum(y) / len(y)
+assert abs((sum((v - m) ** 2 for v in y) / len(y)) ** 0.5 - 1) < 1e-3, "y has unit s.d."
+PYEOF
+checks=$((checks + 1))
+
+# The phasic signal from stdin gives the same samples; and stdout output.
+expect 0 '' "$fx" "$P" --phasic - --phasic-column driver_true -o "$TMP/b.csv" < "$P/truth.csv"
+check "stdin = file" cmp "$TMP/a.csv" "$TMP/b.csv"
+expect 0 '' "$fx" "$P" "${truth[@]}"
+check "stdout = file" cmp "$TMP/a.csv" "$TMP/out"
+# Explicit paths instead of a folder.
+expect 0 '' "$fx" --robot "$P/robot.csv" --events "$P/events.csv" "${as_p01[@]}" -o "$TMP/c.csv"
+check "explicit paths = folder" cmp "$TMP/a.csv" "$TMP/c.csv"
+# Robot parked when absent: the whole session, or without the baseline.
+expect 0 '' "$fx" "$P" "${truth[@]}" --absent park -o "$TMP/park.csv"
+expect 0 '' "$fx" "$P" "${truth[@]}" --absent park --baseline drop -o "$TMP/nobase.csv"
+n_all=$(grep -vc '^#' "$TMP/park.csv"); n_flights=$(grep -vc '^#' "$TMP/a.csv"); n_nobase=$(grep -vc '^#' "$TMP/nobase.csv")
+check "park keeps more samples than drop ($n_all > $n_nobase > $n_flights)" test "$n_all" -gt "$n_nobase" -a "$n_nobase" -gt "$n_flights"
+check "baseline is 900 samples at 10 Hz" test $((n_all - n_nobase)) -eq 900
+# A head track, if present, is read: a head moving sideways changes the relative velocity.
+cp -r "$P" "$TMP/P01h"
+"$PY" - "$TMP/P01h/head.csv" <<'PYEOF'
+import sys
+with open(sys.argv[1], "w") as f:
+    f.write("t_s,x_m,y_m,z_m\n")
+    for k in range(0, 700 * 60 + 1):
+        t = k / 60
+        f.write(f"{t:.6f},0,{0.05 * t:.6f},1.2\n")
+PYEOF
+expect 0 '' "$fx" "$TMP/P01h" --study "$TMP/s/study.json" --subject P01 "${truth[@]}" -o "$TMP/h.csv"
+"$PY" - "$TMP/a.csv" "$TMP/h.csv" <<'PYEOF' || fail "head.csv was not used"
+import csv, sys
+read = lambda p: list(csv.DictReader(l for l in open(p) if not l.startswith("#")))
+a, h = read(sys.argv[1]), read(sys.argv[2])
+assert len(a) == len(h)
+assert all(abs(float(x["vy_mps"]) - float(z["vy_mps"]) - 0.05) < 1e-3 for x, z in zip(a, h))
+PYEOF
+checks=$((checks + 1))
+
+# Bad inputs: exit 65 (or 66 for a missing file) with file:line:column, never output.
+bad() {  # bad NAME: a copy of P01 to break
+  rm -rf "$TMP/$1"; cp -r "$P" "$TMP/$1"; echo "$TMP/$1"
+}
+echo "previous" > "$TMP/keep.csv"
+D=$(bad dup); sed -i '101{p}' "$D/robot.csv"
+expect 65 "$D/robot.csv:102:1: duplicate time stamp" "$fx" "$D" "${as_p01[@]}" -o "$TMP/keep.csv"
+check "a failed run leaves the old output" grep -qx previous "$TMP/keep.csv"
+D=$(bad unsorted); sed -i '101{h;d};102{G}' "$D/robot.csv"
+expect 65 "$D/robot.csv:102:1: time goes backwards" "$fx" "$D" "${as_p01[@]}"
+D=$(bad nan); sed -i '51s/,[^,]*$/,nan/' "$D/robot.csv"
+expect 65 "$D/robot.csv:51:[0-9]+: non-finite value 'nan'" "$fx" "$D" "${as_p01[@]}"
+D=$(bad text); sed -i '51s/^[^,]*/abc/' "$D/robot.csv"
+expect 65 "$D/robot.csv:51:1: not a number: 'abc'" "$fx" "$D" "${as_p01[@]}"
+D=$(bad column); sed -i '1s/y_m/why/' "$D/robot.csv"
+expect 65 "$D/robot.csv:1: missing column 'y_m'" "$fx" "$D" "${as_p01[@]}"
+D=$(bad fields); sed -i '7s/$/,1/' "$D/robot.csv"
+expect 65 "$D/robot.csv:7:[0-9]+: expected 4 fields, found 5" "$fx" "$D" "${as_p01[@]}"
+D=$(bad gap); sed -i '300,400d' "$D/robot.csv"
+expect 65 "$D/robot.csv:300:1: gap of 1.1[0-9]* s in the samples" "$fx" "$D" "${as_p01[@]}"
+expect 0 '' "$fx" "$D" "${as_p01[@]}" --max-gap 2
+D=$(bad events); sed -i '3s/^\([^,]*\),\([^,]*\),/\1,1,/' "$D/events.csv"
+expect 65 "$D/events.csv:3:[0-9]+: event starts before the previous one ends" "$fx" "$D" "${as_p01[@]}"
+D=$(bad norobot); rm "$D/robot.csv"
+expect 66 "$D/robot.csv: no such file" "$fx" "$D" "${as_p01[@]}"
+"$PY" -c "
+import sys
+with open(sys.argv[1], 'w') as f:
+    f.write('t_s,driver\n')
+    for k in range(1000): f.write(f'{5000 + k / 32},0.1\n')" "$TMP/late.csv"
+expect 65 'do not overlap in time' "$fx" "$P" --phasic "$TMP/late.csv"
+expect 65 "$P/truth.csv:1: missing column 'driver'" "$fx" "$P" --phasic "$P/truth.csv"
+expect 64 'give a participant folder, or both --robot and --events' "$fx" --phasic "$P/truth.csv"
+expect 64 'no head position' "$fx" --robot "$P/robot.csv" --events "$P/events.csv" "${truth[@]}"
+expect 64 'phasic' "$fx" "$P"
+# A phasic export without a time column needs its rate.
+cut -d, -f3 "$P/truth.csv" > "$TMP/notime.csv"
+expect 65 'no t_s column: give the sampling rate' "$fx" "$P" --phasic "$TMP/notime.csv" --phasic-column driver_true
+expect 0 '' "$fx" "$P" --phasic "$TMP/notime.csv" --phasic-column driver_true --phasic-rate 32 -o "$TMP/r.csv"
+check "a rate instead of t_s gives the same samples" cmp "$TMP/a.csv" "$TMP/r.csv"
+done_testing
