@@ -18,7 +18,8 @@ void default_path(std::string& path, const fs::path& folder, const char* name, b
 }  // namespace
 
 SessionInputs load_session(SessionPaths paths) {
-  const fs::path folder = paths.folder.empty() ? fs::path() : fs::path(paths.folder).lexically_normal();
+  fs::path folder = paths.folder.empty() ? fs::path() : fs::path(paths.folder).lexically_normal();
+  if (!folder.empty() && folder.filename().empty()) folder = folder.parent_path();  // "P01/"
   if (!folder.empty()) {
     std::error_code ec;
     if (!fs::is_directory(folder, ec)) throw io::Error(io::ExitCode::no_input, "no such participant folder", {paths.folder});

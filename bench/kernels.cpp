@@ -1,0 +1,89 @@
+// Library kernels: the per-participant costs behind vr-simulate and feature-extract.
+#include <benchmark/benchmark.h>
+
+#include "experiment/extract.hpp"
+#include "features/features.hpp"
+#include "io/csv.hpp"
+#include "signal/local_polynomial.hpp"
+#include "sim/participant.hpp"
+#include "sim/study.hpp"
+
+using namespace saferoute;
+
+namespace {
+
+const sim::SimulationParameters& parameters() {
+  static const sim::SimulationParameters p;
+  return p;
+}
+
+const sim::ParticipantRecording& recording() {
+  static const sim::ParticipantRecording r = [] {
+    const auto flights = sim::make_flights(parameters());
+    return sim::simulate_participant(parameters(), flights, 1, 0, "P01");
+  }();
+  return r;
+}
+
+experiment::SessionInputs session() {
+  const sim::ParticipantRecording& r = recording();
+  experiment::SessionInputs in;
+  in.subject = "P01";
+  in.robot.time = {"robot", r.robot_t_s, std::vector<std::size_t>(r.robot_t_s.size(), 0)};
+  in.robot.position_m = {r.robot_x_m, r.robot_y_m, r.robot_z_m};
+  for (const auto& e : r.events) in.events.push_back({e.flight, e.start_s, e.end_s});
+  in.head_position_m = parameters().scene.head_position_m;
+  in.phasic.time = {"truth", r.t_s, std::vector<std::size_t>(r.t_s.size(), 0)};
+  in.phasic.value = r.driver_true;
+  return in;
+}
+
+void BM_SimulateParticipant(benchmark::State& state) {
+  const auto flights = sim::make_flights(parameters());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(sim::simulate_participant(parameters(), flights, 1, 0, "P01"));
+  }
+}
+BENCHMARK(BM_SimulateParticipant)->Unit(benchmark::kMillisecond);
+
+void BM_ParseRobotCsv(benchmark::State& state) {
+  const std::string text = sim::robot_csv(recording());
+  for (auto _ : state) {
+    const io::CsvTable t = io::CsvTable::parse(text, "robot.csv");
+    benchmark::DoNotOptimize(t.numbers("x_m"));
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
+}
+BENCHMARK(BM_ParseRobotCsv)->Unit(benchmark::kMillisecond);
+
+void BM_LocalPolynomialFit(benchmark::State& state) {
+  // One axis of one participant's robot track at 90 Hz, onto a 10 Hz grid.
+  const sim::ParticipantRecording& r = recording();
+  std::vector<double> grid;
+  for (double t = r.robot_t_s.front(); t <= r.robot_t_s.back(); t += 0.1) grid.push_back(t);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(signal::local_polynomial_fit(r.robot_t_s, r.robot_x_m, grid));
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * grid.size()));
+}
+BENCHMARK(BM_LocalPolynomialFit)->Unit(benchmark::kMillisecond);
+
+void BM_ComputeFeatures(benchmark::State& state) {
+  features::Vec3<double> p{3.0, 10.0, 1.6}, v{0.0, -5.0, 0.0};
+  const features::Vec3<double> head{0.0, 0.0, 1.2};
+  for (auto _ : state) {
+    p[1] += 1e-9;
+    benchmark::DoNotOptimize(features::compute_features<double>(p, v, head));
+  }
+}
+BENCHMARK(BM_ComputeFeatures);
+
+void BM_ExtractSamples(benchmark::State& state) {
+  const experiment::SessionInputs in = session();
+  for (auto _ : state) benchmark::DoNotOptimize(experiment::extract_samples(in, {}));
+}
+BENCHMARK(BM_ExtractSamples)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
