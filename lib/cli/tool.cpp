@@ -12,7 +12,9 @@ namespace saferoute::cli {
 namespace {
 bool g_quiet = false;
 
-int code(io::ExitCode c) { return static_cast<int>(c); }
+int code(io::ExitCode c) {
+  return static_cast<int>(c);
+}
 
 int parse_failure(CLI::App& app, const CLI::ParseError& e) {
   if (e.get_exit_code() == 0) {  // --help, --version: print to stdout, succeed
@@ -31,7 +33,8 @@ void add_common_options(CLI::App& app, const std::string& footer) {
   app.footer(footer + (footer.empty() ? "" : "\n\n") +
              "Exit status: 0 success, 64 usage error, 65 bad input data, 66 input missing,\n"
              "74 read/write error, 70 internal error. Messages go to stderr as\n"
-             "'" + app.get_name() + ": file:line:column: what'; stdout carries data only.");
+             "'" +
+             app.get_name() + ": file:line:column: what'; stdout carries data only.");
 }
 
 CLI::Validator quiet(CLI::Validator validator) {
@@ -41,7 +44,10 @@ CLI::Validator quiet(CLI::Validator validator) {
 
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description) {
-  return app.add_option(name, value, description)->expected(3)->delimiter(',')->option_text("X,Y,Z");
+  return app.add_option(name, value, description)
+      ->expected(3)
+      ->delimiter(',')
+      ->option_text("X,Y,Z");
 }
 
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {

@@ -17,8 +17,8 @@ TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name) {
     if (i == 0) continue;
     const double prev = axis.t_s[i - 1], t = axis.t_s[i];
     if (t == prev) {
-      io::fail_data("duplicate time stamp " + name + " = " + table.cell(i, col) + " (also on line " +
-                        std::to_string(axis.line[i - 1]) + ")",
+      io::fail_data("duplicate time stamp " + name + " = " + table.cell(i, col) +
+                        " (also on line " + std::to_string(axis.line[i - 1]) + ")",
                     table.location(i, col));
     }
     if (t < prev) {
@@ -48,17 +48,20 @@ std::vector<Event> read_events(const std::string& path) {
   const std::size_t end_col = table.column_index("end_s");
   std::vector<Event> events;
   for (std::size_t i = 0; i < table.rows(); ++i) {
-    if (!(end[i] > start[i])) io::fail_data("event ends before it starts", table.location(i, end_col));
+    if (!(end[i] > start[i]))
+      io::fail_data("event ends before it starts", table.location(i, end_col));
     if (i > 0 && start[i] < end[i - 1]) {
-      io::fail_data("event starts before the previous one ends (events must be sorted and not overlap)",
-                    table.location(i, start_col));
+      io::fail_data(
+          "event starts before the previous one ends (events must be sorted and not overlap)",
+          table.location(i, start_col));
     }
     events.push_back({flights[i], start[i], end[i]});
   }
   return events;
 }
 
-Signal read_signal(const std::string& path, const std::string& column, std::optional<double> rate_hz) {
+Signal read_signal(const std::string& path, const std::string& column,
+                   std::optional<double> rate_hz) {
   const io::CsvTable table = io::CsvTable::read(path);
   Signal signal;
   signal.value = table.numbers(column);
@@ -85,9 +88,9 @@ void check_no_gap(const TimeAxis& axis, double max_gap_s, double from_s, double 
     // Only the part of the step inside the window counts: the pause before a flight is not
     // a gap in that flight.
     if (std::min(b, to_s) - std::max(a, from_s) > max_gap_s) {
-      io::fail_data("gap of " + io::format_fixed(b - a, 3) + " s in the samples (from t_s = " +
-                        io::format_fixed(a, 3) + "), more than the allowed " +
-                        io::format_fixed(max_gap_s, 3) + " s",
+      io::fail_data("gap of " + io::format_fixed(b - a, 3) +
+                        " s in the samples (from t_s = " + io::format_fixed(a, 3) +
+                        "), more than the allowed " + io::format_fixed(max_gap_s, 3) + " s",
                     axis.location(i));
     }
   }

@@ -9,7 +9,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void default_path(std::string& path, const fs::path& folder, const char* name, bool only_if_exists) {
+void default_path(std::string& path, const fs::path& folder, const char* name,
+                  bool only_if_exists) {
   if (!path.empty() || folder.empty()) return;
   const fs::path candidate = folder / name;
   if (!only_if_exists || io::file_exists(candidate.string())) path = candidate.string();
@@ -22,7 +23,8 @@ SessionInputs load_session(SessionPaths paths) {
   if (!folder.empty() && folder.filename().empty()) folder = folder.parent_path();  // "P01/"
   if (!folder.empty()) {
     std::error_code ec;
-    if (!fs::is_directory(folder, ec)) throw io::Error(io::ExitCode::no_input, "no such participant folder", {paths.folder});
+    if (!fs::is_directory(folder, ec))
+      throw io::Error(io::ExitCode::no_input, "no such participant folder", {paths.folder});
   }
   default_path(paths.robot, folder, "robot.csv", false);
   default_path(paths.events, folder, "events.csv", false);
@@ -32,8 +34,10 @@ SessionInputs load_session(SessionPaths paths) {
     io::fail_usage("give a participant folder, or both --robot and --events");
   }
   if (paths.subject.empty()) {
-    paths.subject = (folder.empty() ? fs::path(paths.robot).lexically_normal().parent_path() : folder)
-                        .filename().string();
+    paths.subject =
+        (folder.empty() ? fs::path(paths.robot).lexically_normal().parent_path() : folder)
+            .filename()
+            .string();
     if (paths.subject.empty()) io::fail_usage("cannot tell the subject id: give --subject");
   }
 

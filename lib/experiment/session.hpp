@@ -15,7 +15,7 @@ struct SessionPaths {
   std::string robot, events, head, study;
   std::string phasic;  // required; "-" for stdin
   std::string phasic_column = "driver";
-  std::optional<double> phasic_rate_hz;    // when the phasic file has no t_s column
+  std::optional<double> phasic_rate_hz;     // when the phasic file has no t_s column
   std::optional<Position> head_position_m;  // fixed head position instead of study.json
   std::string subject;
 };

@@ -5,7 +5,8 @@
 namespace saferoute::experiment {
 namespace {
 
-Position read_position(const io::Json& value, const std::string& source, const std::string& pointer) {
+Position read_position(const io::Json& value, const std::string& source,
+                       const std::string& pointer) {
   if (!value.is_array() || value.size() != 3) {
     io::fail_data("'" + pointer + "' must be an array of three numbers (m)", {source});
   }
@@ -24,23 +25,27 @@ Position read_position(const io::Json& value, const std::string& source, const s
 StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
   if (!doc.is_object()) io::fail_data("study must be a JSON object", {source});
   const io::Json& format = io::require_member(doc, "format", source);
-  if (format != kStudyFormat) io::fail_data("'/format' must be \"" + std::string(kStudyFormat) + "\"", {source});
+  if (format != kStudyFormat)
+    io::fail_data("'/format' must be \"" + std::string(kStudyFormat) + "\"", {source});
   const double version = io::require_number(doc, "format_version", source);
   if (version != kStudyFormatVersion) {
-    io::fail_data("unsupported '/format_version' " + doc["format_version"].dump() + " (this is version " +
-                      std::to_string(kStudyFormatVersion) + ")",
+    io::fail_data("unsupported '/format_version' " + doc["format_version"].dump() +
+                      " (this is version " + std::to_string(kStudyFormatVersion) + ")",
                   {source});
   }
   StudyInfo study;
   study.description = doc.value("description", "");
   const io::Json& scene = io::require_member(doc, "scene", source);
-  study.head_position_m = read_position(io::require_member(scene, "head_position_m", source, "/scene"),
-                                        source, "/scene/head_position_m");
+  study.head_position_m =
+      read_position(io::require_member(scene, "head_position_m", source, "/scene"), source,
+                    "/scene/head_position_m");
   if (scene.contains("flight_altitude_m")) {
     study.flight_altitude_m = io::require_number(scene, "flight_altitude_m", source, "/scene");
   }
-  if (doc.contains("eda_rate_hz")) study.eda_rate_hz = io::require_number(doc, "eda_rate_hz", source);
-  if (doc.contains("robot_rate_hz")) study.robot_rate_hz = io::require_number(doc, "robot_rate_hz", source);
+  if (doc.contains("eda_rate_hz"))
+    study.eda_rate_hz = io::require_number(doc, "eda_rate_hz", source);
+  if (doc.contains("robot_rate_hz"))
+    study.robot_rate_hz = io::require_number(doc, "robot_rate_hz", source);
   const io::Json& list = io::require_member(doc, "participants", source);
   if (!list.is_array()) io::fail_data("'/participants' must be an array", {source});
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -52,7 +57,8 @@ StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
     }
     ParticipantInfo info{id.get<std::string>(), std::nullopt};
     if (list[i].contains("head_position_m")) {
-      info.head_position_m = read_position(list[i]["head_position_m"], source, pointer + "/head_position_m");
+      info.head_position_m =
+          read_position(list[i]["head_position_m"], source, pointer + "/head_position_m");
     }
     study.participants.push_back(std::move(info));
   }
@@ -71,8 +77,9 @@ io::Json study_to_json(const StudyInfo& study) {
   doc["description"] = study.description;
   doc["scene"] = {{"head_position_m", study.head_position_m},
                   {"flight_altitude_m", study.flight_altitude_m},
-                  {"frame", "x forward (along the forward road), y left, z up; origin at the "
-                            "junction on the ground; metres"}};
+                  {"frame",
+                   "x forward (along the forward road), y left, z up; origin at the "
+                   "junction on the ground; metres"}};
   if (study.eda_rate_hz > 0) doc["eda_rate_hz"] = study.eda_rate_hz;
   if (study.robot_rate_hz > 0) doc["robot_rate_hz"] = study.robot_rate_hz;
   doc["participants"] = io::Json::array();

@@ -26,7 +26,7 @@ struct StudyInfo {
   std::string description;
   Position head_position_m{0.0, 0.0, 1.2};  // seated participant, world frame (m)
   double flight_altitude_m = 1.6;
-  double eda_rate_hz = 0.0;    // nominal rates, for information; files carry their own t_s
+  double eda_rate_hz = 0.0;  // nominal rates, for information; files carry their own t_s
   double robot_rate_hz = 0.0;
   std::vector<ParticipantInfo> participants;
   io::Json simulation;  // null for a real study

@@ -16,7 +16,9 @@ struct Field {
   std::uint32_t column;  // 1-based
 };
 
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t';
+}
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
@@ -63,7 +65,7 @@ std::vector<Field> split_line(std::string_view line, const std::string& source,
     }
     fields.push_back(std::move(field));
     if (pos >= line.size()) break;
-    ++pos;  // skip the comma
+    ++pos;                     // skip the comma
     if (pos == line.size()) {  // trailing comma: one more, empty field
       fields.push_back({{}, static_cast<std::uint32_t>(pos + 1)});
       break;
@@ -95,9 +97,11 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
     std::vector<Field> fields = split_line(line, table.source_, line_no);
     if (!have_header) {
       for (const Field& f : fields) {
-        if (f.text.empty()) fail_data("empty column name in header", {table.source_, line_no, f.column});
+        if (f.text.empty())
+          fail_data("empty column name in header", {table.source_, line_no, f.column});
         if (std::count(table.header_.begin(), table.header_.end(), f.text) > 0) {
-          fail_data("duplicate column '" + f.text + "' in header", {table.source_, line_no, f.column});
+          fail_data("duplicate column '" + f.text + "' in header",
+                    {table.source_, line_no, f.column});
         }
         table.header_.push_back(f.text);
       }
@@ -162,8 +166,10 @@ double parse_number(std::string_view field, const Location& where, bool allow_no
   const char* last = field.data() + field.size();
   if (*first == '+') ++first;  // from_chars does not take a leading '+'
   const auto [end, ec] = std::from_chars(first, last, value);
-  if (ec == std::errc::result_out_of_range) fail_data("number out of range: '" + std::string(field) + "'", where);
-  if (ec != std::errc() || end != last) fail_data("not a number: '" + std::string(field) + "'", where);
+  if (ec == std::errc::result_out_of_range)
+    fail_data("number out of range: '" + std::string(field) + "'", where);
+  if (ec != std::errc() || end != last)
+    fail_data("not a number: '" + std::string(field) + "'", where);
   if (!allow_non_finite && !std::isfinite(value)) {
     fail_data("non-finite value '" + std::string(field) + "'", where);
   }

@@ -50,9 +50,9 @@ class CsvTable {
   std::string source_;
   std::vector<std::string> header_;
   std::size_t header_line_ = 0;
-  std::vector<std::string> cells_;           // row-major, rows() * columns()
-  std::vector<std::size_t> row_line_;        // 1-based input line of each row
-  std::vector<std::uint32_t> cell_column_;   // 1-based character column of each cell
+  std::vector<std::string> cells_;          // row-major, rows() * columns()
+  std::vector<std::size_t> row_line_;       // 1-based input line of each row
+  std::vector<std::uint32_t> cell_column_;  // 1-based character column of each cell
 };
 
 // Parses a whole field as a double; Error(data) at `where` if it is not one.

@@ -22,6 +22,8 @@ void fail_data(const std::string& message, Location where) {
   throw Error(ExitCode::data, message, std::move(where));
 }
 
-void fail_usage(const std::string& message) { throw Error(ExitCode::usage, message); }
+void fail_usage(const std::string& message) {
+  throw Error(ExitCode::usage, message);
+}
 
 }  // namespace saferoute::io

@@ -8,7 +8,8 @@ namespace saferoute::io {
 
 namespace {
 // nlohmann reports a byte offset; people want a line and a column.
-Location offset_to_location(const std::string& text, std::size_t offset, const std::string& source) {
+Location offset_to_location(const std::string& text, std::size_t offset,
+                            const std::string& source) {
   std::size_t line = 1, column = 1;
   for (std::size_t i = 0; i + 1 < offset && i < text.size(); ++i) {
     if (text[i] == '\n') {
@@ -33,7 +34,9 @@ Json parse_json(const std::string& text, const std::string& source) {
   }
 }
 
-Json read_json(const std::string& path) { return parse_json(read_text(path), display_name(path)); }
+Json read_json(const std::string& path) {
+  return parse_json(read_text(path), display_name(path));
+}
 
 void write_json(const std::string& path, const Json& document) {
   write_text(path, document.dump(2) + "\n");

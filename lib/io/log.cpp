@@ -12,14 +12,24 @@ void emit(std::string_view prefix, std::string_view message) {
 }
 }  // namespace
 
-void set_program_name(std::string_view name) { g_program = std::string(name); }
-const std::string& program_name() { return g_program; }
-void set_quiet(bool quiet) { g_quiet = quiet; }
+void set_program_name(std::string_view name) {
+  g_program = std::string(name);
+}
+const std::string& program_name() {
+  return g_program;
+}
+void set_quiet(bool quiet) {
+  g_quiet = quiet;
+}
 
 void info(std::string_view message) {
   if (!g_quiet) emit("", message);
 }
-void warn(std::string_view message) { emit("warning: ", message); }
-void error(std::string_view message) { emit("", message); }
+void warn(std::string_view message) {
+  emit("warning: ", message);
+}
+void error(std::string_view message) {
+  emit("", message);
+}
 
 }  // namespace saferoute::io

@@ -10,7 +10,8 @@ namespace {
 
 // The half-width to use at q: the requested one, or, in a gap, the distance to the
 // farthest of the `needed` samples nearest to q.
-double window_half_width(std::span<const double> t, double q, double half_window, std::size_t needed) {
+double window_half_width(std::span<const double> t, double q, double half_window,
+                         std::size_t needed) {
   const auto in_window = std::upper_bound(t.begin(), t.end(), q + half_window) -
                          std::lower_bound(t.begin(), t.end(), q - half_window);
   if (static_cast<std::size_t>(in_window) >= needed) return half_window;

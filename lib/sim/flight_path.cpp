@@ -13,9 +13,15 @@ constexpr double kProfileStep_m = 0.05;  // arc-length resolution of the speed p
 Vec2 add(const Vec2& a, const Vec2& b, double scale = 1.0) {
   return {a[0] + scale * b[0], a[1] + scale * b[1]};
 }
-double dot(const Vec2& a, const Vec2& b) { return a[0] * b[0] + a[1] * b[1]; }
-double cross(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
-double norm(const Vec2& a) { return std::sqrt(dot(a, a)); }
+double dot(const Vec2& a, const Vec2& b) {
+  return a[0] * b[0] + a[1] * b[1];
+}
+double cross(const Vec2& a, const Vec2& b) {
+  return a[0] * b[1] - a[1] * b[0];
+}
+double norm(const Vec2& a) {
+  return std::sqrt(dot(a, a));
+}
 
 Vec2 unit(const Vec2& a) {
   const double n = norm(a);
@@ -36,7 +42,8 @@ FlightPath::FlightPath(const RouteSpec& route, const MotionLimits& limits)
   const Vec2& c = route.pass_point_m;
   const Vec2 d_in = {-u_in[0], -u_in[1]};  // heading while flying in
   const double deflection = std::acos(std::clamp(dot(d_in, u_out), -1.0, 1.0));
-  if (deflection > 0.99 * M_PI) throw std::invalid_argument("flight path: route turns back on itself");
+  if (deflection > 0.99 * M_PI)
+    throw std::invalid_argument("flight path: route turns back on itself");
   const bool straight = deflection < 1e-9 || route.corner_radius_m <= 0.0;
   const double tangent_length = straight ? 0.0 : route.corner_radius_m * std::tan(deflection / 2);
   if (tangent_length >= route.road_length_m) {
@@ -50,8 +57,8 @@ FlightPath::FlightPath(const RouteSpec& route, const MotionLimits& limits)
     const double turn = cross(d_in, u_out) > 0 ? 1.0 : -1.0;
     const Vec2 left_normal = {-d_in[1], d_in[0]};
     const Vec2 centre = add(p1, left_normal, turn * route.corner_radius_m);
-    segments_.push_back({p1, d_in, route.corner_radius_m * deflection, centre,
-                         route.corner_radius_m, turn});
+    segments_.push_back(
+        {p1, d_in, route.corner_radius_m * deflection, centre, route.corner_radius_m, turn});
   }
   segments_.push_back({p2, u_out, route.road_length_m - tangent_length, {0, 0}, 0.0, 0.0});
   for (const Segment& seg : segments_) length_ += seg.length;
@@ -69,7 +76,8 @@ FlightPath::FlightPath(const RouteSpec& route, const MotionLimits& limits)
     double cap = limits.cruise_speed_mps;
     for (const Segment& seg : segments_) {
       if (along <= seg.length + 1e-12) {
-        if (seg.radius > 0) cap = std::min(cap, std::sqrt(limits.max_lateral_accel_mps2 * seg.radius));
+        if (seg.radius > 0)
+          cap = std::min(cap, std::sqrt(limits.max_lateral_accel_mps2 * seg.radius));
         break;
       }
       along -= seg.length;
@@ -77,8 +85,10 @@ FlightPath::FlightPath(const RouteSpec& route, const MotionLimits& limits)
     v_[i] = cap;
   }
   const double two_a_ds = 2.0 * limits.max_accel_mps2 * ds;
-  for (std::size_t i = 1; i < n; ++i) v_[i] = std::min(v_[i], std::sqrt(v_[i - 1] * v_[i - 1] + two_a_ds));
-  for (std::size_t i = n - 1; i-- > 0;) v_[i] = std::min(v_[i], std::sqrt(v_[i + 1] * v_[i + 1] + two_a_ds));
+  for (std::size_t i = 1; i < n; ++i)
+    v_[i] = std::min(v_[i], std::sqrt(v_[i - 1] * v_[i - 1] + two_a_ds));
+  for (std::size_t i = n - 1; i-- > 0;)
+    v_[i] = std::min(v_[i], std::sqrt(v_[i + 1] * v_[i + 1] + two_a_ds));
   time_.assign(n, 0.0);
   for (std::size_t i = 1; i < n; ++i) time_[i] = time_[i - 1] + 2.0 * ds / (v_[i - 1] + v_[i]);
 }
@@ -98,7 +108,8 @@ FlightPath::PathPoint FlightPath::point_at(double s) const {
 RobotState FlightPath::state_at(double t) const {
   t = std::clamp(t, 0.0, time_.back());
   const auto it = std::upper_bound(time_.begin(), time_.end(), t);
-  const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(it - time_.begin()), time_.size() - 1) - 1;
+  const std::size_t i =
+      std::min<std::size_t>(static_cast<std::size_t>(it - time_.begin()), time_.size() - 1) - 1;
   // Constant acceleration over [s_i, s_i+1], since v^2 is linear in s there.
   const double ds = s_[i + 1] - s_[i];
   const double accel = (v_[i + 1] * v_[i + 1] - v_[i] * v_[i]) / (2.0 * ds);
@@ -106,14 +117,17 @@ RobotState FlightPath::state_at(double t) const {
   const double s = std::min(s_[i] + v_[i] * dt + 0.5 * accel * dt * dt, s_[i + 1]);
   const double speed = v_[i] + accel * dt;
   const PathPoint at = point_at(s);
-  return {{at.point[0], at.point[1], altitude_}, {speed * at.tangent[0], speed * at.tangent[1], 0.0}, speed};
+  return {{at.point[0], at.point[1], altitude_},
+          {speed * at.tangent[0], speed * at.tangent[1], 0.0},
+          speed};
 }
 
 double FlightPath::closest_distance_m(const Vec3& p) const {
   double best = std::numeric_limits<double>::infinity();
   const auto steps = static_cast<std::size_t>(std::ceil(length_ / 0.01));
   for (std::size_t k = 0; k <= steps; ++k) {
-    const Vec2 point = point_at(length_ * static_cast<double>(k) / static_cast<double>(steps)).point;
+    const Vec2 point =
+        point_at(length_ * static_cast<double>(k) / static_cast<double>(steps)).point;
     const double dx = point[0] - p[0], dy = point[1] - p[1], dz = altitude_ - p[2];
     best = std::min(best, std::sqrt(dx * dx + dy * dy + dz * dz));
   }

@@ -49,9 +49,9 @@ class FlightPath {
     Vec2 start;
     Vec2 direction;  // unit tangent at start
     double length;
-    Vec2 centre;     // arcs only
-    double radius;   // 0 for a line
-    double turn;     // +1 counter-clockwise, -1 clockwise (arcs)
+    Vec2 centre;    // arcs only
+    double radius;  // 0 for a line
+    double turn;    // +1 counter-clockwise, -1 clockwise (arcs)
   };
   struct PathPoint {
     Vec2 point;

@@ -57,7 +57,8 @@ void reject_unknown(const io::Json& given, const io::Json& known, const std::str
                     const std::string& pointer) {
   if (given.is_object() && known.is_object()) {
     for (const auto& [key, value] : given.items()) {
-      if (!known.contains(key)) io::fail_data("unknown parameter '" + pointer + "/" + key + "'", {source});
+      if (!known.contains(key))
+        io::fail_data("unknown parameter '" + pointer + "/" + key + "'", {source});
       reject_unknown(value, known[key], source, pointer + "/" + key);
     }
   } else if (given.is_array() && known.is_array()) {
@@ -81,7 +82,8 @@ std::array<double, 2> road_direction(const std::string& road, const std::string&
 }
 
 SimulationParameters parameters_from_json(const io::Json& overrides, const std::string& source) {
-  if (!overrides.is_object()) io::fail_data("simulation parameters must be a JSON object", {source});
+  if (!overrides.is_object())
+    io::fail_data("simulation parameters must be a JSON object", {source});
   io::Json merged = to_json(SimulationParameters{});
   merged.merge_patch(overrides);
   SimulationParameters p;
@@ -96,10 +98,15 @@ SimulationParameters parameters_from_json(const io::Json& overrides, const std::
 }
 
 void validate(const SimulationParameters& p, const std::string& source) {
-  const auto positive = [&](double v, const char* name) { require(v > 0 && std::isfinite(v), std::string(name) + " must be > 0", source); };
-  const auto non_negative = [&](double v, const char* name) { require(v >= 0 && std::isfinite(v), std::string(name) + " must be >= 0", source); };
+  const auto positive = [&](double v, const char* name) {
+    require(v > 0 && std::isfinite(v), std::string(name) + " must be > 0", source);
+  };
+  const auto non_negative = [&](double v, const char* name) {
+    require(v >= 0 && std::isfinite(v), std::string(name) + " must be >= 0", source);
+  };
   positive(p.scene.road_length_m, "scene.road_length_m");
-  require(p.scene.road_length_m >= 60.0, "scene.road_length_m must be >= 60 (flights start out of sight)", source);
+  require(p.scene.road_length_m >= 60.0,
+          "scene.road_length_m must be >= 60 (flights start out of sight)", source);
   require(p.routes.size() == 3, "routes must list exactly three routes (six flights)", source);
   for (const RouteParameters& r : p.routes) {
     const auto a = road_direction(r.from, source);
@@ -113,17 +120,21 @@ void validate(const SimulationParameters& p, const std::string& source) {
   positive(p.motion.max_lateral_accel_mps2, "motion.max_lateral_accel_mps2");
   non_negative(p.timeline.baseline_s, "timeline.baseline_s");
   non_negative(p.timeline.pause_min_s, "timeline.pause_min_s");
-  require(p.timeline.pause_max_s >= p.timeline.pause_min_s, "timeline.pause_max_s must be >= pause_min_s", source);
+  require(p.timeline.pause_max_s >= p.timeline.pause_min_s,
+          "timeline.pause_max_s must be >= pause_min_s", source);
   non_negative(p.timeline.tail_s, "timeline.tail_s");
   positive(p.tracking.robot_rate_hz, "tracking.robot_rate_hz");
   non_negative(p.tracking.position_noise_m, "tracking.position_noise_m");
-  require(p.eda.rate_hz >= 1.0 && p.eda.rate_hz <= 10000.0, "eda.rate_hz must be in [1, 10000]", source);
+  require(p.eda.rate_hz >= 1.0 && p.eda.rate_hz <= 10000.0, "eda.rate_hz must be in [1, 10000]",
+          source);
   positive(p.eda.tau_rise_s, "eda.tau_rise_s");
-  require(p.eda.tau_decay_s > p.eda.tau_rise_s, "eda.tau_decay_s must exceed eda.tau_rise_s", source);
+  require(p.eda.tau_decay_s > p.eda.tau_rise_s, "eda.tau_decay_s must exceed eda.tau_rise_s",
+          source);
   non_negative(p.eda.noise_uS, "eda.noise_uS");
   non_negative(p.eda.quantum_uS, "eda.quantum_uS");
   positive(p.eda.tonic_min_uS, "eda.tonic_min_uS");
-  require(p.eda.tonic_max_uS >= p.eda.tonic_min_uS, "eda.tonic_max_uS must be >= tonic_min_uS", source);
+  require(p.eda.tonic_max_uS >= p.eda.tonic_min_uS, "eda.tonic_max_uS must be >= tonic_min_uS",
+          source);
   non_negative(p.eda.tonic_drift_sd_uS, "eda.tonic_drift_sd_uS");
   positive(p.eda.tonic_drift_time_constant_s, "eda.tonic_drift_time_constant_s");
   non_negative(p.eda.tonic_trend_sd_uS_per_min, "eda.tonic_trend_sd_uS_per_min");

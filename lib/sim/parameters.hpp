@@ -49,19 +49,20 @@ struct TrackingParameters {
 
 struct EdaParameters {
   double rate_hz = 32.0;
-  double tau_rise_s = 0.75;   // Bateman impulse response: e^(-t/decay) - e^(-t/rise)
+  double tau_rise_s = 0.75;  // Bateman impulse response: e^(-t/decay) - e^(-t/rise)
   double tau_decay_s = 2.0;
   double noise_uS = 0.003;    // s.d. of white sensor noise
   double quantum_uS = 0.001;  // ADC resolution; 0 for none
   double tonic_min_uS = 2.0;  // participant's tonic level ~ U(min, max)
   double tonic_max_uS = 8.0;
-  double tonic_drift_sd_uS = 0.3;         // slow Ornstein-Uhlenbeck wander of the tonic level
+  double tonic_drift_sd_uS = 0.3;  // slow Ornstein-Uhlenbeck wander of the tonic level
   double tonic_drift_time_constant_s = 60.0;
   double tonic_trend_sd_uS_per_min = 0.05;  // per-participant linear trend ~ N(0, sd)
 };
 
 // The ground-truth arousal response while the participant attends to the robot:
-//   arousal(t) = offset + gain * exp(-d / distance_scale) * (1 + approach_gain * max(0, -ddot) / approach_speed_scale)
+//   arousal(t) = offset + gain * exp(-d / distance_scale) * (1 + approach_gain * max(0, -ddot) /
+//   approach_speed_scale)
 // evaluated on the robot's state at t - latency (0 while no robot is in the scene).
 struct ResponseParameters {
   double distance_scale_m = 8.0;

@@ -13,8 +13,16 @@ namespace {
 
 // Independent random streams per participant, so that changing how one part draws does
 // not reshuffle the others.
-enum Stream : std::uint64_t { kDraws = 1, kOrder, kAttention, kResponseNoise, kDistraction, kTonic,
-                              kSensor, kTracking };
+enum Stream : std::uint64_t {
+  kDraws = 1,
+  kOrder,
+  kAttention,
+  kResponseNoise,
+  kDistraction,
+  kTonic,
+  kSensor,
+  kTracking
+};
 
 // The internal simulation step: an integer fraction of the EDA period, at least 128 Hz,
 // so that SCR pulses are resolved whatever the output rate.
@@ -22,7 +30,8 @@ std::size_t substeps(double eda_rate_hz) {
   return static_cast<std::size_t>(std::max(1.0, std::ceil(128.0 / eda_rate_hz)));
 }
 
-std::vector<FlightEvent> make_timeline(const SimulationParameters& p, const std::vector<Flight>& flights,
+std::vector<FlightEvent> make_timeline(const SimulationParameters& p,
+                                       const std::vector<Flight>& flights,
                                        std::vector<std::size_t>& order, Rng& rng) {
   order.resize(flights.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -39,7 +48,8 @@ std::vector<FlightEvent> make_timeline(const SimulationParameters& p, const std:
 }
 
 // The robot's state at time t, if one is in the scene.
-const Flight* active_flight(const std::vector<Flight>& flights, const std::vector<std::size_t>& order,
+const Flight* active_flight(const std::vector<Flight>& flights,
+                            const std::vector<std::size_t>& order,
                             const std::vector<FlightEvent>& events, double t, double& t_in_flight) {
   for (std::size_t k = 0; k < events.size(); ++k) {
     if (t >= events[k].start_s && t <= events[k].end_s) {
@@ -62,7 +72,11 @@ std::vector<Flight> make_flights(const SimulationParameters& p) {
   for (const RouteParameters& r : p.routes) {
     const auto from = road_direction(r.from, "parameters");
     const auto to = road_direction(r.to, "parameters");
-    RouteSpec there{from, to, r.pass_point_m, r.corner_radius_m, p.scene.road_length_m,
+    RouteSpec there{from,
+                    to,
+                    r.pass_point_m,
+                    r.corner_radius_m,
+                    p.scene.road_length_m,
                     p.scene.flight_altitude_m};
     RouteSpec back = there;
     std::swap(back.entry_direction, back.exit_direction);
@@ -88,7 +102,8 @@ ParticipantRecording simulate_participant(const SimulationParameters& p,
   const std::uint64_t seed = derive_seed(study_seed, index);
   ParticipantRecording rec;
   Rng draws(derive_seed(seed, kDraws));
-  rec.draws = {id, seed,
+  rec.draws = {id,
+               seed,
                draws.lognormal(p.response.gain_median_uS_per_s, p.response.gain_log_sd),
                draws.uniform(0.0, p.response.offset_max_uS_per_s),
                draws.uniform(p.eda.tonic_min_uS, p.eda.tonic_max_uS),
@@ -109,24 +124,26 @@ ParticipantRecording simulate_participant(const SimulationParameters& p,
   const std::vector<double> response_noise = ornstein_uhlenbeck(
       n, dt, p.response.noise_sd_uS_per_s, p.response.noise_time_constant_s, noise_rng);
   const std::vector<double> distraction = distraction_source(n, dt, p.distraction, distraction_rng);
-  const std::vector<double> drift = ornstein_uhlenbeck(n, dt, p.eda.tonic_drift_sd_uS,
-                                                       p.eda.tonic_drift_time_constant_s, tonic_rng);
+  const std::vector<double> drift = ornstein_uhlenbeck(
+      n, dt, p.eda.tonic_drift_sd_uS, p.eda.tonic_drift_time_constant_s, tonic_rng);
   std::vector<double> arousal(n), driver(n), tonic(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double t = dt * static_cast<double>(i);
     double t_in = 0.0, response = 0.0;
-    if (const Flight* f = active_flight(flights, order, rec.events, t - p.response.latency_s, t_in)) {
+    if (const Flight* f =
+            active_flight(flights, order, rec.events, t - p.response.latency_s, t_in)) {
       const RobotState s = f->path.state_at(t_in);
-      const auto x = features::compute_features<double>(s.position_m, s.velocity_mps,
-                                                        p.scene.head_position_m);
+      const auto x =
+          features::compute_features<double>(s.position_m, s.velocity_mps, p.scene.head_position_m);
       response = robot_response(x[features::kD], x[features::kDdot], p.response);
     }
     arousal[i] = rec.draws.response_offset_uS_per_s + rec.draws.response_gain_uS_per_s * response;
     driver[i] = attentive[i] ? std::max(0.0, arousal[i] + response_noise[i]) : distraction[i];
-    tonic[i] = std::max(0.5, rec.draws.tonic_level_uS + drift[i] +
-                                 rec.draws.tonic_trend_uS_per_min * t / 60.0);
+    tonic[i] = std::max(
+        0.5, rec.draws.tonic_level_uS + drift[i] + rec.draws.tonic_trend_uS_per_min * t / 60.0);
   }
-  const std::vector<double> phasic = bateman_convolve(driver, dt, p.eda.tau_rise_s, p.eda.tau_decay_s);
+  const std::vector<double> phasic =
+      bateman_convolve(driver, dt, p.eda.tau_rise_s, p.eda.tau_decay_s);
 
   // Recorded at the EDA rate: SC with sensor noise and quantisation; the truth beside it.
   Rng sensor_rng(derive_seed(seed, kSensor));

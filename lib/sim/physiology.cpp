@@ -6,8 +6,8 @@
 
 namespace saferoute::sim {
 
-std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s, const AttentionParameters& p,
-                                             Rng& rng) {
+std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s,
+                                             const AttentionParameters& p, Rng& rng) {
   std::vector<std::uint8_t> state(n);
   const double p_attentive = p.mean_attentive_s / (p.mean_attentive_s + p.mean_distracted_s);
   std::uint8_t current = rng.uniform() < p_attentive ? 1 : 0;
@@ -24,7 +24,8 @@ std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s, const A
   return state;
 }
 
-std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s, Rng& rng) {
+std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s,
+                                       Rng& rng) {
   std::vector<double> x(n);
   const double a = std::exp(-dt_s / tau_s);
   const double innovation = sd * std::sqrt(1.0 - a * a);

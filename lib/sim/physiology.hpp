@@ -13,12 +13,13 @@ namespace saferoute::sim {
 // Attention as a continuous-time Markov chain sampled every dt: 1 = attentive,
 // 0 = distracted. Dwell times are exponential with the given means; the first state is
 // drawn from the stationary distribution.
-std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s, const AttentionParameters& p,
-                                             Rng& rng);
+std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s,
+                                             const AttentionParameters& p, Rng& rng);
 
 // Ornstein-Uhlenbeck noise with stationary s.d. `sd` and time constant `tau_s` (exact
 // discretisation), starting from its stationary distribution.
-std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s, Rng& rng);
+std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s,
+                                       Rng& rng);
 
 // The distracted random source: floor + |noise| + Gaussian SCR pulses (Poisson onsets).
 std::vector<double> distraction_source(std::size_t n, double dt_s, const DistractionParameters& p,

@@ -12,9 +12,13 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
   return z ^ (z >> 31);
 }
 
-double Rng::uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+double Rng::uniform() {
+  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+}
 
-double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+double Rng::uniform(double lo, double hi) {
+  return lo + (hi - lo) * uniform();
+}
 
 double Rng::normal() {
   if (has_spare_) {
@@ -30,8 +34,12 @@ double Rng::normal() {
   return radius * std::cos(angle);
 }
 
-double Rng::exponential(double mean) { return -mean * std::log(1.0 - uniform()); }
+double Rng::exponential(double mean) {
+  return -mean * std::log(1.0 - uniform());
+}
 
-double Rng::lognormal(double median, double log_sd) { return median * std::exp(log_sd * normal()); }
+double Rng::lognormal(double median, double log_sd) {
+  return median * std::exp(log_sd * normal());
+}
 
 }  // namespace saferoute::sim

@@ -16,11 +16,11 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed) : engine_(seed) {}
 
-  double uniform();                         // [0, 1), 53 random bits
-  double uniform(double lo, double hi);     // [lo, hi)
-  double normal();                          // N(0, 1), Box-Muller
+  double uniform();                      // [0, 1), 53 random bits
+  double uniform(double lo, double hi);  // [lo, hi)
+  double normal();                       // N(0, 1), Box-Muller
   double normal(double mean, double sd) { return mean + sd * normal(); }
-  double exponential(double mean);          // mean > 0
+  double exponential(double mean);  // mean > 0
   double lognormal(double median, double log_sd);
   // Fisher-Yates shuffle of [first, last).
   template <typename It>

@@ -4,10 +4,10 @@
 
 #include <filesystem>
 
-#include "io/version.hpp"
 #include "experiment/study.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/version.hpp"
 
 namespace saferoute::sim {
 namespace fs = std::filesystem;
@@ -16,18 +16,20 @@ io::Json simulated_study_json(const StudyOptions& o, const std::vector<Flight>& 
                               const std::vector<ParticipantDraws>& draws) {
   const SimulationParameters& p = o.parameters;
   experiment::StudyInfo info;
-  info.description = "Simulated VR study: a seated participant at a three-way intersection watches "
-                     "six drone flights (vr-simulate).";
+  info.description =
+      "Simulated VR study: a seated participant at a three-way intersection watches "
+      "six drone flights (vr-simulate).";
   info.head_position_m = p.scene.head_position_m;
   info.flight_altitude_m = p.scene.flight_altitude_m;
   info.eda_rate_hz = p.eda.rate_hz;
   info.robot_rate_hz = p.tracking.robot_rate_hz;
   io::Json flight_list = io::Json::array();
   for (const Flight& f : flights) {
-    flight_list.push_back({{"id", f.id},
-                           {"duration_s", f.path.duration_s()},
-                           {"length_m", f.path.length_m()},
-                           {"closest_distance_m", f.path.closest_distance_m(p.scene.head_position_m)}});
+    flight_list.push_back(
+        {{"id", f.id},
+         {"duration_s", f.path.duration_s()},
+         {"length_m", f.path.length_m()},
+         {"closest_distance_m", f.path.closest_distance_m(p.scene.head_position_m)}});
   }
   io::Json people = io::Json::array();
   for (const ParticipantDraws& d : draws) {
@@ -76,8 +78,8 @@ std::string events_csv(const ParticipantRecording& r) {
 }
 
 std::string truth_csv(const ParticipantRecording& r) {
-  io::CsvWriter w({{"t_s", 6}, {"attentive", 0}, {"driver_true", 6}, {"tonic_true", 5},
-                   {"arousal_true", 6}});
+  io::CsvWriter w(
+      {{"t_s", 6}, {"attentive", 0}, {"driver_true", 6}, {"tonic_true", 5}, {"arousal_true", 6}});
   for (std::size_t i = 0; i < r.t_s.size(); ++i) {
     w.add(r.t_s[i]).add(static_cast<int>(r.attentive[i])).add(r.driver_true[i]);
     w.add(r.tonic_true[i]).add(r.arousal_true[i]);
@@ -101,7 +103,8 @@ struct TemporaryFolder {
 void make_folder(const fs::path& path) {
   std::error_code ec;
   fs::create_directories(path, ec);
-  if (ec) throw io::Error(io::ExitCode::io, "cannot create folder: " + ec.message(), {path.string()});
+  if (ec)
+    throw io::Error(io::ExitCode::io, "cannot create folder: " + ec.message(), {path.string()});
 }
 
 }  // namespace
@@ -111,7 +114,8 @@ void write_simulated_study(const std::string& folder, const StudyOptions& o, boo
   const fs::path target = fs::path(folder).lexically_normal();
   std::error_code ec;
   if (fs::exists(target, ec) && !replace) {
-    throw io::Error(io::ExitCode::usage, "output folder exists (use --force to replace it)", {folder});
+    throw io::Error(io::ExitCode::usage, "output folder exists (use --force to replace it)",
+                    {folder});
   }
   if (!target.parent_path().empty()) make_folder(target.parent_path());
   TemporaryFolder tmp{fs::path(target.string() + ".tmp." + std::to_string(::getpid()))};
@@ -137,7 +141,8 @@ void write_simulated_study(const std::string& folder, const StudyOptions& o, boo
   if (fs::exists(target, ec)) fs::remove_all(target, ec);
   if (ec) throw io::Error(io::ExitCode::io, "cannot replace folder: " + ec.message(), {folder});
   fs::rename(tmp.path, target, ec);
-  if (ec) throw io::Error(io::ExitCode::io, "cannot move folder into place: " + ec.message(), {folder});
+  if (ec)
+    throw io::Error(io::ExitCode::io, "cannot move folder into place: " + ec.message(), {folder});
   tmp.keep = true;
 }
 

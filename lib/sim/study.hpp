@@ -30,7 +30,8 @@ std::string truth_csv(const ParticipantRecording& r);
 // Simulates and writes the study to `folder`. The folder appears complete or not at all:
 // it is built beside the target and renamed into place. An existing folder is an error
 // unless `replace` is set. `progress` is called after each participant.
-void write_simulated_study(const std::string& folder, const StudyOptions& options, bool replace,
-                           const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+void write_simulated_study(
+    const std::string& folder, const StudyOptions& options, bool replace,
+    const std::function<void(std::size_t done, std::size_t total)>& progress = {});
 
 }  // namespace saferoute::sim

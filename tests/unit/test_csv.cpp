@@ -2,31 +2,20 @@
 #include <cmath>
 
 #include "io/csv.hpp"
+#include "support.hpp"
 
 using saferoute::io::CsvTable;
 using saferoute::io::CsvWriter;
 using saferoute::io::Error;
 using saferoute::io::ExitCode;
 using saferoute::io::format_fixed;
-
-namespace {
-// The full message ("file:line:col: what") of the Error that `f` throws.
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    CHECK(e.code() == ExitCode::data);
-    return e.what();
-  }
-  FAIL("no error thrown");
-  return {};
-}
-}  // namespace
+using saferoute::testing::error_message;
 
 TEST_CASE("CSV: header, comments, CRLF, quotes and spaces", "[io][csv]") {
-  const CsvTable t = CsvTable::parse("# exported by X\n# rate 32\nt_s, sc_uS,\"note\"\r\n0, 1.5,\"a, b\"\r\n\n0.5,2,\"say \"\"hi\"\"\"\n",
-                                     "f.csv");
+  const CsvTable t = CsvTable::parse(
+      "# exported by X\n# rate 32\nt_s, sc_uS,\"note\"\r\n0, 1.5,\"a, b\"\r\n\n0.5,2,\"say "
+      "\"\"hi\"\"\"\n",
+      "f.csv");
   REQUIRE(t.header() == std::vector<std::string>{"t_s", "sc_uS", "note"});
   REQUIRE(t.rows() == 2);
   CHECK(t.numbers("sc_uS") == std::vector<double>{1.5, 2.0});
@@ -38,11 +27,12 @@ TEST_CASE("CSV: header, comments, CRLF, quotes and spaces", "[io][csv]") {
 
 TEST_CASE("CSV: numbers are strict", "[io][csv]") {
   const CsvTable t = CsvTable::parse("a,b\n1,abc\n2,\n3,nan\n4,inf\n+5,1e3\n6,1.5x\n", "f.csv");
-  CHECK(error_of([&] { t.numbers("b"); }) == "f.csv:2:3: not a number: 'abc'");
+  CHECK(error_message([&] { t.numbers("b"); }) == "f.csv:2:3: not a number: 'abc'");
   const CsvTable empty = CsvTable::parse("a,b\n1,\n", "f.csv");
-  CHECK(error_of([&] { empty.numbers("b"); }) == "f.csv:2:3: empty field where a number is expected");
+  CHECK(error_message([&] { empty.numbers("b"); }) ==
+        "f.csv:2:3: empty field where a number is expected");
   const CsvTable nan = CsvTable::parse("a\nnan\n", "f.csv");
-  CHECK(error_of([&] { nan.numbers("a"); }) == "f.csv:2:1: non-finite value 'nan'");
+  CHECK(error_message([&] { nan.numbers("a"); }) == "f.csv:2:1: non-finite value 'nan'");
   CHECK(std::isnan(nan.numbers("a", true)[0]));
   const CsvTable inf = CsvTable::parse("a\n-inf\n", "f.csv");
   CHECK_THROWS_AS(inf.numbers("a"), Error);
@@ -50,18 +40,25 @@ TEST_CASE("CSV: numbers are strict", "[io][csv]") {
   CHECK(plus.numbers("a")[0] == 5.0);
   CHECK(plus.numbers("b")[0] == 1000.0);
   const CsvTable trailing = CsvTable::parse("a\n1.5x\n", "f.csv");
-  CHECK(error_of([&] { trailing.numbers("a"); }) == "f.csv:2:1: not a number: '1.5x'");
+  CHECK(error_message([&] { trailing.numbers("a"); }) == "f.csv:2:1: not a number: '1.5x'");
 }
 
 TEST_CASE("CSV: structural errors name line and column", "[io][csv]") {
-  CHECK(error_of([] { CsvTable::parse("a,b\n1,2,3\n", "f.csv"); }) == "f.csv:2:5: expected 2 fields, found 3");
-  CHECK(error_of([] { CsvTable::parse("a,b\n1\n", "f.csv"); }) == "f.csv:2:2: expected 2 fields, found 1");
-  CHECK(error_of([] { CsvTable::parse("a,a\n", "f.csv"); }) == "f.csv:1:3: duplicate column 'a' in header");
-  CHECK(error_of([] { CsvTable::parse("a,,b\n", "f.csv"); }) == "f.csv:1:3: empty column name in header");
-  CHECK(error_of([] { CsvTable::parse("# only a comment\n\n", "f.csv"); }) == "f.csv: no header row (empty input)");
-  CHECK(error_of([] { CsvTable::parse("a\n\"open\n", "f.csv"); }) == "f.csv:2:1: unterminated quoted field");
+  CHECK(error_message([] { CsvTable::parse("a,b\n1,2,3\n", "f.csv"); }) ==
+        "f.csv:2:5: expected 2 fields, found 3");
+  CHECK(error_message([] { CsvTable::parse("a,b\n1\n", "f.csv"); }) ==
+        "f.csv:2:2: expected 2 fields, found 1");
+  CHECK(error_message([] { CsvTable::parse("a,a\n", "f.csv"); }) ==
+        "f.csv:1:3: duplicate column 'a' in header");
+  CHECK(error_message([] { CsvTable::parse("a,,b\n", "f.csv"); }) ==
+        "f.csv:1:3: empty column name in header");
+  CHECK(error_message([] { CsvTable::parse("# only a comment\n\n", "f.csv"); }) ==
+        "f.csv: no header row (empty input)");
+  CHECK(error_message([] { CsvTable::parse("a\n\"open\n", "f.csv"); }) ==
+        "f.csv:2:1: unterminated quoted field");
   const CsvTable t = CsvTable::parse("t_s,x\n1,2\n", "f.csv");
-  CHECK(error_of([&] { t.column_index("y_m"); }) == "f.csv:1: missing column 'y_m' (columns: t_s, x)");
+  CHECK(error_message([&] { t.column_index("y_m"); }) ==
+        "f.csv:1: missing column 'y_m' (columns: t_s, x)");
 }
 
 TEST_CASE("CSV: repeated headers only when asked", "[io][csv]") {

@@ -1,14 +1,15 @@
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <random>
-#include <unistd.h>
 
 #include "experiment/extract.hpp"
 #include "experiment/recordings.hpp"
 #include "experiment/study.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "support.hpp"
 
 using namespace saferoute;
 using namespace saferoute::experiment;
@@ -23,17 +24,6 @@ fs::path scratch_file(const std::string& name, const std::string& content) {
   return dir / name;
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const io::Error& e) {
-    CHECK(e.code() == io::ExitCode::data);
-    return e.what();
-  }
-  FAIL("no error thrown");
-  return {};
-}
-
 // A robot track sampled at `rate` from a function of time, with optional noise.
 template <typename F>
 PositionTrack track(F&& position, double t0, double t1, double rate, double noise_m = 0.0) {
@@ -41,12 +31,14 @@ PositionTrack track(F&& position, double t0, double t1, double rate, double nois
   tr.time.source = "robot";
   std::mt19937_64 engine(5);
   std::normal_distribution<double> noise(0.0, noise_m > 0 ? noise_m : 1.0);
-  for (long long k = static_cast<long long>(std::ceil(t0 * rate)); k <= static_cast<long long>(std::floor(t1 * rate)); ++k) {
+  for (long long k = static_cast<long long>(std::ceil(t0 * rate));
+       k <= static_cast<long long>(std::floor(t1 * rate)); ++k) {
     const double t = static_cast<double>(k) / rate;
     const auto p = position(t);
     tr.time.t_s.push_back(t);
     tr.time.line.push_back(static_cast<std::size_t>(k) + 2);
-    for (int a = 0; a < 3; ++a) tr.position_m[a].push_back(p[a] + (noise_m > 0 ? noise(engine) : 0.0));
+    for (int a = 0; a < 3; ++a)
+      tr.position_m[a].push_back(p[a] + (noise_m > 0 ? noise(engine) : 0.0));
   }
   return tr;
 }
@@ -72,34 +64,41 @@ TEST_CASE("study.json: round trip and checks", "[experiment][study]") {
   CHECK(back.participants.size() == 2);
   CHECK(head_position_of(back, "P01", "s") == Position{0.5, 0.0, 1.1});
   CHECK(head_position_of(back, "P02", "s") == Position{1.0, 2.0, 1.3});
-  CHECK(message_of([&] { head_position_of(back, "P09", "s.json"); }) ==
+  CHECK(testing::error_message([&] { head_position_of(back, "P09", "s.json"); }) ==
         "s.json: participant 'P09' is not listed in the study");
   io::Json bad = study_to_json(s);
   bad["format_version"] = 2;
-  CHECK(message_of([&] { study_from_json(bad, "s.json"); }) == "s.json: unsupported '/format_version' 2 (this is version 1)");
+  CHECK(testing::error_message([&] { study_from_json(bad, "s.json"); }) ==
+        "s.json: unsupported '/format_version' 2 (this is version 1)");
   bad = study_to_json(s);
   bad["scene"]["head_position_m"] = {1.0, 2.0};
-  CHECK(message_of([&] { study_from_json(bad, "s.json"); }) == "s.json: '/scene/head_position_m' must be an array of three numbers (m)");
+  CHECK(testing::error_message([&] { study_from_json(bad, "s.json"); }) ==
+        "s.json: '/scene/head_position_m' must be an array of three numbers (m)");
   bad = study_to_json(s);
   bad["participants"][0]["id"] = "../x";
   CHECK_THROWS_AS(study_from_json(bad, "s.json"), io::Error);
 }
 
-TEST_CASE("time axes reject duplicates, disorder and NaN with their line", "[experiment][recordings]") {
+TEST_CASE("time axes reject duplicates, disorder and NaN with their line",
+          "[experiment][recordings]") {
   const auto dup = scratch_file("dup.csv", "t_s,x_m,y_m,z_m\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n");
-  CHECK(message_of([&] { read_position_track(dup.string()); }) ==
+  CHECK(testing::error_message([&] { read_position_track(dup.string()); }) ==
         dup.string() + ":4:1: duplicate time stamp t_s = 0.1 (also on line 3)");
   const auto back = scratch_file("back.csv", "t_s,x_m,y_m,z_m\n0,0,0,0\n0.2,0,0,0\n0.1,0,0,0\n");
-  CHECK(message_of([&] { read_position_track(back.string()); }) ==
-        back.string() + ":4:1: time goes backwards: t_s = 0.1 after 0.2 (rows must be sorted by time)");
+  CHECK(testing::error_message([&] { read_position_track(back.string()); }) ==
+        back.string() +
+            ":4:1: time goes backwards: t_s = 0.1 after 0.2 (rows must be sorted by time)");
   const auto nan = scratch_file("nan.csv", "t_s,x_m,y_m,z_m\n0,0,NaN,0\n");
-  CHECK(message_of([&] { read_position_track(nan.string()); }) == nan.string() + ":2:5: non-finite value 'NaN'");
+  CHECK(testing::error_message([&] { read_position_track(nan.string()); }) ==
+        nan.string() + ":2:5: non-finite value 'NaN'");
   const auto missing = scratch_file("missing.csv", "t_s,x_m,z_m\n0,0,0\n");
-  CHECK(message_of([&] { read_position_track(missing.string()); }) ==
+  CHECK(testing::error_message([&] { read_position_track(missing.string()); }) ==
         missing.string() + ":1: missing column 'y_m' (columns: t_s, x_m, z_m)");
   const auto overlap = scratch_file("ev.csv", "flight,start_s,end_s\na,0,10\nb,5,20\n");
-  CHECK(message_of([&] { read_events(overlap.string()); }) ==
-        overlap.string() + ":3:3: event starts before the previous one ends (events must be sorted and not overlap)");
+  CHECK(testing::error_message([&] { read_events(overlap.string()); }) ==
+        overlap.string() +
+            ":3:3: event starts before the previous one ends (events must be sorted and not "
+            "overlap)");
 }
 
 TEST_CASE("signals without a time column need a rate", "[experiment][recordings]") {
@@ -113,7 +112,7 @@ TEST_CASE("signals without a time column need a rate", "[experiment][recordings]
 TEST_CASE("gaps are found only inside the window", "[experiment][recordings]") {
   TimeAxis axis{"a", {0.0, 0.1, 0.2, 5.0, 5.1}, {2, 3, 4, 5, 6}};
   CHECK_NOTHROW(check_no_gap(axis, 0.5, 5.0, 5.1));  // the pause before a flight
-  CHECK(message_of([&] { check_no_gap(axis, 0.5, 0.0, 5.1); }) ==
+  CHECK(testing::error_message([&] { check_no_gap(axis, 0.5, 0.0, 5.1); }) ==
         "a:5:1: gap of 4.8 s in the samples (from t_s = 0.2), more than the allowed 0.5 s");
 }
 
@@ -207,11 +206,12 @@ TEST_CASE("extraction: absent robot, baseline, coverage and bad inputs", "[exper
   CHECK(extract_samples(late, {}).uncovered == 100);
   SessionInputs apart = in;  // no overlap at all
   apart.phasic = ramp_signal(100.0, 150.0, 32.0);
-  CHECK(message_of([&] { extract_samples(apart, {}); }) ==
-        "robot: no samples: the robot track, the flight events and the phasic signal (phasic) do not overlap in time");
+  CHECK(testing::error_message([&] { extract_samples(apart, {}); }) ==
+        "robot: no samples: the robot track, the flight events and the phasic signal (phasic) do "
+        "not overlap in time");
   SessionInputs uncovered = in;
   uncovered.events = {{"a", 20.0, 45.0}};
-  CHECK(message_of([&] { extract_samples(uncovered, {}); }) ==
+  CHECK(testing::error_message([&] { extract_samples(uncovered, {}); }) ==
         "robot: the robot track does not cover flight 'a' (20 s to 45 s)");
   SessionInputs constant = in;
   std::fill(constant.phasic.value.begin(), constant.phasic.value.end(), 0.5);
@@ -221,7 +221,8 @@ TEST_CASE("extraction: absent robot, baseline, coverage and bad inputs", "[exper
   CHECK_NOTHROW(extract_samples(constant, o));
 }
 
-TEST_CASE("extraction: a moving head gives relative positions and velocities", "[experiment][extract]") {
+TEST_CASE("extraction: a moving head gives relative positions and velocities",
+          "[experiment][extract]") {
   const auto robot = [](double) { return std::array<double, 3>{4.0, 0.0, 1.6}; };
   const auto head = [](double t) { return std::array<double, 3>{0.0, 0.1 * t, 1.2}; };
   SessionInputs in;
@@ -243,7 +244,7 @@ TEST_CASE("samples CSV has the documented columns", "[experiment][extract]") {
   s.y = {0.25};
   s.y_scale = 2.0;
   const io::CsvTable t = io::CsvTable::parse(samples_to_csv(s), "s");
-  CHECK(t.header() == std::vector<std::string>{"subject", "t_s", "d_m", "ddot_mps", "x_m", "y_m", "z_m",
-                                               "vx_mps", "vy_mps", "vz_mps", "y"});
+  CHECK(t.header() == std::vector<std::string>{"subject", "t_s", "d_m", "ddot_mps", "x_m", "y_m",
+                                               "z_m", "vx_mps", "vy_mps", "vz_mps", "y"});
   CHECK(t.numbers("vz_mps")[0] == 8.0);
 }

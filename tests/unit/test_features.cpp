@@ -19,7 +19,8 @@ TEST_CASE("features of a robot relative to the head", "[features]") {
 }
 
 TEST_CASE("a moving head changes the relative velocity", "[features]") {
-  const auto x = compute_features<double>({5.0, 0.0, 1.2}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.2}, {0.0, 1.0, 0.0});
+  const auto x =
+      compute_features<double>({5.0, 0.0, 1.2}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.2}, {0.0, 1.0, 0.0});
   CHECK(x[kVy] == Approx(0.0));
   CHECK(x[kDdot] == Approx(0.0));
 }

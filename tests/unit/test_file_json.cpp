@@ -1,11 +1,12 @@
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <unistd.h>
 
 #include "io/file.hpp"
 #include "io/json.hpp"
+#include "support.hpp"
 
 namespace fs = std::filesystem;
 using namespace saferoute::io;
@@ -16,19 +17,12 @@ fs::path scratch(const std::string& name) {
   fs::create_directories(dir);
   return dir / name;
 }
-ExitCode code_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.code();
-  }
-  return ExitCode::ok;
-}
 }  // namespace
 
 TEST_CASE("read_text reports missing input as 66", "[io][file]") {
-  CHECK(code_of([] { read_text("/no/such/file.csv"); }) == ExitCode::no_input);
-  CHECK(code_of([] { read_text(fs::temp_directory_path().string()); }) == ExitCode::no_input);
+  saferoute::testing::error_message([] { read_text("/no/such/file.csv"); }, ExitCode::no_input);
+  saferoute::testing::error_message([] { read_text(fs::temp_directory_path().string()); },
+                                    ExitCode::no_input);
 }
 
 TEST_CASE("write_text is atomic", "[io][file]") {
@@ -41,7 +35,7 @@ TEST_CASE("write_text is atomic", "[io][file]") {
     CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
   }
   // A target that cannot be created is an I/O error, and leaves nothing behind.
-  CHECK(code_of([] { write_text("/no/such/dir/out.csv", "x"); }) == ExitCode::io);
+  saferoute::testing::error_message([] { write_text("/no/such/dir/out.csv", "x"); }, ExitCode::io);
   CHECK_FALSE(fs::exists("/no/such/dir/out.csv"));
   fs::remove_all(target.parent_path());
 }
@@ -56,8 +50,8 @@ TEST_CASE("JSON syntax errors name line and column", "[io][json]") {
   }
   const Json doc = parse_json(R"({"a": {"b": 2}, "s": "x"})", "doc.json");
   CHECK(require_number(doc["a"], "b", "doc.json", "/a") == 2.0);
-  CHECK(code_of([&] { require_member(doc, "c", "doc.json"); }) == ExitCode::data);
-  CHECK(code_of([&] { require_number(doc, "s", "doc.json"); }) == ExitCode::data);
+  saferoute::testing::error_message([&] { require_member(doc, "c", "doc.json"); });
+  saferoute::testing::error_message([&] { require_number(doc, "s", "doc.json"); });
 }
 
 TEST_CASE("Error formats its location", "[io][error]") {

@@ -42,7 +42,9 @@ TEST_CASE("interval_mean keeps pulse areas when downsampling", "[signal]") {
   // grid's sum times the period is the area (exact up to the trapezoid rule's error).
   const auto t = sampled(1000.0, 0.0, 10.0);
   std::vector<double> v;
-  for (double x : t) v.push_back(2.0 / (0.02 * std::sqrt(2 * std::numbers::pi)) * std::exp(-0.5 * std::pow((x - 5.03) / 0.02, 2)));
+  for (double x : t)
+    v.push_back(2.0 / (0.02 * std::sqrt(2 * std::numbers::pi)) *
+                std::exp(-0.5 * std::pow((x - 5.03) / 0.02, 2)));
   const auto grid = uniform_grid(0.0, 10.0, 10.0);
   const auto mean = interval_mean(t, v, grid, 0.1);
   double area = 0.0;
@@ -121,5 +123,6 @@ TEST_CASE("local polynomial fit widens its window across gaps", "[signal]") {
   for (std::size_t i = 0; i < 3; ++i) CHECK(fit.rate[i] == Approx(2.0).margin(1e-9));
   CHECK(fit.value[1] == Approx(6.5).margin(1e-9));
   const std::vector<double> few_t{0.0, 1.0, 2.0}, few_x{0, 1, 2};
-  CHECK_THROWS_AS(local_polynomial_fit(few_t, few_x, std::vector<double>{1.0}, {5.0, 2}), std::invalid_argument);
+  CHECK_THROWS_AS(local_polynomial_fit(few_t, few_x, std::vector<double>{1.0}, {5.0, 2}),
+                  std::invalid_argument);
 }

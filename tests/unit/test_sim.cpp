@@ -1,5 +1,6 @@
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <array>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <set>
 
@@ -15,6 +16,24 @@
 using namespace saferoute::sim;
 
 namespace {
+// Dwell times in each state (0: distracted, 1: attentive) of 0/1 series sampled every dt;
+// the censored first and last episodes of each series are left out.
+struct DwellTimes {
+  double sum[2] = {0, 0}, count[2] = {0, 0};
+  void add(const std::vector<std::uint8_t>& s, double dt) {
+    std::size_t start = 0;
+    for (std::size_t i = 1; i < s.size(); ++i) {
+      if (s[i] == s[i - 1]) continue;
+      if (start > 0) {
+        sum[s[i - 1]] += dt * static_cast<double>(i - start);
+        ++count[s[i - 1]];
+      }
+      start = i;
+    }
+  }
+  double mean(int state) const { return sum[state] / count[state]; }
+};
+
 double distance(const Vec3& a, const Vec3& b) {
   return std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2));
 }
@@ -99,24 +118,14 @@ TEST_CASE("attention dwell times match their parameters", "[sim][physiology]") {
   const AttentionParameters p{20.0, 6.0};
   Rng rng(3);
   const double dt = 0.05;
-  const auto s = simulate_attention(8000000, dt, p, rng);
-  double sums[2] = {0, 0};
-  double counts[2] = {0, 0};
-  std::size_t start = 0;
-  for (std::size_t i = 1; i <= s.size(); ++i) {
-    if (i == s.size() || s[i] != s[i - 1]) {
-      if (start > 0 && i < s.size()) {  // censored first and last episodes left out
-        sums[s[i - 1]] += dt * static_cast<double>(i - start);
-        ++counts[s[i - 1]];
-      }
-      start = i;
-    }
-  }
-  CHECK(sums[1] / counts[1] == Approx(20.0).epsilon(0.04));
-  CHECK(sums[0] / counts[0] == Approx(6.0).epsilon(0.04));
+  DwellTimes dwell;
+  dwell.add(simulate_attention(8000000, dt, p, rng), dt);
+  CHECK(dwell.mean(1) == Approx(20.0).epsilon(0.04));
+  CHECK(dwell.mean(0) == Approx(6.0).epsilon(0.04));
 }
 
-TEST_CASE("parameters: defaults round-trip, unknown and bad values are refused", "[sim][parameters]") {
+TEST_CASE("parameters: defaults round-trip, unknown and bad values are refused",
+          "[sim][parameters]") {
   const SimulationParameters defaults;
   const auto round = parameters_from_json(to_json(defaults), "t");
   CHECK(to_json(round) == to_json(defaults));
@@ -128,14 +137,17 @@ TEST_CASE("parameters: defaults round-trip, unknown and bad values are refused",
                     "p.json: unknown parameter '/attention/mean_attentive'");
   CHECK_THROWS_AS(parameters_from_json({{"eda", {{"tau_decay_s", 0.5}}}}, "p.json"), Error);
   CHECK_THROWS_AS(parameters_from_json({{"eda", {{"rate_hz", "fast"}}}}, "p.json"), Error);
-  CHECK_THROWS_AS(parameters_from_json({{"routes", {{{"from", "up"}, {"to", "left"}}}}}, "p.json"), Error);
+  CHECK_THROWS_AS(parameters_from_json({{"routes", {{{"from", "up"}, {"to", "left"}}}}}, "p.json"),
+                  Error);
 }
 
 namespace {
-std::vector<ParticipantRecording> simulate(std::size_t count, std::uint64_t seed, const SimulationParameters& p = {}) {
+std::vector<ParticipantRecording> simulate(std::size_t count, std::uint64_t seed,
+                                           const SimulationParameters& p = {}) {
   const auto flights = make_flights(p);
   std::vector<ParticipantRecording> out;
-  for (std::size_t i = 0; i < count; ++i) out.push_back(simulate_participant(p, flights, seed, i, participant_id(i, count)));
+  for (std::size_t i = 0; i < count; ++i)
+    out.push_back(simulate_participant(p, flights, seed, i, participant_id(i, count)));
   return out;
 }
 }  // namespace
@@ -168,7 +180,8 @@ TEST_CASE("a simulated session has the paper's structure", "[sim][study]") {
       double closest = 1e9, first = -1, last = -1;
       for (std::size_t i = 0; i < r.robot_t_s.size(); ++i) {
         if (r.robot_t_s[i] < e.start_s || r.robot_t_s[i] > e.end_s) continue;
-        const double d = distance({r.robot_x_m[i], r.robot_y_m[i], r.robot_z_m[i]}, p.scene.head_position_m);
+        const double d =
+            distance({r.robot_x_m[i], r.robot_y_m[i], r.robot_z_m[i]}, p.scene.head_position_m);
         if (first < 0) first = d;
         last = d;
         closest = std::min(closest, d);
@@ -181,33 +194,23 @@ TEST_CASE("a simulated session has the paper's structure", "[sim][study]") {
     CHECK(*std::min_element(r.sc_uS.begin(), r.sc_uS.end()) > 0.0);
     CHECK(*std::min_element(r.driver_true.begin(), r.driver_true.end()) >= 0.0);
     // No response to the robot before it appears (latency included).
-    for (std::size_t i = 0; r.t_s[i] < 90.0; ++i) CHECK(r.arousal_true[i] == Approx(r.draws.response_offset_uS_per_s));
+    for (std::size_t i = 0; r.t_s[i] < 90.0; ++i)
+      CHECK(r.arousal_true[i] == Approx(r.draws.response_offset_uS_per_s));
   }
 }
 
 TEST_CASE("the attention truth of a study matches its dwell parameters", "[sim][study]") {
   // 30 sessions of ~610 s hold ~650 attentive and ~650 distracted episodes after the
   // censored ones are removed: standard errors of about 4% of each mean. 15% is ~4 of them.
-  double sums[2] = {0, 0}, counts[2] = {0, 0};
-  for (const ParticipantRecording& r : simulate(30, 5)) {
-    const double dt = r.t_s[1] - r.t_s[0];
-    std::size_t start = 0;
-    for (std::size_t i = 1; i <= r.attentive.size(); ++i) {
-      if (i == r.attentive.size() || r.attentive[i] != r.attentive[i - 1]) {
-        if (start > 0 && i < r.attentive.size()) {
-          sums[r.attentive[i - 1]] += dt * static_cast<double>(i - start);
-          ++counts[r.attentive[i - 1]];
-        }
-        start = i;
-      }
-    }
-  }
+  DwellTimes dwell;
+  for (const ParticipantRecording& r : simulate(30, 5)) dwell.add(r.attentive, r.t_s[1] - r.t_s[0]);
   const SimulationParameters p;
-  CHECK(sums[1] / counts[1] == Approx(p.attention.mean_attentive_s).epsilon(0.15));
-  CHECK(sums[0] / counts[0] == Approx(p.attention.mean_distracted_s).epsilon(0.15));
+  CHECK(dwell.mean(1) == Approx(p.attention.mean_attentive_s).epsilon(0.15));
+  CHECK(dwell.mean(0) == Approx(p.attention.mean_distracted_s).epsilon(0.15));
 }
 
-TEST_CASE("the attentive driver follows the response, the distracted one does not", "[sim][study]") {
+TEST_CASE("the attentive driver follows the response, the distracted one does not",
+          "[sim][study]") {
   // Correlation of driver and ground-truth arousal after the baseline: clearly positive
   // while attentive, near zero while distracted (the model's assumption). The attentive
   // driver carries Ornstein-Uhlenbeck noise (s.d. 0.03 uS/s) of the order of the
@@ -220,7 +223,8 @@ TEST_CASE("the attentive driver follows the response, the distracted one does no
       const double x = r.arousal_true[i], y = r.driver_true[i];
       sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, ++n;
     }
-    return (sxy / n - sx / n * sy / n) / std::sqrt((sxx / n - sx * sx / n / n) * (syy / n - sy * sy / n / n));
+    return (sxy / n - sx / n * sy / n) /
+           std::sqrt((sxx / n - sx * sx / n / n) * (syy / n - sy * sy / n / n));
   };
   CHECK(correlation(1) > 0.6);
   CHECK(std::abs(correlation(0)) < 0.2);

@@ -20,54 +20,107 @@ int main(int argc, char** argv) {
   std::string absent = "drop", baseline = "keep", normalise = "std", output = "-";
   std::vector<double> park, head_position;
   double phasic_rate = 0.0;
-  app.add_option("participant", paths.folder,
-                 "Participant folder: takes robot.csv, events.csv, head.csv (if present) from it and "
-                 "study.json from its parent; the options below override each")->type_name("DIR");
+  app.add_option(
+         "participant", paths.folder,
+         "Participant folder: takes robot.csv, events.csv, head.csv (if present) from it and "
+         "study.json from its parent; the options below override each")
+      ->type_name("DIR");
   app.add_option("--robot", paths.robot, "Robot track CSV: t_s, x_m, y_m, z_m")->type_name("FILE");
-  app.add_option("--events", paths.events, "Flight events CSV: flight, start_s, end_s")->type_name("FILE");
-  app.add_option("--study", paths.study, "study.json: the head position of the participant")->type_name("FILE");
-  app.add_option("--head", paths.head, "Head track CSV (t_s, x_m, y_m, z_m); overrides the fixed head position")->type_name("FILE");
-  cli::add_position_option(app, "--head-position", head_position, "Fixed head position in m, world frame (instead of study.json)");
-  app.add_option("--phasic", paths.phasic, "Phasic signal CSV, or - for stdin (e.g. eda-preprocess output)")->type_name("FILE")->required();
-  app.add_option("--phasic-column", paths.phasic_column, "Column of the phasic signal (driver_true for truth.csv)")->type_name("NAME")->capture_default_str();
-  app.add_option("--phasic-rate", phasic_rate, "Sampling rate in Hz of a phasic file without a t_s column")->type_name("HZ")->check(cli::quiet(CLI::PositiveNumber));
-  app.add_option("--subject", paths.subject, "Subject id written in every row (default: the participant folder's name)")->type_name("ID");
-  app.add_option("--rate", options.rate_hz, "Sample rate in Hz, 0.01 to 1000 (grid t = k / rate)")->type_name("HZ")->check(cli::quiet(CLI::Range(0.01, 1000.0)))->capture_default_str();
-  app.add_option("--absent", absent, "Samples while no robot is in the scene: drop, or park the robot at --park-position at rest")
-      ->type_name("drop|park")->check(cli::quiet(CLI::IsMember({"drop", "park"})))->capture_default_str();
-  cli::add_position_option(app, "--park-position", park, "Where an absent robot is parked, m, world frame (default 150,0,1.6)");
-  app.add_option("--baseline", baseline, "With --absent park: keep or drop the samples before the first flight")
-      ->type_name("keep|drop")->check(cli::quiet(CLI::IsMember({"keep", "drop"})))->capture_default_str();
-  app.add_option("--normalize", normalise, "y = phasic / its standard deviation over the kept samples (std), or as is (none)")
-      ->type_name("std|none")->check(cli::quiet(CLI::IsMember({"std", "none"})))->capture_default_str();
-  app.add_option("--max-gap", options.max_gap_s, "Largest step in s allowed between samples within a flight, in the phasic signal and the head track")
-      ->type_name("S")->check(cli::quiet(CLI::PositiveNumber))->capture_default_str();
-  app.add_option("--smooth-window", options.smoothing.half_window_s, "Half-width in s of the local polynomial fit that smooths positions and estimates velocities (widened to the nearest samples in a gap)")
-      ->type_name("S")->check(cli::quiet(CLI::PositiveNumber))->capture_default_str();
-  app.add_option("--smooth-degree", options.smoothing.degree, "Degree of that local polynomial, 1 to 4")->type_name("N")->check(cli::quiet(CLI::Range(1, 4)))->capture_default_str();
-  app.add_option("-o,--output", output, "Output CSV, or - for stdout (written atomically)")->type_name("FILE")->capture_default_str();
-  cli::add_common_options(app,
+  app.add_option("--events", paths.events, "Flight events CSV: flight, start_s, end_s")
+      ->type_name("FILE");
+  app.add_option("--study", paths.study, "study.json: the head position of the participant")
+      ->type_name("FILE");
+  app.add_option("--head", paths.head,
+                 "Head track CSV (t_s, x_m, y_m, z_m); overrides the fixed head position")
+      ->type_name("FILE");
+  cli::add_position_option(app, "--head-position", head_position,
+                           "Fixed head position in m, world frame (instead of study.json)");
+  app.add_option("--phasic", paths.phasic,
+                 "Phasic signal CSV, or - for stdin (e.g. eda-preprocess output)")
+      ->type_name("FILE")
+      ->required();
+  app.add_option("--phasic-column", paths.phasic_column,
+                 "Column of the phasic signal (driver_true for truth.csv)")
+      ->type_name("NAME")
+      ->capture_default_str();
+  app.add_option("--phasic-rate", phasic_rate,
+                 "Sampling rate in Hz of a phasic file without a t_s column")
+      ->type_name("HZ")
+      ->check(cli::quiet(CLI::PositiveNumber));
+  app.add_option("--subject", paths.subject,
+                 "Subject id written in every row (default: the participant folder's name)")
+      ->type_name("ID");
+  app.add_option("--rate", options.rate_hz, "Sample rate in Hz, 0.01 to 1000 (grid t = k / rate)")
+      ->type_name("HZ")
+      ->check(cli::quiet(CLI::Range(0.01, 1000.0)))
+      ->capture_default_str();
+  app.add_option("--absent", absent,
+                 "Samples while no robot is in the scene: drop, or park the robot at "
+                 "--park-position at rest")
+      ->type_name("drop|park")
+      ->check(cli::quiet(CLI::IsMember({"drop", "park"})))
+      ->capture_default_str();
+  cli::add_position_option(app, "--park-position", park,
+                           "Where an absent robot is parked, m, world frame (default 150,0,1.6)");
+  app.add_option("--baseline", baseline,
+                 "With --absent park: keep or drop the samples before the first flight")
+      ->type_name("keep|drop")
+      ->check(cli::quiet(CLI::IsMember({"keep", "drop"})))
+      ->capture_default_str();
+  app.add_option("--normalize", normalise,
+                 "y = phasic / its standard deviation over the kept samples (std), or as is (none)")
+      ->type_name("std|none")
+      ->check(cli::quiet(CLI::IsMember({"std", "none"})))
+      ->capture_default_str();
+  app.add_option("--max-gap", options.max_gap_s,
+                 "Largest step in s allowed between samples within a flight, in the phasic signal "
+                 "and the head track")
+      ->type_name("S")
+      ->check(cli::quiet(CLI::PositiveNumber))
+      ->capture_default_str();
+  app.add_option("--smooth-window", options.smoothing.half_window_s,
+                 "Half-width in s of the local polynomial fit that smooths positions and estimates "
+                 "velocities (widened to the nearest samples in a gap)")
+      ->type_name("S")
+      ->check(cli::quiet(CLI::PositiveNumber))
+      ->capture_default_str();
+  app.add_option("--smooth-degree", options.smoothing.degree,
+                 "Degree of that local polynomial, 1 to 4")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::Range(1, 4)))
+      ->capture_default_str();
+  app.add_option("-o,--output", output, "Output CSV, or - for stdout (written atomically)")
+      ->type_name("FILE")
+      ->capture_default_str();
+  cli::add_common_options(
+      app,
       "Output columns: subject, t_s, d_m, ddot_mps, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, y\n"
       "  x_m..z_m, vx_mps..vz_mps  robot position (m) and velocity (m/s) relative to the head\n"
       "  d_m, ddot_mps             distance (m) and its rate of change (m/s; < 0 approaching)\n"
       "  y                         phasic signal averaged over each grid cell, / its s.d.\n"
       "A '#' comment line before the header records the normalisation.\n"
-      "Example: feature-extract study/P01 --phasic study/P01/truth.csv --phasic-column driver_true");
+      "Example: feature-extract study/P01 --phasic study/P01/truth.csv --phasic-column "
+      "driver_true");
   return cli::run_tool(app, argc, argv, [&] {
     if (!park.empty()) options.park_position_m = {park[0], park[1], park[2]};
-    if (!head_position.empty()) paths.head_position_m = experiment::Position{head_position[0], head_position[1], head_position[2]};
+    if (!head_position.empty())
+      paths.head_position_m =
+          experiment::Position{head_position[0], head_position[1], head_position[2]};
     if (phasic_rate > 0.0) paths.phasic_rate_hz = phasic_rate;
-    options.absent = absent == "park" ? experiment::AbsentRobot::park : experiment::AbsentRobot::drop;
+    options.absent =
+        absent == "park" ? experiment::AbsentRobot::park : experiment::AbsentRobot::drop;
     options.keep_baseline = baseline == "keep";
-    options.normalise = normalise == "none" ? experiment::Normalisation::none : experiment::Normalisation::std_dev;
+    options.normalise =
+        normalise == "none" ? experiment::Normalisation::none : experiment::Normalisation::std_dev;
     const experiment::SessionInputs session = experiment::load_session(paths);
     const experiment::Samples samples = experiment::extract_samples(session, options);
     if (samples.uncovered > 0) {
-      io::warn(std::to_string(samples.uncovered) + " grid points in flights are outside the phasic signal (" +
+      io::warn(std::to_string(samples.uncovered) +
+               " grid points in flights are outside the phasic signal (" +
                session.phasic.time.source + ") and were left out");
     }
     io::write_text(output, experiment::samples_to_csv(samples));
-    io::info("wrote " + std::to_string(samples.t_s.size()) + " samples of " + samples.subject + " to " +
-             io::display_name(output, true));
+    io::info("wrote " + std::to_string(samples.t_s.size()) + " samples of " + samples.subject +
+             " to " + io::display_name(output, true));
   });
 }

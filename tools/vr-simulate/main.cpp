@@ -21,15 +21,34 @@ int main(int argc, char** argv) {
   double eda_rate = 32.0, robot_rate = 90.0;
   std::string params_file;
   bool force = false, print_params = false;
-  app.add_option("-o,--output", output, "Experiment folder to write (created; see --force)")->type_name("DIR");
-  app.add_option("--subjects", subjects, "Number of participants P01 ..., 1 to 999")->type_name("N")->check(cli::quiet(CLI::Range(1, 999)))->capture_default_str();
-  app.add_option("--seed", seed, "Random seed: the same seed gives byte-identical files")->type_name("N")->capture_default_str();
-  app.add_option("--rate", eda_rate, "Skin-conductance sampling rate in Hz, 1 to 10000 (sets eda.rate_hz)")->type_name("HZ")->check(cli::quiet(CLI::Range(1.0, 10000.0)))->capture_default_str();
-  app.add_option("--robot-rate", robot_rate, "Tracker rate of robot.csv in Hz, 1 to 10000 (sets tracking.robot_rate_hz)")->type_name("HZ")->check(cli::quiet(CLI::Range(1.0, 10000.0)))->capture_default_str();
-  app.add_option("--params", params_file, "JSON file overriding any simulation parameter (the shape of --print-params)")->type_name("FILE");
+  app.add_option("-o,--output", output, "Experiment folder to write (created; see --force)")
+      ->type_name("DIR");
+  app.add_option("--subjects", subjects, "Number of participants P01 ..., 1 to 999")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::Range(1, 999)))
+      ->capture_default_str();
+  app.add_option("--seed", seed, "Random seed: the same seed gives byte-identical files")
+      ->type_name("N")
+      ->capture_default_str();
+  app.add_option("--rate", eda_rate,
+                 "Skin-conductance sampling rate in Hz, 1 to 10000 (sets eda.rate_hz)")
+      ->type_name("HZ")
+      ->check(cli::quiet(CLI::Range(1.0, 10000.0)))
+      ->capture_default_str();
+  app.add_option("--robot-rate", robot_rate,
+                 "Tracker rate of robot.csv in Hz, 1 to 10000 (sets tracking.robot_rate_hz)")
+      ->type_name("HZ")
+      ->check(cli::quiet(CLI::Range(1.0, 10000.0)))
+      ->capture_default_str();
+  app.add_option("--params", params_file,
+                 "JSON file overriding any simulation parameter (the shape of --print-params)")
+      ->type_name("FILE");
   app.add_flag("--force", force, "Replace the output folder if it exists");
-  app.add_flag("--print-params", print_params, "Print the parameters (defaults, --params, --rate applied) as JSON on stdout and exit");
-  cli::add_common_options(app,
+  app.add_flag(
+      "--print-params", print_params,
+      "Print the parameters (defaults, --params, --rate applied) as JSON on stdout and exit");
+  cli::add_common_options(
+      app,
       "Output folder: study.json (scene, participants, every simulation parameter and each\n"
       "participant's hidden draws) and per participant P01/ ...:\n"
       "  eda.csv     t_s, sc_uS                      skin conductance at --rate\n"
@@ -45,7 +64,8 @@ int main(int argc, char** argv) {
     io::Json overrides = params_file.empty() ? io::Json::object() : io::read_json(params_file);
     if (app.count("--rate")) overrides["eda"]["rate_hz"] = eda_rate;
     if (app.count("--robot-rate")) overrides["tracking"]["robot_rate_hz"] = robot_rate;
-    options.parameters = sim::parameters_from_json(overrides, params_file.empty() ? "--params" : params_file);
+    options.parameters =
+        sim::parameters_from_json(overrides, params_file.empty() ? "--params" : params_file);
     if (print_params) {
       std::cout << sim::to_json(options.parameters).dump(2) << '\n';
       return;
@@ -53,7 +73,8 @@ int main(int argc, char** argv) {
     if (output.empty()) io::fail_usage("--output DIR is required");
     sim::write_simulated_study(output, options, force, [](std::size_t done, std::size_t total) {
       if (done == total || done % 10 == 0) {
-        io::info("simulated " + std::to_string(done) + " of " + std::to_string(total) + " participants");
+        io::info("simulated " + std::to_string(done) + " of " + std::to_string(total) +
+                 " participants");
       }
     });
   });
