@@ -23,3 +23,8 @@ foreach(script ${cli_tests})
     ENVIRONMENT "BIN=${PROJECT_BINARY_DIR}/bin;SRC=${PROJECT_SOURCE_DIR}"
     TIMEOUT 300)
 endforeach()
+
+# Style: the sources follow .clang-format.
+add_test(NAME "style: clang-format" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/style/check_format.sh)
+set_tests_properties("style: clang-format" PROPERTIES ENVIRONMENT "SRC=${PROJECT_SOURCE_DIR}"
+                     SKIP_RETURN_CODE 77)

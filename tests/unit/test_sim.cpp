@@ -200,8 +200,9 @@ TEST_CASE("a simulated session has the paper's structure", "[sim][study]") {
 }
 
 TEST_CASE("the attention truth of a study matches its dwell parameters", "[sim][study]") {
-  // 30 sessions of ~610 s hold ~650 attentive and ~650 distracted episodes after the
-  // censored ones are removed: standard errors of about 4% of each mean. 15% is ~4 of them.
+  // 30 sessions of ~610 s hold ~650 uncensored episodes of each state: standard errors of
+  // about 4% of each mean. Leaving out the episodes cut by a session's ends biases the mean
+  // down by about mean / T (3% for the attentive state). 15% is that plus ~3 errors.
   DwellTimes dwell;
   for (const ParticipantRecording& r : simulate(30, 5)) dwell.add(r.attentive, r.t_s[1] - r.t_s[0]);
   const SimulationParameters p;
