@@ -5,8 +5,8 @@
 #include <cstdio>
 
 #include "features/features.hpp"
+#include "random/random.hpp"
 #include "sim/physiology.hpp"
-#include "sim/random.hpp"
 
 namespace saferoute::sim {
 namespace {

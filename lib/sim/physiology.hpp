@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "random/random.hpp"
 #include "sim/parameters.hpp"
-#include "sim/random.hpp"
 
 namespace saferoute::sim {
 

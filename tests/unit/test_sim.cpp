@@ -6,14 +6,16 @@
 
 #include "features/features.hpp"
 #include "io/error.hpp"
+#include "random/random.hpp"
 #include "sim/flight_path.hpp"
 #include "sim/parameters.hpp"
 #include "sim/participant.hpp"
 #include "sim/physiology.hpp"
-#include "sim/random.hpp"
 #include "sim/study.hpp"
 
 using namespace saferoute::sim;
+using saferoute::derive_seed;
+using saferoute::Rng;
 
 namespace {
 // Dwell times in each state (0: distracted, 1: attentive) of 0/1 series sampled every dt;

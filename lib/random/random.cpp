@@ -1,9 +1,9 @@
-#include "sim/random.hpp"
+#include "random/random.hpp"
 
 #include <cmath>
 #include <numbers>
 
-namespace saferoute::sim {
+namespace saferoute {
 
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
   std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
@@ -42,4 +42,4 @@ double Rng::lognormal(double median, double log_sd) {
   return median * std::exp(log_sd * normal());
 }
 
-}  // namespace saferoute::sim
+}  // namespace saferoute

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <random>
 
-namespace saferoute::sim {
+namespace saferoute {
 
 // SplitMix64 finaliser: derives independent seeds from (seed, stream) pairs, so that each
 // participant's draws depend only on the study seed and its own index.
@@ -37,4 +37,4 @@ class Rng {
   double spare_ = 0.0;
 };
 
-}  // namespace saferoute::sim
+}  // namespace saferoute
