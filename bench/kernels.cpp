@@ -4,6 +4,9 @@
 #include "experiment/extract.hpp"
 #include "features/features.hpp"
 #include "io/csv.hpp"
+#include "model/design.hpp"
+#include "model/em.hpp"
+#include "random/random.hpp"
 #include "signal/local_polynomial.hpp"
 #include "sim/participant.hpp"
 #include "sim/study.hpp"
@@ -83,6 +86,63 @@ void BM_ExtractSamples(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(experiment::extract_samples(in, {}));
 }
 BENCHMARK(BM_ExtractSamples)->Unit(benchmark::kMillisecond);
+
+// A random dataset of the paper's size: 56 subjects x 6,140 samples (10 minutes at 10 Hz).
+const model::Dataset& paper_sized_dataset() {
+  static const model::Dataset data = [] {
+    model::Dataset d;
+    Rng rng(3);
+    const std::size_t subjects = 56, per = 6140, n = subjects * per;
+    d.x.resize(Eigen::NoChange, static_cast<Eigen::Index>(n));
+    d.y.resize(static_cast<Eigen::Index>(n));
+    for (std::size_t s = 0; s < subjects; ++s) {
+      d.subjects.push_back(std::string("S").append(std::to_string(s)));
+      d.offsets.push_back(s * per);
+    }
+    d.offsets.push_back(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      d.t_s.push_back(0.1 * static_cast<double>(i % per));
+      for (Eigen::Index f = 0; f < 8; ++f) d.x(f, static_cast<Eigen::Index>(i)) = rng.normal();
+      d.y(static_cast<Eigen::Index>(i)) = std::abs(rng.normal());
+    }
+    return d;
+  }();
+  return data;
+}
+
+void BM_NormalEquations(benchmark::State& state) {
+  const model::Dataset& d = paper_sized_dataset();
+  const model::PolynomialBasis basis(8, 3);
+  const model::Design design(d, basis, model::standardisation_of(d), 1);
+  const Eigen::VectorXd w = Eigen::VectorXd::Constant(d.y.size(), 0.7);
+  Eigen::MatrixXd g;
+  Eigen::VectorXd b;
+  for (auto _ : state) design.normal_equations(w, g, b);
+}
+BENCHMARK(BM_NormalEquations)->Unit(benchmark::kMillisecond);
+
+void BM_Predict(benchmark::State& state) {
+  const model::Dataset& d = paper_sized_dataset();
+  const model::PolynomialBasis basis(8, 3);
+  const model::Design design(d, basis, model::standardisation_of(d), 1);
+  const Eigen::VectorXd beta =
+      Eigen::VectorXd::Constant(static_cast<Eigen::Index>(basis.size()), 0.01);
+  for (auto _ : state) benchmark::DoNotOptimize(design.predict(beta));
+}
+BENCHMARK(BM_Predict)->Unit(benchmark::kMillisecond);
+
+void BM_EmIteration(benchmark::State& state) {
+  // One EM iteration on the paper-sized data (a fit capped at one iteration, minus setup).
+  const model::Dataset& d = paper_sized_dataset();
+  model::FitOptions o;
+  o.threads = static_cast<int>(state.range(0));
+  o.max_iterations = static_cast<int>(state.range(1));
+  for (auto _ : state) benchmark::DoNotOptimize(model::fit(d, o));
+  state.SetLabel(std::to_string(o.max_iterations)
+                     .append(" iteration(s), threads: ")
+                     .append(std::to_string(o.threads)));
+}
+BENCHMARK(BM_EmIteration)->Args({1, 1})->Args({1, 5})->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 

@@ -7,3 +7,6 @@ endfunction()
 
 saferoute_tool(vr-simulate saferoute_sim)
 saferoute_tool(feature-extract saferoute_experiment)
+saferoute_tool(hmm-fit saferoute_model)
+saferoute_tool(arousal-eval saferoute_model)
+saferoute_tool(subject-split saferoute_model)

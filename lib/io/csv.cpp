@@ -207,6 +207,13 @@ std::string format_fixed(double value, int decimals) {
   return out;
 }
 
+std::string format_general(double value, int significant) {
+  char buffer[64];
+  const auto [end, ec] =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, significant);
+  return ec == std::errc() ? std::string(buffer, end) : std::to_string(value);
+}
+
 CsvWriter::CsvWriter(std::vector<CsvColumn> columns, bool write_header)
     : columns_(std::move(columns)) {
   if (!write_header) return;
@@ -228,7 +235,9 @@ void CsvWriter::separator() {
 
 CsvWriter& CsvWriter::add(double value) {
   separator();
-  text_ += format_fixed(value, columns_[cell_].decimals);
+  const CsvColumn& column = columns_[cell_];
+  text_ += column.significant > 0 ? format_general(value, column.significant)
+                                  : format_fixed(value, column.decimals);
   ++cell_;
   return *this;
 }
@@ -243,6 +252,12 @@ CsvWriter& CsvWriter::add(std::string_view text) {
     for (char c : text) text_ += (c == '"') ? std::string("\"\"") : std::string(1, c);
     text_ += '"';
   }
+  ++cell_;
+  return *this;
+}
+
+CsvWriter& CsvWriter::add_empty() {
+  separator();
   ++cell_;
   return *this;
 }

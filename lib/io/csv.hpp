@@ -64,8 +64,12 @@ std::string format_fixed(double value, int decimals);
 
 struct CsvColumn {
   std::string name;
-  int decimals = 6;  // for numeric cells
+  int decimals = 6;     // for numeric cells, fixed point
+  int significant = 0;  // if > 0: that many significant digits instead (for p-values)
 };
+
+// Shortest general notation with `significant` digits ("1.5e-12", "0.25").
+std::string format_general(double value, int significant);
 
 // Builds CSV text row by row; write it with write_text().
 class CsvWriter {
@@ -78,6 +82,8 @@ class CsvWriter {
   CsvWriter& add(std::string_view text);
   CsvWriter& add(long long value);
   CsvWriter& add(int value) { return add(static_cast<long long>(value)); }
+  // An empty cell, for a value that does not apply.
+  CsvWriter& add_empty();
   // Ends the row; throws std::logic_error if it does not have one cell per column.
   void end_row();
 

@@ -26,8 +26,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResponseParameters, distance_sca
                                                 noise_time_constant_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AttentionParameters, mean_attentive_s,
                                                 mean_distracted_s)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DistractionParameters, floor_uS_per_s,
-                                                floor_noise_sd_uS_per_s, spike_rate_per_s,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DistractionParameters, level_median_uS_per_s,
+                                                level_log_sd, noise_sd_uS_per_s, spike_rate_per_s,
                                                 spike_area_median_uS, spike_area_log_sd,
                                                 spike_width_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationParameters, scene, routes, motion,
@@ -149,8 +149,9 @@ void validate(const SimulationParameters& p, const std::string& source) {
   positive(p.response.noise_time_constant_s, "response.noise_time_constant_s");
   positive(p.attention.mean_attentive_s, "attention.mean_attentive_s");
   positive(p.attention.mean_distracted_s, "attention.mean_distracted_s");
-  non_negative(p.distraction.floor_uS_per_s, "distraction.floor_uS_per_s");
-  non_negative(p.distraction.floor_noise_sd_uS_per_s, "distraction.floor_noise_sd_uS_per_s");
+  positive(p.distraction.level_median_uS_per_s, "distraction.level_median_uS_per_s");
+  non_negative(p.distraction.level_log_sd, "distraction.level_log_sd");
+  non_negative(p.distraction.noise_sd_uS_per_s, "distraction.noise_sd_uS_per_s");
   non_negative(p.distraction.spike_rate_per_s, "distraction.spike_rate_per_s");
   positive(p.distraction.spike_area_median_uS, "distraction.spike_area_median_uS");
   non_negative(p.distraction.spike_area_log_sd, "distraction.spike_area_log_sd");

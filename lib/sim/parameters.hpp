@@ -71,8 +71,8 @@ struct ResponseParameters {
   double latency_s = 1.0;
   double gain_median_uS_per_s = 0.5;  // per participant ~ log-normal(median, log_sd)
   double gain_log_sd = 0.35;
-  double offset_max_uS_per_s = 0.03;  // per participant ~ U(0, max)
-  double noise_sd_uS_per_s = 0.03;    // Ornstein-Uhlenbeck noise on the attentive driver
+  double offset_max_uS_per_s = 0.02;  // per participant ~ U(0, max)
+  double noise_sd_uS_per_s = 0.01;    // Ornstein-Uhlenbeck noise on the attentive driver
   double noise_time_constant_s = 0.5;
 };
 
@@ -82,11 +82,13 @@ struct AttentionParameters {
   double mean_distracted_s = 6.0;
 };
 
-// The random source while distracted: a floor with noise, plus SCR-like Gaussian pulses
-// arriving as a Poisson process; a multimodal, skewed distribution that ignores the robot.
+// The random source while distracted (other stimuli hold the attention): each distracted
+// episode has its own activation level (log-normal: skewed, and multimodal across
+// episodes), with noise and SCR-like Gaussian pulses at Poisson onsets; it ignores the robot.
 struct DistractionParameters {
-  double floor_uS_per_s = 0.01;
-  double floor_noise_sd_uS_per_s = 0.005;
+  double level_median_uS_per_s = 0.12;
+  double level_log_sd = 0.6;
+  double noise_sd_uS_per_s = 0.02;  // Ornstein-Uhlenbeck, time constant 0.5 s
   double spike_rate_per_s = 0.15;
   double spike_area_median_uS = 0.5;  // log-normal pulse area (driver integral)
   double spike_area_log_sd = 0.5;

@@ -123,7 +123,8 @@ ParticipantRecording simulate_participant(const SimulationParameters& p,
   const std::vector<std::uint8_t> attentive = simulate_attention(n, dt, p.attention, attention_rng);
   const std::vector<double> response_noise = ornstein_uhlenbeck(
       n, dt, p.response.noise_sd_uS_per_s, p.response.noise_time_constant_s, noise_rng);
-  const std::vector<double> distraction = distraction_source(n, dt, p.distraction, distraction_rng);
+  const std::vector<double> distraction =
+      distraction_source(attentive, dt, p.distraction, distraction_rng);
   const std::vector<double> drift = ornstein_uhlenbeck(
       n, dt, p.eda.tonic_drift_sd_uS, p.eda.tonic_drift_time_constant_s, tonic_rng);
   std::vector<double> arousal(n), driver(n), tonic(n);

@@ -37,14 +37,14 @@ std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, do
   return x;
 }
 
-std::vector<double> distraction_source(std::size_t n, double dt_s, const DistractionParameters& p,
-                                       Rng& rng) {
-  std::vector<double> x(n);
-  for (double& v : x) v = p.floor_uS_per_s + std::abs(rng.normal(0.0, p.floor_noise_sd_uS_per_s));
+namespace {
+
+// Gaussian SCR pulses with log-normal areas at Poisson onsets, added to x.
+void add_pulses(std::vector<double>& x, double dt_s, const DistractionParameters& p, Rng& rng) {
+  const std::size_t n = x.size();
   const double duration = dt_s * static_cast<double>(n);
   const double reach = 4.0 * p.spike_width_s;  // a pulse is negligible beyond 4 s.d.
   const double norm = 1.0 / (p.spike_width_s * std::sqrt(2.0 * std::numbers::pi));
-  if (p.spike_rate_per_s <= 0.0) return x;
   for (double onset = rng.exponential(1.0 / p.spike_rate_per_s); onset < duration;
        onset += rng.exponential(1.0 / p.spike_rate_per_s)) {
     const double area = rng.lognormal(p.spike_area_median_uS, p.spike_area_log_sd);
@@ -55,6 +55,23 @@ std::vector<double> distraction_source(std::size_t n, double dt_s, const Distrac
       x[i] += area * norm * std::exp(-0.5 * u * u);
     }
   }
+}
+
+}  // namespace
+
+std::vector<double> distraction_source(const std::vector<std::uint8_t>& attentive, double dt_s,
+                                       const DistractionParameters& p, Rng& rng) {
+  const std::size_t n = attentive.size();
+  const std::vector<double> noise = ornstein_uhlenbeck(n, dt_s, p.noise_sd_uS_per_s, 0.5, rng);
+  std::vector<double> x(n, 0.0);
+  double level = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (attentive[i]) continue;
+    if (i == 0 || attentive[i - 1]) level = rng.lognormal(p.level_median_uS_per_s, p.level_log_sd);
+    x[i] = level + noise[i];
+  }
+  if (p.spike_rate_per_s > 0.0) add_pulses(x, dt_s, p, rng);
+  for (std::size_t i = 0; i < n; ++i) x[i] = attentive[i] ? 0.0 : std::max(0.0, x[i]);
   return x;
 }
 

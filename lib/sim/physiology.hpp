@@ -21,9 +21,11 @@ std::vector<std::uint8_t> simulate_attention(std::size_t n, double dt_s,
 std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, double tau_s,
                                        Rng& rng);
 
-// The distracted random source: floor + |noise| + Gaussian SCR pulses (Poisson onsets).
-std::vector<double> distraction_source(std::size_t n, double dt_s, const DistractionParameters& p,
-                                       Rng& rng);
+// The distracted random source, for the samples where attentive[i] == 0: per distracted
+// episode a log-normal level, plus Ornstein-Uhlenbeck noise and Gaussian SCR pulses at
+// Poisson onsets, clipped at 0. Attentive samples get 0.
+std::vector<double> distraction_source(const std::vector<std::uint8_t>& attentive, double dt_s,
+                                       const DistractionParameters& p, Rng& rng);
 
 // The response to the robot: exp(-d/scale) * (1 + gain * max(0, -ddot) / speed_scale).
 double robot_response(double distance_m, double distance_rate_mps, const ResponseParameters& p);

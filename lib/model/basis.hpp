@@ -1,0 +1,53 @@
+// phi(x): every monomial of total degree <= p in the standardised features, in graded
+// order (the constant, then degree 1, 2, ...; within a degree, lexicographic). Each
+// monomial is its parent (one degree lower) times one variable, so a whole basis vector
+// costs one multiplication per term.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "features/features.hpp"
+
+namespace saferoute::model {
+
+class PolynomialBasis {
+ public:
+  PolynomialBasis(std::size_t variables, int degree);
+
+  std::size_t size() const { return parent_.size(); }
+  std::size_t variables() const { return variables_; }
+  int degree() const { return degree_; }
+  // exponents()[j][i]: the power of variable i in term j.
+  const std::vector<std::vector<int>>& exponents() const { return exponents_; }
+
+  // phi[0..size()) from z[0..variables()). Scalar may be an autodiff type.
+  template <typename Scalar>
+  void evaluate(const Scalar* z, Scalar* phi) const {
+    phi[0] = Scalar(1.0);
+    for (std::size_t j = 1; j < parent_.size(); ++j) phi[j] = phi[parent_[j]] * z[variable_[j]];
+  }
+
+ private:
+  std::size_t variables_;
+  int degree_;
+  std::vector<std::vector<int>> exponents_;
+  std::vector<std::size_t> parent_;  // term j = term parent_[j] * z[variable_[j]]
+  std::vector<std::size_t> variable_;
+};
+
+// The features' training mean and standard deviation: z = (x - mean) / sd.
+struct Standardisation {
+  std::array<double, features::kFeatureCount> mean{};
+  std::array<double, features::kFeatureCount> sd{};
+
+  template <typename Scalar>
+  std::array<Scalar, features::kFeatureCount> apply(const Scalar* x) const {
+    std::array<Scalar, features::kFeatureCount> z;
+    for (std::size_t i = 0; i < z.size(); ++i) z[i] = (x[i] - mean[i]) / sd[i];
+    return z;
+  }
+};
+
+}  // namespace saferoute::model

@@ -1,0 +1,149 @@
+#include "model/dataset.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "io/csv.hpp"
+#include "io/file.hpp"
+
+namespace saferoute::model {
+namespace {
+
+std::vector<std::string> expected_columns() {
+  std::vector<std::string> names{"subject", "t_s"};
+  for (std::string_view f : features::kFeatureNames) names.emplace_back(f);
+  names.emplace_back("y");
+  return names;
+}
+
+void check_columns(const io::CsvTable& table) {
+  const std::vector<std::string> expected = expected_columns();
+  for (const std::string& h : table.header()) {
+    if (std::find(expected.begin(), expected.end(), h) == expected.end()) {
+      io::fail_data("unknown column '" + h +
+                        "' (samples have: subject, t_s, d_m, ddot_mps, x_m, "
+                        "y_m, z_m, vx_mps, vy_mps, vz_mps, y)",
+                    table.header_location());
+    }
+  }
+  for (const std::string& e : expected) table.column_index(e);  // missing ones
+}
+
+// Appends one table's rows to the dataset, extending the current subject if the table
+// continues it.
+void append(Dataset& data, const io::CsvTable& table, std::set<std::string>& finished) {
+  check_columns(table);
+  const std::vector<std::string> ids = table.strings("subject");
+  const std::vector<double> t = table.numbers("t_s");
+  const std::vector<double> y = table.numbers("y");
+  std::vector<std::vector<double>> columns;
+  for (std::string_view f : features::kFeatureNames) columns.push_back(table.numbers(f));
+  const std::size_t t_col = table.column_index("t_s");
+  const std::size_t first = data.size();
+  data.t_s.resize(first + table.rows());
+  data.x.conservativeResize(Eigen::NoChange, static_cast<Eigen::Index>(first + table.rows()));
+  data.y.conservativeResize(static_cast<Eigen::Index>(first + table.rows()));
+  for (std::size_t r = 0; r < table.rows(); ++r) {
+    const std::size_t n = first + r;
+    if (data.subjects.empty() || ids[r] != data.subjects.back()) {
+      if (!data.subjects.empty()) finished.insert(data.subjects.back());
+      if (ids[r].empty()) io::fail_data("empty subject id", table.location(r, 0));
+      if (finished.count(ids[r])) {
+        io::fail_data(
+            "subject '" + ids[r] + "' appears again (the rows of a subject must be contiguous)",
+            table.location(r, table.column_index("subject")));
+      }
+      data.subjects.push_back(ids[r]);
+      data.offsets.push_back(n);
+    } else if (!(t[r] > data.t_s[n - 1])) {
+      io::fail_data("time does not increase within subject '" + ids[r] + "'",
+                    table.location(r, t_col));
+    }
+    data.t_s[n] = t[r];
+    data.y(static_cast<Eigen::Index>(n)) = y[r];
+    for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
+      data.x(static_cast<Eigen::Index>(f), static_cast<Eigen::Index>(n)) = columns[f][r];
+    }
+  }
+}
+
+}  // namespace
+
+Dataset read_samples(const std::vector<std::string>& paths) {
+  Dataset data;
+  std::set<std::string> finished;
+  for (const std::string& path : paths) {
+    append(data, io::CsvTable::read(path, {.allow_repeated_header = true}), finished);
+  }
+  if (data.size() == 0)
+    io::fail_data("no samples in the input",
+                  {paths.empty() ? "" : io::display_name(paths.front())});
+  data.offsets.push_back(data.size());
+  for (std::size_t s = 0; s < data.subject_count(); ++s) {
+    if (data.end(s) - data.begin(s) < 2) {
+      io::fail_data("subject '" + data.subjects[s] +
+                    "' has only one sample (a sequence needs two or more)");
+    }
+  }
+  return data;
+}
+
+Dataset select_subjects(const Dataset& data, const std::vector<std::string>& ids,
+                        const std::string& source) {
+  const std::set<std::string> wanted(ids.begin(), ids.end());
+  for (const std::string& id : wanted) {
+    if (std::find(data.subjects.begin(), data.subjects.end(), id) == data.subjects.end()) {
+      io::fail_data("subject '" + id + "' is not in the samples", {source});
+    }
+  }
+  Dataset out;
+  std::size_t total = 0;
+  for (std::size_t s = 0; s < data.subject_count(); ++s) {
+    if (wanted.count(data.subjects[s])) total += data.end(s) - data.begin(s);
+  }
+  out.x.resize(Eigen::NoChange, static_cast<Eigen::Index>(total));
+  out.y.resize(static_cast<Eigen::Index>(total));
+  for (std::size_t s = 0; s < data.subject_count(); ++s) {
+    if (!wanted.count(data.subjects[s])) continue;
+    const auto b = static_cast<Eigen::Index>(data.begin(s));
+    const auto n = static_cast<Eigen::Index>(data.end(s) - data.begin(s));
+    const auto at = static_cast<Eigen::Index>(out.size());
+    out.subjects.push_back(data.subjects[s]);
+    out.offsets.push_back(out.size());
+    out.x.middleCols(at, n) = data.x.middleCols(b, n);
+    out.y.segment(at, n) = data.y.segment(b, n);
+    out.t_s.insert(out.t_s.end(), data.t_s.begin() + b, data.t_s.begin() + b + n);
+  }
+  out.offsets.push_back(out.size());
+  return out;
+}
+
+std::vector<std::string> read_subject_list(const std::string& path) {
+  const std::string text = io::read_text(path);
+  std::vector<std::string> ids;
+  std::size_t pos = 0, line = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string id = text.substr(pos, end - pos);
+    ++line;
+    pos = end + 1;
+    while (!id.empty() && (id.back() == '\r' || id.back() == ' ' || id.back() == '\t'))
+      id.pop_back();
+    id.erase(0, id.find_first_not_of(" \t"));
+    if (id.empty() || id[0] == '#') continue;
+    if (std::count(ids.begin(), ids.end(), id))
+      io::fail_data("subject '" + id + "' listed twice", {io::display_name(path), line, 1});
+    ids.push_back(id);
+  }
+  if (ids.empty()) io::fail_data("the subject list is empty", {io::display_name(path)});
+  return ids;
+}
+
+std::string subject_list_text(const std::vector<std::string>& ids) {
+  std::string out;
+  for (const std::string& id : ids) out += id + "\n";
+  return out;
+}
+
+}  // namespace saferoute::model

@@ -1,0 +1,43 @@
+// The model's data: feature-extract's samples of many subjects, each subject an
+// independent sequence.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "features/features.hpp"
+
+namespace saferoute::model {
+
+struct Dataset {
+  std::vector<std::string> subjects;
+  std::vector<std::size_t> offsets;  // subject s holds samples [offsets[s], offsets[s + 1])
+  std::vector<double> t_s;
+  // Features as columns (kFeatureCount x samples): one sample is contiguous.
+  Eigen::Matrix<double, features::kFeatureCount, Eigen::Dynamic> x;
+  Eigen::VectorXd y;
+
+  std::size_t size() const { return t_s.size(); }
+  std::size_t subject_count() const { return subjects.size(); }
+  std::size_t begin(std::size_t s) const { return offsets[s]; }
+  std::size_t end(std::size_t s) const { return offsets[s + 1]; }
+};
+
+// Reads samples CSV files ("-" for stdin; concatenated streams with repeated headers are
+// accepted). Columns: exactly subject, t_s, the 8 features and y, in any order. A subject's
+// rows must be contiguous and increasing in time. Error(data) for unknown or missing
+// columns, non-finite values, a subject split across the input, a subject with fewer than
+// two samples, or no samples at all.
+Dataset read_samples(const std::vector<std::string>& paths);
+
+// The subjects listed in `ids` (in the dataset's order); Error(data) for an id that the
+// dataset does not have (`source` names the list in messages).
+Dataset select_subjects(const Dataset& data, const std::vector<std::string>& ids,
+                        const std::string& source);
+
+// A subject list: one id per line; blank lines and '#' comments skipped.
+std::vector<std::string> read_subject_list(const std::string& path);
+std::string subject_list_text(const std::vector<std::string>& ids);
+
+}  // namespace saferoute::model

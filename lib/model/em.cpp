@@ -1,0 +1,263 @@
+#include "model/em.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "io/error.hpp"
+#include "model/design.hpp"
+#include "model/parallel.hpp"
+#include "random/random.hpp"
+
+namespace saferoute::model {
+namespace {
+
+// Below this much posterior mass a state or component is "empty": its parameters stay.
+constexpr double kEmptyMass = 1e-10;
+
+struct EStep {
+  double log_likelihood = 0.0;
+  Eigen::VectorXd p_attentive;
+  Eigen::MatrixXd responsibility;  // K x samples: r_nk given the distracted state
+  Matrix2 transitions{};           // expected transition counts, all subjects
+  double initial_attentive = 0.0;  // sum over subjects of gamma_1(attentive)
+};
+
+EStep e_step(const Dataset& data, const Eigen::VectorXd& f, const HmmParameters& p, int threads) {
+  const std::size_t n = data.size(), subjects = data.subject_count(), k = p.mixture.size();
+  EStep e;
+  e.p_attentive.resize(static_cast<Eigen::Index>(n));
+  e.responsibility.resize(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(n));
+  std::vector<double> log_att(n), log_dis(n), subject_ll(subjects);
+  std::vector<Matrix2> subject_xi(subjects, Matrix2{});
+  const EmissionModel emission(p);
+  // Subjects are independent sequences: one lane each, combined in subject order.
+  run_lanes(subjects, threads, [&](std::size_t s) {
+    const std::size_t b = data.begin(s), len = data.end(s) - b;
+    for (std::size_t i = b; i < b + len; ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      log_att[i] = emission.log_attentive(data.y(ii), f(ii));
+      log_dis[i] = emission.log_distracted(data.y(ii), {e.responsibility.col(ii).data(), k});
+    }
+    const Emissions em{{log_att.data() + b, len}, {log_dis.data() + b, len}};
+    subject_ll[s] = forward_backward(em, p, {e.p_attentive.data() + b, len}, subject_xi[s]);
+  });
+  for (std::size_t s = 0; s < subjects; ++s) {
+    e.log_likelihood += subject_ll[s];
+    for (std::size_t i = 0; i < 2; ++i)
+      for (std::size_t j = 0; j < 2; ++j) e.transitions[i][j] += subject_xi[s][i][j];
+    e.initial_attentive += e.p_attentive(static_cast<Eigen::Index>(data.begin(s)));
+  }
+  return e;
+}
+
+struct MStepContext {
+  const Dataset& data;
+  const Design& design;
+  const FitOptions& options;
+  double min_sd;  // sqrt(variance floor)
+};
+
+// The closed-form maximisers of Q (exact EM). Updates p and f (= Phi beta) in place; the
+// names of the variance floors that bound are put in `floored`.
+void m_step(const MStepContext& c, const EStep& e, HmmParameters& p, Eigen::VectorXd& f,
+            std::set<std::string>& floored, LeastSquaresReport& ls) {
+  floored.clear();
+  const Eigen::VectorXd& w = e.p_attentive;
+  const Eigen::ArrayXd w_dis = 1.0 - w.array();
+  const auto& y = c.data.y;
+  // pi: the mean over subjects of gamma at each subject's first sample.
+  const double pi_att = e.initial_attentive / static_cast<double>(c.data.subject_count());
+  p.initial = {pi_att, 1.0 - pi_att};
+  // A: expected transitions, normalised by row.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double row = e.transitions[i][0] + e.transitions[i][1];
+    if (row > kEmptyMass) p.transition[i] = {e.transitions[i][0] / row, e.transitions[i][1] / row};
+  }
+  // beta: posterior-weighted least squares; sigma: the weighted residual variance.
+  const double w_sum = w.sum();
+  if (w_sum > kEmptyMass) {
+    p.beta = c.design.weighted_least_squares(w, c.options.ridge, &ls);
+    f = c.design.predict(p.beta);
+    const double var = (w.array() * (y - f).array().square()).sum() / w_sum;
+    p.sigma = std::sqrt(var);
+    if (p.sigma < c.min_sd) {
+      p.sigma = c.min_sd;
+      floored.insert("sigma");
+    }
+  }
+  // The mixture, with the exact joint posterior p(z = distracted, w = k) = gamma(2) r_k.
+  const double dis_sum = w_dis.sum();
+  if (dis_sum <= kEmptyMass) return;
+  double weight_total = 0.0;
+  for (std::size_t k = 0; k < p.mixture.size(); ++k) {
+    const Eigen::ArrayXd r =
+        w_dis * e.responsibility.row(static_cast<Eigen::Index>(k)).transpose().array();
+    const double mass = r.sum();
+    MixtureComponent& comp = p.mixture[k];
+    comp.weight = std::max(mass / dis_sum, 1e-12);
+    if (mass > kEmptyMass) {
+      comp.mean = (r * y.array()).sum() / mass;
+      comp.sd = std::sqrt((r * (y.array() - comp.mean).square()).sum() / mass);
+      if (comp.sd < c.min_sd) {
+        comp.sd = c.min_sd;
+        floored.insert("mixture[" + std::to_string(k) + "].sd");
+      }
+    }
+    weight_total += comp.weight;
+  }
+  for (MixtureComponent& comp : p.mixture) comp.weight /= weight_total;
+}
+
+void note_dropped_directions(const LeastSquaresReport& ls, FitReport& fit) {
+  if (ls.dropped_directions == 0) return;
+  fit.notes.push_back(std::to_string(ls.dropped_directions) +
+                      " basis directions are not determined by the data (beta is the minimum-norm "
+                      "solution there)");
+}
+
+double variance_of(const Eigen::VectorXd& y) {
+  const double mean = y.mean();
+  return (y.array() - mean).square().mean();
+}
+
+void check_identifiable(const Dataset& data, const FitOptions& o, std::size_t terms) {
+  const std::size_t k = o.kind == ModelKind::hmm ? static_cast<std::size_t>(o.components) : 0;
+  const std::size_t free = free_parameters(o.kind, terms, k);
+  if (data.size() <= free) {
+    io::fail_data("only " + std::to_string(data.size()) + " samples for " + std::to_string(free) +
+                  " free parameters (lower --degree or give more data)");
+  }
+  if (!(variance_of(data.y) > 0.0)) io::fail_data("the target y is constant: nothing to fit");
+}
+
+FitOutput fit_gaussian(const Dataset& data, const Design& design, ArousalModel model,
+                       double min_sd) {
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(data.size()));
+  LeastSquaresReport ls;
+  model.parameters.beta =
+      design.weighted_least_squares(ones, model.options.value("ridge", 0.0), &ls);
+  const Eigen::VectorXd f = design.predict(model.parameters.beta);
+  model.parameters.sigma = std::sqrt((data.y - f).array().square().mean());
+  if (model.parameters.sigma < min_sd) {
+    model.parameters.sigma = min_sd;
+    model.fit.notes.push_back("variance floor bound: sigma");
+  }
+  note_dropped_directions(ls, model.fit);
+  model.parameters.initial = {1.0, 0.0};
+  model.parameters.transition = {{{1.0, 0.0}, {0.0, 1.0}}};
+  double ll = 0.0;
+  for (Eigen::Index i = 0; i < f.size(); ++i)
+    ll += log_normal_density(data.y(i), f(i), model.parameters.sigma);
+  model.fit.log_likelihood = ll;
+  model.fit.trace = {ll};
+  model.fit.iterations = 1;
+  model.fit.converged = true;
+  model.fit.restart_log_likelihoods = {ll};
+  return {std::move(model), Eigen::VectorXd::Ones(f.size())};
+}
+
+// The paper's Section III-B start: beta from OLS, sigma = 0.5, A and pi uniform, c_k = 1/K,
+// sigma_k = 1, mu_k uniform in [-1, 1].
+HmmParameters initial_parameters(const Eigen::VectorXd& beta_ols, int components,
+                                 std::uint64_t seed) {
+  HmmParameters p;
+  p.beta = beta_ols;
+  Rng rng(seed);
+  for (int k = 0; k < components; ++k)
+    p.mixture.push_back({1.0 / components, rng.uniform(-1.0, 1.0), 1.0});
+  return p;
+}
+
+void sort_components(HmmParameters& p) {
+  std::sort(p.mixture.begin(), p.mixture.end(),
+            [](const MixtureComponent& a, const MixtureComponent& b) { return a.mean < b.mean; });
+}
+
+}  // namespace
+
+FitOutput fit(const Dataset& data, const FitOptions& o) {
+  if (o.kind == ModelKind::hmm && (o.components < 1 || o.components > 16)) {
+    io::fail_usage("--components must be 1 to 16");
+  }
+  const PolynomialBasis basis(features::kFeatureCount, o.degree);
+  check_identifiable(data, o, basis.size());
+  ArousalModel model;
+  model.kind = o.kind;
+  model.degree = o.degree;
+  model.seed = o.seed;
+  model.standardisation = standardisation_of(data);
+  model.options = {
+      {"components", o.components},         {"degree", o.degree},     {"tolerance", o.tolerance},
+      {"max_iterations", o.max_iterations}, {"restarts", o.restarts}, {"ridge", o.ridge},
+      {"variance_floor", o.variance_floor}};
+  model.fit.samples = data.size();
+  model.fit.subjects = data.subject_count();
+  const Design design(data, basis, model.standardisation, o.threads);
+  const double min_sd = std::sqrt(o.variance_floor * variance_of(data.y));
+  if (o.kind == ModelKind::gaussian) return fit_gaussian(data, design, std::move(model), min_sd);
+
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(data.size()));
+  const Eigen::VectorXd beta_ols = design.weighted_least_squares(ones, o.ridge);
+  const MStepContext context{data, design, o, min_sd};
+  bool have_best = false;
+  Eigen::VectorXd best_posterior;
+  std::set<std::string> best_floored;
+  LeastSquaresReport best_ls;
+  for (int r = 0; r < o.restarts; ++r) {
+    HmmParameters p = initial_parameters(beta_ols, o.components,
+                                         derive_seed(o.seed, static_cast<std::uint64_t>(r)));
+    Eigen::VectorXd f = design.predict(p.beta);
+    EStep e = e_step(data, f, p, o.threads);
+    std::vector<double> trace{e.log_likelihood};
+    std::set<std::string> floored;
+    LeastSquaresReport ls;
+    bool converged = false;
+    int iteration = 0;
+    while (iteration < o.max_iterations) {
+      ++iteration;
+      m_step(context, e, p, f, floored, ls);
+      const double previous = e.log_likelihood;
+      e = e_step(data, f, p, o.threads);
+      trace.push_back(e.log_likelihood);
+      const double change = (e.log_likelihood - previous) / std::abs(previous);
+      if (o.progress) o.progress(r, iteration, e.log_likelihood, change);
+      if (std::abs(change) < o.tolerance) {
+        converged = true;
+        break;
+      }
+    }
+    model.fit.restart_log_likelihoods.push_back(e.log_likelihood);
+    if (!have_best || e.log_likelihood > model.fit.log_likelihood) {
+      have_best = true;
+      model.parameters = p;
+      model.fit.log_likelihood = e.log_likelihood;
+      model.fit.trace = std::move(trace);
+      model.fit.iterations = iteration;
+      model.fit.converged = converged;
+      best_posterior = e.p_attentive;
+      best_floored = floored;
+      best_ls = ls;
+    }
+  }
+  for (const std::string& name : best_floored)
+    model.fit.notes.push_back("variance floor bound: " + name);
+  sort_components(model.parameters);
+  return {std::move(model), std::move(best_posterior)};
+}
+
+EmissionTable emission_table(const ArousalModel& model, const Dataset& data, int threads) {
+  const Design design(data, model.basis(), model.standardisation, threads);
+  EmissionTable t;
+  t.f = design.predict(model.parameters.beta);
+  t.log_attentive.resize(t.f.size());
+  t.log_distracted.resize(t.f.size());
+  const EmissionModel emission(model.parameters);
+  for (Eigen::Index i = 0; i < t.f.size(); ++i) {
+    t.log_attentive(i) = emission.log_attentive(data.y(i), t.f(i));
+    t.log_distracted(i) = emission.log_distracted(data.y(i));
+  }
+  return t;
+}
+
+}  // namespace saferoute::model

@@ -1,0 +1,45 @@
+// Fitting the model by maximum likelihood: EM for the HMM (Algorithm 1 and the Appendix,
+// with exact EM where the paper's formulas differ; see README), least squares for the
+// Gaussian baseline.
+#pragma once
+
+#include <functional>
+
+#include "model/dataset.hpp"
+#include "model/model.hpp"
+
+namespace saferoute::model {
+
+struct FitOptions {
+  ModelKind kind = ModelKind::hmm;
+  int components = 2;       // K, mixture components of the distracted source
+  int degree = 3;           // of the polynomial basis
+  double tolerance = 1e-8;  // on |relative change of the log-likelihood| per iteration
+  int max_iterations = 5000;
+  int restarts = 1;  // starts with different mixture means; the best is kept
+  std::uint64_t seed = 1;
+  double ridge = 0.0;            // on beta's non-constant terms, in Gram-matrix units
+  double variance_floor = 1e-4;  // sigma^2 and sigma_k^2 >= floor * var(y)
+  int threads = 0;               // 0: all cores
+  // Called after each EM iteration: (restart, iteration, log-likelihood, relative change).
+  std::function<void(int, int, double, double)> progress;
+};
+
+struct FitOutput {
+  ArousalModel model;
+  Eigen::VectorXd p_attentive;  // posterior P(attentive) of every training sample
+};
+
+// Error(data) for data that cannot identify the model (fewer samples than free
+// parameters, a constant target).
+FitOutput fit(const Dataset& data, const FitOptions& options);
+
+// The E-step's quantities for given parameters on a dataset: per-sample emission
+// log-densities, f, and the log-likelihood by the forward algorithm; used by fit and by
+// evaluation.
+struct EmissionTable {
+  Eigen::VectorXd f, log_attentive, log_distracted;
+};
+EmissionTable emission_table(const ArousalModel& model, const Dataset& data, int threads = 0);
+
+}  // namespace saferoute::model

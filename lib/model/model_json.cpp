@@ -1,0 +1,196 @@
+#include "model/model_json.hpp"
+
+#include <cmath>
+
+#include "io/file.hpp"
+#include "io/version.hpp"
+
+namespace saferoute::model {
+namespace {
+
+struct Reader {
+  const std::string& source;
+
+  [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
+    io::fail_data("'" + pointer + "' " + what, {source});
+  }
+  const io::Json& member(const io::Json& object, const std::string& key,
+                         const std::string& pointer) const {
+    if (!object.is_object() || !object.contains(key)) fail(pointer + "/" + key, "is missing");
+    return object[key];
+  }
+  double number(const io::Json& value, const std::string& pointer) const {
+    if (!value.is_number() || !std::isfinite(value.get<double>()))
+      fail(pointer, "must be a finite number");
+    return value.get<double>();
+  }
+  double positive(const io::Json& value, const std::string& pointer) const {
+    const double v = number(value, pointer);
+    if (!(v > 0.0)) fail(pointer, "must be positive");
+    return v;
+  }
+  std::vector<double> numbers(const io::Json& value, const std::string& pointer,
+                              std::size_t size) const {
+    if (!value.is_array() || (size > 0 && value.size() != size)) {
+      fail(pointer, "must be an array of " + std::to_string(size) + " numbers");
+    }
+    std::vector<double> out;
+    for (std::size_t i = 0; i < value.size(); ++i)
+      out.push_back(number(value[i], pointer + "/" + std::to_string(i)));
+    return out;
+  }
+  void probabilities(const std::vector<double>& p, const std::string& pointer) const {
+    double sum = 0.0;
+    for (double v : p) {
+      if (v < 0.0 || v > 1.0) fail(pointer, "must hold probabilities in [0, 1]");
+      sum += v;
+    }
+    if (std::abs(sum - 1.0) > 1e-9) fail(pointer, "must sum to 1");
+  }
+};
+
+}  // namespace
+
+io::Json model_to_json(const ArousalModel& m) {
+  const PolynomialBasis basis = m.basis();
+  io::Json doc;
+  doc["format"] = kModelFormat;
+  doc["format_version"] = kModelFormatVersion;
+  doc["kind"] = kind_name(m.kind);
+  io::Json names = io::Json::array();
+  for (std::string_view n : features::kFeatureNames) names.push_back(std::string(n));
+  doc["features"] = {
+      {"names", names}, {"mean", m.standardisation.mean}, {"sd", m.standardisation.sd}};
+  doc["basis"] = {{"kind", "monomials"}, {"degree", m.degree}, {"exponents", basis.exponents()}};
+  doc["beta"] = std::vector<double>(m.parameters.beta.data(),
+                                    m.parameters.beta.data() + m.parameters.beta.size());
+  doc["sigma"] = m.parameters.sigma;
+  if (m.kind == ModelKind::hmm) {
+    doc["attention"] = {{"states", {"attentive", "distracted"}},
+                        {"initial", m.parameters.initial},
+                        {"transition", m.parameters.transition}};
+    doc["mixture"] = io::Json::array();
+    for (const MixtureComponent& c : m.parameters.mixture) {
+      doc["mixture"].push_back({{"weight", c.weight}, {"mean", c.mean}, {"sd", c.sd}});
+    }
+  }
+  const std::size_t terms = basis.size();
+  io::Json count = {{"beta", terms}, {"sigma", 1}};
+  if (m.kind == ModelKind::hmm) {
+    const std::size_t k = m.components();
+    count["initial"] = 1;
+    count["transition"] = 2;
+    count["mixture_weights"] = k - 1;
+    count["mixture_means"] = k;
+    count["mixture_sds"] = k;
+  }
+  doc["fit"] = {{"generator", std::string("hmm-fit ") + kVersion},
+                {"log_likelihood", m.fit.log_likelihood},
+                {"log_likelihood_trace", m.fit.trace},
+                {"iterations", m.fit.iterations},
+                {"converged", m.fit.converged},
+                {"samples", m.fit.samples},
+                {"subjects", m.fit.subjects},
+                {"restart_log_likelihoods", m.fit.restart_log_likelihoods},
+                {"free_parameters", free_parameters(m.kind, terms, m.components())},
+                {"free_parameter_count", count},
+                {"notes", m.fit.notes},
+                {"seed", m.seed},
+                {"options", m.options}};
+  return doc;
+}
+
+ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
+  const Reader r{source};
+  if (!doc.is_object()) io::fail_data("a model must be a JSON object", {source});
+  if (r.member(doc, "format", "") != kModelFormat)
+    r.fail("/format", "must be \"" + std::string(kModelFormat) + "\" (is this a model file?)");
+  if (r.member(doc, "format_version", "") != kModelFormatVersion)
+    r.fail("/format_version", "must be 1");
+  ArousalModel m;
+  const io::Json& kind = r.member(doc, "kind", "");
+  if (kind == "hmm") {
+    m.kind = ModelKind::hmm;
+  } else if (kind == "gaussian") {
+    m.kind = ModelKind::gaussian;
+  } else {
+    r.fail("/kind", "must be \"hmm\" or \"gaussian\"");
+  }
+  const io::Json& feats = r.member(doc, "features", "");
+  const io::Json& names = r.member(feats, "names", "/features");
+  if (!names.is_array() || names.size() != features::kFeatureCount)
+    r.fail("/features/names", "must list the 8 features");
+  for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
+    if (names[i] != std::string(features::kFeatureNames[i])) {
+      r.fail("/features/names",
+             "do not match feature-extract's features (d_m, ddot_mps, x_m, y_m, z_m, vx_mps, "
+             "vy_mps, vz_mps)");
+    }
+  }
+  const auto mean =
+      r.numbers(r.member(feats, "mean", "/features"), "/features/mean", features::kFeatureCount);
+  r.numbers(r.member(feats, "sd", "/features"), "/features/sd", features::kFeatureCount);
+  for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
+    m.standardisation.mean[i] = mean[i];
+    m.standardisation.sd[i] = r.positive(feats["sd"][i], "/features/sd/" + std::to_string(i));
+  }
+  const io::Json& basis = r.member(doc, "basis", "");
+  const io::Json& degree = r.member(basis, "degree", "/basis");
+  if (!degree.is_number_integer() || degree.get<int>() < 0 || degree.get<int>() > 8)
+    r.fail("/basis/degree", "must be an integer 0 to 8");
+  m.degree = degree.get<int>();
+  if (r.member(basis, "exponents", "/basis") != io::Json(m.basis().exponents())) {
+    r.fail("/basis/exponents",
+           "do not match the monomials of degree <= " + std::to_string(m.degree));
+  }
+  const auto beta = r.numbers(r.member(doc, "beta", ""), "/beta", m.basis().size());
+  m.parameters.beta =
+      Eigen::Map<const Eigen::VectorXd>(beta.data(), static_cast<Eigen::Index>(beta.size()));
+  m.parameters.sigma = r.positive(r.member(doc, "sigma", ""), "/sigma");
+  if (m.kind == ModelKind::hmm) {
+    const io::Json& att = r.member(doc, "attention", "");
+    const auto initial = r.numbers(r.member(att, "initial", "/attention"), "/attention/initial", 2);
+    r.probabilities(initial, "/attention/initial");
+    m.parameters.initial = {initial[0], initial[1]};
+    const io::Json& a = r.member(att, "transition", "/attention");
+    if (!a.is_array() || a.size() != 2) r.fail("/attention/transition", "must be a 2 x 2 matrix");
+    for (std::size_t i = 0; i < 2; ++i) {
+      const std::string pointer = "/attention/transition/" + std::to_string(i);
+      const auto row = r.numbers(a[i], pointer, 2);
+      r.probabilities(row, pointer);
+      m.parameters.transition[i] = {row[0], row[1]};
+    }
+    const io::Json& mix = r.member(doc, "mixture", "");
+    if (!mix.is_array() || mix.empty()) r.fail("/mixture", "must list at least one component");
+    std::vector<double> weights;
+    for (std::size_t k = 0; k < mix.size(); ++k) {
+      const std::string pointer = "/mixture/" + std::to_string(k);
+      MixtureComponent c{r.number(r.member(mix[k], "weight", pointer), pointer + "/weight"),
+                         r.number(r.member(mix[k], "mean", pointer), pointer + "/mean"),
+                         r.positive(r.member(mix[k], "sd", pointer), pointer + "/sd")};
+      weights.push_back(c.weight);
+      m.parameters.mixture.push_back(c);
+    }
+    r.probabilities(weights, "/mixture (weights)");
+  } else {
+    m.parameters.initial = {1.0, 0.0};
+    m.parameters.transition = {{{1.0, 0.0}, {0.0, 1.0}}};
+  }
+  if (doc.contains("fit")) {
+    const io::Json& fit = doc["fit"];
+    m.fit.log_likelihood = fit.value("log_likelihood", 0.0);
+    m.fit.iterations = fit.value("iterations", 0);
+    m.fit.converged = fit.value("converged", false);
+    m.fit.samples = fit.value("samples", std::size_t{0});
+    m.fit.subjects = fit.value("subjects", std::size_t{0});
+    m.seed = fit.value("seed", std::uint64_t{1});
+    if (fit.contains("options")) m.options = fit["options"];
+  }
+  return m;
+}
+
+ArousalModel read_model(const std::string& path) {
+  return model_from_json(io::read_json(path), io::display_name(path));
+}
+
+}  // namespace saferoute::model

@@ -1,0 +1,36 @@
+// Deterministic parallel work: `lanes` independent pieces, run on up to `threads` threads.
+// Callers give each lane its own output and combine them in lane order, so results do not
+// depend on the number of threads.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <functional>
+#include <thread>
+#include <vector>
+
+namespace saferoute::model {
+
+// 0 means all hardware threads.
+inline int resolve_threads(int threads) {
+  return threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+inline void run_lanes(std::size_t lanes, int threads,
+                      const std::function<void(std::size_t)>& lane) {
+  const std::size_t workers =
+      std::min<std::size_t>(lanes, static_cast<std::size_t>(resolve_threads(threads)));
+  if (workers <= 1) {
+    for (std::size_t l = 0; l < lanes; ++l) lane(l);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (std::size_t w = 0; w < workers; ++w) {
+    pool.emplace_back([&, w] {
+      for (std::size_t l = w; l < lanes; l += workers) lane(l);
+    });
+  }
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace saferoute::model

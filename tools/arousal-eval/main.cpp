@@ -1,0 +1,78 @@
+// arousal-eval: fitted models on (held-out) subjects: log-likelihood, fit, and the
+// likelihood-ratio test against the first model.
+#include <filesystem>
+#include <set>
+
+#include "cli/tool.hpp"
+#include "io/file.hpp"
+#include "io/log.hpp"
+#include "model/dataset.hpp"
+#include "model/evaluate.hpp"
+#include "model/model_json.hpp"
+
+using namespace saferoute;
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Evaluate fitted arousal models on samples, typically of held-out subjects: the total and\n"
+      "per-sample log-likelihood (forward algorithm for the HMM, Gaussian density for the\n"
+      "baseline), MSE and R^2 of f_beta against y (all samples, and those an HMM decodes as\n"
+      "attentive), and lambda = 2 (LL - LL_first) with its chi-square p-value against the first\n"
+      "model. Writes one CSV row per model.",
+      "arousal-eval"};
+  std::vector<std::string> model_files, inputs;
+  std::string output = "-", predictions, subjects;
+  int threads = 0;
+  app.add_option("--model", model_files,
+                 "A model.json (repeat for several; the first is the reference of the test); named "
+                 "by its file's stem")
+      ->required()
+      ->allow_extra_args(false)
+      ->type_name("FILE");
+  app.add_option("samples", inputs, "Samples CSV files, or - for stdin")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--subjects", subjects,
+                 "Evaluate only the subjects listed in FILE, e.g. subject-split's test list")
+      ->type_name("FILE");
+  app.add_option("--predictions", predictions,
+                 "Write per sample subject, t_s, y, yhat_<model>, p_attentive_<model> and Viterbi "
+                 "attentive_<model> to FILE")
+      ->type_name("FILE");
+  app.add_option("--threads", threads, "Threads (0: all cores)")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->capture_default_str();
+  app.add_option("-o,--output", output, "The table (CSV), or - for stdout")
+      ->type_name("FILE")
+      ->capture_default_str();
+  cli::add_common_options(
+      app,
+      "Table columns: model, kind, components, free_parameters, train_log_likelihood,\n"
+      "test_log_likelihood, test_samples, test_log_likelihood_per_sample, mse, r2, mse_attentive,\n"
+      "r2_attentive, lambda, df, p_value (empty where it does not apply). The chi-square p-value\n"
+      "is only approximate: the baseline lies on the boundary of the HMM's parameter space.\n"
+      "Example: arousal-eval --model gauss.json --model hmm.json samples.csv --subjects test.txt");
+  return cli::run_tool(app, argc, argv, [&] {
+    std::vector<model::NamedModel> models;
+    std::set<std::string> names;
+    for (const std::string& file : model_files) {
+      std::string name = std::filesystem::path(file).stem().string();
+      if (!names.insert(name).second)
+        io::fail_usage("two models named '" + name + "': give the files different names");
+      models.push_back({name, model::read_model(file)});
+    }
+    model::Dataset data = model::read_samples(inputs);
+    if (!subjects.empty())
+      data = model::select_subjects(data, model::read_subject_list(subjects), subjects);
+    std::vector<model::Evaluation> evals;
+    for (const model::NamedModel& m : models)
+      evals.push_back(model::evaluate(m.model, data, threads));
+    if (!predictions.empty())
+      io::write_text(predictions, model::predictions_csv(models, evals, data));
+    io::write_text(output, model::comparison_csv(models, evals, data));
+    io::info("evaluated " + std::to_string(models.size()) + " models on " +
+             std::to_string(data.size()) + " samples of " + std::to_string(data.subject_count()) +
+             " subjects");
+  });
+}

@@ -1,0 +1,136 @@
+// hmm-fit: the paper's attention HMM (or the least-squares baseline), fitted by EM.
+#include "cli/tool.hpp"
+#include "io/csv.hpp"
+#include "io/file.hpp"
+#include "io/log.hpp"
+#include "model/dataset.hpp"
+#include "model/em.hpp"
+#include "model/evaluate.hpp"
+#include "model/model_json.hpp"
+
+using namespace saferoute;
+
+namespace {
+
+std::string posteriors_csv(const model::Dataset& data, const Eigen::VectorXd& p) {
+  io::CsvWriter w({{"subject", 0}, {"t_s", 6}, {"p_attentive", 6}});
+  for (std::size_t s = 0; s < data.subject_count(); ++s) {
+    for (std::size_t i = data.begin(s); i < data.end(s); ++i) {
+      w.add(data.subjects[s]).add(data.t_s[i]).add(p(static_cast<Eigen::Index>(i)));
+      w.end_row();
+    }
+  }
+  return w.text();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Fit the paper's arousal model to feature-extract's samples: a two-state hidden Markov\n"
+      "chain of attention; attentive, y = beta' phi(x) + N(0, sigma^2) with phi all monomials of\n"
+      "the standardised features up to --degree; distracted, y from a K-component Gaussian\n"
+      "mixture. EM over all subjects (each an independent sequence). --model gaussian fits the\n"
+      "paper's baseline, least squares with i.i.d. Gaussian noise, into the same format.",
+      "hmm-fit"};
+  std::vector<std::string> inputs;
+  std::string kind = "hmm", output = "-", posteriors, subjects;
+  model::FitOptions o;
+  std::size_t folds = 0;
+  app.add_option("samples", inputs,
+                 "Samples CSV files (subject, t_s, 8 features, y), or - for stdin")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--model", kind,
+                 "hmm (the paper's model) or gaussian (its least-squares baseline)")
+      ->type_name("hmm|gaussian")
+      ->check(cli::quiet(CLI::IsMember({"hmm", "gaussian"})))
+      ->capture_default_str();
+  app.add_option("-K,--components", o.components,
+                 "Gaussian components K of the distracted source, 1 to 16")
+      ->type_name("K")
+      ->check(cli::quiet(CLI::Range(1, 16)))
+      ->capture_default_str();
+  app.add_option("--degree", o.degree, "Degree of the polynomial basis, 0 to 8 (3: 165 terms)")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::Range(0, 8)))
+      ->capture_default_str();
+  app.add_option("--tol", o.tolerance, "Stop when |relative change of the log-likelihood| < this")
+      ->type_name("X")
+      ->check(cli::quiet(CLI::PositiveNumber))
+      ->capture_default_str();
+  app.add_option("--max-iter", o.max_iterations, "Most EM iterations per start")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::PositiveNumber))
+      ->capture_default_str();
+  app.add_option(
+         "--restarts", o.restarts,
+         "Starts with different random mixture means; the best training log-likelihood is kept")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::Range(1, 1000)))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "Seed of the mixture means' start (and of the folds)")
+      ->type_name("N")
+      ->capture_default_str();
+  app.add_option("--ridge", o.ridge,
+                 "Ridge penalty on beta's non-constant terms (units of the weighted Gram matrix)")
+      ->type_name("X")
+      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->capture_default_str();
+  app.add_option("--variance-floor", o.variance_floor,
+                 "Floor of sigma^2 and every sigma_k^2, relative to var(y)")
+      ->type_name("X")
+      ->check(cli::quiet(CLI::PositiveNumber))
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "Threads (0: all cores); results do not depend on it")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->capture_default_str();
+  app.add_option("--subjects", subjects,
+                 "Fit only the subjects listed in FILE (one id per line), e.g. subject-split's "
+                 "training list")
+      ->type_name("FILE");
+  app.add_option("--posteriors", posteriors,
+                 "Write subject, t_s, p_attentive of every training sample to FILE")
+      ->type_name("FILE");
+  app.add_option("--cross-validate", folds,
+                 "Instead of a model, write subject-wise FOLDS-fold cross-validated test "
+                 "log-likelihoods (CSV)")
+      ->type_name("FOLDS")
+      ->check(cli::quiet(CLI::Range(2, 1000)));
+  app.add_option("-o,--output", output, "model.json (schemas/model.schema.json), or - for stdout")
+      ->type_name("FILE")
+      ->capture_default_str();
+  cli::add_common_options(
+      app,
+      "Progress (iteration, log-likelihood, relative change) goes to stderr; --quiet silences it.\n"
+      "Example: hmm-fit samples.csv --subjects train.txt -K 2 -o hmm.json");
+  return cli::run_tool(app, argc, argv, [&] {
+    o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
+    model::Dataset data = model::read_samples(inputs);
+    if (!subjects.empty())
+      data = model::select_subjects(data, model::read_subject_list(subjects), subjects);
+    o.progress = [](int restart, int iteration, double ll, double change) {
+      io::info("restart " + std::to_string(restart + 1) + " iteration " +
+               std::to_string(iteration) + ": log-likelihood " + io::format_fixed(ll, 6) +
+               ", change " + io::format_general(change, 3));
+    };
+    if (folds > 0) {
+      io::write_text(output,
+                     model::cross_validation_csv(model::cross_validate(data, o, folds, o.seed)));
+      return;
+    }
+    const model::FitOutput fitted = model::fit(data, o);
+    for (const std::string& note : fitted.model.fit.notes) io::warn(note);
+    if (!fitted.model.fit.converged) {
+      io::warn("not converged after " + std::to_string(fitted.model.fit.iterations) +
+               " iterations (raise --max-iter)");
+    }
+    if (!posteriors.empty()) io::write_text(posteriors, posteriors_csv(data, fitted.p_attentive));
+    io::write_json(output, model::model_to_json(fitted.model));
+    io::info(std::string(model::kind_name(o.kind)) + " fitted to " + std::to_string(data.size()) +
+             " samples of " + std::to_string(data.subject_count()) + " subjects: log-likelihood " +
+             io::format_fixed(fitted.model.fit.log_likelihood, 4) + " after " +
+             std::to_string(fitted.model.fit.iterations) + " iterations");
+  });
+}
