@@ -38,6 +38,12 @@ find_package(Catch2 2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt>=3.11)
 
+# GCC 12 false positives on idiomatic code, fixed in GCC 13: -Wrestrict on std::string
+# concatenation at -O2 and above (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
+
 # Warnings for project code only (imported targets are system headers).
 add_library(saferoute_warnings INTERFACE)
 target_compile_options(saferoute_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

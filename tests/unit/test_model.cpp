@@ -1,0 +1,422 @@
+#include <unistd.h>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <set>
+
+#include "io/file.hpp"
+#include "model/basis.hpp"
+#include "model/dataset.hpp"
+#include "model/design.hpp"
+#include "model/em.hpp"
+#include "model/evaluate.hpp"
+#include "model/hmm.hpp"
+#include "model/model_json.hpp"
+#include "random/random.hpp"
+#include "support.hpp"
+
+using namespace saferoute;
+using namespace saferoute::model;
+
+namespace {
+
+// Draws a dataset from the model itself: features x ~ N(0, 1) (8 of them), the attention
+// chain (initial, transition), attentive y = f(x) + N(0, sigma^2) with f linear in x,
+// distracted y from the mixture. `truth` receives f(x) and the states.
+struct Truth {
+  std::vector<double> f;
+  std::vector<std::uint8_t> attentive;
+};
+
+HmmParameters generator_parameters() {
+  HmmParameters p;
+  p.beta = Eigen::VectorXd::Zero(9);
+  p.beta << 0.5, 0.8, -0.6, 0.4, 0.0, 0.3, 0.0, -0.2, 0.1;  // degree 1: constant + 8 features
+  p.sigma = 0.2;
+  p.initial = {0.7, 0.3};
+  p.transition = {{{0.98, 0.02}, {0.05, 0.95}}};
+  p.mixture = {{0.6, -2.0, 0.3}, {0.4, 3.0, 0.5}};
+  return p;
+}
+
+Dataset draw(const HmmParameters& p, std::size_t subjects, std::size_t length, std::uint64_t seed,
+             Truth* truth = nullptr) {
+  Rng rng(seed);
+  Dataset d;
+  const std::size_t n = subjects * length;
+  d.x.resize(Eigen::NoChange, static_cast<Eigen::Index>(n));
+  d.y.resize(static_cast<Eigen::Index>(n));
+  for (std::size_t s = 0; s < subjects; ++s) {
+    d.subjects.push_back("S" + std::to_string(100 + s));
+    d.offsets.push_back(s * length);
+    std::size_t state = rng.uniform() < p.initial[0] ? 0 : 1;
+    for (std::size_t t = 0; t < length; ++t) {
+      const auto i = static_cast<Eigen::Index>(s * length + t);
+      if (t > 0) state = rng.uniform() < p.transition[state][0] ? 0 : 1;
+      double f = p.beta(0);
+      for (Eigen::Index k = 0; k < 8; ++k) {
+        d.x(k, i) = rng.normal();
+        f += p.beta(k + 1) * d.x(k, i);
+      }
+      double y;
+      if (state == 0) {
+        y = rng.normal(f, p.sigma);
+      } else {
+        const MixtureComponent& c =
+            rng.uniform() < p.mixture[0].weight ? p.mixture[0] : p.mixture[1];
+        y = rng.normal(c.mean, c.sd);
+      }
+      d.y(i) = y;
+      d.t_s.push_back(0.1 * static_cast<double>(t));
+      if (truth) {
+        truth->f.push_back(f);
+        truth->attentive.push_back(state == 0 ? 1 : 0);
+      }
+    }
+  }
+  d.offsets.push_back(n);
+  return d;
+}
+
+// log p(y) of one short sequence by enumerating every hidden path z and every mixture
+// indicator w (the paper's complete-data likelihood summed over 2^N K^N terms).
+double brute_force_log_likelihood(const std::vector<double>& y, const std::vector<double>& f,
+                                  const HmmParameters& p,
+                                  std::vector<double>* p_attentive = nullptr,
+                                  std::vector<std::uint8_t>* best_path = nullptr) {
+  const std::size_t n = y.size(), k = p.mixture.size();
+  double total = 0.0, best = -1.0;
+  std::vector<double> attentive_mass(n, 0.0);
+  std::vector<std::size_t> z(n), w(n);
+  const auto paths =
+      static_cast<std::size_t>(std::pow(2.0 * static_cast<double>(k), static_cast<double>(n)));
+  for (std::size_t code = 0; code < paths; ++code) {
+    std::size_t c = code;
+    for (std::size_t t = 0; t < n; ++t) {
+      z[t] = c % 2;
+      c /= 2;
+      w[t] = c % k;
+      c /= k;
+    }
+    double prob = p.initial[z[0]];
+    for (std::size_t t = 0; t < n; ++t) {
+      if (t > 0) prob *= p.transition[z[t - 1]][z[t]];
+      const MixtureComponent& m = p.mixture[w[t]];
+      prob *= m.weight;  // p(w_n): independent of z
+      prob *= z[t] == 0 ? std::exp(log_normal_density(y[t], f[t], p.sigma))
+                        : std::exp(log_normal_density(y[t], m.mean, m.sd));
+    }
+    total += prob;
+    for (std::size_t t = 0; t < n; ++t)
+      if (z[t] == 0) attentive_mass[t] += prob;
+    // The Viterbi path maximises over z with w summed out: collect per z below.
+    (void)best;
+  }
+  if (p_attentive) {
+    p_attentive->resize(n);
+    for (std::size_t t = 0; t < n; ++t) (*p_attentive)[t] = attentive_mass[t] / total;
+  }
+  if (best_path) {  // argmax over z of p(y, z) (w summed out), by enumerating z alone
+    double top = -1.0;
+    for (std::size_t code = 0; code < (std::size_t{1} << n); ++code) {
+      double prob = 1.0;
+      for (std::size_t t = 0; t < n; ++t) {
+        const std::size_t s = (code >> t) & 1U;
+        prob *= t == 0 ? p.initial[s] : p.transition[(code >> (t - 1)) & 1U][s];
+        prob *= s == 0 ? std::exp(log_normal_density(y[t], f[t], p.sigma))
+                       : std::exp(log_mixture_density(y[t], p.mixture));
+      }
+      if (prob > top) {
+        top = prob;
+        best_path->assign(n, 0);
+        for (std::size_t t = 0; t < n; ++t) (*best_path)[t] = ((code >> t) & 1U) == 0 ? 1 : 0;
+      }
+    }
+  }
+  return std::log(total);
+}
+
+}  // namespace
+
+TEST_CASE("basis: all monomials up to the degree, each once", "[model][basis]") {
+  const PolynomialBasis b(8, 3);
+  CHECK(b.size() == 165);  // C(11, 3)
+  CHECK(PolynomialBasis(8, 0).size() == 1);
+  CHECK(PolynomialBasis(2, 2).size() == 6);
+  std::set<std::vector<int>> unique(b.exponents().begin(), b.exponents().end());
+  CHECK(unique.size() == 165);
+  int previous_degree = 0;
+  for (const auto& e : b.exponents()) {
+    const int degree = std::accumulate(e.begin(), e.end(), 0);
+    CHECK(degree >= previous_degree);  // graded order
+    CHECK(degree <= 3);
+    previous_degree = degree;
+  }
+  const double z[8] = {0.5, -1.0, 2.0, 0.1, 0.3, -0.7, 1.1, 0.9};
+  std::vector<double> phi(b.size());
+  b.evaluate(z, phi.data());
+  for (std::size_t j = 0; j < b.size(); ++j) {
+    double direct = 1.0;
+    for (std::size_t v = 0; v < 8; ++v) direct *= std::pow(z[v], b.exponents()[j][v]);
+    CHECK(phi[j] == Approx(direct).epsilon(1e-14));
+  }
+}
+
+TEST_CASE("forward-backward and Viterbi equal brute-force enumeration", "[model][hmm]") {
+  Rng rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::size_t n = 2 + static_cast<std::size_t>(rng.uniform() * 5);  // 2 .. 6 samples
+    HmmParameters p;
+    p.sigma = rng.uniform(0.2, 1.5);
+    const double pi0 = rng.uniform(0.05, 0.95);
+    p.initial = {pi0, 1.0 - pi0};
+    for (auto& row : p.transition) {
+      const double a = rng.uniform(0.05, 0.95);
+      row = {a, 1.0 - a};
+    }
+    const double c0 = rng.uniform(0.1, 0.9);
+    p.mixture = {{c0, rng.uniform(-2, 2), rng.uniform(0.3, 2)},
+                 {1 - c0, rng.uniform(-2, 2), rng.uniform(0.3, 2)}};
+    std::vector<double> y(n), f(n), la(n), ld(n), posterior(n);
+    for (std::size_t t = 0; t < n; ++t) {
+      y[t] = rng.normal(0.0, 2.0);
+      f[t] = rng.normal();
+      la[t] = log_normal_density(y[t], f[t], p.sigma);
+      ld[t] = log_mixture_density(y[t], p.mixture);
+    }
+    std::vector<double> brute_posterior;
+    std::vector<std::uint8_t> brute_path;
+    const double brute = brute_force_log_likelihood(y, f, p, &brute_posterior, &brute_path);
+    const Emissions e{la, ld};
+    Matrix2 xi{};
+    CHECK(forward_log_likelihood(e, p) == Approx(brute).epsilon(1e-10));
+    CHECK(forward_backward(e, p, posterior, xi) == Approx(brute).epsilon(1e-10));
+    for (std::size_t t = 0; t < n; ++t)
+      CHECK(posterior[t] == Approx(brute_posterior[t]).epsilon(1e-10));
+    CHECK(xi[0][0] + xi[0][1] + xi[1][0] + xi[1][1] ==
+          Approx(static_cast<double>(n - 1)).epsilon(1e-12));
+    CHECK(viterbi(e, p) == brute_path);
+  }
+}
+
+TEST_CASE("the scaled recursions do not underflow on long sequences", "[model][hmm]") {
+  const HmmParameters p = generator_parameters();
+  const std::size_t n = 200000;
+  std::vector<double> la(n, -800.0), ld(n, -805.0), posterior(n);  // each e^-800 underflows
+  Matrix2 xi{};
+  const double ll = forward_backward({la, ld}, p, posterior, xi);
+  CHECK(std::isfinite(ll));
+  CHECK(ll < -800.0 * static_cast<double>(n) + 1.0);
+  CHECK(std::isfinite(posterior[n / 2]));
+}
+
+TEST_CASE("EM never lowers the likelihood, and ignores subject order and threads", "[model][em]") {
+  const Dataset d = draw(generator_parameters(), 6, 400, 1);
+  FitOptions o;
+  o.degree = 2;
+  o.threads = 1;
+  const FitOutput a = fit(d, o);
+  REQUIRE(a.model.fit.trace.size() >= 3);
+  for (std::size_t i = 1; i < a.model.fit.trace.size(); ++i) {
+    CHECK(a.model.fit.trace[i] >=
+          a.model.fit.trace[i - 1] - 1e-8 * std::abs(a.model.fit.trace[i - 1]));
+  }
+  CHECK(a.model.fit.converged);
+  CHECK(a.model.fit.trace.back() == a.model.fit.log_likelihood);
+  // Reversed subject order: the same fit up to rounding.
+  std::vector<std::string> ids = d.subjects;
+  std::reverse(ids.begin(), ids.end());
+  Dataset reversed;
+  for (const std::string& id : ids) {
+    const Dataset one = select_subjects(d, {id}, "t");
+    if (reversed.subjects.empty()) {
+      reversed = one;
+      continue;
+    }
+    const auto at = reversed.x.cols();
+    reversed.x.conservativeResize(Eigen::NoChange, at + one.x.cols());
+    reversed.x.rightCols(one.x.cols()) = one.x;
+    reversed.y.conservativeResize(at + one.y.size());
+    reversed.y.tail(one.y.size()) = one.y;
+    reversed.t_s.insert(reversed.t_s.end(), one.t_s.begin(), one.t_s.end());
+    reversed.subjects.push_back(id);
+    reversed.offsets.back() = static_cast<std::size_t>(at);
+    reversed.offsets.push_back(reversed.t_s.size());
+  }
+  REQUIRE(reversed.subjects.front() == d.subjects.back());
+  const FitOutput b = fit(reversed, o);
+  CHECK(b.model.fit.log_likelihood == Approx(a.model.fit.log_likelihood).epsilon(1e-8));
+  // More threads: bit-identical (fixed partition of the work).
+  o.threads = 3;
+  const FitOutput c = fit(d, o);
+  CHECK(c.model.fit.log_likelihood == a.model.fit.log_likelihood);
+  CHECK(c.model.parameters.beta == a.model.parameters.beta);
+}
+
+TEST_CASE("EM recovers the parameters of data drawn from the model", "[model][em]") {
+  // 40 subjects x 1500 samples: ~42,000 attentive samples and ~850 attentive -> distracted
+  // transitions. Standard errors: A's off-diagonals ~ sqrt(a (1 - a) / transitions out of
+  // the state) = 7e-4 (attentive) and 2e-3 (distracted); sigma ~ 0.2 / sqrt(2 * 42000) =
+  // 7e-4; f(x) ~ 0.2 sqrt(9 / 42000) = 3e-3 RMS; mixture means ~ 0.3 / sqrt(11000) = 3e-3.
+  // Tolerances are five of them or more, for the posterior's own uncertainty.
+  const HmmParameters truth_p = generator_parameters();
+  Truth truth;
+  const Dataset d = draw(truth_p, 40, 1500, 2, &truth);
+  FitOptions o;
+  o.degree = 1;
+  o.restarts = 3;
+  const FitOutput out = fit(d, o);
+  const HmmParameters& p = out.model.parameters;
+  CHECK(p.transition[0][1] == Approx(0.02).margin(0.004));
+  CHECK(p.transition[1][0] == Approx(0.05).margin(0.01));
+  CHECK(p.sigma == Approx(0.2).margin(0.004));
+  REQUIRE(p.mixture.size() == 2);  // sorted by mean
+  CHECK(p.mixture[0].mean == Approx(-2.0).margin(0.02));
+  CHECK(p.mixture[1].mean == Approx(3.0).margin(0.03));
+  CHECK(p.mixture[0].sd == Approx(0.3).margin(0.015));
+  CHECK(p.mixture[1].sd == Approx(0.5).margin(0.025));
+  CHECK(p.mixture[0].weight == Approx(0.6).margin(0.03));
+  const Evaluation ev = evaluate(out.model, d);
+  double sq = 0.0, agree = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    sq += std::pow(ev.yhat(static_cast<Eigen::Index>(i)) - truth.f[i], 2);
+    agree += ev.attentive[i] == truth.attentive[i];
+  }
+  CHECK(std::sqrt(sq / static_cast<double>(d.size())) < 0.015);
+  CHECK(agree / static_cast<double>(d.size()) > 0.97);
+}
+
+TEST_CASE("the Gaussian baseline is ordinary least squares", "[model][em]") {
+  const Dataset d = draw(generator_parameters(), 3, 300, 3);
+  FitOptions o;
+  o.kind = ModelKind::gaussian;
+  o.degree = 1;
+  const FitOutput out = fit(d, o);
+  // Closed form on the standardised design: QR of [1, z].
+  const Standardisation s = standardisation_of(d);
+  Eigen::MatrixXd x(static_cast<Eigen::Index>(d.size()), 9);
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    x(i, 0) = 1.0;
+    for (Eigen::Index k = 0; k < 8; ++k)
+      x(i, k + 1) =
+          (d.x(k, i) - s.mean[static_cast<std::size_t>(k)]) / s.sd[static_cast<std::size_t>(k)];
+  }
+  const Eigen::VectorXd beta = x.colPivHouseholderQr().solve(d.y);
+  CHECK((out.model.parameters.beta - beta).norm() < 1e-9 * beta.norm());
+  const double mse = (d.y - x * beta).squaredNorm() / static_cast<double>(d.size());
+  CHECK(out.model.parameters.sigma == Approx(std::sqrt(mse)).epsilon(1e-10));
+  const double n = static_cast<double>(d.size());
+  CHECK(out.model.fit.log_likelihood ==
+        Approx(-0.5 * n * (std::log(2 * M_PI * mse) + 1)).epsilon(1e-10));
+  CHECK(evaluate(out.model, d).log_likelihood ==
+        Approx(out.model.fit.log_likelihood).epsilon(1e-12));
+}
+
+TEST_CASE("free parameters are counted after the constraints", "[model]") {
+  CHECK(free_parameters(ModelKind::gaussian, 165, 0) == 166);
+  CHECK(free_parameters(ModelKind::hmm, 165, 2) == 174);  // 3K + 2 = 8 more
+  CHECK(free_parameters(ModelKind::hmm, 165, 1) == 171);
+}
+
+TEST_CASE("chi-square survival", "[model][evaluate]") {
+  CHECK(chi_square_survival(3.841458820694124, 1) == Approx(0.05).epsilon(1e-9));
+  CHECK(chi_square_survival(20.090235029663233, 8) == Approx(0.01).epsilon(1e-9));
+  CHECK(chi_square_survival(-1.0, 3) == 1.0);
+  CHECK(chi_square_survival(1e5, 8) == 0.0);
+}
+
+TEST_CASE("subject splits are seeded and ignore the input order", "[model][evaluate]") {
+  std::vector<std::string> ids;
+  for (int i = 1; i <= 56; ++i) ids.push_back("P" + std::to_string(i));
+  const SubjectSplit a = split_subjects(ids, 18, 1);
+  std::reverse(ids.begin(), ids.end());
+  const SubjectSplit b = split_subjects(ids, 18, 1);
+  CHECK(a.test == b.test);
+  CHECK(a.train.size() == 38);
+  CHECK(a.test.size() == 18);
+  CHECK(split_subjects(ids, 18, 2).test != a.test);
+  const auto folds = subject_folds(ids, 5, 1);
+  std::set<std::string> seen;
+  for (const auto& f : folds) {
+    CHECK((f.size() == 11 || f.size() == 12));
+    seen.insert(f.begin(), f.end());
+  }
+  CHECK(seen.size() == 56);
+  CHECK_THROWS_AS(split_subjects(ids, 56, 1), io::Error);
+}
+
+TEST_CASE("model files round-trip and are checked", "[model][json]") {
+  const Dataset d = draw(generator_parameters(), 3, 300, 4);
+  FitOptions o;
+  o.degree = 2;
+  const ArousalModel m = fit(d, o).model;
+  const ArousalModel back = model_from_json(model_to_json(m), "m.json");
+  CHECK(back.parameters.beta == m.parameters.beta);
+  CHECK(evaluate(back, d).log_likelihood == evaluate(m, d).log_likelihood);
+  io::Json bad = model_to_json(m);
+  bad["kind"] = "neural";
+  CHECK(testing::error_message([&] { model_from_json(bad, "m.json"); }) ==
+        "m.json: '/kind' must be \"hmm\" or \"gaussian\"");
+  bad = model_to_json(m);
+  bad["features"]["names"][0] = "distance";
+  CHECK_THROWS_AS(model_from_json(bad, "m.json"), io::Error);
+  bad = model_to_json(m);
+  bad["attention"]["transition"][0] = {0.7, 0.7};
+  CHECK(testing::error_message([&] { model_from_json(bad, "m.json"); }) ==
+        "m.json: '/attention/transition/0' must sum to 1");
+  bad = model_to_json(m);
+  bad["beta"].erase(0);
+  CHECK_THROWS_AS(model_from_json(bad, "m.json"), io::Error);
+  CHECK(testing::error_message([&] {
+          model_from_json({{"format", "saferoute-study"}}, "s.json");
+        }) == "s.json: '/format' must be \"saferoute-arousal-model\" (is this a model file?)");
+}
+
+TEST_CASE("data that cannot identify the model are refused", "[model][em]") {
+  Dataset d = draw(generator_parameters(), 2, 50, 5);
+  FitOptions o;  // degree 3: 174 free parameters for 100 samples
+  CHECK(testing::error_message([&] { fit(d, o); }) ==
+        "only 100 samples for 174 free parameters (lower --degree or give more data)");
+  o.degree = 1;
+  d.y.setConstant(0.5);
+  CHECK(testing::error_message([&] { fit(d, o); }) == "the target y is constant: nothing to fit");
+}
+
+TEST_CASE("samples files: every bad case is an error with its place", "[model][dataset]") {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("saferoute-model-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string header = "subject,t_s,d_m,ddot_mps,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,y\n";
+  auto file = [&](const std::string& name, const std::string& body) {
+    const std::string path = (dir / name).string();
+    io::write_text(path, body);
+    return path;
+  };
+  const std::string row = ",1,2,3,4,5,6,7,8,0.5\n";
+  const std::string good =
+      file("good.csv", header + "A,0" + row + "A,0.1" + row + "B,0" + row + "B,0.1" + row);
+  const Dataset d = read_samples(
+      {good, good.substr(0, 0) + file("more.csv", header + "C,0" + row + "C,0.1" + row)});
+  CHECK(d.subject_count() == 3);
+  const std::string extra =
+      file("extra.csv", "subject,t_s,d_m,ddot_mps,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,y,mood\n");
+  CHECK(testing::error_message([&] { read_samples({extra}); }).find("unknown column 'mood'") !=
+        std::string::npos);
+  const std::string again = file(
+      "again.csv", header + "A,0" + row + "A,0.1" + row + "B,0" + row + "B,1" + row + "A,2" + row);
+  CHECK(testing::error_message([&] { read_samples({again}); }) ==
+        again + ":6:1: subject 'A' appears again (the rows of a subject must be contiguous)");
+  const std::string single = file("single.csv", header + "A,0" + row + "B,0" + row + "B,0.1" + row);
+  CHECK(testing::error_message([&] { read_samples({single}); }) ==
+        "subject 'A' has only one sample (a sequence needs two or more)");
+  const std::string nan = file("nan.csv", header + "A,0,1,2,3,inf,5,6,7,8,0.5\n");
+  CHECK(testing::error_message([&] { read_samples({nan}); }) ==
+        nan + ":2:11: non-finite value 'inf'");
+  const std::string backwards = file("back.csv", header + "A,1" + row + "A,0.5" + row);
+  CHECK(testing::error_message([&] { read_samples({backwards}); }).find("time does not increase") !=
+        std::string::npos);
+  CHECK(testing::error_message([&] { select_subjects(d, {"Z"}, "list.txt"); }) ==
+        "list.txt: subject 'Z' is not in the samples");
+  std::filesystem::remove_all(dir);
+}
