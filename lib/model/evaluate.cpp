@@ -122,11 +122,18 @@ std::string cross_validation_csv(const std::vector<FoldResult>& folds) {
   io::CsvWriter w({{"fold", 0},
                    {"test_subjects", 0},
                    {"test_samples", 0},
-                   {"train_log_likelihood", 4},
-                   {"test_log_likelihood", 4},
+                   {"train_log_likelihood", 6},
+                   {"test_log_likelihood", 6},
                    {"test_log_likelihood_per_sample", 6}});
   double total = 0.0;
   std::size_t samples = 0;
+  for (const FoldResult& f : folds) {
+    total += f.test_log_likelihood;
+    samples += f.test_samples;
+  }
+  w.comment("subject-wise cross-validation: total test log-likelihood " +
+            io::format_fixed(total, 6) + " over " + std::to_string(samples) + " samples (" +
+            io::format_fixed(total / static_cast<double>(samples), 6) + " per sample)");
   for (const FoldResult& f : folds) {
     w.add(static_cast<long long>(f.fold)).add(static_cast<long long>(f.test_subjects));
     w.add(static_cast<long long>(f.test_samples))
@@ -134,12 +141,7 @@ std::string cross_validation_csv(const std::vector<FoldResult>& folds) {
         .add(f.test_log_likelihood);
     w.add(f.test_log_likelihood / static_cast<double>(f.test_samples));
     w.end_row();
-    total += f.test_log_likelihood;
-    samples += f.test_samples;
   }
-  w.comment("subject-wise cross-validation: total test log-likelihood " +
-            io::format_fixed(total, 4) + " over " + std::to_string(samples) + " samples (" +
-            io::format_fixed(total / static_cast<double>(samples), 6) + " per sample)");
   return w.text();
 }
 
@@ -165,15 +167,15 @@ std::string comparison_csv(const std::vector<NamedModel>& models,
                    {"kind", 0},
                    {"components", 0},
                    {"free_parameters", 0},
-                   {"train_log_likelihood", 4},
-                   {"test_log_likelihood", 4},
+                   {"train_log_likelihood", 6},
+                   {"test_log_likelihood", 6},
                    {"test_samples", 0},
                    {"test_log_likelihood_per_sample", 6},
                    {"mse", 6},
                    {"r2", 6},
                    {"mse_attentive", 6},
                    {"r2_attentive", 6},
-                   {"lambda", 4},
+                   {"lambda", 6},
                    {"df", 0},
                    {"p_value", 0, 6}});
   const auto n = static_cast<double>(data.size());

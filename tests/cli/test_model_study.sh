@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The paper's protocol on a simulated study of 56 participants: 38/18 subject split, the
+# Gaussian baseline and the HMM for K = 1..5, evaluated on the held-out subjects and checked
+# against the simulator's truth.
+source "$(dirname "$0")/lib.sh"
+"$BIN/vr-simulate" --subjects 56 --seed 1 -o "$TMP/study" --quiet
+bash "$SRC/scripts/extract-study" "$BIN" "$TMP/study" "$TMP/features" 2>/dev/null
+samples="$TMP/features/samples.csv"
+"$BIN/subject-split" "$samples" --test-count 18 --seed 1 --train "$TMP/train.txt" --test "$TMP/test.txt" --quiet
+"$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"
+models=(--model "$TMP/gauss.json")
+for k in 1 2 3 4 5; do
+  "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" -K "$k" --quiet -o "$TMP/hmm$k.json"
+  models+=(--model "$TMP/hmm$k.json")
+done
+"$BIN/arousal-eval" "${models[@]}" "$samples" --subjects "$TMP/test.txt" --predictions "$TMP/pred.csv" --quiet -o "$TMP/table.csv"
+cat "$TMP/table.csv"
+"$PY" "$SRC/tests/tools/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss > "$TMP/truth.json"
+cat "$TMP/truth.json"
+"$PY" - "$TMP/table.csv" "$TMP/truth.json" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
+import csv, json, sys
+t = {r["model"]: r for r in csv.DictReader(open(sys.argv[1]))}
+truth = json.load(open(sys.argv[2]))
+gauss = float(t["gauss"]["test_log_likelihood"])
+for k in range(1, 6):
+    hmm = float(t[f"hmm{k}"]["test_log_likelihood"])
+    # "A wide margin": the paper reports lambda > 4000 on real data.
+    assert hmm - gauss > 2000, (k, hmm, gauss)
+    assert float(t[f"hmm{k}"]["p_value"]) < 0.01
+assert truth["attention_agreement"] >= 0.85, truth
+assert truth["rmse_hmm2"] < truth["rmse_gauss"], truth
+PYEOF
+checks=$((checks + 1))
+done_testing
