@@ -11,6 +11,7 @@ BIN := $(BUILD)/bin
 OUT ?= out
 SUBJECTS ?= 56
 SEED ?= 1
+TEST_SUBJECTS ?= 18
 SAMPLE_STUDY := sample_data/study
 
 .PHONY: all deps configure build test bench sample-data simulate clean
@@ -33,12 +34,24 @@ bench: build
 	scripts/bench $(BUILD) bench/results.md
 
 # The main job: features of every participant of the shipped sample study, and of a
-# simulated full study (truth driver as the phasic signal until eda-preprocess exists).
+# simulated full study (truth driver as the phasic signal until eda-preprocess exists);
+# on the latter, the paper's protocol: a 38/18 subject split, the least-squares baseline and
+# the HMM fitted on the training subjects, both evaluated on the test subjects.
 all: build
 	scripts/extract-study $(BIN) $(SAMPLE_STUDY) $(OUT)/sample
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force -o $(OUT)/study
 	scripts/extract-study $(BIN) $(OUT)/study $(OUT)/study-features
-	@echo "make: results in $(OUT)/ (sample/samples.csv, study-features/samples.csv)"
+	mkdir -p $(OUT)/model
+	$(BIN)/subject-split $(OUT)/study-features/samples.csv --test-count $(TEST_SUBJECTS) --seed $(SEED) \
+	  --train $(OUT)/model/train.txt --test $(OUT)/model/test.txt
+	$(BIN)/hmm-fit $(OUT)/study-features/samples.csv --subjects $(OUT)/model/train.txt --model gaussian \
+	  --quiet -o $(OUT)/model/ls.json
+	$(BIN)/hmm-fit $(OUT)/study-features/samples.csv --subjects $(OUT)/model/train.txt -K 2 --quiet \
+	  --posteriors $(OUT)/model/posteriors.csv -o $(OUT)/model/hmm.json
+	$(BIN)/arousal-eval --model $(OUT)/model/ls.json --model $(OUT)/model/hmm.json \
+	  $(OUT)/study-features/samples.csv --subjects $(OUT)/model/test.txt \
+	  --predictions $(OUT)/model/predictions.csv -o $(OUT)/model/table.csv
+	@echo "make: results in $(OUT)/ (sample/, study-features/samples.csv, model/table.csv)"
 
 simulate: build
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force -o $(OUT)/study

@@ -87,26 +87,29 @@ void BM_ExtractSamples(benchmark::State& state) {
 }
 BENCHMARK(BM_ExtractSamples)->Unit(benchmark::kMillisecond);
 
-// A random dataset of the paper's size: 56 subjects x 6,140 samples (10 minutes at 10 Hz).
+// A random dataset of `subjects` x 6,140 samples (10 minutes at 10 Hz each); 56 subjects
+// is the paper's size, 343,840 samples.
+model::Dataset random_dataset(std::size_t subjects) {
+  model::Dataset d;
+  Rng rng(3);
+  const std::size_t per = 6140, n = subjects * per;
+  d.x.resize(Eigen::NoChange, static_cast<Eigen::Index>(n));
+  d.y.resize(static_cast<Eigen::Index>(n));
+  for (std::size_t s = 0; s < subjects; ++s) {
+    d.subjects.push_back(std::string("S").append(std::to_string(s)));
+    d.offsets.push_back(s * per);
+  }
+  d.offsets.push_back(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    d.t_s.push_back(0.1 * static_cast<double>(i % per));
+    for (Eigen::Index f = 0; f < 8; ++f) d.x(f, static_cast<Eigen::Index>(i)) = rng.normal();
+    d.y(static_cast<Eigen::Index>(i)) = std::abs(rng.normal());
+  }
+  return d;
+}
+
 const model::Dataset& paper_sized_dataset() {
-  static const model::Dataset data = [] {
-    model::Dataset d;
-    Rng rng(3);
-    const std::size_t subjects = 56, per = 6140, n = subjects * per;
-    d.x.resize(Eigen::NoChange, static_cast<Eigen::Index>(n));
-    d.y.resize(static_cast<Eigen::Index>(n));
-    for (std::size_t s = 0; s < subjects; ++s) {
-      d.subjects.push_back(std::string("S").append(std::to_string(s)));
-      d.offsets.push_back(s * per);
-    }
-    d.offsets.push_back(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      d.t_s.push_back(0.1 * static_cast<double>(i % per));
-      for (Eigen::Index f = 0; f < 8; ++f) d.x(f, static_cast<Eigen::Index>(i)) = rng.normal();
-      d.y(static_cast<Eigen::Index>(i)) = std::abs(rng.normal());
-    }
-    return d;
-  }();
+  static const model::Dataset data = random_dataset(56);
   return data;
 }
 
@@ -131,18 +134,21 @@ void BM_Predict(benchmark::State& state) {
 }
 BENCHMARK(BM_Predict)->Unit(benchmark::kMillisecond);
 
-void BM_EmIteration(benchmark::State& state) {
-  // One EM iteration on the paper-sized data (a fit capped at one iteration, minus setup).
-  const model::Dataset& d = paper_sized_dataset();
+void BM_EmFit(benchmark::State& state) {
+  // A fit capped at range(1) EM iterations on range(0) subjects, one thread: the
+  // difference of two caps is the cost of the iterations alone (scripts/bench).
+  const model::Dataset d = random_dataset(static_cast<std::size_t>(state.range(0)));
   model::FitOptions o;
-  o.threads = static_cast<int>(state.range(0));
+  o.threads = 1;
   o.max_iterations = static_cast<int>(state.range(1));
+  o.tolerance = 1e-300;  // never converge early
   for (auto _ : state) benchmark::DoNotOptimize(model::fit(d, o));
-  state.SetLabel(std::to_string(o.max_iterations)
-                     .append(" iteration(s), threads: ")
-                     .append(std::to_string(o.threads)));
 }
-BENCHMARK(BM_EmIteration)->Args({1, 1})->Args({1, 5})->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_EmFit)
+    ->ArgsProduct({{14, 28, 56}, {1, 6}})
+    ->ArgNames({"subjects", "em_iterations"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 

@@ -166,7 +166,7 @@ TEST_CASE("basis: all monomials up to the degree, each once", "[model][basis]") 
 TEST_CASE("forward-backward and Viterbi equal brute-force enumeration", "[model][hmm]") {
   Rng rng(17);
   for (int trial = 0; trial < 20; ++trial) {
-    const std::size_t n = 2 + static_cast<std::size_t>(rng.uniform() * 5);  // 2 .. 6 samples
+    const std::size_t n = 2 + static_cast<std::size_t>(rng.uniform() * 8);  // 2 .. 9 samples
     HmmParameters p;
     p.sigma = rng.uniform(0.2, 1.5);
     const double pi0 = rng.uniform(0.05, 0.95);
