@@ -118,6 +118,12 @@ Dataset select_subjects(const Dataset& data, const std::vector<std::string>& ids
   return out;
 }
 
+Dataset load_samples(const std::vector<std::string>& paths, const std::string& subject_list) {
+  Dataset data = read_samples(paths);
+  if (subject_list.empty()) return data;
+  return select_subjects(data, read_subject_list(subject_list), io::display_name(subject_list));
+}
+
 std::vector<std::string> read_subject_list(const std::string& path) {
   const std::string text = io::read_text(path);
   std::vector<std::string> ids;

@@ -36,6 +36,10 @@ Dataset read_samples(const std::vector<std::string>& paths);
 Dataset select_subjects(const Dataset& data, const std::vector<std::string>& ids,
                         const std::string& source);
 
+// read_samples(paths), then only the subjects listed in the file `subject_list` (if not
+// empty): what hmm-fit and arousal-eval read.
+Dataset load_samples(const std::vector<std::string>& paths, const std::string& subject_list);
+
 // A subject list: one id per line; blank lines and '#' comments skipped.
 std::vector<std::string> read_subject_list(const std::string& path);
 std::string subject_list_text(const std::vector<std::string>& ids);

@@ -187,10 +187,13 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
   model.degree = o.degree;
   model.seed = o.seed;
   model.standardisation = standardisation_of(data);
-  model.options = {
-      {"components", o.components},         {"degree", o.degree},     {"tolerance", o.tolerance},
-      {"max_iterations", o.max_iterations}, {"restarts", o.restarts}, {"ridge", o.ridge},
-      {"variance_floor", o.variance_floor}};
+  model.options = {{"degree", o.degree}, {"ridge", o.ridge}, {"variance_floor", o.variance_floor}};
+  if (o.kind == ModelKind::hmm) {
+    model.options["components"] = o.components;
+    model.options["tolerance"] = o.tolerance;
+    model.options["max_iterations"] = o.max_iterations;
+    model.options["restarts"] = o.restarts;
+  }
   model.fit.samples = data.size();
   model.fit.subjects = data.subject_count();
   const Design design(data, basis, model.standardisation, o.threads);

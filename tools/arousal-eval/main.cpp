@@ -62,9 +62,7 @@ int main(int argc, char** argv) {
         io::fail_usage("two models named '" + name + "': give the files different names");
       models.push_back({name, model::read_model(file)});
     }
-    model::Dataset data = model::read_samples(inputs);
-    if (!subjects.empty())
-      data = model::select_subjects(data, model::read_subject_list(subjects), subjects);
+    const model::Dataset data = model::load_samples(inputs, subjects);
     std::vector<model::Evaluation> evals;
     for (const model::NamedModel& m : models)
       evals.push_back(model::evaluate(m.model, data, threads));

@@ -107,9 +107,7 @@ int main(int argc, char** argv) {
       "Example: hmm-fit samples.csv --subjects train.txt -K 2 -o hmm.json");
   return cli::run_tool(app, argc, argv, [&] {
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
-    model::Dataset data = model::read_samples(inputs);
-    if (!subjects.empty())
-      data = model::select_subjects(data, model::read_subject_list(subjects), subjects);
+    const model::Dataset data = model::load_samples(inputs, subjects);
     o.progress = [](int restart, int iteration, double ll, double change) {
       io::info("restart " + std::to_string(restart + 1) + " iteration " +
                std::to_string(iteration) + ": log-likelihood " + io::format_fixed(ll, 6) +
