@@ -32,13 +32,6 @@ double log_normal_density(double y, double mean, double sd) {
   return -0.5 * u * u - std::log(sd) - kLogSqrt2Pi;
 }
 
-double log_mixture_density(double y, const std::vector<MixtureComponent>& mixture,
-                           std::span<double> responsibilities) {
-  HmmParameters p;
-  p.mixture = mixture;
-  return EmissionModel(p).log_distracted(y, responsibilities);
-}
-
 EmissionModel::EmissionModel(const HmmParameters& p)
     : attentive_const_(-std::log(p.sigma) - kLogSqrt2Pi), inv_sigma_(1.0 / p.sigma) {
   for (const MixtureComponent& c : p.mixture) {

@@ -37,11 +37,6 @@ struct HmmParameters {
 
 double log_normal_density(double y, double mean, double sd);
 
-// log p(y | distracted) = log sum_k c_k N(y; mu_k, sd_k^2); if `responsibilities` is not
-// empty, also the posterior r_k of each component given y and the distracted state.
-double log_mixture_density(double y, const std::vector<MixtureComponent>& mixture,
-                           std::span<double> responsibilities = {});
-
 // The two emission log-densities with their constants (logs of weights and s.d.s)
 // computed once: the E-step evaluates them for every sample.
 class EmissionModel {

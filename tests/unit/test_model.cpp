@@ -86,7 +86,7 @@ double brute_force_log_likelihood(const std::vector<double>& y, const std::vecto
                                   std::vector<double>* p_attentive = nullptr,
                                   std::vector<std::uint8_t>* best_path = nullptr) {
   const std::size_t n = y.size(), k = p.mixture.size();
-  double total = 0.0, best = -1.0;
+  double total = 0.0;
   std::vector<double> attentive_mass(n, 0.0);
   std::vector<std::size_t> z(n), w(n);
   const auto paths =
@@ -110,8 +110,6 @@ double brute_force_log_likelihood(const std::vector<double>& y, const std::vecto
     total += prob;
     for (std::size_t t = 0; t < n; ++t)
       if (z[t] == 0) attentive_mass[t] += prob;
-    // The Viterbi path maximises over z with w summed out: collect per z below.
-    (void)best;
   }
   if (p_attentive) {
     p_attentive->resize(n);
@@ -125,7 +123,7 @@ double brute_force_log_likelihood(const std::vector<double>& y, const std::vecto
         const std::size_t s = (code >> t) & 1U;
         prob *= t == 0 ? p.initial[s] : p.transition[(code >> (t - 1)) & 1U][s];
         prob *= s == 0 ? std::exp(log_normal_density(y[t], f[t], p.sigma))
-                       : std::exp(log_mixture_density(y[t], p.mixture));
+                       : std::exp(EmissionModel(p).log_distracted(y[t]));
       }
       if (prob > top) {
         top = prob;
@@ -183,7 +181,7 @@ TEST_CASE("forward-backward and Viterbi equal brute-force enumeration", "[model]
       y[t] = rng.normal(0.0, 2.0);
       f[t] = rng.normal();
       la[t] = log_normal_density(y[t], f[t], p.sigma);
-      ld[t] = log_mixture_density(y[t], p.mixture);
+      ld[t] = EmissionModel(p).log_distracted(y[t]);
     }
     std::vector<double> brute_posterior;
     std::vector<std::uint8_t> brute_path;
