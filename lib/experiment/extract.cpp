@@ -58,6 +58,67 @@ bool inside(double t, const TimeAxis& axis) {
   return t >= axis.t_s.front() && t <= axis.t_s.back();
 }
 
+struct Point {  // a sample time with the robot's state
+  double t;
+  Vec3<double> position, velocity;
+};
+
+// The grid points of every flight where the phasic signal exists, with the robot's
+// smoothed state; counts the flight points the phasic signal does not cover.
+std::vector<Point> robot_points(const SessionInputs& in, const ExtractOptions& o,
+                                std::size_t& uncovered) {
+  std::vector<double> times;
+  for (const Event& e : in.events) {
+    for (double t : flight_grid(e, in.robot, o)) {
+      if (!times.empty() && t <= times.back()) continue;  // events that touch share a point
+      if (inside(t, in.phasic.time)) {
+        times.push_back(t);
+      } else {
+        ++uncovered;
+      }
+    }
+  }
+  const Kinematics robot = track_kinematics(in.robot, times, o.smoothing);
+  std::vector<Point> points;
+  for (std::size_t i = 0; i < times.size(); ++i)
+    points.push_back({times[i], robot.position[i], robot.velocity[i]});
+  return points;
+}
+
+// The grid points outside the flights, with the robot parked at rest (and without the
+// baseline if asked), merged in time order.
+void add_parked_points(const SessionInputs& in, const ExtractOptions& o,
+                       std::vector<Point>& points) {
+  const double first_flight = in.events.empty() ? INFINITY : in.events.front().start_s;
+  const TimeAxis& phasic = in.phasic.time;
+  for (double t : signal::uniform_grid(phasic.t_s.front(), phasic.t_s.back(), o.rate_hz)) {
+    const bool in_flight = std::any_of(in.events.begin(), in.events.end(), [&](const Event& e) {
+      return t >= e.start_s && t <= e.end_s;
+    });
+    if (in_flight || (!o.keep_baseline && t < first_flight)) continue;
+    points.push_back({t, o.park_position_m, {0.0, 0.0, 0.0}});
+  }
+  std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.t < b.t; });
+}
+
+// The head's position and velocity at the sample times: the fixed position at rest, or
+// the smoothed head track, which must cover the samples.
+Kinematics head_kinematics(const SessionInputs& in, const std::vector<double>& times,
+                           const ExtractOptions& o) {
+  if (!in.head) {
+    return {std::vector<Vec3<double>>(times.size(), in.head_position_m),
+            std::vector<Vec3<double>>(times.size(), {0.0, 0.0, 0.0})};
+  }
+  if (!inside(times.front(), in.head->time) || !inside(times.back(), in.head->time)) {
+    io::fail_data("the head track does not cover the samples (" +
+                      io::format_fixed(times.front(), 3) + " s to " +
+                      io::format_fixed(times.back(), 3) + " s)",
+                  {in.head->time.source});
+  }
+  check_no_gap(in.head->time, o.max_gap_s, times.front(), times.back());
+  return track_kinematics(*in.head, times, o.smoothing);
+}
+
 void normalise(Samples& s, Normalisation how) {
   if (how == Normalisation::none) return;
   double mean = 0.0;
@@ -76,69 +137,25 @@ void normalise(Samples& s, Normalisation how) {
 
 Samples extract_samples(const SessionInputs& in, const ExtractOptions& o) {
   if (!(o.rate_hz > 0.0)) throw std::invalid_argument("extract_samples: rate must be positive");
-  const TimeAxis& phasic = in.phasic.time;
-  check_no_gap(phasic, o.max_gap_s, -INFINITY, INFINITY);
-
-  // Grid times with the robot present, then (optionally) the parked ones.
+  check_no_gap(in.phasic.time, o.max_gap_s, -INFINITY, INFINITY);
   Samples s;
   s.subject = in.subject;
-  std::vector<double> robot_times;
-  for (const Event& e : in.events) {
-    for (double t : flight_grid(e, in.robot, o)) {
-      if (inside(t, phasic)) {
-        robot_times.push_back(t);
-      } else {
-        ++s.uncovered;
-      }
-    }
-  }
-  const Kinematics robot = track_kinematics(in.robot, robot_times, o.smoothing);
-  struct Point {
-    double t;
-    Vec3<double> position, velocity;
-  };
-  std::vector<Point> points;
-  for (std::size_t i = 0; i < robot_times.size(); ++i) {
-    points.push_back({robot_times[i], robot.position[i], robot.velocity[i]});
-  }
-  if (o.absent == AbsentRobot::park) {
-    const double first_flight = in.events.empty() ? INFINITY : in.events.front().start_s;
-    for (double t : signal::uniform_grid(phasic.t_s.front(), phasic.t_s.back(), o.rate_hz)) {
-      const bool in_flight = std::any_of(in.events.begin(), in.events.end(), [&](const Event& e) {
-        return t >= e.start_s && t <= e.end_s;
-      });
-      if (in_flight || (!o.keep_baseline && t < first_flight)) continue;
-      points.push_back({t, o.park_position_m, {0.0, 0.0, 0.0}});
-    }
-    std::sort(points.begin(), points.end(),
-              [](const Point& a, const Point& b) { return a.t < b.t; });
-  }
+  std::vector<Point> points = robot_points(in, o, s.uncovered);
+  if (o.absent == AbsentRobot::park) add_parked_points(in, o, points);
   if (points.empty()) {
     io::fail_data("no samples: the robot track, the flight events and the phasic signal (" +
-                      phasic.source + ") do not overlap in time",
+                      in.phasic.time.source + ") do not overlap in time",
                   {in.robot.time.source});
   }
   for (const Point& p : points) s.t_s.push_back(p.t);
-
-  Kinematics head{std::vector<Vec3<double>>(points.size(), in.head_position_m),
-                  std::vector<Vec3<double>>(points.size(), {0.0, 0.0, 0.0})};
-  if (in.head) {
-    if (!inside(s.t_s.front(), in.head->time) || !inside(s.t_s.back(), in.head->time)) {
-      io::fail_data("the head track does not cover the samples (" +
-                        io::format_fixed(s.t_s.front(), 3) + " s to " +
-                        io::format_fixed(s.t_s.back(), 3) + " s)",
-                    {in.head->time.source});
-    }
-    check_no_gap(in.head->time, o.max_gap_s, s.t_s.front(), s.t_s.back());
-    head = track_kinematics(*in.head, s.t_s, o.smoothing);
-  }
+  const Kinematics head = head_kinematics(in, s.t_s, o);
   for (std::size_t i = 0; i < points.size(); ++i) {
     s.x.push_back(features::compute_features<double>(points[i].position, points[i].velocity,
                                                      head.position[i], head.velocity[i]));
   }
   // The phasic signal's mean over each grid cell: keeps the area of short SCR bursts when
   // going down from the EDA rate, rather than picking single samples (which aliases).
-  s.y = signal::interval_mean(phasic.t_s, in.phasic.value, s.t_s, 1.0 / o.rate_hz);
+  s.y = signal::interval_mean(in.phasic.time.t_s, in.phasic.value, s.t_s, 1.0 / o.rate_hz);
   normalise(s, o.normalise);
   return s;
 }

@@ -248,3 +248,15 @@ TEST_CASE("samples CSV has the documented columns", "[experiment][extract]") {
                                                "z_m", "vx_mps", "vy_mps", "vz_mps", "y"});
   CHECK(t.numbers("vz_mps")[0] == 8.0);
 }
+
+TEST_CASE("extraction: events that touch give each grid time once", "[experiment][extract]") {
+  const auto position = [](double t) { return std::array<double, 3>{3.0, 2.0 * t - 20.0, 1.6}; };
+  SessionInputs in;
+  in.subject = "S1";
+  in.robot = track(position, 0.0, 20.0, 90.0);
+  in.events = {{"a", 0.0, 10.0}, {"b", 10.0, 20.0}};
+  in.phasic = ramp_signal(0.0, 20.0, 32.0);
+  const Samples s = extract_samples(in, {});
+  CHECK(s.t_s.size() == 201);
+  for (std::size_t i = 1; i < s.t_s.size(); ++i) CHECK(s.t_s[i] > s.t_s[i - 1]);
+}
