@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "io/error.hpp"
@@ -174,14 +175,8 @@ void sort_components(HmmParameters& p) {
             [](const MixtureComponent& a, const MixtureComponent& b) { return a.mean < b.mean; });
 }
 
-}  // namespace
-
-FitOutput fit(const Dataset& data, const FitOptions& o) {
-  if (o.kind == ModelKind::hmm && (o.components < 1 || o.components > 16)) {
-    io::fail_usage("--components must be 1 to 16");
-  }
-  const PolynomialBasis basis(features::kFeatureCount, o.degree);
-  check_identifiable(data, o, basis.size());
+// The model with everything but its fitted parameters: kind, basis, standardisation, options.
+ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
   ArousalModel model;
   model.kind = o.kind;
   model.degree = o.degree;
@@ -196,6 +191,55 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
   }
   model.fit.samples = data.size();
   model.fit.subjects = data.subject_count();
+  return model;
+}
+
+// One EM run from a start to convergence (or the iteration cap).
+struct EmRun {
+  HmmParameters parameters;
+  double log_likelihood = 0.0;
+  std::vector<double> trace;
+  int iterations = 0;
+  bool converged = false;
+  Eigen::VectorXd p_attentive;
+  std::set<std::string> floored;
+  LeastSquaresReport least_squares;
+};
+
+EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
+  const FitOptions& o = c.options;
+  EmRun run;
+  run.parameters = std::move(start);
+  Eigen::VectorXd f = c.design.predict(run.parameters.beta);
+  EStep e = e_step(c.data, f, run.parameters, o.threads);
+  run.trace.push_back(e.log_likelihood);
+  while (run.iterations < o.max_iterations) {
+    ++run.iterations;
+    m_step(c, e, run.parameters, f, run.floored, run.least_squares);
+    const double previous = e.log_likelihood;
+    e = e_step(c.data, f, run.parameters, o.threads);
+    run.trace.push_back(e.log_likelihood);
+    const double change = (e.log_likelihood - previous) / std::abs(previous);
+    if (o.progress) o.progress(restart, run.iterations, e.log_likelihood, change);
+    if (std::abs(change) < o.tolerance) {
+      run.converged = true;
+      break;
+    }
+  }
+  run.log_likelihood = e.log_likelihood;
+  run.p_attentive = std::move(e.p_attentive);
+  return run;
+}
+
+}  // namespace
+
+FitOutput fit(const Dataset& data, const FitOptions& o) {
+  if (o.kind == ModelKind::hmm && (o.components < 1 || o.components > 16)) {
+    io::fail_usage("--components must be 1 to 16");
+  }
+  const PolynomialBasis basis(features::kFeatureCount, o.degree);
+  check_identifiable(data, o, basis.size());
+  ArousalModel model = unfitted_model(data, o);
   const Design design(data, basis, model.standardisation, o.threads);
   const double min_sd = std::sqrt(o.variance_floor * variance_of(data.y));
   if (o.kind == ModelKind::gaussian) return fit_gaussian(data, design, std::move(model), min_sd);
@@ -203,50 +247,23 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(data.size()));
   const Eigen::VectorXd beta_ols = design.weighted_least_squares(ones, o.ridge);
   const MStepContext context{data, design, o, min_sd};
-  bool have_best = false;
-  Eigen::VectorXd best_posterior;
-  std::set<std::string> best_floored;
-  LeastSquaresReport best_ls;
+  std::optional<EmRun> best;
   for (int r = 0; r < o.restarts; ++r) {
-    HmmParameters p = initial_parameters(beta_ols, o.components,
-                                         derive_seed(o.seed, static_cast<std::uint64_t>(r)));
-    Eigen::VectorXd f = design.predict(p.beta);
-    EStep e = e_step(data, f, p, o.threads);
-    std::vector<double> trace{e.log_likelihood};
-    std::set<std::string> floored;
-    LeastSquaresReport ls;
-    bool converged = false;
-    int iteration = 0;
-    while (iteration < o.max_iterations) {
-      ++iteration;
-      m_step(context, e, p, f, floored, ls);
-      const double previous = e.log_likelihood;
-      e = e_step(data, f, p, o.threads);
-      trace.push_back(e.log_likelihood);
-      const double change = (e.log_likelihood - previous) / std::abs(previous);
-      if (o.progress) o.progress(r, iteration, e.log_likelihood, change);
-      if (std::abs(change) < o.tolerance) {
-        converged = true;
-        break;
-      }
-    }
-    model.fit.restart_log_likelihoods.push_back(e.log_likelihood);
-    if (!have_best || e.log_likelihood > model.fit.log_likelihood) {
-      have_best = true;
-      model.parameters = p;
-      model.fit.log_likelihood = e.log_likelihood;
-      model.fit.trace = std::move(trace);
-      model.fit.iterations = iteration;
-      model.fit.converged = converged;
-      best_posterior = e.p_attentive;
-      best_floored = floored;
-      best_ls = ls;
-    }
+    const std::uint64_t seed = derive_seed(o.seed, static_cast<std::uint64_t>(r));
+    EmRun run = run_em(context, initial_parameters(beta_ols, o.components, seed), r);
+    model.fit.restart_log_likelihoods.push_back(run.log_likelihood);
+    if (!best || run.log_likelihood > best->log_likelihood) best = std::move(run);
   }
-  for (const std::string& name : best_floored)
-    model.fit.notes.push_back("variance floor bound: " + name);
+  model.parameters = best->parameters;
   sort_components(model.parameters);
-  return {std::move(model), std::move(best_posterior)};
+  model.fit.log_likelihood = best->log_likelihood;
+  model.fit.trace = best->trace;
+  model.fit.iterations = best->iterations;
+  model.fit.converged = best->converged;
+  for (const std::string& name : best->floored)
+    model.fit.notes.push_back("variance floor bound: " + name);
+  note_dropped_directions(best->least_squares, model.fit);
+  return {std::move(model), std::move(best->p_attentive)};
 }
 
 EmissionTable emission_table(const ArousalModel& model, const Dataset& data, int threads) {
