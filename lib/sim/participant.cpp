@@ -64,6 +64,112 @@ double quantise(double value, double quantum) {
   return quantum > 0.0 ? quantum * std::round(value / quantum) : value;
 }
 
+ParticipantDraws draw_participant(const SimulationParameters& p, const std::string& id,
+                                  std::uint64_t seed) {
+  Rng draws(derive_seed(seed, kDraws));
+  return {id,
+          seed,
+          draws.lognormal(p.response.gain_median_uS_per_s, p.response.gain_log_sd),
+          draws.uniform(0.0, p.response.offset_max_uS_per_s),
+          draws.uniform(p.eda.tonic_min_uS, p.eda.tonic_max_uS),
+          draws.normal(0.0, p.eda.tonic_trend_sd_uS_per_min)};
+}
+
+// The flights in the order this participant sees them, with their times.
+struct Session {
+  const std::vector<Flight>& flights;
+  std::vector<std::size_t> order;
+  std::vector<FlightEvent> events;
+};
+
+// The hidden physiology on the internal grid (step dt, `substeps` per EDA sample).
+struct Physiology {
+  std::size_t substeps, samples;  // internal steps per EDA sample; EDA samples
+  double dt;
+  std::vector<std::uint8_t> attentive;
+  std::vector<double> arousal, driver, tonic, phasic;
+};
+
+Physiology simulate_physiology(const SimulationParameters& p, const Session& session,
+                               const ParticipantDraws& d, std::uint64_t seed) {
+  Physiology b;
+  const double duration = session.events.back().end_s + p.timeline.tail_s;
+  b.substeps = substeps(p.eda.rate_hz);
+  b.dt = 1.0 / (p.eda.rate_hz * static_cast<double>(b.substeps));
+  b.samples = static_cast<std::size_t>(std::floor(duration * p.eda.rate_hz)) + 1;
+  const std::size_t n = b.samples * b.substeps;
+  Rng attention_rng(derive_seed(seed, kAttention)), noise_rng(derive_seed(seed, kResponseNoise)),
+      distraction_rng(derive_seed(seed, kDistraction)), tonic_rng(derive_seed(seed, kTonic));
+  b.attentive = simulate_attention(n, b.dt, p.attention, attention_rng);
+  const std::vector<double> response_noise = ornstein_uhlenbeck(
+      n, b.dt, p.response.noise_sd_uS_per_s, p.response.noise_time_constant_s, noise_rng);
+  const std::vector<double> distraction =
+      distraction_source(b.attentive, b.dt, p.distraction, distraction_rng);
+  const std::vector<double> drift = ornstein_uhlenbeck(
+      n, b.dt, p.eda.tonic_drift_sd_uS, p.eda.tonic_drift_time_constant_s, tonic_rng);
+  b.arousal.resize(n);
+  b.driver.resize(n);
+  b.tonic.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = b.dt * static_cast<double>(i);
+    double t_in = 0.0, response = 0.0;
+    if (const Flight* f = active_flight(session.flights, session.order, session.events,
+                                        t - p.response.latency_s, t_in)) {
+      const RobotState s = f->path.state_at(t_in);
+      const auto x =
+          features::compute_features<double>(s.position_m, s.velocity_mps, p.scene.head_position_m);
+      response = robot_response(x[features::kD], x[features::kDdot], p.response);
+    }
+    b.arousal[i] = d.response_offset_uS_per_s + d.response_gain_uS_per_s * response;
+    b.driver[i] = b.attentive[i] ? std::max(0.0, b.arousal[i] + response_noise[i]) : distraction[i];
+    b.tonic[i] = std::max(0.5, d.tonic_level_uS + drift[i] + d.tonic_trend_uS_per_min * t / 60.0);
+  }
+  b.phasic = bateman_convolve(b.driver, b.dt, p.eda.tau_rise_s, p.eda.tau_decay_s);
+  return b;
+}
+
+// Recorded at the EDA rate: SC with sensor noise and quantisation; the truth beside it.
+void record_eda(const SimulationParameters& p, const Physiology& b, std::uint64_t seed,
+                ParticipantRecording& rec) {
+  Rng sensor_rng(derive_seed(seed, kSensor));
+  const std::size_t m = b.substeps, n = b.driver.size();
+  for (std::size_t k = 0; k < b.samples; ++k) {
+    const std::size_t i = k * m;
+    rec.t_s.push_back(static_cast<double>(k) / p.eda.rate_hz);
+    const double sc = b.tonic[i] + b.phasic[i] + sensor_rng.normal(0.0, p.eda.noise_uS);
+    rec.sc_uS.push_back(quantise(std::max(sc, p.eda.quantum_uS), p.eda.quantum_uS));
+    // The driver's mean over the sample's interval, centred on it (keeps pulse areas).
+    const std::size_t lo = i >= m / 2 ? i - m / 2 : 0;
+    const std::size_t hi = std::min(n, lo + m);
+    double sum = 0.0;
+    for (std::size_t j = lo; j < hi; ++j) sum += b.driver[j];
+    rec.driver_true.push_back(sum / static_cast<double>(hi - lo));
+    rec.tonic_true.push_back(b.tonic[i]);
+    rec.arousal_true.push_back(b.arousal[i]);
+    rec.attentive.push_back(b.attentive[i]);
+  }
+}
+
+// The tracker logs the robot while it is in the scene.
+void record_robot(const SimulationParameters& p, const Session& session, std::uint64_t seed,
+                  ParticipantRecording& rec) {
+  Rng tracking_rng(derive_seed(seed, kTracking));
+  const double rate = p.tracking.robot_rate_hz, sd = p.tracking.position_noise_m;
+  for (std::size_t k = 0; k < session.events.size(); ++k) {
+    const FlightEvent& e = session.events[k];
+    const auto first = static_cast<long long>(std::ceil(e.start_s * rate));
+    const auto last = static_cast<long long>(std::floor(e.end_s * rate));
+    for (long long j = first; j <= last; ++j) {
+      const double t = static_cast<double>(j) / rate;
+      const RobotState s = session.flights[session.order[k]].path.state_at(t - e.start_s);
+      rec.robot_t_s.push_back(t);
+      rec.robot_x_m.push_back(s.position_m[0] + tracking_rng.normal(0.0, sd));
+      rec.robot_y_m.push_back(s.position_m[1] + tracking_rng.normal(0.0, sd));
+      rec.robot_z_m.push_back(s.position_m[2] + tracking_rng.normal(0.0, sd));
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Flight> make_flights(const SimulationParameters& p) {
@@ -101,85 +207,14 @@ ParticipantRecording simulate_participant(const SimulationParameters& p,
                                           const std::string& id) {
   const std::uint64_t seed = derive_seed(study_seed, index);
   ParticipantRecording rec;
-  Rng draws(derive_seed(seed, kDraws));
-  rec.draws = {id,
-               seed,
-               draws.lognormal(p.response.gain_median_uS_per_s, p.response.gain_log_sd),
-               draws.uniform(0.0, p.response.offset_max_uS_per_s),
-               draws.uniform(p.eda.tonic_min_uS, p.eda.tonic_max_uS),
-               draws.normal(0.0, p.eda.tonic_trend_sd_uS_per_min)};
+  rec.draws = draw_participant(p, id, seed);
   Rng order_rng(derive_seed(seed, kOrder));
-  std::vector<std::size_t> order;
-  rec.events = make_timeline(p, flights, order, order_rng);
-  const double duration = rec.events.back().end_s + p.timeline.tail_s;
-
-  // Physiology on the internal grid.
-  const std::size_t m = substeps(p.eda.rate_hz);
-  const double dt = 1.0 / (p.eda.rate_hz * static_cast<double>(m));
-  const auto n_out = static_cast<std::size_t>(std::floor(duration * p.eda.rate_hz)) + 1;
-  const std::size_t n = (n_out - 1) * m + m;
-  Rng attention_rng(derive_seed(seed, kAttention)), noise_rng(derive_seed(seed, kResponseNoise)),
-      distraction_rng(derive_seed(seed, kDistraction)), tonic_rng(derive_seed(seed, kTonic));
-  const std::vector<std::uint8_t> attentive = simulate_attention(n, dt, p.attention, attention_rng);
-  const std::vector<double> response_noise = ornstein_uhlenbeck(
-      n, dt, p.response.noise_sd_uS_per_s, p.response.noise_time_constant_s, noise_rng);
-  const std::vector<double> distraction =
-      distraction_source(attentive, dt, p.distraction, distraction_rng);
-  const std::vector<double> drift = ornstein_uhlenbeck(
-      n, dt, p.eda.tonic_drift_sd_uS, p.eda.tonic_drift_time_constant_s, tonic_rng);
-  std::vector<double> arousal(n), driver(n), tonic(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = dt * static_cast<double>(i);
-    double t_in = 0.0, response = 0.0;
-    if (const Flight* f =
-            active_flight(flights, order, rec.events, t - p.response.latency_s, t_in)) {
-      const RobotState s = f->path.state_at(t_in);
-      const auto x =
-          features::compute_features<double>(s.position_m, s.velocity_mps, p.scene.head_position_m);
-      response = robot_response(x[features::kD], x[features::kDdot], p.response);
-    }
-    arousal[i] = rec.draws.response_offset_uS_per_s + rec.draws.response_gain_uS_per_s * response;
-    driver[i] = attentive[i] ? std::max(0.0, arousal[i] + response_noise[i]) : distraction[i];
-    tonic[i] = std::max(
-        0.5, rec.draws.tonic_level_uS + drift[i] + rec.draws.tonic_trend_uS_per_min * t / 60.0);
-  }
-  const std::vector<double> phasic =
-      bateman_convolve(driver, dt, p.eda.tau_rise_s, p.eda.tau_decay_s);
-
-  // Recorded at the EDA rate: SC with sensor noise and quantisation; the truth beside it.
-  Rng sensor_rng(derive_seed(seed, kSensor));
-  for (std::size_t k = 0; k < n_out; ++k) {
-    const std::size_t i = k * m;
-    rec.t_s.push_back(static_cast<double>(k) / p.eda.rate_hz);
-    const double sc = tonic[i] + phasic[i] + sensor_rng.normal(0.0, p.eda.noise_uS);
-    rec.sc_uS.push_back(quantise(std::max(sc, p.eda.quantum_uS), p.eda.quantum_uS));
-    // The driver's mean over the sample's interval, centred on it (keeps pulse areas).
-    const std::size_t lo = i >= m / 2 ? i - m / 2 : 0;
-    const std::size_t hi = std::min(n, lo + m);
-    double sum = 0.0;
-    for (std::size_t j = lo; j < hi; ++j) sum += driver[j];
-    rec.driver_true.push_back(sum / static_cast<double>(hi - lo));
-    rec.tonic_true.push_back(tonic[i]);
-    rec.arousal_true.push_back(arousal[i]);
-    rec.attentive.push_back(attentive[i]);
-  }
-
-  // The tracker logs the robot while it is in the scene.
-  Rng tracking_rng(derive_seed(seed, kTracking));
-  for (std::size_t k = 0; k < rec.events.size(); ++k) {
-    const FlightEvent& e = rec.events[k];
-    const auto first = static_cast<long long>(std::ceil(e.start_s * p.tracking.robot_rate_hz));
-    const auto last = static_cast<long long>(std::floor(e.end_s * p.tracking.robot_rate_hz));
-    for (long long j = first; j <= last; ++j) {
-      const double t = static_cast<double>(j) / p.tracking.robot_rate_hz;
-      const RobotState s = flights[order[k]].path.state_at(t - e.start_s);
-      const double sd = p.tracking.position_noise_m;
-      rec.robot_t_s.push_back(t);
-      rec.robot_x_m.push_back(s.position_m[0] + tracking_rng.normal(0.0, sd));
-      rec.robot_y_m.push_back(s.position_m[1] + tracking_rng.normal(0.0, sd));
-      rec.robot_z_m.push_back(s.position_m[2] + tracking_rng.normal(0.0, sd));
-    }
-  }
+  Session session{flights, {}, {}};
+  rec.events = make_timeline(p, flights, session.order, order_rng);
+  session.events = rec.events;
+  const Physiology body = simulate_physiology(p, session, rec.draws, seed);
+  record_eda(p, body, seed, rec);
+  record_robot(p, session, seed, rec);
   return rec;
 }
 
