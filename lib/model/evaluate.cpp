@@ -73,6 +73,10 @@ std::vector<std::string> shuffled(std::vector<std::string> ids, std::uint64_t se
 
 SubjectSplit split_subjects(std::vector<std::string> ids, std::size_t test_count,
                             std::uint64_t seed) {
+  if (ids.size() < 2) {
+    io::fail_data("a split needs at least 2 subjects; the samples have " +
+                  std::to_string(ids.size()));
+  }
   if (test_count == 0 || test_count >= ids.size()) {
     io::fail_usage("the test set must hold 1 to " + std::to_string(ids.size() - 1) + " of the " +
                    std::to_string(ids.size()) + " subjects");
@@ -88,6 +92,10 @@ SubjectSplit split_subjects(std::vector<std::string> ids, std::size_t test_count
 
 std::vector<std::vector<std::string>> subject_folds(std::vector<std::string> ids, std::size_t folds,
                                                     std::uint64_t seed) {
+  if (ids.size() < 2) {
+    io::fail_data("cross-validation needs at least 2 subjects; the samples have " +
+                  std::to_string(ids.size()));
+  }
   if (folds < 2 || folds > ids.size()) {
     io::fail_usage("cross-validation needs 2 to " + std::to_string(ids.size()) +
                    " folds (one per subject at most)");

@@ -342,6 +342,8 @@ TEST_CASE("subject splits are seeded and ignore the input order", "[model][evalu
   }
   CHECK(seen.size() == 56);
   CHECK_THROWS_AS(split_subjects(ids, 56, 1), io::Error);
+  CHECK(testing::error_message([] { split_subjects({"P1"}, 1, 1); }) ==
+        "a split needs at least 2 subjects; the samples have 1");
 }
 
 TEST_CASE("model files round-trip and are checked", "[model][json]") {
