@@ -16,8 +16,7 @@ struct Reader {
   }
   const io::Json& member(const io::Json& object, const std::string& key,
                          const std::string& pointer) const {
-    if (!object.is_object() || !object.contains(key)) fail(pointer + "/" + key, "is missing");
-    return object[key];
+    return io::require_member(object, key, source, pointer);
   }
   double number(const io::Json& value, const std::string& pointer) const {
     if (!value.is_number() || !std::isfinite(value.get<double>()))
@@ -129,10 +128,12 @@ ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
   }
   const auto mean =
       r.numbers(r.member(feats, "mean", "/features"), "/features/mean", features::kFeatureCount);
-  r.numbers(r.member(feats, "sd", "/features"), "/features/sd", features::kFeatureCount);
+  const auto sd =
+      r.numbers(r.member(feats, "sd", "/features"), "/features/sd", features::kFeatureCount);
   for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
+    if (!(sd[i] > 0.0)) r.fail("/features/sd/" + std::to_string(i), "must be positive");
     m.standardisation.mean[i] = mean[i];
-    m.standardisation.sd[i] = r.positive(feats["sd"][i], "/features/sd/" + std::to_string(i));
+    m.standardisation.sd[i] = sd[i];
   }
   const io::Json& basis = r.member(doc, "basis", "");
   const io::Json& degree = r.member(basis, "degree", "/basis");
