@@ -1,0 +1,56 @@
+// Continuous Decomposition Analysis (Benedek & Kaernbach 2010), re-implemented from the
+// method's description: skin conductance = (tonic driver + phasic driver) convolved with the
+// unit-area Bateman impulse response; the driver is recovered by deconvolution, the tonic
+// driver from its inter-impulse stretches, and tau1, tau2 are fitted so that the phasic
+// driver is compact (low indistinctness) and non-negative.
+//
+// Deconvolution here is the exact inverse operator of the unit-area Bateman response,
+// driver = (1 + tau1 d/dt)(1 + tau2 d/dt) SC, applied together with the Gaussian smoothing
+// (SD 0.2 s) that Ledalab applies after deconvolving: SC convolved with the Gaussian and
+// its first two derivatives. This is stable at any sampling rate (a recursive division by
+// the sampled kernel's first tap amplifies noise without bound as the rate grows).
+#pragma once
+
+#include <vector>
+
+namespace saferoute::eda {
+
+struct CdaOptions {
+  double tau1_s = 1.0;   // rise; the starting value when fitting
+  double tau2_s = 3.75;  // decay
+  bool fit_tau = true;
+  double analysis_rate_hz = 25.0;   // the signal is analysed at min(this, its own rate)
+  double smoothing_sd_s = 0.2;      // Gaussian smoothing of the driver
+  double tonic_grid_s = 10.0;       // tonic driver knots every grid_s ...
+  double tonic_window_s = 20.0;     // ... from the inter-impulse driver within this window
+  double impulse_threshold = 0.01;  // uS/s: smaller driver peaks are not impulses
+};
+
+struct Scr {
+  double onset_s, peak_s;
+  double amplitude_uS;  // the impulse's area in the phasic driver: its SCR's amplitude scale
+};
+
+struct Criteria {
+  double indistinctness = 0.0;  // sum of squared lengths (s^2) of the runs where the phasic
+                                // driver is above 5% of its maximum, per s
+  double negativity = 0.0;      // RMS of the negative part of the phasic driver (uS/s)
+  double compound() const { return indistinctness + 5.0 * negativity; }
+};
+
+struct Decomposition {
+  double tau1_s = 0.0, tau2_s = 0.0;
+  std::vector<double> driver;        // phasic driver (uS/s), at the input rate
+  std::vector<double> tonic_driver;  // uS/s
+  std::vector<double> tonic_uS;      // tonic driver convolved with the response
+  std::vector<double> phasic_uS;     // SC - tonic
+  Criteria criteria;                 // at the analysis rate
+  std::vector<Scr> scrs;
+  int evaluations = 0;  // decompositions tried while fitting tau
+};
+
+// sc_uS sampled at rate_hz (any positive rate, also non-integer). Error(data) for fewer
+// than 3 tonic windows' worth of samples or non-finite values.
+Decomposition cda(const std::vector<double>& sc_uS, double rate_hz, const CdaOptions& options);
+
+}  // namespace saferoute::eda

@@ -1,0 +1,110 @@
+#include "eda/filters.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "signal/resample.hpp"
+
+namespace saferoute::eda {
+
+std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, double sd_s,
+                                    int order) {
+  const double sd = sd_s * rate_hz;  // in samples
+  const int half = std::max(1, static_cast<int>(std::ceil(5.0 * sd)));
+  std::vector<double> kernel(2 * half + 1);
+  double sum = 0.0;
+  for (int k = -half; k <= half; ++k) sum += std::exp(-0.5 * k * k / (sd * sd));
+  for (int k = -half; k <= half; ++k) {
+    const double g = std::exp(-0.5 * k * k / (sd * sd)) / sum;
+    // d/dt and d^2/dt^2 of the Gaussian, in units of the signal per s and per s^2.
+    const double u = k / sd;
+    const double factor = order == 0   ? 1.0
+                          : order == 1 ? -u / sd * rate_hz
+                                       : (u * u - 1.0) / (sd * sd) * rate_hz * rate_hz;
+    kernel[static_cast<std::size_t>(k + half)] = g * factor;
+  }
+  if (order == 2) {
+    // The sampled second derivative has a small DC leak; remove it so constants map to 0.
+    double leak = 0.0;
+    for (double k : kernel) leak += k;
+    for (double& k : kernel) k -= leak / static_cast<double>(kernel.size());
+  }
+  const auto n = static_cast<long>(x.size());
+  std::vector<double> y(x.size(), 0.0);
+  for (long i = 0; i < n; ++i) {
+    double acc = 0.0;
+    for (int k = -half; k <= half; ++k) {
+      const long j = std::clamp(i - k, 0L, n - 1);  // convolution: x[i - k] h[k]
+      acc += x[static_cast<std::size_t>(j)] * kernel[static_cast<std::size_t>(k + half)];
+    }
+    y[static_cast<std::size_t>(i)] = acc;
+  }
+  return y;
+}
+
+std::vector<double> resample(std::span<const double> x, double from_hz, double to_hz) {
+  std::vector<double> source(x.begin(), x.end());
+  if (to_hz < from_hz) {
+    // exp(-2 pi^2 sd^2 f^2) = 0.01 at f = to_hz / 2.
+    const double sd_s = std::sqrt(std::log(100.0) / 2.0) / M_PI / (to_hz / 2.0);
+    source = gaussian_filter(x, from_hz, sd_s);
+  }
+  std::vector<double> t(x.size());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / from_hz;
+  const std::vector<double> grid = signal::uniform_grid(0.0, t.back(), to_hz);
+  return signal::interpolate_linear(t, source, grid);
+}
+
+std::vector<double> bateman_convolve(std::span<const double> x, double rate_hz, double tau1_s,
+                                     double tau2_s) {
+  const double dt = 1.0 / rate_hz;
+  const double a1 = std::exp(-dt / tau1_s), a2 = std::exp(-dt / tau2_s);
+  const double g1 = tau1_s * (1.0 - a1), g2 = tau2_s * (1.0 - a2);
+  std::vector<double> y(x.size());
+  if (x.empty()) return y;
+  // At rest under a constant input u, each branch holds tau * u.
+  double fast = tau1_s * x[0], slow = tau2_s * x[0];
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    fast = a1 * fast + g1 * x[i];
+    slow = a2 * slow + g2 * x[i];
+    y[i] = (slow - fast) / (tau2_s - tau1_s);
+  }
+  return y;
+}
+
+std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
+                          std::span<const double> queries) {
+  const std::size_t n = t.size();
+  if (n == 0 || v.size() != n) throw std::invalid_argument("pchip: knots");
+  std::vector<double> out(queries.size());
+  if (n == 1) {
+    std::fill(out.begin(), out.end(), v[0]);
+    return out;
+  }
+  std::vector<double> h(n - 1), delta(n - 1), slope(n, 0.0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    h[i] = t[i + 1] - t[i];
+    delta[i] = (v[i + 1] - v[i]) / h[i];
+  }
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    if (delta[i - 1] * delta[i] > 0.0) {  // weighted harmonic mean keeps monotone pieces
+      const double w1 = 2.0 * h[i] + h[i - 1], w2 = h[i] + 2.0 * h[i - 1];
+      slope[i] = (w1 + w2) / (w1 / delta[i - 1] + w2 / delta[i]);
+    }
+  }
+  slope[0] = delta[0];
+  slope[n - 1] = delta[n - 2];
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    const double x = std::clamp(queries[q], t[0], t[n - 1]);
+    const std::size_t i = std::min<std::size_t>(
+        n - 2, static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), x) - t.begin()) - 1);
+    const double s = (x - t[i]) / h[i];
+    const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+    const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+    out[q] = h00 * v[i] + h10 * h[i] * slope[i] + h01 * v[i + 1] + h11 * h[i] * slope[i + 1];
+  }
+  return out;
+}
+
+}  // namespace saferoute::eda

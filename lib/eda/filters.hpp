@@ -1,0 +1,32 @@
+// Linear filters and interpolation for EDA analysis on uniformly sampled signals.
+#pragma once
+
+#include <span>
+#include <vector>
+
+namespace saferoute::eda {
+
+// The signal convolved with a Gaussian of standard deviation sd_s, or with its first or
+// second derivative (order 0, 1, 2): smoothing, and smoothed derivatives (per s, per s^2).
+// The ends are extended by their first and last value (a signal at rest before and after).
+std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, double sd_s,
+                                    int order = 0);
+
+// A signal at rate `from_hz` brought to rate `to_hz` (any ratio): Gaussian anti-alias
+// filtering when going down (-40 dB at the new Nyquist frequency), then linear
+// interpolation at k / to_hz, k = 0 .. while inside the signal.
+std::vector<double> resample(std::span<const double> x, double from_hz, double to_hz);
+
+// Convolution with the unit-area Bateman impulse response
+// h(t) = (e^(-t/tau2) - e^(-t/tau1)) / (tau2 - tau1), by its exact two-exponential
+// recursion with the input held over each step, starting from rest at x[0] (the output
+// begins at x[0], as if the input had been constant before).
+std::vector<double> bateman_convolve(std::span<const double> x, double rate_hz, double tau1_s,
+                                     double tau2_s);
+
+// Shape-preserving piecewise cubic Hermite interpolation (Fritsch-Carlson, as pchip): no
+// overshoot between knots. Knots strictly increasing; queries outside are held constant.
+std::vector<double> pchip(std::span<const double> knots_t, std::span<const double> knots_v,
+                          std::span<const double> queries);
+
+}  // namespace saferoute::eda
