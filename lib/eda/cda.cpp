@@ -45,7 +45,7 @@ std::vector<bool> impulse_mask(const std::vector<double>& d, double threshold) {
   return in;
 }
 
-// The tonic driver: on knots every grid_s, the median of the inter-impulse driver within
+// The tonic driver: on knots every grid_s, the mean of the inter-impulse driver within
 // the window around each knot (the window's minimum if it has none), joined by pchip, then
 // lowered wherever its convolution would rise above SC.
 std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vector<double>& d,
@@ -66,8 +66,8 @@ std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vecto
     }
     double v = lowest;
     if (!quiet.empty()) {
-      std::nth_element(quiet.begin(), quiet.begin() + quiet.size() / 2, quiet.end());
-      v = quiet[quiet.size() / 2];
+      // The mean (not the median): 0.064 against 0.097 uS RMS from Ledalab's tonic on A.
+      v = std::accumulate(quiet.begin(), quiet.end(), 0.0) / static_cast<double>(quiet.size());
     }
     knots.push_back(at);
     values.push_back(v);

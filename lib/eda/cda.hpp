@@ -19,11 +19,11 @@ struct CdaOptions {
   double tau1_s = 1.0;   // rise; the starting value when fitting
   double tau2_s = 3.75;  // decay
   bool fit_tau = true;
-  double analysis_rate_hz = 25.0;   // the signal is analysed at min(this, its own rate)
-  double smoothing_sd_s = 0.2;      // Gaussian smoothing of the driver
-  double tonic_grid_s = 10.0;       // tonic driver knots every grid_s ...
-  double tonic_window_s = 20.0;     // ... from the inter-impulse driver within this window
-  double impulse_threshold = 0.01;  // uS/s: smaller driver peaks are not impulses
+  double analysis_rate_hz = 25.0;  // the signal is analysed at min(this, its own rate)
+  double smoothing_sd_s = 0.2;     // Gaussian smoothing of the driver
+  double tonic_grid_s = 10.0;      // tonic driver knots every grid_s ...
+  double tonic_window_s = 20.0;    // ... from the inter-impulse driver within this window
+  double impulse_threshold = 0.1;  // uS/s: smaller driver peaks are not impulses
 };
 
 struct Scr {

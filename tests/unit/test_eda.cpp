@@ -60,6 +60,7 @@ TEST_CASE("CDA recovers the simulator's driver, tonic and tau", "[eda][truth]") 
   const double rate = 32.0;
   CdaOptions o;
   o.fit_tau = std::getenv("FIT") != nullptr;
+  if (std::getenv("THR")) o.impulse_threshold = std::atof(std::getenv("THR"));
   o.tau1_s = 0.75;
   o.tau2_s = 2.0;
   const Decomposition d = cda(sc, rate, o);
@@ -92,4 +93,32 @@ TEST_CASE("CDA recovers the simulator's driver, tonic and tau", "[eda][truth]") 
   CHECK(d.tau2_s == Approx(2.0).epsilon(0.15));
   CHECK(tonic_rms <= 0.1);
   FAIL("report");
+}
+
+TEST_CASE("CDA against Ledalab on a real recording, given Ledalab's tau", "[eda][ledalab]") {
+  const io::CsvTable ref =
+      io::CsvTable::read("/work/shared/real-eda/ledalab-reference/A_eventrelated_fixtau.csv");
+  const std::vector<double> sc = ref.numbers("sc_uS"), driver = ref.numbers("driver"),
+                            tonic = ref.numbers("tonic_data");
+  CdaOptions o;
+  o.fit_tau = false;
+  if (std::getenv("THR")) o.impulse_threshold = std::atof(std::getenv("THR"));
+  if (std::getenv("WIN")) o.tonic_window_s = std::atof(std::getenv("WIN"));
+  if (std::getenv("SD")) o.smoothing_sd_s = std::atof(std::getenv("SD"));
+  if (std::getenv("AR")) o.analysis_rate_hz = std::atof(std::getenv("AR"));
+  o.tau1_s = 0.543994757031492;
+  o.tau2_s = 2.015809614782757;
+  const Decomposition d = cda(sc, 100.0, o);
+  const double r = correlation(at_10hz(d.driver, 100.0), at_10hz(driver, 100.0));
+  const double tonic_rms = rms_difference(d.tonic_uS, tonic);
+  std::vector<double> total(d.driver.size()), ref_total(d.driver.size());
+  const std::vector<double> ref_tonic_driver = ref.numbers("tonic_driver");
+  for (size_t i = 0; i < total.size(); ++i) {
+    total[i] = d.driver[i] + d.tonic_driver[i];
+    ref_total[i] = driver[i] + ref_tonic_driver[i];
+  }
+  WARN("Ledalab A: phasic driver r "
+       << r << ", total driver r " << correlation(at_10hz(total, 100.0), at_10hz(ref_total, 100.0))
+       << ", tonic RMS " << tonic_rms << " uS; criteria " << d.criteria.indistinctness << " + 5 x "
+       << d.criteria.negativity);
 }
