@@ -11,9 +11,7 @@
 #include "signal/resample.hpp"
 
 namespace saferoute::eda {
-namespace {
 
-// The smoothed driver (tonic + phasic) of SC: (1 + tau1 D)(1 + tau2 D) (G * SC).
 std::vector<double> deconvolve(const std::vector<double>& sc, double rate, double tau1, double tau2,
                                double sd_s) {
   const std::vector<double> s0 = gaussian_filter(sc, rate, sd_s, 0);
@@ -24,6 +22,8 @@ std::vector<double> deconvolve(const std::vector<double>& sc, double rate, doubl
     d[i] = s0[i] + (tau1 + tau2) * s1[i] + tau1 * tau2 * s2[i];
   return d;
 }
+
+namespace {
 
 // Samples that belong to an impulse: from the minimum before each driver peak higher than
 // its surroundings by `threshold` to the minimum after it.

@@ -49,6 +49,11 @@ struct Decomposition {
   int evaluations = 0;  // decompositions tried while fitting tau
 };
 
+// The smoothed driver of a signal: (1 + tau1 d/dt)(1 + tau2 d/dt)(G * x), G the Gaussian of
+// s.d. sd_s: the exact inverse of the unit-area Bateman response, smoothed.
+std::vector<double> deconvolve(const std::vector<double>& x, double rate_hz, double tau1_s,
+                               double tau2_s, double sd_s);
+
 // sc_uS sampled at rate_hz (any positive rate, also non-integer). Error(data) for fewer
 // than 3 tonic windows' worth of samples or non-finite values.
 Decomposition cda(const std::vector<double>& sc_uS, double rate_hz, const CdaOptions& options);

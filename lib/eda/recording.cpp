@@ -1,0 +1,81 @@
+#include "eda/recording.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/csv.hpp"
+#include "io/version.hpp"
+
+namespace saferoute::eda {
+
+Recording read_recording(const std::string& path, const std::string& column, double rate_hz) {
+  const io::CsvTable table = io::CsvTable::read(path);
+  if (!table.has_column(column)) {
+    io::fail_data("no column '" + column + "' (choose one with --column)", table.header_location());
+  }
+  Recording r;
+  r.sc_uS = table.numbers(column);
+  if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
+  if (rate_hz > 0.0) {
+    r.rate_hz = rate_hz;
+    for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
+      r.t_s.push_back(static_cast<double>(i) / rate_hz);
+    return r;
+  }
+  if (!table.has_column("t_s")) {
+    io::fail_data("no t_s column: give the sampling rate with --rate", table.header_location());
+  }
+  r.t_s = table.numbers("t_s");
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < r.t_s.size(); ++i) steps.push_back(r.t_s[i] - r.t_s[i - 1]);
+  std::vector<double> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double step = sorted[sorted.size() / 2];
+  if (!(step > 0.0)) io::fail_data("t_s does not increase", table.header_location());
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (std::abs(steps[i] - step) > 0.01 * step) {
+      io::fail_data("t_s is not uniform: step " + io::format_general(steps[i], 6) +
+                        " s, expected " + io::format_general(step, 6) +
+                        " s (a gap or a jitter over 1%)",
+                    table.location(i + 1, table.column_index("t_s")));
+    }
+  }
+  r.rate_hz = 1.0 / step;
+  return r;
+}
+
+std::string decomposition_csv(const Recording& r, const Decomposition& d) {
+  io::CsvWriter w({{"t_s", 6}, {"sc_uS", 6}, {"tonic_uS", 6}, {"phasic_uS", 6}, {"driver", 6}});
+  for (std::size_t i = 0; i < r.sc_uS.size(); ++i) {
+    w.add(r.t_s[i]).add(r.sc_uS[i]).add(d.tonic_uS[i]).add(d.phasic_uS[i]).add(d.driver[i]);
+    w.end_row();
+  }
+  return w.text();
+}
+
+io::Json report_json(const std::string& method, const Recording& r, const Decomposition& d,
+                     const io::Json& options) {
+  io::Json scrs = io::Json::array();
+  for (const Scr& s : d.scrs) {
+    scrs.push_back({{"onset_s", r.t_s.front() + s.onset_s},
+                    {"peak_s", r.t_s.front() + s.peak_s},
+                    {"amplitude_uS", s.amplitude_uS}});
+  }
+  return {{"format", "saferoute-eda-report"},
+          {"format_version", 1},
+          {"generator", std::string("eda-preprocess ") + kVersion},
+          {"method", method},
+          {"rate_hz", r.rate_hz},
+          {"samples", r.sc_uS.size()},
+          {"tau1_s", d.tau1_s},
+          {"tau2_s", d.tau2_s},
+          {"criteria",
+           {{"indistinctness", d.criteria.indistinctness},
+            {"negativity", d.criteria.negativity},
+            {"compound", d.criteria.compound()}}},
+          {"evaluations", d.evaluations},
+          {"scrs", scrs},
+          {"options", options}};
+}
+
+}  // namespace saferoute::eda
