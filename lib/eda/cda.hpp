@@ -46,7 +46,9 @@ struct Decomposition {
   std::vector<double> phasic_uS;     // SC - tonic
   Criteria criteria;                 // at the analysis rate
   std::vector<Scr> scrs;
-  int evaluations = 0;  // decompositions tried while fitting tau
+  int evaluations = 0;        // decompositions tried while fitting tau
+  double qp_objective = 0.0;  // cvx: the QP's optimum (z units)
+  int solver_iterations = 0;  // cvx: interior-point iterations
 };
 
 // The smoothed driver of a signal: (1 + tau1 d/dt)(1 + tau2 d/dt)(G * x), G the Gaussian of

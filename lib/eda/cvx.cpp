@@ -1,0 +1,461 @@
+#include "eda/cvx.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <optional>
+
+#include "eda/filters.hpp"
+#include "io/error.hpp"
+
+namespace saferoute::eda {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// A lower-banded operator with three diagonals, acting on rows 2 .. n-1 only (cvxEDA's A
+// and M have zero first rows: the first two samples carry the initial state).
+struct Band3 {
+  std::array<double, 3> c;  // coefficients of x[i], x[i-1], x[i-2]
+  VectorXd apply(const VectorXd& x) const {
+    VectorXd y = VectorXd::Zero(x.size());
+    for (Eigen::Index i = 2; i < x.size(); ++i)
+      y[i] = c[0] * x[i] + c[1] * x[i - 1] + c[2] * x[i - 2];
+    return y;
+  }
+  VectorXd apply_transpose(const VectorXd& v) const {
+    VectorXd y = VectorXd::Zero(v.size());
+    for (Eigen::Index i = 2; i < v.size(); ++i) {
+      y[i] += c[0] * v[i];
+      y[i - 1] += c[1] * v[i];
+      y[i - 2] += c[2] * v[i];
+    }
+    return y;
+  }
+  // Adds this' diag(w) this to a symmetric pentadiagonal matrix (main, first and second
+  // subdiagonals indexed by their row).
+  void add_gram(const VectorXd& w, VectorXd& d0, VectorXd& d1, VectorXd& d2) const {
+    for (Eigen::Index i = 2; i < w.size(); ++i) {
+      d0[i] += w[i] * c[0] * c[0];
+      d0[i - 1] += w[i] * c[1] * c[1];
+      d0[i - 2] += w[i] * c[2] * c[2];
+      d1[i] += w[i] * c[0] * c[1];
+      d1[i - 1] += w[i] * c[1] * c[2];
+      d2[i] += w[i] * c[0] * c[2];
+    }
+  }
+};
+
+// A symmetric matrix stored by the rows of its lower envelope (row i from column first[i]
+// to the diagonal), factored in place as L D L'. Fill-in stays inside the envelope, so with
+// an ordering that keeps every row short the factorisation costs O(sum of row widths).
+class EnvelopeLdl {
+ public:
+  explicit EnvelopeLdl(std::vector<Eigen::Index> first) : first_(std::move(first)) {
+    offset_.resize(first_.size() + 1, 0);
+    for (std::size_t i = 0; i < first_.size(); ++i)
+      offset_[i + 1] = offset_[i] + static_cast<Eigen::Index>(i) - first_[i] + 1;
+    values_.assign(static_cast<std::size_t>(offset_.back()), 0.0);
+  }
+  Eigen::Index size() const { return static_cast<Eigen::Index>(first_.size()); }
+  // Entry (i, j) of the lower triangle, first[i] <= j <= i.
+  double& at(Eigen::Index i, Eigen::Index j) { return values_[index(i, j)]; }
+  std::vector<double>& values() { return values_; }
+
+  // False when a pivot is not positive: the matrix is positive definite in exact arithmetic,
+  // so that means rounding has taken over.
+  bool factor() {
+    for (Eigen::Index i = 0; i < size(); ++i) {
+      double* row = &values_[index(i, first_[i])];
+      double diagonal = row[i - first_[i]];
+      for (Eigen::Index j = first_[i]; j < i; ++j) {
+        const Eigen::Index k0 = std::max(first_[i], first_[j]);
+        const double* other = &values_[index(j, k0)];
+        double sum = 0.0;
+        for (Eigen::Index k = k0; k < j; ++k) sum += row[k - first_[i]] * other[k - k0];
+        // The row holds L_ik D_k until column j is done, then L_ij.
+        row[j - first_[i]] -= sum;
+      }
+      for (Eigen::Index j = first_[i]; j < i; ++j) {
+        const double u = row[j - first_[i]];
+        row[j - first_[i]] = u / pivot(j);
+        diagonal -= u * row[j - first_[i]];
+      }
+      if (!(diagonal > 0.0)) return false;
+      row[i - first_[i]] = diagonal;
+    }
+    return true;
+  }
+  void solve(VectorXd& x) const {
+    for (Eigen::Index i = 0; i < size(); ++i) {
+      const double* row = &values_[index(i, first_[i])];
+      double sum = 0.0;
+      for (Eigen::Index k = first_[i]; k < i; ++k) sum += row[k - first_[i]] * x[k];
+      x[i] -= sum;
+    }
+    for (Eigen::Index i = 0; i < size(); ++i) x[i] /= pivot(i);
+    for (Eigen::Index i = size() - 1; i >= 0; --i) {
+      const double* row = &values_[index(i, first_[i])];
+      for (Eigen::Index k = first_[i]; k < i; ++k) x[k] -= row[k - first_[i]] * x[i];
+    }
+  }
+
+ private:
+  std::size_t index(Eigen::Index i, Eigen::Index j) const {
+    return static_cast<std::size_t>(offset_[static_cast<std::size_t>(i)] + j -
+                                    first_[static_cast<std::size_t>(i)]);
+  }
+  double pivot(Eigen::Index i) const { return values_[index(i, i)]; }
+  std::vector<Eigen::Index> first_, offset_;
+  std::vector<double> values_;
+};
+
+// The tonic regressors R = [C B]: a constant, a linear ramp (i + 1) / n, and cubic B-splines
+// (a box of one knot spacing convolved with itself four times, peak 1) centred on every
+// knot k * spacing inside the recording.
+struct TonicBasis {
+  Eigen::Index n = 0, spacing = 0;
+  std::vector<double> spline;  // the B-spline's samples, centred on index half
+  Eigen::Index half = 0, knots = 0;
+
+  TonicBasis(Eigen::Index samples, Eigen::Index knot_spacing) : n(samples), spacing(knot_spacing) {
+    std::vector<double> s(1, 1.0);
+    for (int pass = 0; pass < 4; ++pass) {  // convolve with a box of `spacing` ones
+      std::vector<double> next(s.size() + static_cast<std::size_t>(spacing) - 1, 0.0);
+      double running = 0.0;
+      for (std::size_t i = 0; i < next.size(); ++i) {
+        if (i < s.size()) running += s[i];
+        if (i >= static_cast<std::size_t>(spacing))
+          running -= s[i - static_cast<std::size_t>(spacing)];
+        next[i] = running;
+      }
+      s = std::move(next);
+    }
+    // Four boxes make a support of 4 spacing - 3 samples, symmetric about its middle.
+    const double peak = *std::max_element(s.begin(), s.end());
+    for (double& v : s) v /= peak;
+    spline = std::move(s);
+    half = static_cast<Eigen::Index>(spline.size() / 2);
+    knots = (n + spacing - 1) / spacing;
+  }
+  Eigen::Index size() const { return 2 + knots; }
+  // Rows [lo, hi) where column j is non-zero.
+  std::pair<Eigen::Index, Eigen::Index> support(Eigen::Index j) const {
+    if (j < 2) return {0, n};
+    const Eigen::Index centre = (j - 2) * spacing;
+    return {std::max<Eigen::Index>(0, centre - half),
+            std::min<Eigen::Index>(n, centre - half + static_cast<Eigen::Index>(spline.size()))};
+  }
+  double at(Eigen::Index i, Eigen::Index j) const {
+    if (j == 0) return 1.0;
+    if (j == 1) return static_cast<double>(i + 1) / static_cast<double>(n);
+    return spline[static_cast<std::size_t>(i - (j - 2) * spacing + half)];
+  }
+  VectorXd apply(const VectorXd& coef) const {
+    VectorXd y = VectorXd::Zero(n);
+    for (Eigen::Index j = 0; j < size(); ++j) {
+      const auto [lo, hi] = support(j);
+      for (Eigen::Index i = lo; i < hi; ++i) y[i] += at(i, j) * coef[j];
+    }
+    return y;
+  }
+  VectorXd apply_transpose(const VectorXd& v) const {
+    VectorXd y(size());
+    for (Eigen::Index j = 0; j < size(); ++j) {
+      const auto [lo, hi] = support(j);
+      double acc = 0.0;
+      for (Eigen::Index i = lo; i < hi; ++i) acc += at(i, j) * v[i];
+      y[j] = acc;
+    }
+    return y;
+  }
+  MatrixXd gram() const {  // R'R
+    MatrixXd g = MatrixXd::Zero(size(), size());
+    for (Eigen::Index j = 0; j < size(); ++j) {
+      for (Eigen::Index k = 0; k <= j; ++k) {
+        const auto [lo_j, hi_j] = support(j);
+        const auto [lo_k, hi_k] = support(k);
+        double acc = 0.0;
+        for (Eigen::Index i = std::max(lo_j, lo_k); i < std::min(hi_j, hi_k); ++i)
+          acc += at(i, j) * at(i, k);
+        g(j, k) = g(k, j) = acc;
+      }
+    }
+    return g;
+  }
+};
+
+// The QP in the variables q (n) and c = [d; l], with the driver constraint A q = s >= 0 on
+// rows 2 .. n-1, and the Newton systems of its interior-point iterations.
+class Qp {
+ public:
+  Qp(const VectorXd& y, double delta, const CvxOptions& o)
+      : y_(y),
+        n_(y.size()),
+        basis_(y.size(), std::max<Eigen::Index>(1, std::lround(o.knot_spacing_s / delta))),
+        gamma_(o.gamma) {
+    const double a1 = 1.0 / std::min(o.tau0_s, o.tau1_s), a0 = 1.0 / std::max(o.tau0_s, o.tau1_s);
+    const double scale = (a1 - a0) * delta * delta;
+    a_.c = {(a1 * delta + 2.0) * (a0 * delta + 2.0) / scale,
+            (2.0 * a1 * a0 * delta * delta - 8.0) / scale,
+            (a1 * delta - 2.0) * (a0 * delta - 2.0) / scale};
+    m_.c = {1.0, 2.0, 1.0};
+    gram_ = basis_.gram();
+    for (Eigen::Index j = 2; j < basis_.size(); ++j) gram_(j, j) += gamma_;
+    // Linear terms: alpha 1'A q - y'M q - y'R c.
+    fq_ =
+        o.alpha * a_.apply_transpose(constraint_rows(VectorXd::Ones(n_))) - m_.apply_transpose(y_);
+    fc_ = -basis_.apply_transpose(y_);
+    order_unknowns();
+    assemble_constant_part();
+  }
+
+  Eigen::Index n() const { return n_; }
+  Eigen::Index nc() const { return basis_.size(); }
+  const Band3& a() const { return a_; }
+  const Band3& m() const { return m_; }
+  const TonicBasis& basis() const { return basis_; }
+
+  // Zero on the rows without a constraint.
+  VectorXd constraint_rows(VectorXd v) const {
+    v.head(std::min<Eigen::Index>(2, n_)).setZero();
+    return v;
+  }
+  // Gradient of the objective: H x + f.
+  void gradient(const VectorXd& q, const VectorXd& c, VectorXd& gq, VectorXd& gc) const {
+    const VectorXd fit = m_.apply(q) + basis_.apply(c);
+    gq = m_.apply_transpose(fit) + fq_;
+    gc = basis_.apply_transpose(fit) + fc_;
+    gc.tail(basis_.size() - 2) += gamma_ * c.tail(basis_.size() - 2);
+  }
+  double objective(const VectorXd& q, const VectorXd& c) const {
+    const VectorXd e = m_.apply(q) + basis_.apply(c) - y_;
+    return 0.5 * e.squaredNorm() + fq_.dot(q) + m_.apply_transpose(y_).dot(q) +
+           0.5 * gamma_ * c.tail(basis_.size() - 2).squaredNorm();
+  }
+
+  // Factors H + A' diag(w) A for the constraint weights w = z / s.
+  bool factor(const VectorXd& w) {
+    ldl_->values() = constant_part_;
+    VectorXd d0 = VectorXd::Zero(n_), d1 = VectorXd::Zero(n_), d2 = VectorXd::Zero(n_);
+    a_.add_gram(w, d0, d1, d2);
+    add_bands(d0, d1, d2);
+    return ldl_->factor();
+  }
+  // Solves (H + A' W A) [dq; dc] = [bq; bc] with the last factorisation.
+  void solve(const VectorXd& bq, const VectorXd& bc, VectorXd& dq, VectorXd& dc) const {
+    VectorXd x(ldl_->size());
+    for (Eigen::Index i = 0; i < n_; ++i) x[position_q_[i]] = bq[i];
+    for (Eigen::Index j = 0; j < nc(); ++j) x[position_c_[j]] = bc[j];
+    ldl_->solve(x);
+    dq.resize(n_);
+    dc.resize(nc());
+    for (Eigen::Index i = 0; i < n_; ++i) dq[i] = x[position_q_[i]];
+    for (Eigen::Index j = 0; j < nc(); ++j) dc[j] = x[position_c_[j]];
+  }
+
+ private:
+  // The Newton matrix's unknowns in time order, each spline coefficient right after the
+  // last q it couples with, the constant and the slope last: every row of the envelope is
+  // then short (3 for q, about four knot spacings for a spline coefficient) except the last
+  // two, so the envelope LDL' is linear in n.
+  void order_unknowns() {
+    position_q_.resize(static_cast<std::size_t>(n_));
+    position_c_.resize(static_cast<std::size_t>(nc()));
+    Eigen::Index next = 0, j = 2;
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      position_q_[i] = next++;
+      while (j < nc() && basis_.support(j).second - 1 <= i) position_c_[j++] = next++;
+    }
+    position_c_[0] = next++;
+    position_c_[1] = next++;
+    std::vector<Eigen::Index> first(static_cast<std::size_t>(next));
+    std::iota(first.begin(), first.end(), Eigen::Index{0});
+    const auto couple = [&](Eigen::Index a, Eigen::Index b) {
+      auto& f = first[static_cast<std::size_t>(std::max(a, b))];
+      f = std::min(f, std::min(a, b));
+    };
+    for (Eigen::Index i = 1; i < n_; ++i)
+      couple(position_q_[i], position_q_[std::max<Eigen::Index>(0, i - 2)]);
+    for (Eigen::Index k = 0; k < nc(); ++k) {
+      couple(position_c_[k], position_q_[coupled_rows(k).first]);
+      for (Eigen::Index l = 0; l < k; ++l) {
+        if (gram_(k, l) != 0.0) couple(position_c_[k], position_c_[l]);
+      }
+    }
+    ldl_.emplace(std::move(first));
+  }
+  // Rows [lo, hi) of q coupled with column k of R through M'R.
+  std::pair<Eigen::Index, Eigen::Index> coupled_rows(Eigen::Index k) const {
+    const auto [lo, hi] = basis_.support(k);
+    return {std::max<Eigen::Index>(0, lo - 2), hi};
+  }
+  void add(Eigen::Index a, Eigen::Index b, double v) {
+    ldl_->at(std::max(a, b), std::min(a, b)) += v;
+  }
+  void add_bands(const VectorXd& d0, const VectorXd& d1, const VectorXd& d2) {
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      add(position_q_[i], position_q_[i], d0[i]);
+      if (i >= 1) add(position_q_[i], position_q_[i - 1], d1[i]);
+      if (i >= 2) add(position_q_[i], position_q_[i - 2], d2[i]);
+    }
+  }
+  // M'M, M'R and R'R + gamma: the part of the Newton matrix that does not change.
+  void assemble_constant_part() {
+    VectorXd d0 = VectorXd::Zero(n_), d1 = VectorXd::Zero(n_), d2 = VectorXd::Zero(n_);
+    m_.add_gram(VectorXd::Ones(n_), d0, d1, d2);
+    add_bands(d0, d1, d2);
+    for (Eigen::Index k = 0; k < nc(); ++k) {
+      const auto [lo, hi] = basis_.support(k);
+      const auto r = [&](Eigen::Index i) {
+        return i >= lo && i < hi && i >= 2 ? basis_.at(i, k) : 0.0;
+      };
+      const auto [row_lo, row_hi] = coupled_rows(k);
+      for (Eigen::Index i = row_lo; i < row_hi; ++i) {
+        const double v = m_.c[0] * r(i) + (i + 1 < n_ ? m_.c[1] * r(i + 1) : 0.0) +
+                         (i + 2 < n_ ? m_.c[2] * r(i + 2) : 0.0);
+        if (v != 0.0) add(position_c_[k], position_q_[i], v);
+      }
+      for (Eigen::Index l = 0; l <= k; ++l) {
+        if (gram_(k, l) != 0.0) add(position_c_[k], position_c_[l], gram_(k, l));
+      }
+    }
+    constant_part_ = ldl_->values();
+  }
+
+  VectorXd y_;
+  Eigen::Index n_;
+  TonicBasis basis_;
+  double gamma_;
+  Band3 a_, m_;
+  MatrixXd gram_;
+  VectorXd fq_, fc_;
+  std::vector<Eigen::Index> position_q_, position_c_;
+  std::optional<EnvelopeLdl> ldl_;
+  std::vector<double> constant_part_;
+};
+
+// Primal and dual residuals accepted at the end, relative, and the duality gap accepted
+// whatever the relative gap (cvxopt's default feastol and abstol).
+constexpr double kFeasibility = 1e-7;
+constexpr double kAbsoluteGap = 1e-7;
+
+// The largest step in (0, 1] that keeps v + step dv >= 0 on the constraint rows.
+double step_to_boundary(const VectorXd& v, const VectorXd& dv) {
+  double step = 1.0;
+  for (Eigen::Index i = 2; i < v.size(); ++i) {
+    if (dv[i] < 0.0) step = std::min(step, -v[i] / dv[i]);
+  }
+  return step;
+}
+
+}  // namespace
+
+CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const CvxOptions& o) {
+  if (!(o.tau0_s > 0.0 && o.tau1_s > 0.0 && o.tau0_s != o.tau1_s))
+    io::fail_usage("cvx: the two time constants must be positive and different");
+  const Eigen::Index n = static_cast<Eigen::Index>(y_in.size());
+  if (n < 3) io::fail_data("cvx needs at least 3 samples");
+  const VectorXd y = Eigen::Map<const VectorXd>(y_in.data(), n);
+  Qp qp(y, 1.0 / rate_hz, o);
+  const double rows = static_cast<double>(n - 2);
+  VectorXd q = VectorXd::Zero(n), c = VectorXd::Zero(qp.nc());
+  VectorXd s = qp.constraint_rows(VectorXd::Ones(n)), z = s;
+  CvxSolution out;
+  const double scale = 1.0 + y.lpNorm<Eigen::Infinity>();
+  const double constant = 0.5 * y.squaredNorm();
+  for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
+    VectorXd gq, gc;
+    qp.gradient(q, c, gq, gc);
+    const VectorXd rd = gq - qp.a().apply_transpose(z);           // dual residual (q)
+    const VectorXd rp = qp.constraint_rows(qp.a().apply(q) - s);  // primal residual
+    const double mu = s.dot(z) / rows;
+    const double objective = qp.objective(q, c);
+    // Stop on a small duality gap with both residuals small against the size of the terms
+    // they balance (the dual residual cancels A'z, whose terms reach 1e4 and more).
+    const double dual_scale =
+        1.0 + qp.a().apply_transpose(z).lpNorm<Eigen::Infinity>() + gq.lpNorm<Eigen::Infinity>();
+    const bool feasible = rd.lpNorm<Eigen::Infinity>() <= kFeasibility * dual_scale &&
+                          gc.lpNorm<Eigen::Infinity>() <= kFeasibility * scale &&
+                          rp.lpNorm<Eigen::Infinity>() <= kFeasibility * scale;
+    out.gap = s.dot(z);
+    if (feasible && (out.gap <= kAbsoluteGap || out.gap <= o.tolerance * std::abs(objective))) {
+      out.converged = true;
+      break;
+    }
+    const VectorXd w = qp.constraint_rows(z.cwiseQuotient(s));
+    if (!qp.factor(w)) {
+      // Rounding has taken over the Newton matrix: accept the point if it meets cvxopt's
+      // test, whose relative gap is against the objective without the constant 0.5 y'y.
+      out.converged = feasible && out.gap <= o.tolerance * (std::abs(objective) + constant);
+      break;
+    }
+    // One Newton direction for the complementarity target rc (= the wanted s o z change).
+    const auto direction = [&](const VectorXd& rc, VectorXd& dq, VectorXd& dc, VectorXd& ds,
+                               VectorXd& dz) {
+      const VectorXd sinv_rc = qp.constraint_rows(rc.cwiseQuotient(s));
+      const VectorXd bq = -rd + qp.a().apply_transpose(sinv_rc - w.cwiseProduct(rp));
+      qp.solve(bq, -gc, dq, dc);
+      ds = qp.constraint_rows(qp.a().apply(dq) + rp);
+      dz = qp.constraint_rows((rc - z.cwiseProduct(ds)).cwiseQuotient(s));
+    };
+    VectorXd dq, dc, ds, dz;
+    direction(qp.constraint_rows(-s.cwiseProduct(z)), dq, dc, ds, dz);
+    const double affine = std::min(step_to_boundary(s, ds), step_to_boundary(z, dz));
+    const double mu_affine = (s + affine * ds).dot(z + affine * dz) / rows;
+    const double sigma = std::pow(mu_affine / mu, 3);
+    const VectorXd rc =
+        qp.constraint_rows((-s.cwiseProduct(z) - ds.cwiseProduct(dz)).array() + sigma * mu);
+    direction(rc, dq, dc, ds, dz);
+    const double step = 0.99 * std::min(step_to_boundary(s, ds), step_to_boundary(z, dz));
+    if (!std::isfinite(step) || !dq.allFinite() || !dc.allFinite()) break;  // not converged
+    q += step * dq;
+    c += step * dc;
+    s = qp.constraint_rows(s + step * ds);
+    z = qp.constraint_rows(z + step * dz);
+  }
+  const VectorXd phasic = qp.m().apply(q), driver = qp.a().apply(q), tonic = qp.basis().apply(c);
+  out.phasic.assign(phasic.data(), phasic.data() + n);
+  out.driver.assign(driver.data(), driver.data() + n);
+  out.tonic.assign(tonic.data(), tonic.data() + n);
+  out.drift = {c[0], c[1]};
+  out.spline.assign(c.data() + 2, c.data() + c.size());
+  out.objective = qp.objective(q, c);
+  return out;
+}
+
+Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOptions& o) {
+  const double n = static_cast<double>(sc.size());
+  const double mean = std::accumulate(sc.begin(), sc.end(), 0.0) / n;
+  double sum_squares = 0.0;
+  for (double v : sc) sum_squares += (v - mean) * (v - mean);
+  const double sd = std::sqrt(sum_squares / n);
+  if (!(sd > 0.0)) io::fail_data("the conductance is a flat line: nothing to decompose");
+  std::vector<double> z(sc.size());
+  for (std::size_t i = 0; i < sc.size(); ++i) z[i] = (sc[i] - mean) / sd;
+  const CvxSolution solution = cvx_solve(z, rate_hz, o);
+  if (!solution.converged)
+    io::fail_data("cvx: the QP did not converge in " + std::to_string(o.max_iterations) +
+                  " iterations");
+  Decomposition d;
+  d.tau1_s = std::min(o.tau0_s, o.tau1_s);
+  d.tau2_s = std::max(o.tau0_s, o.tau1_s);
+  const double area = d.tau2_s - d.tau1_s;
+  d.driver.resize(sc.size());
+  d.tonic_uS.resize(sc.size());
+  d.phasic_uS.resize(sc.size());
+  for (std::size_t i = 0; i < sc.size(); ++i) {
+    d.driver[i] = solution.driver[i] * sd * area;
+    d.tonic_uS[i] = solution.tonic[i] * sd + mean;
+    d.phasic_uS[i] = solution.phasic[i] * sd;
+  }
+  d.tonic_driver = deconvolve(d.tonic_uS, rate_hz, d.tau1_s, d.tau2_s, 0.2);
+  d.qp_objective = solution.objective;
+  d.solver_iterations = solution.iterations;
+  return d;
+}
+
+}  // namespace saferoute::eda
