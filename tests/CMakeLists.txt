@@ -16,7 +16,7 @@ saferoute_unit_test(test_experiment saferoute_experiment)
 saferoute_unit_test(test_model saferoute_model)
 saferoute_unit_test(test_bernstein saferoute_bernstein saferoute_random)
 saferoute_unit_test(test_plan saferoute_plan saferoute_random)
-saferoute_unit_test(test_eda saferoute_eda)
+saferoute_unit_test(test_eda saferoute_eda saferoute_sim saferoute_random)
 target_compile_definitions(test_eda PRIVATE SAFEROUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # End-to-end tests: the real binaries on real files (tests/cli/*.sh).

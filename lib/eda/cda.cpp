@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <numeric>
 
@@ -25,8 +27,10 @@ std::vector<double> deconvolve(const std::vector<double>& sc, double rate, doubl
 
 namespace {
 
-// Samples that belong to an impulse: from the minimum before each driver peak higher than
-// its surroundings by `threshold` to the minimum after it.
+// The samples strictly inside an impulse: between the local minima around every local
+// maximum that rises above at least one of them by `threshold`. The troughs themselves are
+// inter-impulse samples, so a run of back-to-back impulses still leaves its troughs for the
+// tonic estimate.
 std::vector<bool> impulse_mask(const std::vector<double>& d, double threshold) {
   std::vector<bool> in(d.size(), false);
   std::size_t i = 1;
@@ -38,61 +42,70 @@ std::vector<bool> impulse_mask(const std::vector<double>& d, double threshold) {
     std::size_t left = i, right = i;
     while (left > 0 && d[left - 1] <= d[left]) --left;
     while (right + 1 < d.size() && d[right + 1] <= d[right]) ++right;
-    if (d[i] - std::max(d[left], d[right]) >= threshold)
-      std::fill(in.begin() + left, in.begin() + right + 1, true);
-    i = right + 1;
+    if (d[i] - std::min(d[left], d[right]) > threshold)
+      std::fill(in.begin() + static_cast<long>(left) + 1, in.begin() + static_cast<long>(right),
+                true);
+    i = right;
   }
   return in;
 }
 
-// The tonic driver: on knots every grid_s, the mean of the inter-impulse driver within
-// the window around each knot (the window's minimum if it has none), joined by pchip, then
-// lowered wherever its convolution would rise above SC.
+double mean(const std::vector<double>& x) {
+  return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+}
+
+double median(std::vector<double> x) {
+  std::nth_element(x.begin(), x.begin() + static_cast<long>(x.size() / 2), x.end());
+  return x[x.size() / 2];
+}
+
+// The tonic driver: on knots every grid_s (and one at the end), the mean of the
+// inter-impulse driver within the window around each knot (the window's median if it holds
+// fewer than 3 such samples), never above SC, joined by pchip; then, from the last interval
+// back to the first, both knots of an interval are lowered by however much the tonic's
+// convolution rises above SC in it.
 std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vector<double>& d,
-                                 double rate, double tau1, double tau2, const CdaOptions& o) {
-  const std::vector<bool> impulse = impulse_mask(d, o.impulse_threshold);
+                                 double rate, double tau1, double tau2, double threshold,
+                                 const CdaOptions& o) {
+  const std::vector<bool> impulse = impulse_mask(d, threshold);
   const double duration = static_cast<double>(d.size() - 1) / rate;
-  std::vector<double> knots, values;
-  for (double t = 0.0; t < duration + o.tonic_grid_s; t += o.tonic_grid_s) {
-    const double at = std::min(t, duration);
-    const auto lo = static_cast<std::size_t>(std::max(0.0, (at - o.tonic_window_s / 2) * rate));
-    const auto hi =
-        std::min(d.size(), static_cast<std::size_t>((at + o.tonic_window_s / 2) * rate) + 1);
-    std::vector<double> quiet;
-    double lowest = INFINITY;
-    for (std::size_t i = lo; i < hi; ++i) {
-      lowest = std::min(lowest, d[i]);
+  const auto index = [&](double t) {
+    return std::min(d.size() - 1, static_cast<std::size_t>(std::max(0.0, std::round(t * rate))));
+  };
+  std::vector<double> knots;
+  for (double t = 0.0; t < duration; t += o.tonic_grid_s) knots.push_back(t);
+  if (duration - knots.back() < 1e-9) knots.pop_back();
+  knots.push_back(duration);
+  std::vector<double> values;
+  for (std::size_t k = 0; k < knots.size(); ++k) {
+    // The first and last knots look one window inwards, leaving out the outer second,
+    // where the driver carries the start and end of the recording.
+    const double at = knots[k];
+    const std::size_t lo = k == 0 ? index(1.0) : index(at - o.tonic_window_s / 2);
+    const std::size_t hi = k + 1 == knots.size() ? index(duration - 1.0)
+                           : k == 0              ? index(o.tonic_window_s)
+                                                 : index(at + o.tonic_window_s / 2);
+    const std::size_t lo2 = k + 1 == knots.size() ? index(duration - o.tonic_window_s) : lo;
+    std::vector<double> quiet, all;
+    for (std::size_t i = lo2; i <= hi; ++i) {
+      all.push_back(d[i]);
       if (!impulse[i]) quiet.push_back(d[i]);
     }
-    double v = lowest;
-    if (!quiet.empty()) {
-      // The mean (not the median): 0.064 against 0.097 uS RMS from Ledalab's tonic on A.
-      v = std::accumulate(quiet.begin(), quiet.end(), 0.0) / static_cast<double>(quiet.size());
-    }
-    knots.push_back(at);
-    values.push_back(v);
-    if (at >= duration) break;
+    values.push_back(std::min(quiet.size() > 2 ? mean(quiet) : median(all), sc[index(at)]));
   }
   std::vector<double> t(d.size());
   for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / rate;
-  std::vector<double> tonic;
-  for (int pass = 0; pass < 5; ++pass) {
+  std::vector<double> tonic = pchip(knots, values, t);
+  std::vector<double> level = bateman_convolve(tonic, rate, tau1, tau2);
+  for (std::size_t k = knots.size() - 1; k-- > 0;) {
+    double excess = 0.0;
+    for (std::size_t i = index(knots[k]); i <= index(knots[k + 1]); ++i)
+      excess = std::max(excess, level[i] - sc[i]);
+    if (excess <= 0.0) continue;
+    values[k] -= excess;
+    values[k + 1] -= excess;
     tonic = pchip(knots, values, t);
-    const std::vector<double> level = bateman_convolve(tonic, rate, tau1, tau2);
-    bool lowered = false;
-    for (std::size_t k = 0; k < knots.size(); ++k) {
-      const auto lo =
-          static_cast<std::size_t>(std::max(0.0, (knots[k] - o.tonic_grid_s / 2) * rate));
-      const auto hi =
-          std::min(d.size(), static_cast<std::size_t>((knots[k] + o.tonic_grid_s / 2) * rate) + 1);
-      double excess = 0.0;
-      for (std::size_t i = lo; i < hi; ++i) excess = std::max(excess, level[i] - sc[i]);
-      if (excess > 1e-9) {
-        values[k] -= excess;
-        lowered = true;
-      }
-    }
-    if (!lowered) break;
+    level = bateman_convolve(tonic, rate, tau1, tau2);
   }
   return tonic;
 }
@@ -100,10 +113,10 @@ std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vecto
 Criteria criteria_of(const std::vector<double>& phasic, double rate) {
   Criteria c;
   const double peak = *std::max_element(phasic.begin(), phasic.end());
-  const double threshold = 0.05 * std::max(peak, 1e-12);
+  const double threshold = std::max(0.01, 0.05 * peak);
   double run = 0.0, squares = 0.0, negative = 0.0;
   for (double p : phasic) {
-    if (p > threshold) {
+    if (std::abs(p) > threshold) {
       run += 1.0 / rate;
     } else {
       squares += run * run;
@@ -123,11 +136,33 @@ struct Analysis {
   Criteria criteria;
 };
 
-Analysis analyse(const std::vector<double>& sc, double rate, double tau1, double tau2,
-                 const CdaOptions& o) {
+// The signal at the analysis rate, and the lowest input sample around each of its samples:
+// the tonic must stay below the data, noise dips included, not only below its smoothed copy.
+struct AnalysisSignal {
+  std::vector<double> sc, floor;
+  double rate;
+};
+
+AnalysisSignal analysis_signal(const std::vector<double>& sc, double rate_hz, double rate) {
+  if (rate >= rate_hz) return {sc, sc, rate_hz};
+  AnalysisSignal a{resample(sc, rate_hz, rate), {}, rate};
+  a.floor.resize(a.sc.size());
+  const double half = 0.5 * rate_hz / rate;  // input samples on each side
+  for (std::size_t k = 0; k < a.sc.size(); ++k) {
+    const double centre = static_cast<double>(k) * rate_hz / rate;
+    const auto lo = static_cast<std::size_t>(std::max(0.0, std::ceil(centre - half)));
+    const auto hi = std::min(sc.size() - 1, static_cast<std::size_t>(centre + half));
+    a.floor[k] = *std::min_element(sc.begin() + static_cast<long>(lo),
+                                   sc.begin() + static_cast<long>(hi) + 1);
+  }
+  return a;
+}
+
+Analysis analyse(const AnalysisSignal& s, double tau1, double tau2, const CdaOptions& o) {
   Analysis a;
-  a.driver = deconvolve(sc, rate, tau1, tau2, o.smoothing_sd_s);
-  a.tonic = tonic_driver(sc, a.driver, rate, tau1, tau2, o);
+  const double rate = s.rate;
+  a.driver = deconvolve(s.sc, rate, tau1, tau2, o.smoothing_sd_s);
+  a.tonic = tonic_driver(s.floor, a.driver, rate, tau1, tau2, o.impulse_threshold, o);
   a.phasic_driver.resize(a.driver.size());
   for (std::size_t i = 0; i < a.driver.size(); ++i) a.phasic_driver[i] = a.driver[i] - a.tonic[i];
   a.criteria = criteria_of(a.phasic_driver, rate);
@@ -188,27 +223,6 @@ Fit nelder_mead(const std::function<double(double, double)>& cost, double tau1, 
   return {x[best][0], x[best][1], fx[best]};
 }
 
-std::vector<Scr> impulses(const std::vector<double>& phasic, double rate, double threshold) {
-  std::vector<Scr> out;
-  std::size_t i = 1;
-  while (i + 1 < phasic.size()) {
-    if (!(phasic[i] > phasic[i - 1] && phasic[i] >= phasic[i + 1]) || phasic[i] < threshold) {
-      ++i;
-      continue;
-    }
-    std::size_t left = i, right = i;
-    while (left > 0 && phasic[left - 1] <= phasic[left] && phasic[left - 1] > 0.0) --left;
-    while (right + 1 < phasic.size() && phasic[right + 1] <= phasic[right] &&
-           phasic[right + 1] > 0.0)
-      ++right;
-    double area = 0.0;
-    for (std::size_t k = left; k <= right; ++k) area += std::max(0.0, phasic[k]) / rate;
-    out.push_back({static_cast<double>(left) / rate, static_cast<double>(i) / rate, area});
-    i = right + 1;
-  }
-  return out;
-}
-
 std::vector<double> to_input_rate(const std::vector<double>& x, double from_hz, double to_hz,
                                   std::size_t count) {
   std::vector<double> t(x.size()), q(count);
@@ -219,8 +233,38 @@ std::vector<double> to_input_rate(const std::vector<double>& x, double from_hz, 
 
 }  // namespace
 
-Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOptions& o) {
+double bateman_peak(double tau1, double tau2) {
+  const double t = tau1 * tau2 * std::log(tau2 / tau1) / (tau2 - tau1);
+  return (std::exp(-t / tau2) - std::exp(-t / tau1)) / (tau2 - tau1);
+}
+
+std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate, double threshold,
+                           double tau1, double tau2) {
+  const double peak_response = bateman_peak(tau1, tau2);
+  std::vector<Scr> out;
+  std::size_t i = 1;
+  while (i + 1 < driver.size()) {
+    if (!(driver[i] > driver[i - 1] && driver[i] >= driver[i + 1]) || driver[i] < threshold) {
+      ++i;
+      continue;
+    }
+    std::size_t left = i, right = i;
+    while (left > 0 && driver[left - 1] <= driver[left] && driver[left - 1] > 0.0) --left;
+    while (right + 1 < driver.size() && driver[right + 1] <= driver[right] &&
+           driver[right + 1] > 0.0)
+      ++right;
+    double area = 0.0;
+    for (std::size_t k = left; k <= right; ++k) area += std::max(0.0, driver[k]) / rate;
+    out.push_back(
+        {static_cast<double>(left) / rate, static_cast<double>(i) / rate, area * peak_response});
+    i = right + 1;
+  }
+  return out;
+}
+
+Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOptions& options) {
   if (!(rate_hz > 0.0)) io::fail_data("the sampling rate must be positive");
+  const CdaOptions& o = options;
   for (double v : sc) {
     if (!std::isfinite(v)) io::fail_data("skin conductance has a non-finite value");
   }
@@ -228,14 +272,14 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     io::fail_data("the recording is too short for CDA: at least 3 tonic windows (" +
                   std::to_string(static_cast<int>(3 * o.tonic_window_s)) + " s) are needed");
   }
-  const double rate = std::min(o.analysis_rate_hz, rate_hz);
-  const std::vector<double> low = rate < rate_hz ? resample(sc, rate_hz, rate) : sc;
+  const AnalysisSignal low = analysis_signal(sc, rate_hz, std::min(o.analysis_rate_hz, rate_hz));
+  const double rate = low.rate;
   Decomposition out;
   out.tau1_s = o.tau1_s;
   out.tau2_s = o.tau2_s;
   if (o.fit_tau) {
     const auto cost = [&](double t1, double t2) {
-      return analyse(low, rate, t1, t2, o).criteria.compound();
+      return analyse(low, t1, t2, o).criteria.compound();
     };
     Fit best{o.tau1_s, o.tau2_s, INFINITY};
     for (const auto& [t1, t2] :
@@ -247,9 +291,9 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     out.tau2_s = best.tau2;
   }
   // The final decomposition uses the tau that was chosen (not the last one tried).
-  const Analysis a = analyse(low, rate, out.tau1_s, out.tau2_s, o);
+  const Analysis a = analyse(low, out.tau1_s, out.tau2_s, o);
   out.criteria = a.criteria;
-  out.scrs = impulses(a.phasic_driver, rate, o.impulse_threshold);
+  out.scrs = find_scrs(a.phasic_driver, rate, kScrThreshold, out.tau1_s, out.tau2_s);
   out.tonic_driver = to_input_rate(a.tonic, rate, rate_hz, sc.size());
   out.driver = to_input_rate(a.phasic_driver, rate, rate_hz, sc.size());
   out.tonic_uS = bateman_convolve(out.tonic_driver, rate_hz, out.tau1_s, out.tau2_s);

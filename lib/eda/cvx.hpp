@@ -24,6 +24,7 @@ struct CvxOptions {
   double gamma = 1e-2;      // ridge weight of the spline coefficients
   double tolerance = 1e-9;  // relative duality gap and residuals at which the solver stops
   int max_iterations = 100;
+  double impulse_threshold = 0.1;  // uS/s, for the SCR list
 };
 
 // The QP's solution on a signal y in whatever units it is given (cvxEDA expects z-scores).
@@ -42,6 +43,7 @@ struct CvxSolution {
 CvxSolution cvx_solve(const std::vector<double>& y, double rate_hz, const CvxOptions& options);
 
 // The decomposition of skin conductance in uS: z-scored, solved, and brought back to uS.
+// As for every method, phasic = SC - tonic: cvxEDA's phasic part M q plus its residual.
 // The driver is rescaled to the unit-area response (times tau0 - tau1) so that it means
 // what CDA's driver means: uS/s of conductance change per unit area of the response.
 Decomposition cvx(const std::vector<double>& sc_uS, double rate_hz, const CvxOptions& options);

@@ -1,5 +1,6 @@
 #include "eda/highpass.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/error.hpp"
@@ -56,11 +57,20 @@ Decomposition highpass(const std::vector<double>& sc, double rate, const Highpas
   Decomposition d;
   d.tau1_s = o.tau1_s;
   d.tau2_s = o.tau2_s;
-  d.phasic_uS = highpass_filter(sc, rate, o.cutoff_hz);
+  // The phasic part is the positive part of the high-passed signal: between responses a
+  // high-pass swings below zero, and SC minus it would put the tonic above the conductance.
+  // The driver is that of the whole high-passed signal, so that a response rising out of
+  // such a swing still has its impulse.
+  const std::vector<double> high = highpass_filter(sc, rate, o.cutoff_hz);
+  d.driver = deconvolve(high, rate, o.tau1_s, o.tau2_s, o.smoothing_sd_s);
+  d.phasic_uS.resize(sc.size());
   d.tonic_uS.resize(sc.size());
-  for (std::size_t i = 0; i < sc.size(); ++i) d.tonic_uS[i] = sc[i] - d.phasic_uS[i];
-  d.driver = deconvolve(d.phasic_uS, rate, o.tau1_s, o.tau2_s, o.smoothing_sd_s);
+  for (std::size_t i = 0; i < sc.size(); ++i) {
+    d.phasic_uS[i] = std::max(0.0, high[i]);
+    d.tonic_uS[i] = sc[i] - d.phasic_uS[i];
+  }
   d.tonic_driver = deconvolve(d.tonic_uS, rate, o.tau1_s, o.tau2_s, o.smoothing_sd_s);
+  d.scrs = find_scrs(d.driver, rate, o.impulse_threshold, o.tau1_s, o.tau2_s);
   return d;
 }
 

@@ -1,6 +1,8 @@
 // The simple baseline split that NeuroKit2 uses by default: a zero-phase high-pass filter
 // (second-order Butterworth, forward and backward) gives the phasic part, the rest is
-// tonic; the driver is the phasic part deconvolved like CDA's.
+// tonic; the driver is the phasic part deconvolved like CDA's. One deviation from
+// NeuroKit2: the phasic part is the positive part of the high-passed signal, so that the
+// tonic never rises above the conductance.
 #pragma once
 
 #include <vector>
@@ -13,6 +15,7 @@ struct HighpassOptions {
   double cutoff_hz = 0.05;
   double tau1_s = 1.0, tau2_s = 3.75;  // for the driver
   double smoothing_sd_s = 0.2;
+  double impulse_threshold = 0.1;  // uS/s, for the SCR list
 };
 
 // Zero-phase second-order Butterworth high-pass (the ends padded by reflection about the

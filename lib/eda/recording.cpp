@@ -4,9 +4,16 @@
 #include <cmath>
 
 #include "io/csv.hpp"
+#include "io/log.hpp"
 #include "io/version.hpp"
 
 namespace saferoute::eda {
+namespace {
+
+constexpr double kFlatLine_uS = 1e-9;      // a range below this is no signal
+constexpr double kImplausible_uS = 200.0;  // a median above this is not skin conductance in uS
+
+}  // namespace
 
 Recording read_recording(const std::string& path, const std::string& column, double rate_hz) {
   const io::CsvTable table = io::CsvTable::read(path);
@@ -16,6 +23,25 @@ Recording read_recording(const std::string& path, const std::string& column, dou
   Recording r;
   r.sc_uS = table.numbers(column);
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
+  const std::size_t sc_column = table.column_index(column);
+  for (std::size_t i = 0; i < r.sc_uS.size(); ++i) {
+    if (!std::isfinite(r.sc_uS[i]) || r.sc_uS[i] < 0.0) {
+      io::fail_data("skin conductance must be a finite, non-negative number of uS",
+                    table.location(i, sc_column));
+    }
+  }
+  const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
+  if (*highest - *lowest < kFlatLine_uS) {
+    io::fail_data("the conductance is a flat line (range " +
+                      io::format_general(*highest - *lowest, 3) + " uS): nothing to decompose",
+                  table.header_location());
+  }
+  std::vector<double> values = r.sc_uS;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  if (values[values.size() / 2] > kImplausible_uS) {
+    io::warn("the median conductance is " + io::format_general(values[values.size() / 2], 4) +
+             ": the methods expect uS (typically 0.5 to 50), not raw ADC counts or nS");
+  }
   if (rate_hz > 0.0) {
     r.rate_hz = rate_hz;
     for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
@@ -33,6 +59,10 @@ Recording read_recording(const std::string& path, const std::string& column, dou
   const double step = sorted[sorted.size() / 2];
   if (!(step > 0.0)) io::fail_data("t_s does not increase", table.header_location());
   for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (!(steps[i] > 0.0)) {
+      io::fail_data(steps[i] == 0.0 ? "t_s repeats the previous time" : "t_s goes back in time",
+                    table.location(i + 1, table.column_index("t_s")));
+    }
     if (std::abs(steps[i] - step) > 0.01 * step) {
       io::fail_data("t_s is not uniform: step " + io::format_general(steps[i], 6) +
                         " s, expected " + io::format_general(step, 6) +
@@ -61,21 +91,25 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
                     {"peak_s", r.t_s.front() + s.peak_s},
                     {"amplitude_uS", s.amplitude_uS}});
   }
-  return {{"format", "saferoute-eda-report"},
-          {"format_version", 1},
-          {"generator", std::string("eda-preprocess ") + kVersion},
-          {"method", method},
-          {"rate_hz", r.rate_hz},
-          {"samples", r.sc_uS.size()},
-          {"tau1_s", d.tau1_s},
-          {"tau2_s", d.tau2_s},
-          {"criteria",
-           {{"indistinctness", d.criteria.indistinctness},
-            {"negativity", d.criteria.negativity},
-            {"compound", d.criteria.compound()}}},
-          {"evaluations", d.evaluations},
-          {"scrs", scrs},
-          {"options", options}};
+  io::Json out = {{"format", "saferoute-eda-report"},
+                  {"format_version", 1},
+                  {"generator", std::string("eda-preprocess ") + kVersion},
+                  {"method", method},
+                  {"rate_hz", r.rate_hz},
+                  {"samples", r.sc_uS.size()},
+                  {"tau1_s", d.tau1_s},
+                  {"tau2_s", d.tau2_s},
+                  {"scrs", scrs},
+                  {"options", options}};
+  if (method == "cda") {
+    out["criteria"] = {{"indistinctness", d.criteria.indistinctness},
+                       {"negativity", d.criteria.negativity},
+                       {"compound", d.criteria.compound()}};
+    out["evaluations"] = d.evaluations;
+  }
+  if (method == "cvx")
+    out["qp"] = {{"objective", d.qp_objective}, {"iterations", d.solver_iterations}};
+  return out;
 }
 
 }  // namespace saferoute::eda

@@ -1,16 +1,27 @@
+// lib/eda: filters, CDA, cvxEDA, the high-pass split and event measures, checked against
+// analytic results, the simulator's ground truth, and Ledalab's and cvxEDA's own output on
+// two real recordings (tests/data/eda, see its README).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numeric>
 
 #include "eda/cda.hpp"
+#include "eda/cvx.hpp"
+#include "eda/events.hpp"
 #include "eda/filters.hpp"
+#include "eda/highpass.hpp"
 #include "io/csv.hpp"
-#include "signal/resample.hpp"
+#include "io/file.hpp"
+#include "io/json.hpp"
+#include "random/random.hpp"
+#include "sim/participant.hpp"
 
 using namespace saferoute;
 using namespace saferoute::eda;
 
 namespace {
+
+const std::string kData = std::string(SAFEROUTE_SOURCE_DIR) + "/tests/data/eda/";
 
 double correlation(const std::vector<double>& a, const std::vector<double>& b) {
   const double n = static_cast<double>(a.size());
@@ -31,94 +42,347 @@ double rms_difference(const std::vector<double>& a, const std::vector<double>& b
   return std::sqrt(s / static_cast<double>(a.size()));
 }
 
-// Both at 10 Hz by the anti-aliased resampler (the comparison rate).
+// Means over 0.1 s cells: the signals "at 10 Hz", as feature-extract samples them.
 std::vector<double> at_10hz(const std::vector<double>& x, double rate) {
-  return resample(x, rate, 10.0);
+  std::vector<double> out;
+  const double cell = rate / 10.0;
+  for (std::size_t k = 0; static_cast<double>(k + 1) * cell <= static_cast<double>(x.size()); ++k) {
+    const auto lo = static_cast<std::size_t>(std::ceil(static_cast<double>(k) * cell));
+    const auto hi = static_cast<std::size_t>(std::ceil(static_cast<double>(k + 1) * cell));
+    out.push_back(std::accumulate(x.begin() + lo, x.begin() + hi, 0.0) /
+                  static_cast<double>(hi - lo));
+  }
+  return out;
+}
+
+std::vector<double> head(std::vector<double> x, std::size_t n) {
+  x.resize(std::min(x.size(), n));
+  return x;
+}
+
+// A synthetic recording that meets CDA's assumptions: a slow tonic plus a sparse train of
+// short driver bursts, through the unit-area Bateman response.
+struct Synthetic {
+  double rate = 20.0, tau1 = 0.75, tau2 = 2.0;
+  std::vector<double> sc, driver, tonic, impulse_s;
+};
+Synthetic synthetic_recording(std::uint64_t seed) {
+  Synthetic s;
+  Rng rng(seed);
+  const std::size_t n = static_cast<std::size_t>(600 * s.rate);
+  std::vector<double> tonic_driver(n);
+  s.driver.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / s.rate;
+    tonic_driver[i] = 3.0 + 0.2 * std::sin(2.0 * M_PI * t / 240.0);
+  }
+  for (double t = rng.exponential(15.0); t < 590.0; t += 2.0 + rng.exponential(13.0)) {
+    s.impulse_s.push_back(t);
+    const double area = rng.uniform(0.1, 1.0), width = 0.15;  // uS, s
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = (static_cast<double>(i) / s.rate - t) / width;
+      if (std::abs(u) < 5.0)
+        s.driver[i] += area * std::exp(-0.5 * u * u) / (width * std::sqrt(2.0 * M_PI));
+    }
+  }
+  std::vector<double> total(n);
+  for (std::size_t i = 0; i < n; ++i) total[i] = tonic_driver[i] + s.driver[i];
+  s.sc = bateman_convolve(total, s.rate, s.tau1, s.tau2);
+  s.tonic = bateman_convolve(tonic_driver, s.rate, s.tau1, s.tau2);
+  for (double& v : s.sc) v += 0.002 * rng.normal();
+  return s;
+}
+
+sim::ParticipantRecording simulated_participant(double rate_hz) {
+  sim::SimulationParameters p;
+  p.eda.rate_hz = rate_hz;
+  return sim::simulate_participant(p, sim::make_flights(p), 2024, 0, "P01");
+}
+
+struct RealRecording {
+  std::string name;
+  std::vector<double> sc;
+  std::vector<double> ledalab_driver, ledalab_tonic;  // at 10 Hz, from the _fixtau run
+  io::Json reference;
+};
+RealRecording real_recording(const std::string& name) {
+  RealRecording r{name, {}, {}, {}, {}};
+  const std::string stem = name == "A" ? "A_eventrelated" : "B_resting";
+  r.sc = io::CsvTable::read(kData + stem + "_100hz.csv").numbers("sc_uS");
+  const io::CsvTable ledalab = io::CsvTable::read(kData + "ledalab_" + name + "_fixtau_10hz.csv");
+  r.ledalab_driver = ledalab.numbers("driver");
+  r.ledalab_tonic = ledalab.numbers("tonic_uS");
+  r.reference = io::read_json(kData + "reference.json")[name];
+  return r;
 }
 
 }  // namespace
 
-TEST_CASE("Bateman convolution and the CDA deconvolution are inverse", "[eda]") {
+TEST_CASE("Gaussian smoothing keeps polynomials and gives their derivatives", "[eda]") {
   const double rate = 50.0;
-  std::vector<double> driver(3000, 0.2);
+  std::vector<double> x(1000);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double t = static_cast<double>(i) / rate;
+    x[i] = 1.0 + 0.5 * t + 0.25 * t * t;
+  }
+  const auto s0 = gaussian_filter(x, rate, 0.2, 0), s1 = gaussian_filter(x, rate, 0.2, 1),
+             s2 = gaussian_filter(x, rate, 0.2, 2);
+  for (std::size_t i = 100; i < 900; i += 50) {
+    const double t = static_cast<double>(i) / rate;
+    // Smoothing a parabola by a Gaussian of s.d. sd adds 0.25 sd^2 x 2 / 2.
+    CHECK(s0[i] == Approx(x[i] + 0.25 * 0.04).epsilon(1e-6));
+    CHECK(s1[i] == Approx(0.5 + 0.5 * t).epsilon(1e-4));  // sampled kernel: gain 1 - 1e-5
+    CHECK(s2[i] == Approx(0.5).epsilon(1e-3));
+  }
+}
+
+TEST_CASE("Resampling keeps the band and suppresses what would alias", "[eda]") {
+  const double from = 100.0, to = 10.0;
+  const auto sine = [&](double f) {
+    std::vector<double> x(6000);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      x[i] = std::sin(2 * M_PI * f * static_cast<double>(i) / from);
+    return x;
+  };
+  const auto amplitude = [](const std::vector<double>& y) {
+    double peak = 0.0;
+    for (std::size_t i = y.size() / 4; i < 3 * y.size() / 4; ++i)
+      peak = std::max(peak, std::abs(y[i]));
+    return peak;
+  };
+  CHECK(resample(sine(0.5), from, to).size() == 600);
+  // A Gaussian anti-alias filter at -40 dB at 5 Hz passes 0.5 Hz at exp(-4.6 / 100) = 0.955.
+  CHECK(amplitude(resample(sine(0.5), from, to)) > 0.95);
+  CHECK(amplitude(resample(sine(5.0), from, to)) < 0.01);   // at the new Nyquist: -40 dB
+  CHECK(amplitude(resample(sine(12.0), from, to)) < 0.01);  // would alias to 2 Hz
+  CHECK(resample(sine(0.5), from, 7.3).size() == 438);      // any ratio
+}
+
+TEST_CASE("The Bateman response has unit area, and CDA's deconvolution inverts it", "[eda]") {
+  const double rate = 50.0, tau1 = 0.7, tau2 = 2.5;
+  std::vector<double> driver(4000, 0.2);
   for (std::size_t i = 500; i < 520; ++i) driver[i] += 2.0;
   for (std::size_t i = 1500; i < 1510; ++i) driver[i] += 4.0;
-  const std::vector<double> sc = bateman_convolve(driver, rate, 0.7, 2.5);
+  const std::vector<double> sc = bateman_convolve(driver, rate, tau1, tau2);
   CHECK(sc.front() == Approx(0.2));
-  CHECK(std::accumulate(sc.begin(), sc.end(), 0.0) / rate ==
-        Approx(std::accumulate(driver.begin(), driver.end(), 0.0) / rate).epsilon(2e-3));
+  CHECK(std::accumulate(sc.begin(), sc.end(), 0.0) ==
+        Approx(std::accumulate(driver.begin(), driver.end(), 0.0)).epsilon(1e-3));
+  // deconvolve = (1 + tau1 D)(1 + tau2 D)(G * x) recovers G * driver. The recursion holds
+  // x[i] over the step that ends at t_i, so what it recovers at t_i is the input half a step
+  // later: G * (x[i] + x[i + 1]) / 2.
+  const std::vector<double> back = deconvolve(sc, rate, tau1, tau2, 0.2);
+  std::vector<double> shifted(driver.size());
+  for (std::size_t i = 0; i < driver.size(); ++i)
+    shifted[i] = 0.5 * (driver[i] + driver[std::min(i + 1, driver.size() - 1)]);
+  const std::vector<double> expected = gaussian_filter(shifted, rate, 0.2, 0);
+  double worst = 0.0;
+  for (std::size_t i = 100; i + 100 < driver.size(); ++i)
+    worst = std::max(worst, std::abs(back[i] - expected[i]));
+  CHECK(worst < 0.005);  // of a driver whose bursts reach 4.2 uS/s
+  double peak = 0.0;
+  for (double t = 0; t < 10; t += 1e-4)
+    peak = std::max(peak, (std::exp(-t / tau2) - std::exp(-t / tau1)) / (tau2 - tau1));
+  CHECK(bateman_peak(tau1, tau2) == Approx(peak).epsilon(1e-6));
 }
 
-TEST_CASE("CDA recovers the simulator's driver, tonic and tau", "[eda][truth]") {
-  const io::CsvTable eda =
-      io::CsvTable::read(std::string(SAFEROUTE_SOURCE_DIR) + "/sample_data/study/P01/eda.csv");
-  const io::CsvTable truth =
-      io::CsvTable::read(std::string(SAFEROUTE_SOURCE_DIR) + "/sample_data/study/P01/truth.csv");
-  const std::vector<double> sc = eda.numbers("sc_uS");
-  const std::vector<double> driver = truth.numbers("driver_true"),
-                            tonic = truth.numbers("tonic_true");
+TEST_CASE("pchip passes through its knots without overshoot", "[eda]") {
+  const std::vector<double> kt = {0, 1, 2, 3, 4}, kv = {0, 0, 1, 1, 3};
+  std::vector<double> q;
+  for (double t = -0.5; t <= 4.5; t += 0.01) q.push_back(t);
+  const std::vector<double> v = pchip(kt, kv, q);
+  for (std::size_t i = 1; i < v.size(); ++i) CHECK(v[i] >= v[i - 1] - 1e-12);  // monotone data
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (q[i] >= 1.0 && q[i] <= 3.0) CHECK(v[i] <= 1.0 + 1e-12);
+  }
+  CHECK(pchip(kt, kv, kt) == kv);
+}
+
+// The time of the response's peak, tau1 tau2 ln(tau2 / tau1) / (tau2 - tau1).
+double peak_time(double tau1, double tau2) {
+  return std::abs(tau2 - tau1) < 1e-9 ? tau1 : tau1 * tau2 * std::log(tau2 / tau1) / (tau2 - tau1);
+}
+
+TEST_CASE("CDA's fit recovers the response and the driver when its assumptions hold",
+          "[eda][cda]") {
+  const Synthetic s = synthetic_recording(7);
+  const Decomposition d = cda(s.sc, s.rate, CdaOptions{});
+  INFO("tau " << d.tau1_s << ", " << d.tau2_s << "; " << d.scrs.size() << " SCRs, "
+              << s.impulse_s.size() << " impulses");
+  // The criterion does not single out the pair (tau1, tau2): along a ridge of responses
+  // with the same peak time the compound error barely changes, and noise picks the point
+  // (here (0.75, 2.0) scores 0.135 and (1.15, 1.16) 0.124). What it does recover is the
+  // response's peak time, and with it the driver.
+  CHECK(peak_time(d.tau1_s, d.tau2_s) == Approx(peak_time(s.tau1, s.tau2)).epsilon(0.15));
+  CHECK(correlation(at_10hz(d.driver, s.rate), at_10hz(s.driver, s.rate)) >= 0.9);
+  CHECK(rms_difference(d.tonic_uS, s.tonic) <= 0.1);
+  // Every impulse has an SCR that peaks within 0.3 s of it (about one s.d. of the burst
+  // smoothed by the 0.2 s Gaussian; onsets are less sharp, set by where noise turns).
+  for (double t : s.impulse_s) {
+    INFO("impulse at " << t << " s");
+    CHECK(std::any_of(d.scrs.begin(), d.scrs.end(), [&](const Scr& r) {
+      return std::abs(r.peak_s - t) <= 0.3 && r.amplitude_uS >= 0.01;
+    }));
+  }
+}
+
+TEST_CASE("CDA on the simulator's recording at 32 Hz, 1000 Hz and a non-integer rate",
+          "[eda][cda][truth]") {
+  for (const double rate : {32.0, 1000.0, 30.3}) {
+    const sim::ParticipantRecording p = simulated_participant(rate);
+    CdaOptions o;
+    o.fit_tau = false;
+    o.tau1_s = 0.75;
+    o.tau2_s = 2.0;
+    const Decomposition d = cda(p.sc_uS, rate, o);
+    const double r = correlation(at_10hz(d.driver, rate), at_10hz(p.driver_true, rate));
+    const double tonic = rms_difference(d.tonic_uS, p.tonic_true);
+    INFO(rate << " Hz: r " << r << ", tonic RMS " << tonic << " uS");
+    CHECK(r >= 0.9);
+    CHECK(tonic <= 0.1);
+  }
+}
+
+TEST_CASE("CDA agrees with Ledalab given Ledalab's tau", "[eda][cda][ledalab]") {
+  for (const std::string name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    CdaOptions o;
+    o.fit_tau = false;
+    o.tau1_s = rec.reference["ledalab"]["tau1_s"].get<double>();
+    o.tau2_s = rec.reference["ledalab"]["tau2_s"].get<double>();
+    const Decomposition d = cda(rec.sc, 100.0, o);
+    // Ledalab's driver ends in an artefact of its deconvolution (up to 24.7 uS/s in B's
+    // last 0.5 s): the last second is left out.
+    const std::size_t n = rec.ledalab_driver.size() - 10;
+    const double r = correlation(head(at_10hz(d.driver, 100.0), n), head(rec.ledalab_driver, n));
+    const double tonic =
+        rms_difference(head(at_10hz(d.tonic_uS, 100.0), n), head(rec.ledalab_tonic, n));
+    INFO(name << ": driver r " << r << ", tonic RMS " << tonic << " uS");
+    CHECK(r >= 0.98);
+    CHECK(tonic <= 0.05);
+  }
+}
+
+TEST_CASE("CDA's fitted tau scores no worse than Ledalab's tau on the same criterion",
+          "[eda][cda][ledalab]") {
+  for (const std::string name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    const Decomposition fitted = cda(rec.sc, 100.0, CdaOptions{});
+    CdaOptions at_ledalab;
+    at_ledalab.fit_tau = false;
+    at_ledalab.tau1_s = rec.reference["ledalab"]["tau1_s"].get<double>();
+    at_ledalab.tau2_s = rec.reference["ledalab"]["tau2_s"].get<double>();
+    const Decomposition ledalab = cda(rec.sc, 100.0, at_ledalab);
+    INFO(name << ": fitted " << fitted.tau1_s << ", " << fitted.tau2_s << " s scores "
+              << fitted.criteria.compound() << "; Ledalab's tau scores "
+              << ledalab.criteria.compound());
+    CHECK(fitted.criteria.compound() <= ledalab.criteria.compound());
+  }
+}
+
+TEST_CASE("cvx reaches cvxEDA's optimum on the real recordings", "[eda][cvx]") {
+  for (const std::string name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    const double mean = rec.reference["cvxeda"]["zscore_mean_uS"].get<double>();
+    const double sd = rec.reference["cvxeda"]["zscore_std_uS"].get<double>();
+    std::vector<double> z(rec.sc.size());
+    for (std::size_t i = 0; i < z.size(); ++i) z[i] = (rec.sc[i] - mean) / sd;
+    const CvxSolution s = cvx_solve(z, 100.0, CvxOptions{});
+    const double reference = rec.reference["cvxeda"]["objective"].get<double>();
+    const double reference_gap = rec.reference["cvxeda"]["solver_gap"].get<double>();
+    INFO(name << ": objective " << s.objective << " against " << reference << " (cvxopt's gap "
+              << reference_gap << "), " << s.iterations << " iterations, gap " << s.gap);
+    REQUIRE(s.converged);
+    // Both are within their duality gaps of the true optimum.
+    CHECK(std::abs(s.objective - reference) <= reference_gap + s.gap);
+    CHECK(s.drift[0] == Approx(rec.reference["cvxeda"]["drift"][0].get<double>()).epsilon(1e-4));
+    CHECK(s.drift[1] == Approx(rec.reference["cvxeda"]["drift"][1].get<double>()).epsilon(1e-4));
+    for (double p : s.driver) CHECK(p >= -1e-6);
+  }
+}
+
+TEST_CASE("cvx recovers the simulator's driver and tonic", "[eda][cvx][truth]") {
   const double rate = 32.0;
-  CdaOptions o;
-  o.fit_tau = std::getenv("FIT") != nullptr;
-  if (std::getenv("THR")) o.impulse_threshold = std::atof(std::getenv("THR"));
-  o.tau1_s = 0.75;
-  o.tau2_s = 2.0;
-  const Decomposition d = cda(sc, rate, o);
-  {
-    std::vector<double> no_tonic(sc.size());
-    for (size_t i = 0; i < sc.size(); ++i) no_tonic[i] = sc[i] - tonic[i] + 2.0;
-    const Decomposition e = cda(no_tonic, rate, o);
-    std::vector<double> tot(e.driver.size());
-    for (size_t i = 0; i < tot.size(); ++i) tot[i] = e.driver[i] + e.tonic_driver[i] - 2.0;
-    WARN("without the true tonic: driver r "
-         << correlation(at_10hz(tot, rate), at_10hz(driver, rate)) << ", phasic r "
-         << correlation(at_10hz(e.driver, rate), at_10hz(driver, rate)));
-  }
-  std::vector<double> total(d.driver.size());
-  for (size_t i = 0; i < total.size(); ++i) total[i] = d.driver[i] + d.tonic_driver[i];
-  const double n = static_cast<double>(sc.size());
-  WARN("total driver vs true r "
-       << correlation(at_10hz(total, rate), at_10hz(driver, rate)) << " mean true driver "
-       << std::accumulate(driver.begin(), driver.end(), 0.0) / n << " mean phasic est "
-       << std::accumulate(d.driver.begin(), d.driver.end(), 0.0) / n << " tonic driver mean "
-       << std::accumulate(d.tonic_driver.begin(), d.tonic_driver.end(), 0.0) / n);
-  const double r = correlation(at_10hz(d.driver, rate), at_10hz(driver, rate));
-  const double tonic_rms = rms_difference(d.tonic_uS, tonic);
-  INFO("tau " << d.tau1_s << ", " << d.tau2_s << " (true 0.75, 2.0); r " << r << "; tonic RMS "
-              << tonic_rms << " uS; criteria " << d.criteria.indistinctness << " + 5 x "
-              << d.criteria.negativity << "; " << d.evaluations << " evaluations; " << d.scrs.size()
-              << " SCRs");
+  const sim::ParticipantRecording p = simulated_participant(rate);
+  const Decomposition d = cvx(p.sc_uS, rate, CvxOptions{});
+  // The driver is a sparse spike train: compared smoothed like CDA's (0.2 s Gaussian).
+  const double r = correlation(at_10hz(gaussian_filter(d.driver, rate, 0.2), rate),
+                               at_10hz(p.driver_true, rate));
+  const double tonic = rms_difference(d.tonic_uS, p.tonic_true);
+  INFO("r " << r << ", tonic RMS " << tonic << " uS, " << d.solver_iterations << " iterations");
   CHECK(r >= 0.9);
-  CHECK(d.tau1_s == Approx(0.75).epsilon(0.15));
-  CHECK(d.tau2_s == Approx(2.0).epsilon(0.15));
-  CHECK(tonic_rms <= 0.1);
-  FAIL("report");
+  CHECK(tonic <= 0.1);
 }
 
-TEST_CASE("CDA against Ledalab on a real recording, given Ledalab's tau", "[eda][ledalab]") {
-  const io::CsvTable ref =
-      io::CsvTable::read("/work/shared/real-eda/ledalab-reference/A_eventrelated_fixtau.csv");
-  const std::vector<double> sc = ref.numbers("sc_uS"), driver = ref.numbers("driver"),
-                            tonic = ref.numbers("tonic_data");
-  CdaOptions o;
-  o.fit_tau = false;
-  if (std::getenv("THR")) o.impulse_threshold = std::atof(std::getenv("THR"));
-  if (std::getenv("WIN")) o.tonic_window_s = std::atof(std::getenv("WIN"));
-  if (std::getenv("SD")) o.smoothing_sd_s = std::atof(std::getenv("SD"));
-  if (std::getenv("AR")) o.analysis_rate_hz = std::atof(std::getenv("AR"));
-  o.tau1_s = 0.543994757031492;
-  o.tau2_s = 2.015809614782757;
-  const Decomposition d = cda(sc, 100.0, o);
-  const double r = correlation(at_10hz(d.driver, 100.0), at_10hz(driver, 100.0));
-  const double tonic_rms = rms_difference(d.tonic_uS, tonic);
-  std::vector<double> total(d.driver.size()), ref_total(d.driver.size());
-  const std::vector<double> ref_tonic_driver = ref.numbers("tonic_driver");
-  for (size_t i = 0; i < total.size(); ++i) {
-    total[i] = d.driver[i] + d.tonic_driver[i];
-    ref_total[i] = driver[i] + ref_tonic_driver[i];
+TEST_CASE("Every method on the real recordings: finite, tonic below SC, SCRs on SC rises",
+          "[eda][ledalab]") {
+  for (const std::string name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    const double rate = 100.0;
+    for (const std::string method : {"cda", "cvx", "highpass"}) {
+      const Decomposition d = method == "cda"   ? cda(rec.sc, rate, CdaOptions{})
+                              : method == "cvx" ? cvx(rec.sc, rate, CvxOptions{})
+                                                : highpass(rec.sc, rate, HighpassOptions{});
+      INFO(name << " " << method);
+      REQUIRE(d.driver.size() == rec.sc.size());
+      double above = 0.0;
+      // Skipping the first and last 6 s (three decay constants): nothing is known of what
+      // came before, and cvxEDA's free initial state settles there.
+      const auto edge = static_cast<std::size_t>(6 * rate);
+      for (std::size_t i = 0; i < rec.sc.size(); ++i) {
+        REQUIRE(std::isfinite(d.driver[i]));
+        REQUIRE(std::isfinite(d.tonic_uS[i]));
+        REQUIRE(d.phasic_uS[i] == Approx(rec.sc[i] - d.tonic_uS[i]).margin(1e-9));
+        if (i >= edge && i + edge < rec.sc.size())
+          above = std::max(above, d.tonic_uS[i] - rec.sc[i]);
+      }
+      // The sensor's noise and quantisation are about 0.01 uS on these recordings (cvx's
+      // residual RMS is 0.008 uS on A).
+      CHECK(above <= 0.03);
+      // Every rise of the (lightly smoothed) SC by 0.05 uS or more, from a trough to the
+      // next peak, has an SCR that starts between 1.5 s before the trough and the peak.
+      const std::vector<double> smooth = gaussian_filter(rec.sc, rate, 0.2);
+      int rises = 0, explained = 0;
+      std::size_t trough = 0;
+      for (std::size_t i = 1; i + 1 < smooth.size(); ++i) {
+        if (smooth[i] <= smooth[i - 1] && smooth[i] < smooth[i + 1]) trough = i;
+        if (!(smooth[i] >= smooth[i - 1] && smooth[i] > smooth[i + 1])) continue;
+        if (smooth[i] - smooth[trough] < 0.05) continue;
+        ++rises;
+        const double from = static_cast<double>(trough) / rate - 1.5,
+                     to = static_cast<double>(i) / rate;
+        explained += std::any_of(d.scrs.begin(), d.scrs.end(), [&](const Scr& s) {
+          return s.onset_s >= from && s.onset_s <= to && s.amplitude_uS >= 0.01;
+        });
+      }
+      INFO(explained << " of " << rises << " SC rises of 0.05 uS or more have an SCR");
+      CHECK(rises > 0);
+      CHECK(explained == rises);
+    }
   }
-  WARN("Ledalab A: phasic driver r "
-       << r << ", total driver r " << correlation(at_10hz(total, 100.0), at_10hz(ref_total, 100.0))
-       << ", tonic RMS " << tonic_rms << " uS; criteria " << d.criteria.indistinctness << " + 5 x "
-       << d.criteria.negativity);
+}
+
+TEST_CASE("Event measures count the SCRs in each window", "[eda][events]") {
+  const Synthetic s = synthetic_recording(3);
+  Recording r;
+  r.sc_uS = s.sc;
+  r.rate_hz = s.rate;
+  for (std::size_t i = 0; i < s.sc.size(); ++i)
+    r.t_s.push_back(100.0 + static_cast<double>(i) / s.rate);
+  Decomposition d;
+  d.driver.assign(s.sc.size(), 0.0);
+  d.tonic_uS.assign(s.sc.size(), 2.0);
+  d.scrs = {{10.0, 10.5, 0.2}, {11.0, 11.6, 0.005}, {12.5, 13.0, 0.3}, {20.0, 20.5, 1.0}};
+  for (std::size_t i = 220; i < 240; ++i) d.driver[i] = 1.0;  // 11 .. 12 s: 1 uS/s for 1 s
+  const auto m = event_measures(r, d, {{108.5, "a"}, {150.0, "b"}}, EventWindow{});
+  REQUIRE(m.size() == 2);
+  CHECK(m[0].scr_count == 2);  // onsets 110 and 112.5 s; the 0.005 uS one is below 0.01
+  CHECK(m[0].latency_s == Approx(1.5));
+  CHECK(m[0].amplitude_sum_uS == Approx(0.5));
+  CHECK(m[0].integrated_driver_uS == Approx(1.0));
+  CHECK(m[0].mean_driver_uS_s == Approx(1.0 / 3.05).epsilon(0.02));
+  CHECK(m[0].max_driver_uS_s == 1.0);
+  CHECK(m[0].mean_tonic_uS == 2.0);
+  CHECK(m[1].scr_count == 0);
+  CHECK(std::isnan(m[1].latency_s));
+  CHECK_THROWS_AS(event_measures(r, d, {{800.0, "late"}}, EventWindow{}), io::Error);
 }

@@ -1,5 +1,7 @@
 // eda-preprocess: skin conductance -> tonic, phasic and the phasic driver.
 #include "cli/tool.hpp"
+#include "eda/cvx.hpp"
+#include "eda/events.hpp"
 #include "eda/highpass.hpp"
 #include "eda/recording.hpp"
 #include "io/csv.hpp"
@@ -11,67 +13,136 @@ using namespace saferoute;
 int main(int argc, char** argv) {
   CLI::App app{
       "Decompose skin conductance into tonic and phasic parts and the phasic driver (the\n"
-      "'phasic activation'). cda: Continuous Decomposition Analysis (Benedek & Kaernbach 2010),\n"
-      "re-implemented; highpass: a zero-phase 0.05 Hz Butterworth split (NeuroKit2's default).",
+      "'phasic activation', uS/s). Methods: cda, Continuous Decomposition Analysis (Benedek &\n"
+      "Kaernbach 2010) with tau1, tau2 fitted; cvx, cvxEDA (Greco et al. 2016), a convex QP\n"
+      "with a sparse non-negative driver; highpass, a zero-phase 0.05 Hz Butterworth split\n"
+      "(NeuroKit2's default). The README lists every deviation from Ledalab and cvxEDA.",
       "eda-preprocess"};
   std::string input = "-", output = "-", report, method = "cda", column = "sc_uS";
+  std::string events, measures;
   double rate = 0.0;
   eda::CdaOptions cda;
+  eda::CvxOptions cvx;
   eda::HighpassOptions hp;
+  eda::EventWindow window;
   bool fixed_tau = false;
-  app.add_option("input", input, "Skin conductance CSV, or - for stdin")
+  std::vector<double> window_s;
+  app.add_option(
+         "input", input,
+         "Skin conductance CSV (a t_s column in s and the conductance in uS), or - for stdin")
       ->type_name("FILE")
       ->capture_default_str();
-  app.add_option("--column", column, "The conductance column (uS)")
+  app.add_option("--column", column, "The conductance column (uS), e.g. EDA for NeuroKit exports")
       ->type_name("NAME")
       ->capture_default_str();
   app.add_option("--rate", rate,
-                 "Sampling rate in Hz when there is no t_s column (any positive rate); without "
-                 "it the rate comes from t_s")
+                 "Sampling rate in Hz when there is no t_s column (any positive rate, also "
+                 "non-integer); without it the rate comes from t_s")
       ->type_name("HZ")
       ->check(cli::quiet(CLI::PositiveNumber));
-  app.add_option("--method", method, "cda or highpass")
+  app.add_option("--method", method, "cda, cvx or highpass")
       ->type_name("NAME")
-      ->check(CLI::IsMember({"cda", "highpass"}))
+      ->check(CLI::IsMember({"cda", "cvx", "highpass"}))
       ->capture_default_str();
-  app.add_option("--tau1", cda.tau1_s, "Bateman rise time constant in s (cda: the starting value)")
+  app.add_option("--tau1", cda.tau1_s,
+                 "Rise time constant of the Bateman response in s (cda: the starting value of the "
+                 "fit; cvx default 0.7)")
       ->type_name("S")
       ->check(cli::quiet(CLI::PositiveNumber))
       ->capture_default_str();
-  app.add_option("--tau2", cda.tau2_s, "Bateman decay time constant in s, > tau1")
+  app.add_option("--tau2", cda.tau2_s,
+                 "Decay time constant in s, > tau1 (cda: the starting value; cvx default 2)")
       ->type_name("S")
       ->check(cli::quiet(CLI::PositiveNumber))
       ->capture_default_str();
-  app.add_flag("--fixed-tau", fixed_tau, "cda: use tau1, tau2 as given instead of fitting them");
+  app.add_flag("--fixed-tau", fixed_tau,
+               "cda: use --tau1, --tau2 as given instead of fitting them");
+  app.add_option("--alpha", cvx.alpha, "cvx: sparsity weight of the driver (z-scored units)")
+      ->type_name("X")
+      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->capture_default_str();
+  app.add_option("--gamma", cvx.gamma, "cvx: ridge weight of the tonic spline coefficients")
+      ->type_name("X")
+      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->capture_default_str();
+  app.add_option("--knots", cvx.knot_spacing_s, "cvx: spacing of the tonic spline's knots in s")
+      ->type_name("S")
+      ->check(cli::quiet(CLI::PositiveNumber))
+      ->capture_default_str();
   app.add_option("--cutoff", hp.cutoff_hz, "highpass: cutoff frequency in Hz")
       ->type_name("HZ")
       ->check(cli::quiet(CLI::PositiveNumber))
       ->capture_default_str();
   app.add_option("-o,--output", output,
-                 "t_s, sc_uS, tonic_uS, phasic_uS, driver (uS/s) as CSV, or - for stdout")
+                 "t_s, sc_uS, tonic_uS, phasic_uS (uS) and driver (uS/s) as CSV, or - for stdout")
       ->type_name("FILE")
       ->capture_default_str();
   app.add_option("--report", report,
-                 "Write the method, tau, fit criteria and the SCR list (JSON, "
+                 "Write the method, tau, fit criteria or QP optimum and the SCR list (JSON, "
                  "schemas/eda-report.schema.json)")
       ->type_name("FILE");
+  app.add_option("--events", events,
+                 "Events CSV: onset_s (or start_s) in s on the recording's clock, and an optional "
+                 "label (or flight) column; needs --measures")
+      ->type_name("FILE");
+  app.add_option("--measures", measures,
+                 "Write Ledalab-style measures per event window as CSV: SCR count, latency (s), "
+                 "amplitude sum (uS), ISCR (uS), mean and max driver (uS/s), mean tonic (uS)")
+      ->type_name("FILE");
+  app.add_option("--window", window_s, "Event window after each onset, FROM,TO in s (default 1,4)")
+      ->type_name("FROM,TO")
+      ->delimiter(',')
+      ->expected(2);
+  app.add_option("--scr-min", window.scr_min_uS,
+                 "Smallest SCR amplitude counted in an event window, uS")
+      ->type_name("US")
+      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->capture_default_str();
   cli::add_common_options(app,
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "
-                          "P01/eda-report.json");
+                          "P01/eda-report.json --events P01/events.csv --measures P01/scr.csv");
   return cli::run_tool(app, argc, argv, [&] {
-    if (!(cda.tau1_s < cda.tau2_s)) io::fail_usage("--tau1 must be below --tau2");
+    if (events.empty() != measures.empty()) io::fail_usage("--events and --measures go together");
+    if (!window_s.empty()) {
+      window.from_s = window_s[0];
+      window.to_s = window_s[1];
+      if (!(window.from_s < window.to_s)) io::fail_usage("--window: FROM must be below TO");
+    }
+    if (method == "cvx") {
+      if (app.count("--tau1") != 0) cvx.tau1_s = cda.tau1_s;
+      if (app.count("--tau2") != 0) cvx.tau0_s = cda.tau2_s;
+    }
+    if (!(method == "cvx" ? cvx.tau1_s < cvx.tau0_s : cda.tau1_s < cda.tau2_s))
+      io::fail_usage("--tau1 must be below --tau2");
     const eda::Recording recording = eda::read_recording(input, column, rate);
     cda.fit_tau = !fixed_tau;
     hp.tau1_s = cda.tau1_s;
     hp.tau2_s = cda.tau2_s;
-    const eda::Decomposition d = method == "cda"
-                                     ? eda::cda(recording.sc_uS, recording.rate_hz, cda)
-                                     : eda::highpass(recording.sc_uS, recording.rate_hz, hp);
-    const io::Json options = {
-        {"fit_tau", method == "cda" && cda.fit_tau}, {"analysis_rate_hz", cda.analysis_rate_hz},
-        {"smoothing_sd_s", cda.smoothing_sd_s},      {"tonic_grid_s", cda.tonic_grid_s},
-        {"tonic_window_s", cda.tonic_window_s},      {"cutoff_hz", hp.cutoff_hz}};
+    eda::Decomposition d;
+    io::Json options;
+    if (method == "cda") {
+      d = eda::cda(recording.sc_uS, recording.rate_hz, cda);
+      options = {{"fit_tau", cda.fit_tau},
+                 {"analysis_rate_hz", cda.analysis_rate_hz},
+                 {"smoothing_sd_s", cda.smoothing_sd_s},
+                 {"tonic_grid_s", cda.tonic_grid_s},
+                 {"tonic_window_s", cda.tonic_window_s},
+                 {"impulse_threshold_uS_s", cda.impulse_threshold}};
+    } else if (method == "cvx") {
+      d = eda::cvx(recording.sc_uS, recording.rate_hz, cvx);
+      options = {{"alpha", cvx.alpha},
+                 {"gamma", cvx.gamma},
+                 {"knot_spacing_s", cvx.knot_spacing_s},
+                 {"tolerance", cvx.tolerance}};
+    } else {
+      d = eda::highpass(recording.sc_uS, recording.rate_hz, hp);
+      options = {{"cutoff_hz", hp.cutoff_hz}, {"smoothing_sd_s", hp.smoothing_sd_s}};
+    }
+    std::vector<eda::EventMeasures> per_event;
+    if (!events.empty())
+      per_event = eda::event_measures(recording, d, eda::read_events(events), window);
     if (!report.empty()) io::write_json(report, eda::report_json(method, recording, d, options));
+    if (!measures.empty()) io::write_text(measures, eda::event_measures_csv(per_event));
     io::write_text(output, eda::decomposition_csv(recording, d));
     io::info(method + ": tau " + io::format_general(d.tau1_s, 4) + ", " +
              io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs");

@@ -1,0 +1,91 @@
+#include "eda/events.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "io/csv.hpp"
+#include "io/error.hpp"
+
+namespace saferoute::eda {
+
+std::vector<Event> read_events(const std::string& path) {
+  const io::CsvTable table = io::CsvTable::read(path);
+  const std::string onset = table.has_column("onset_s")   ? "onset_s"
+                            : table.has_column("start_s") ? "start_s"
+                                                          : "";
+  if (onset.empty()) io::fail_data("no onset_s (or start_s) column", table.header_location());
+  const std::string label = table.has_column("label")    ? "label"
+                            : table.has_column("flight") ? "flight"
+                                                         : "";
+  const std::vector<double> onsets = table.numbers(onset);
+  const std::vector<std::string> labels =
+      label.empty() ? std::vector<std::string>(onsets.size()) : table.strings(label);
+  std::vector<Event> events;
+  for (std::size_t i = 0; i < onsets.size(); ++i) events.push_back({onsets[i], labels[i]});
+  return events;
+}
+
+std::vector<EventMeasures> event_measures(const Recording& r, const Decomposition& d,
+                                          const std::vector<Event>& events, const EventWindow& w) {
+  if (!(w.from_s < w.to_s)) io::fail_usage("the event window must end after it starts");
+  const double t0 = r.t_s.front(), dt = 1.0 / r.rate_hz;
+  std::vector<EventMeasures> out;
+  for (const Event& e : events) {
+    const double from = e.onset_s + w.from_s, to = e.onset_s + w.to_s;
+    if (to <= t0 || from >= r.t_s.back()) {
+      io::fail_data("the window of the event at " + io::format_general(e.onset_s, 6) +
+                    " s lies outside the recording");
+    }
+    EventMeasures m{e};
+    m.latency_s = std::numeric_limits<double>::quiet_NaN();
+    for (const Scr& s : d.scrs) {
+      const double onset = t0 + s.onset_s;
+      if (onset < from || onset > to || s.amplitude_uS < w.scr_min_uS) continue;
+      if (m.scr_count++ == 0) m.latency_s = onset - e.onset_s;
+      m.amplitude_sum_uS += s.amplitude_uS;
+    }
+    const auto lo = static_cast<std::size_t>(std::max(0.0, std::ceil((from - t0) / dt)));
+    const auto hi = std::min(r.t_s.size() - 1, static_cast<std::size_t>((to - t0) / dt));
+    m.max_driver_uS_s = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = lo; i <= hi; ++i) {
+      m.integrated_driver_uS += d.driver[i] * dt;
+      m.max_driver_uS_s = std::max(m.max_driver_uS_s, d.driver[i]);
+      m.mean_tonic_uS += d.tonic_uS[i];
+    }
+    const double count = static_cast<double>(hi - lo + 1);
+    m.mean_driver_uS_s = m.integrated_driver_uS / (count * dt);
+    m.mean_tonic_uS /= count;
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::string event_measures_csv(const std::vector<EventMeasures>& measures) {
+  io::CsvWriter w({{"onset_s", 6},
+                   {"label", 0},
+                   {"scr_count", 0},
+                   {"latency_s", 3},
+                   {"amplitude_sum_uS", 6},
+                   {"iscr_uS", 6},
+                   {"mean_driver_uS_s", 6},
+                   {"max_driver_uS_s", 6},
+                   {"mean_tonic_uS", 6}});
+  for (const EventMeasures& m : measures) {
+    w.add(m.event.onset_s).add(m.event.label).add(m.scr_count);
+    if (m.scr_count > 0) {
+      w.add(m.latency_s);
+    } else {
+      w.add_empty();
+    }
+    w.add(m.amplitude_sum_uS)
+        .add(m.integrated_driver_uS)
+        .add(m.mean_driver_uS_s)
+        .add(m.max_driver_uS_s)
+        .add(m.mean_tonic_uS);
+    w.end_row();
+  }
+  return w.text();
+}
+
+}  // namespace saferoute::eda
