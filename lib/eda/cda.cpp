@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <numeric>
 
@@ -14,18 +13,27 @@
 
 namespace saferoute::eda {
 
-std::vector<double> deconvolve(const std::vector<double>& sc, double rate, double tau1, double tau2,
-                               double sd_s) {
-  const std::vector<double> s0 = gaussian_filter(sc, rate, sd_s, 0);
-  const std::vector<double> s1 = gaussian_filter(sc, rate, sd_s, 1);
-  const std::vector<double> s2 = gaussian_filter(sc, rate, sd_s, 2);
-  std::vector<double> d(sc.size());
+SmoothedDerivatives::SmoothedDerivatives(const std::vector<double>& x, double rate, double sd_s)
+    : value(gaussian_filter(x, rate, sd_s, 0)),
+      first(gaussian_filter(x, rate, sd_s, 1)),
+      second(gaussian_filter(x, rate, sd_s, 2)) {}
+
+std::vector<double> SmoothedDerivatives::driver(double tau1, double tau2) const {
+  std::vector<double> d(value.size());
   for (std::size_t i = 0; i < d.size(); ++i)
-    d[i] = s0[i] + (tau1 + tau2) * s1[i] + tau1 * tau2 * s2[i];
+    d[i] = value[i] + (tau1 + tau2) * first[i] + tau1 * tau2 * second[i];
   return d;
 }
 
+std::vector<double> deconvolve(const std::vector<double>& sc, double rate, double tau1, double tau2,
+                               double sd_s) {
+  return SmoothedDerivatives(sc, rate, sd_s).driver(tau1, tau2);
+}
+
 namespace {
+
+constexpr int kLoweringPasses = 3;
+constexpr double kFitTolerance = 1e-4;  // relative spread of the simplex at which a start stops
 
 // The samples strictly inside an impulse: between the local minima around every local
 // maximum that rises above at least one of them by `threshold`. The troughs themselves are
@@ -96,16 +104,19 @@ std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vecto
   std::vector<double> t(d.size());
   for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / rate;
   std::vector<double> tonic = pchip(knots, values, t);
-  std::vector<double> level = bateman_convolve(tonic, rate, tau1, tau2);
-  for (std::size_t k = knots.size() - 1; k-- > 0;) {
-    double excess = 0.0;
-    for (std::size_t i = index(knots[k]); i <= index(knots[k + 1]); ++i)
-      excess = std::max(excess, level[i] - sc[i]);
-    if (excess <= 0.0) continue;
-    values[k] -= excess;
-    values[k + 1] -= excess;
+  for (int pass = 0; pass < kLoweringPasses; ++pass) {
+    const std::vector<double> level = bateman_convolve(tonic, rate, tau1, tau2);
+    std::vector<double> lower(knots.size(), 0.0);
+    for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
+      double excess = 0.0;
+      for (std::size_t i = index(knots[k]); i <= index(knots[k + 1]); ++i)
+        excess = std::max(excess, level[i] - sc[i]);
+      lower[k] = std::max(lower[k], excess);
+      lower[k + 1] = std::max(lower[k + 1], excess);
+    }
+    if (*std::max_element(lower.begin(), lower.end()) <= 0.0) break;
+    for (std::size_t k = 0; k < knots.size(); ++k) values[k] -= lower[k];
     tonic = pchip(knots, values, t);
-    level = bateman_convolve(tonic, rate, tau1, tau2);
   }
   return tonic;
 }
@@ -143,6 +154,12 @@ struct AnalysisSignal {
   double rate;
 };
 
+// ... and its smoothed derivatives, which do not depend on tau: computed once for a fit.
+struct Analysed {
+  AnalysisSignal signal;
+  SmoothedDerivatives derivatives;
+};
+
 AnalysisSignal analysis_signal(const std::vector<double>& sc, double rate_hz, double rate) {
   if (rate >= rate_hz) return {sc, sc, rate_hz};
   AnalysisSignal a{resample(sc, rate_hz, rate), {}, rate};
@@ -158,11 +175,11 @@ AnalysisSignal analysis_signal(const std::vector<double>& sc, double rate_hz, do
   return a;
 }
 
-Analysis analyse(const AnalysisSignal& s, double tau1, double tau2, const CdaOptions& o) {
+Analysis analyse(const Analysed& s, double tau1, double tau2, const CdaOptions& o) {
   Analysis a;
-  const double rate = s.rate;
-  a.driver = deconvolve(s.sc, rate, tau1, tau2, o.smoothing_sd_s);
-  a.tonic = tonic_driver(s.floor, a.driver, rate, tau1, tau2, o.impulse_threshold, o);
+  const double rate = s.signal.rate;
+  a.driver = s.derivatives.driver(tau1, tau2);
+  a.tonic = tonic_driver(s.signal.floor, a.driver, rate, tau1, tau2, o.impulse_threshold, o);
   a.phasic_driver.resize(a.driver.size());
   for (std::size_t i = 0; i < a.driver.size(); ++i) a.phasic_driver[i] = a.driver[i] - a.tonic[i];
   a.criteria = criteria_of(a.phasic_driver, rate);
@@ -188,7 +205,7 @@ Fit nelder_mead(const std::function<double(double, double)>& cost, double tau1, 
     std::array<int, 3> order = {0, 1, 2};
     std::sort(order.begin(), order.end(), [&](int a, int b) { return fx[a] < fx[b]; });
     const int best = order[0], middle = order[1], worst = order[2];
-    if (std::abs(fx[worst] - fx[best]) < 1e-7 * std::max(1.0, std::abs(fx[best]))) break;
+    if (std::abs(fx[worst] - fx[best]) < kFitTolerance * std::max(1.0, std::abs(fx[best]))) break;
     std::array<double, 2> centre;
     for (int k = 0; k < 2; ++k) centre[k] = (x[best][k] + x[middle][k]) / 2.0;
     const auto along = [&](double s) {
@@ -272,8 +289,10 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     io::fail_data("the recording is too short for CDA: at least 3 tonic windows (" +
                   std::to_string(static_cast<int>(3 * o.tonic_window_s)) + " s) are needed");
   }
-  const AnalysisSignal low = analysis_signal(sc, rate_hz, std::min(o.analysis_rate_hz, rate_hz));
-  const double rate = low.rate;
+  AnalysisSignal signal = analysis_signal(sc, rate_hz, std::min(o.analysis_rate_hz, rate_hz));
+  const double rate = signal.rate;
+  SmoothedDerivatives derivatives(signal.sc, rate, o.smoothing_sd_s);
+  const Analysed low{std::move(signal), std::move(derivatives)};
   Decomposition out;
   out.tau1_s = o.tau1_s;
   out.tau2_s = o.tau2_s;
@@ -281,10 +300,21 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     const auto cost = [&](double t1, double t2) {
       return analyse(low, t1, t2, o).criteria.compound();
     };
+    // The criterion is rough (it counts runs), so Nelder-Mead starts from the given tau and
+    // from the best three points of a coarse grid over plausible responses.
+    std::vector<Fit> grid;
+    for (double t1 : {0.25, 0.5, 1.0, 2.0}) {
+      for (double t2 : {1.5, 2.5, 4.0, 6.0, 10.0}) {
+        if (t1 < t2) grid.push_back({t1, t2, cost(t1, t2)});
+      }
+    }
+    out.evaluations += static_cast<int>(grid.size());
+    std::sort(grid.begin(), grid.end(), [](const Fit& a, const Fit& b) { return a.cost < b.cost; });
+    grid.resize(3);
+    grid.push_back({o.tau1_s, o.tau2_s, 0.0});
     Fit best{o.tau1_s, o.tau2_s, INFINITY};
-    for (const auto& [t1, t2] :
-         {std::pair{o.tau1_s, o.tau2_s}, std::pair{0.5, 2.0}, std::pair{2.0, 8.0}}) {
-      const Fit fit = nelder_mead(cost, t1, t2, out.evaluations);
+    for (const Fit& start : grid) {
+      const Fit fit = nelder_mead(cost, start.tau1, start.tau2, out.evaluations);
       if (fit.cost < best.cost) best = fit;
     }
     out.tau1_s = best.tau1;

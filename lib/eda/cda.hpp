@@ -57,6 +57,14 @@ struct Decomposition {
   int solver_iterations = 0;  // cvx: interior-point iterations
 };
 
+// A signal convolved with a Gaussian and its first two derivatives (per s, per s^2).
+struct SmoothedDerivatives {
+  SmoothedDerivatives(const std::vector<double>& x, double rate_hz, double sd_s);
+  // (1 + tau1 d/dt)(1 + tau2 d/dt) of the smoothed signal.
+  std::vector<double> driver(double tau1_s, double tau2_s) const;
+  std::vector<double> value, first, second;
+};
+
 // The smoothed driver of a signal: (1 + tau1 d/dt)(1 + tau2 d/dt)(G * x), G the Gaussian of
 // s.d. sd_s: the exact inverse of the unit-area Bateman response, smoothed.
 std::vector<double> deconvolve(const std::vector<double>& x, double rate_hz, double tau1_s,
