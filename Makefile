@@ -33,14 +33,17 @@ test: build
 bench: build
 	scripts/bench $(BUILD) bench/results.md
 
-# The main job: features of every participant of the shipped sample study, and of a
-# simulated full study (truth driver as the phasic signal until eda-preprocess exists);
-# on the latter, the paper's protocol: a 38/18 subject split, the least-squares baseline and
-# the HMM fitted on the training subjects, both evaluated on the test subjects.
+# The main job: every participant of the shipped sample study through eda-preprocess and
+# feature-extract (its phasic driver is the target), and a simulated full study; on the
+# latter, the paper's protocol: a 38/18 subject split, the least-squares baseline and the
+# HMM fitted on the training subjects, both evaluated on the test subjects. The full study's
+# target is the simulator's true driver (STUDY_PHASIC=truth) so that the model is checked
+# against the ground truth; STUDY_PHASIC=eda runs eda-preprocess on it too.
+STUDY_PHASIC ?= truth
 all: build
-	scripts/extract-study $(BIN) $(SAMPLE_STUDY) $(OUT)/sample
+	scripts/extract-study $(BIN) $(SAMPLE_STUDY) $(OUT)/sample eda
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force -o $(OUT)/study
-	scripts/extract-study $(BIN) $(OUT)/study $(OUT)/study-features
+	scripts/extract-study $(BIN) $(OUT)/study $(OUT)/study-features $(STUDY_PHASIC)
 	mkdir -p $(OUT)/model
 	$(BIN)/subject-split $(OUT)/study-features/samples.csv --test-count $(TEST_SUBJECTS) --seed $(SEED) \
 	  --train $(OUT)/model/train.txt --test $(OUT)/model/test.txt

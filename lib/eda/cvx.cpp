@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "eda/filters.hpp"
+#include "io/csv.hpp"
 #include "io/error.hpp"
 
 namespace saferoute::eda {
@@ -429,6 +430,10 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
 
 Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOptions& o) {
   const double n = static_cast<double>(sc.size());
+  if (n / rate_hz < 2.0 * o.knot_spacing_s) {
+    io::fail_data("the recording is too short for cvx: at least two knot spacings (" +
+                  io::format_general(2.0 * o.knot_spacing_s, 4) + " s) are needed");
+  }
   const double mean = std::accumulate(sc.begin(), sc.end(), 0.0) / n;
   double sum_squares = 0.0;
   for (double v : sc) sum_squares += (v - mean) * (v - mean);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "io/csv.hpp"
 #include "io/error.hpp"
 
 namespace saferoute::eda {
@@ -53,6 +54,11 @@ std::vector<double> highpass_filter(const std::vector<double>& x, double rate, d
 Decomposition highpass(const std::vector<double>& sc, double rate, const HighpassOptions& o) {
   for (double v : sc) {
     if (!std::isfinite(v)) io::fail_data("skin conductance has a non-finite value");
+  }
+  if (static_cast<double>(sc.size()) / rate < 1.0 / o.cutoff_hz) {
+    io::fail_data("the recording is too short for a " + io::format_general(o.cutoff_hz, 3) +
+                  " Hz high-pass: at least one period (" +
+                  io::format_general(1.0 / o.cutoff_hz, 4) + " s) is needed");
   }
   Decomposition d;
   d.tau1_s = o.tau1_s;

@@ -4,7 +4,7 @@
 # against the simulator's truth.
 source "$(dirname "$0")/lib.sh"
 "$BIN/vr-simulate" --subjects 56 --seed 1 -o "$TMP/study" --quiet
-bash "$SRC/scripts/extract-study" "$BIN" "$TMP/study" "$TMP/features" 2>/dev/null
+bash "$SRC/scripts/extract-study" "$BIN" "$TMP/study" "$TMP/features" truth 2>/dev/null
 samples="$TMP/features/samples.csv"
 "$BIN/subject-split" "$samples" --test-count 18 --seed 1 --train "$TMP/train.txt" --test "$TMP/test.txt" --quiet
 "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"

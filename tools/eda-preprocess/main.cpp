@@ -115,6 +115,8 @@ int main(int argc, char** argv) {
     if (!(method == "cvx" ? cvx.tau1_s < cvx.tau0_s : cda.tau1_s < cda.tau2_s))
       io::fail_usage("--tau1 must be below --tau2");
     const eda::Recording recording = eda::read_recording(input, column, rate);
+    const std::vector<eda::Event> event_list =
+        events.empty() ? std::vector<eda::Event>{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
     hp.tau1_s = cda.tau1_s;
     hp.tau2_s = cda.tau2_s;

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# eda-preprocess end to end: the three methods on the sample study and on a real recording
+# exported without time stamps, reports against their schema, event measures, and every
+# kind of bad input (exit 65 with file:line:column, or 64/66/74; never a partial output).
+source "$(dirname "$0")/lib.sh"
+P01="$SRC/sample_data/study/P01"
+REAL="$SRC/tests/data/eda/A_eventrelated_100hz.csv"
+E="$BIN/eda-preprocess"
+
+for method in cda cvx highpass; do
+  expect 0 "^eda-preprocess: $method: tau" "$E" "$P01/eda.csv" --method "$method" --report "$TMP/$method.json" \
+    --events "$P01/events.csv" --measures "$TMP/$method-events.csv"
+  check "$method: header" grep -qx 't_s,sc_uS,tonic_uS,phasic_uS,driver' <(head -1 "$TMP/out")
+  check "$method: one row per sample" test "$(wc -l < "$TMP/out")" -eq "$(wc -l < "$P01/eda.csv")"
+  validate eda-report.schema.json "$TMP/$method.json"
+  check "$method: one row of measures per event" \
+    test "$(wc -l < "$TMP/$method-events.csv")" -eq "$(wc -l < "$P01/events.csv")"
+  check "$method: measures header" grep -qx \
+    'onset_s,label,scr_count,latency_s,amplitude_sum_uS,iscr_uS,mean_driver_uS_s,max_driver_uS_s,mean_tonic_uS' \
+    <(head -1 "$TMP/$method-events.csv")
+done
+# The simulator's flights cause responses: most event windows hold an SCR.
+"$PY" - "$TMP/cda-events.csv" <<'PYEOF' || fail "cda: SCRs after the flights' onsets"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert sum(int(r["scr_count"]) > 0 for r in rows) >= len(rows) // 2, rows
+assert all(float(r["mean_tonic_uS"]) > 0 for r in rows)
+PYEOF
+
+# A NeuroKit-style export: a column of uS and no time, the rate given; also from stdin.
+expect 0 "" "$E" "$REAL" --rate 100 --fixed-tau --tau1 0.544 --tau2 2.016 -o "$TMP/real.csv"
+check "real: t_s from --rate" grep -q '^0.01,' "$TMP/real.csv"
+expect 0 "" bash -c "cat '$REAL' | '$E' - --rate 100 --method cvx"
+check "stdin gives data on stdout" test "$(wc -l < "$TMP/out")" -eq 15001
+"$PY" - "$TMP/real.csv" <<'PYEOF' || fail "real recording: finite, tonic below SC"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    v = [float(r[k]) for k in ("sc_uS", "tonic_uS", "phasic_uS", "driver")]
+    assert all(math.isfinite(x) for x in v), r
+    assert v[1] <= v[0] + 0.03, r
+PYEOF
+expect 65 "no t_s column: give the sampling rate with --rate" "$E" "$REAL"
+expect 65 "no column 'EDA'" "$E" "$REAL" --rate 100 --column EDA
+
+# Bad input: a message naming the place, exit 65, and no output file.
+printf '' > "$TMP/empty.csv"
+printf 't_s,sc_uS\n0,5\n' > "$TMP/single.csv"
+"$PY" - "$TMP" <<'PYEOF'
+import math, sys
+d = sys.argv[1]
+def write(name, rows, header="t_s,sc_uS"):
+    open(f"{d}/{name}", "w").write(header + "\n" + "".join(f"{a},{b}\n" for a, b in rows))
+base = [(i / 10, 5 + 0.1 * math.sin(i / 30)) for i in range(3000)]
+write("nan.csv", base[:100] + [(10.0, "nan")] + base[101:])
+write("negative.csv", base[:200] + [(20.0, -1.0)] + base[201:])
+write("backwards.csv", base[:300] + [(29.0, 5.0)] + base[301:])
+write("duplicate.csv", base[:300] + [(29.9, 5.0)] + base[301:])
+write("short.csv", base[:300])
+write("flat.csv", [(t, 5.0) for t, _ in base])
+write("counts.csv", [(t, 1e5 * v) for t, v in base])
+PYEOF
+expect 65 "empty.csv" "$E" "$TMP/empty.csv" -o "$TMP/bad.csv"
+expect 65 "single.csv.*fewer than 3 samples" "$E" "$TMP/single.csv" -o "$TMP/bad.csv"
+expect 65 "nan.csv:102:[0-9]+: non-finite" "$E" "$TMP/nan.csv" -o "$TMP/bad.csv"
+expect 65 "negative.csv:202:[0-9]+: .*non-negative" "$E" "$TMP/negative.csv" -o "$TMP/bad.csv"
+expect 65 "backwards.csv:302:[0-9]+: t_s goes back in time" "$E" "$TMP/backwards.csv" -o "$TMP/bad.csv"
+expect 65 "duplicate.csv:302:[0-9]+: t_s repeats" "$E" "$TMP/duplicate.csv" -o "$TMP/bad.csv"
+expect 65 "too short for CDA" "$E" "$TMP/short.csv" -o "$TMP/bad.csv"
+head -100 "$TMP/nan.csv" > "$TMP/ten-s.csv"
+expect 65 "too short for cvx" "$E" "$TMP/ten-s.csv" --method cvx -o "$TMP/bad.csv"
+expect 65 "too short for a 0.05 Hz high-pass" "$E" "$TMP/ten-s.csv" --method highpass -o "$TMP/bad.csv"
+expect 65 "flat line" "$E" "$TMP/flat.csv" -o "$TMP/bad.csv"
+check "no output is left by a failure" test ! -e "$TMP/bad.csv"
+expect 0 "expect uS" "$E" "$TMP/counts.csv" --method highpass -o "$TMP/counts-out.csv"
+expect 65 "eda.csv:1: no onset_s" "$E" "$P01/eda.csv" --events "$P01/eda.csv" --measures "$TMP/m.csv" -o "$TMP/bad.csv"
+check "no output after bad events" test ! -e "$TMP/bad.csv"
+
+# Usage and files.
+expect 64 "--events and --measures go together" "$E" "$P01/eda.csv" --events "$P01/events.csv"
+expect 64 "" "$E" "$P01/eda.csv" --method ledalab
+expect 64 "--tau1 must be below --tau2" "$E" "$P01/eda.csv" --tau1 3 --tau2 2
+expect 66 "missing.csv" "$E" "$TMP/missing.csv"
+expect 74 "" "$E" "$P01/eda.csv" --method highpass -o "$TMP/no/such/dir/out.csv"
+done_testing
