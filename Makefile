@@ -14,7 +14,7 @@ SEED ?= 1
 TEST_SUBJECTS ?= 18
 SAMPLE_STUDY := sample_data/study
 
-.PHONY: all deps configure build test bench sample-data simulate clean
+.PHONY: all deps configure build test bench sample-data simulate clean figures reproduce docs-figures
 
 deps:
 	@scripts/install-deps
@@ -55,6 +55,24 @@ all: build
 	  $(OUT)/study-features/samples.csv --subjects $(OUT)/model/test.txt \
 	  --predictions $(OUT)/model/predictions.csv -o $(OUT)/model/table.csv
 	@echo "make: results in $(OUT)/ (sample/, study-features/samples.csv, model/table.csv)"
+
+# The paper's figures (out/figures/, PNG and PDF) and out/report.md from a simulated study of
+# SUBJECTS participants, or from your own experiment folder with STUDY=path (then without
+# the figures that need the simulator's truth). Per-participant steps are targets of their
+# own (scripts/reproduce.mk): `make -j` parallelises them, and nothing unchanged is redone.
+STUDY ?=
+REPRODUCE = $(MAKE) --no-print-directory -j$(JOBS) -f scripts/reproduce.mk BIN=$(BIN) OUT=$(OUT) \
+  STUDY=$(or $(STUDY),$(OUT)/study) SEED=$(SEED) TEST_SUBJECTS=$(TEST_SUBJECTS)
+figures reproduce: build
+	$(if $(STUDY),,$(MAKE) --no-print-directory $(OUT)/study/study.json)
+	$(REPRODUCE) $@
+$(OUT)/study/study.json: $(BIN)/vr-simulate
+	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force --quiet -o $(OUT)/study
+
+# The PNG figures the README shows, regenerated into docs/figures/.
+docs-figures: figures
+	mkdir -p docs/figures
+	cp $(OUT)/figures/*.png docs/figures/
 
 simulate: build
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force -o $(OUT)/study
