@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "eda/cda.hpp"
+#include "eda/compare.hpp"
 #include "eda/cvx.hpp"
 #include "eda/filters.hpp"
 #include "eda/highpass.hpp"
@@ -38,42 +39,6 @@ Timing time_it(const std::function<void()>& run) {
   }
   std::sort(s.begin(), s.end());
   return {s[kRuns / 2], s.front(), s.back()};
-}
-
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const std::size_t n = std::min(a.size(), b.size());
-  const double ma =
-      std::accumulate(a.begin(), a.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
-  const double mb =
-      std::accumulate(b.begin(), b.begin() + static_cast<long>(n), 0.0) / static_cast<double>(n);
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return sab / std::sqrt(saa * sbb);
-}
-
-double rms_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  const std::size_t n = std::min(a.size(), b.size());
-  double s = 0;
-  for (std::size_t i = 0; i < n; ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
-  return std::sqrt(s / static_cast<double>(n));
-}
-
-// Means over 0.1 s cells (the test's and feature-extract's "10 Hz").
-std::vector<double> at_10hz(const std::vector<double>& x, double rate) {
-  std::vector<double> out;
-  const double cell = rate / 10.0;
-  for (std::size_t k = 0; static_cast<double>(k + 1) * cell <= static_cast<double>(x.size()); ++k) {
-    const auto lo = static_cast<std::size_t>(std::ceil(static_cast<double>(k) * cell));
-    const auto hi = static_cast<std::size_t>(std::ceil(static_cast<double>(k + 1) * cell));
-    out.push_back(
-        std::accumulate(x.begin() + static_cast<long>(lo), x.begin() + static_cast<long>(hi), 0.0) /
-        static_cast<double>(hi - lo));
-  }
-  return out;
 }
 
 sim::ParticipantRecording participant(double rate_hz, std::size_t index) {

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "eda/cda.hpp"
+#include "eda/compare.hpp"
 #include "eda/cvx.hpp"
 #include "eda/events.hpp"
 #include "eda/filters.hpp"
@@ -22,38 +23,6 @@ using namespace saferoute::eda;
 namespace {
 
 const std::string kData = std::string(SAFEROUTE_SOURCE_DIR) + "/tests/data/eda/";
-
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const double n = static_cast<double>(a.size());
-  const double ma = std::accumulate(a.begin(), a.end(), 0.0) / n;
-  const double mb = std::accumulate(b.begin(), b.end(), 0.0) / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return sab / std::sqrt(saa * sbb);
-}
-
-double rms_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
-  return std::sqrt(s / static_cast<double>(a.size()));
-}
-
-// Means over 0.1 s cells: the signals "at 10 Hz", as feature-extract samples them.
-std::vector<double> at_10hz(const std::vector<double>& x, double rate) {
-  std::vector<double> out;
-  const double cell = rate / 10.0;
-  for (std::size_t k = 0; static_cast<double>(k + 1) * cell <= static_cast<double>(x.size()); ++k) {
-    const auto lo = static_cast<std::size_t>(std::ceil(static_cast<double>(k) * cell));
-    const auto hi = static_cast<std::size_t>(std::ceil(static_cast<double>(k + 1) * cell));
-    out.push_back(std::accumulate(x.begin() + lo, x.begin() + hi, 0.0) /
-                  static_cast<double>(hi - lo));
-  }
-  return out;
-}
 
 std::vector<double> head(std::vector<double> x, std::size_t n) {
   x.resize(std::min(x.size(), n));
@@ -385,4 +354,17 @@ TEST_CASE("Event measures count the SCRs in each window", "[eda][events]") {
   CHECK(m[1].scr_count == 0);
   CHECK(std::isnan(m[1].latency_s));
   CHECK_THROWS_AS(event_measures(r, d, {{800.0, "late"}}, EventWindow{}), io::Error);
+}
+
+TEST_CASE("The comparison measures", "[eda]") {
+  const std::vector<double> a = {1, 2, 3, 4}, b = {2, 4, 6, 8, 99};
+  CHECK(correlation(a, b) == Approx(1.0));  // the first min(a, b) samples
+  CHECK(correlation(a, {4, 3, 2, 1}) == Approx(-1.0));
+  CHECK(rms_difference(a, {1, 2, 3, 6}) == Approx(1.0));
+  std::vector<double> x(95);
+  std::iota(x.begin(), x.end(), 0.0);
+  const std::vector<double> cells = at_10hz(x, 30.0);  // 3 samples per cell, whole cells only
+  REQUIRE(cells.size() == 31);
+  CHECK(cells[0] == Approx(1.0));
+  CHECK(cells[30] == Approx(91.0));
 }
