@@ -194,6 +194,21 @@ TEST_CASE("CDA's fit recovers the response and the driver when its assumptions h
   }
 }
 
+TEST_CASE("CDA's output is the decomposition at the tau it chose", "[eda][cda]") {
+  // Ledalab's batch mode builds the final tonic from the last tau its optimiser tried.
+  const Synthetic s = synthetic_recording(11);
+  const Decomposition fitted = cda(s.sc, s.rate, CdaOptions{});
+  CdaOptions again;
+  again.fit_tau = false;
+  again.tau1_s = fitted.tau1_s;
+  again.tau2_s = fitted.tau2_s;
+  const Decomposition fixed = cda(s.sc, s.rate, again);
+  CHECK(fitted.evaluations > 20);
+  CHECK(fixed.tonic_uS == fitted.tonic_uS);
+  CHECK(fixed.driver == fitted.driver);
+  CHECK(fixed.criteria.compound() == fitted.criteria.compound());
+}
+
 TEST_CASE("CDA on the simulator's recording at 32 Hz, 1000 Hz and a non-integer rate",
           "[eda][cda][truth]") {
   for (const double rate : {32.0, 1000.0, 30.3}) {
