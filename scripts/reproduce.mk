@@ -79,9 +79,10 @@ $(WORK)/plan/%.done: $(WORK)/model/%.json $(PROBLEM) $(BIN)/path-plan
 	    --quiet -o $(@D)/$*-$$b.json --samples 400 --samples-out $(@D)/$*-$$b.csv; \
 	  previous=(--initial $(@D)/$*-$$b.json); \
 	done; touch $@
+# The hulls are drawn for the lowest b_a's path (the most curved one).
 $(WORK)/plan/hulls.csv: $(WORK)/plan/hmm$(K_PLAN).done
-	first=$(firstword $(B_A)); $(BIN)/path-plan --problem $(PROBLEM) --model $(WORK)/model/hmm$(K_PLAN).json \
-	  --threshold $$first --initial $(WORK)/plan/hmm$(K_PLAN)-$$first.json --quiet -o $(WORK)/plan/hulls-path.json \
+	b=$(lastword $(B_A)); $(BIN)/path-plan --problem $(PROBLEM) --model $(WORK)/model/hmm$(K_PLAN).json \
+	  --threshold $$b --initial $(WORK)/plan/hmm$(K_PLAN)-$$b.json --quiet -o $(WORK)/plan/hulls-path.json \
 	  --samples 400 --samples-out $(WORK)/plan/hulls-path.csv --hulls 2 --hulls-out $@
 PLANS := $(WORK)/plan/hmm$(K_PLAN).done $(WORK)/plan/gauss.done
 

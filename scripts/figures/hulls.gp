@@ -1,12 +1,11 @@
 # Figure 6 ("Convex hulls (gray) containing the flight path"): a planned Bernstein curve,
 # its control polygon and the convex hulls of its pieces after de Casteljau subdivision.
-# Drawn along the flight (y) to the right, to scale.
+# Drawn along the flight (y) to the right; x is stretched so that the thin hulls show.
 width_px = 1200; height_px = 500
 load style
-set title 'A planned path, its control points, and the convex hulls (gray) of its 4 pieces after subdivision'
-set xlabel 'y (m), along the flight'; set ylabel 'x (m)'
-set size ratio -1
-set xrange [-42:42]; set yrange [-6:12]
+set title 'A planned path (the lowest b_a), its control points, and the convex hulls (gray) of its 4 pieces after subdivision'
+set xlabel 'y (m), along the flight'; set ylabel 'x (m), stretched'
+set xrange [-42:42]; set yrange [-2.5:5.5]
 set key outside right
 set style fill transparent solid 0.45 border lc rgb '#666666'
 plot data.'/hulls.dat' using 2:1 with filledcurves closed lc rgb '#999999' title 'hulls', \
