@@ -15,6 +15,7 @@ STUDY ?= $(OUT)/study
 WORK := $(OUT)/work
 FIGURES := $(OUT)/figures
 K_RANGE ?= 1 2 3 4 5
+EDA_METHOD ?= cda
 K_PLAN ?= $(if $(filter 2,$(K_RANGE)),2,$(lastword $(K_RANGE)))
 TEST_SUBJECTS ?= 18
 SEED ?= 1
@@ -42,7 +43,7 @@ report: $(OUT)/report.md
 # Per participant: skin conductance -> phasic driver -> samples.
 $(WORK)/eda/%.csv: $(STUDY)/%/eda.csv $(BIN)/eda-preprocess
 	@mkdir -p $(@D)
-	$(TIMED) eda-preprocess-$* $(BIN)/eda-preprocess --quiet $< -o $@ --report $(@:.csv=.json) \
+	$(TIMED) eda-preprocess-$* $(BIN)/eda-preprocess --quiet --method $(EDA_METHOD) $< -o $@ --report $(@:.csv=.json) \
 	  --events $(STUDY)/$*/events.csv --measures $(@:.csv=-events.csv)
 $(WORK)/features/%.csv: $(WORK)/eda/%.csv $(STUDY)/%/robot.csv $(STUDY)/%/events.csv $(STUDY)/study.json $(BIN)/feature-extract
 	@mkdir -p $(@D)
