@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <numeric>
+#include <tuple>
 
 #include "eda/filters.hpp"
 #include "io/error.hpp"
@@ -69,10 +69,11 @@ double median(std::vector<double> x) {
 
 // The tonic driver: on knots every grid_s (and one at the end), the mean of the
 // inter-impulse driver within the window around each knot (the window's median if it holds
-// fewer than 3 such samples), never above SC, joined by pchip; then, from the last interval
-// back to the first, both knots of an interval are lowered by however much the tonic's
-// convolution rises above SC in it.
-std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vector<double>& d,
+// fewer than 3 such samples), never above the data, joined by pchip; then, in up to
+// kLoweringPasses passes, both knots of every interval where the tonic's convolution rises
+// above the data are lowered by the largest excess there. `floor_uS` is the data: the
+// lowest input sample around each analysis sample.
+std::vector<double> tonic_driver(const std::vector<double>& floor_uS, const std::vector<double>& d,
                                  double rate, double tau1, double tau2, double threshold,
                                  const CdaOptions& o) {
   const std::vector<bool> impulse = impulse_mask(d, threshold);
@@ -86,20 +87,19 @@ std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vecto
   knots.push_back(duration);
   std::vector<double> values;
   for (std::size_t k = 0; k < knots.size(); ++k) {
-    // The first and last knots look one window inwards, leaving out the outer second,
-    // where the driver carries the start and end of the recording.
-    const double at = knots[k];
-    const std::size_t lo = k == 0 ? index(1.0) : index(at - o.tonic_window_s / 2);
-    const std::size_t hi = k + 1 == knots.size() ? index(duration - 1.0)
-                           : k == 0              ? index(o.tonic_window_s)
-                                                 : index(at + o.tonic_window_s / 2);
-    const std::size_t lo2 = k + 1 == knots.size() ? index(duration - o.tonic_window_s) : lo;
+    // +-window/2 around the knot; the first and last knots look one window inwards instead
+    // and leave out the outer second, where the driver carries the recording's edges.
+    double from = knots[k] - o.tonic_window_s / 2, to = knots[k] + o.tonic_window_s / 2;
+    if (k == 0) std::tie(from, to) = std::pair{1.0, o.tonic_window_s};
+    if (k + 1 == knots.size())
+      std::tie(from, to) = std::pair{duration - o.tonic_window_s, duration - 1.0};
     std::vector<double> quiet, all;
-    for (std::size_t i = lo2; i <= hi; ++i) {
+    for (std::size_t i = index(from); i <= index(to); ++i) {
       all.push_back(d[i]);
       if (!impulse[i]) quiet.push_back(d[i]);
     }
-    values.push_back(std::min(quiet.size() > 2 ? mean(quiet) : median(all), sc[index(at)]));
+    values.push_back(
+        std::min(quiet.size() > 2 ? mean(quiet) : median(all), floor_uS[index(knots[k])]));
   }
   std::vector<double> t(d.size());
   for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / rate;
@@ -110,7 +110,7 @@ std::vector<double> tonic_driver(const std::vector<double>& sc, const std::vecto
     for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
       double excess = 0.0;
       for (std::size_t i = index(knots[k]); i <= index(knots[k + 1]); ++i)
-        excess = std::max(excess, level[i] - sc[i]);
+        excess = std::max(excess, level[i] - floor_uS[i]);
       lower[k] = std::max(lower[k], excess);
       lower[k + 1] = std::max(lower[k + 1], excess);
     }

@@ -23,8 +23,8 @@ struct CdaOptions {
   double smoothing_sd_s = 0.2;     // Gaussian smoothing of the driver
   double tonic_grid_s = 10.0;      // tonic driver knots every grid_s ...
   double tonic_window_s = 20.0;    // ... from the inter-impulse driver within this window
-  // uS/s: a driver peak that rises less above both neighbouring troughs is not an impulse
-  // (for the tonic estimate). Ledalab's threshold grows with the sampling rate.
+  // uS/s: a driver peak that rises less than this above both neighbouring troughs is not
+  // an impulse (for the tonic estimate). Ledalab's threshold grows with the sampling rate.
   double impulse_threshold = 0.3;
 };
 
