@@ -9,6 +9,7 @@
 
 #include "eda/filters.hpp"
 #include "io/error.hpp"
+#include "signal/bateman.hpp"
 #include "signal/resample.hpp"
 
 namespace saferoute::eda {
@@ -105,7 +106,8 @@ std::vector<double> tonic_driver(const std::vector<double>& floor_uS, const std:
   for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / rate;
   std::vector<double> tonic = pchip(knots, values, t);
   for (int pass = 0; pass < kLoweringPasses; ++pass) {
-    const std::vector<double> level = bateman_convolve(tonic, rate, tau1, tau2);
+    const std::vector<double> level =
+        signal::bateman_convolve(tonic, 1.0 / rate, tau1, tau2, signal::BatemanStart::in_steady);
     std::vector<double> lower(knots.size(), 0.0);
     for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
       double excess = 0.0;
@@ -326,7 +328,8 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   out.scrs = find_scrs(a.phasic_driver, rate, kScrThreshold, out.tau1_s, out.tau2_s);
   out.tonic_driver = to_input_rate(a.tonic, rate, rate_hz, sc.size());
   out.driver = to_input_rate(a.phasic_driver, rate, rate_hz, sc.size());
-  out.tonic_uS = bateman_convolve(out.tonic_driver, rate_hz, out.tau1_s, out.tau2_s);
+  out.tonic_uS = signal::bateman_convolve(out.tonic_driver, 1.0 / rate_hz, out.tau1_s, out.tau2_s,
+                                          signal::BatemanStart::in_steady);
   out.phasic_uS.resize(sc.size());
   for (std::size_t i = 0; i < sc.size(); ++i) out.phasic_uS[i] = sc[i] - out.tonic_uS[i];
   return out;

@@ -56,23 +56,6 @@ std::vector<double> resample(std::span<const double> x, double from_hz, double t
   return signal::interpolate_linear(t, source, grid);
 }
 
-std::vector<double> bateman_convolve(std::span<const double> x, double rate_hz, double tau1_s,
-                                     double tau2_s) {
-  const double dt = 1.0 / rate_hz;
-  const double a1 = std::exp(-dt / tau1_s), a2 = std::exp(-dt / tau2_s);
-  const double g1 = tau1_s * (1.0 - a1), g2 = tau2_s * (1.0 - a2);
-  std::vector<double> y(x.size());
-  if (x.empty()) return y;
-  // At rest under a constant input u, each branch holds tau * u.
-  double fast = tau1_s * x[0], slow = tau2_s * x[0];
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    fast = a1 * fast + g1 * x[i];
-    slow = a2 * slow + g2 * x[i];
-    y[i] = (slow - fast) / (tau2_s - tau1_s);
-  }
-  return y;
-}
-
 std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
                           std::span<const double> queries) {
   const std::size_t n = t.size();

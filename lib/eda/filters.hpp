@@ -17,13 +17,6 @@ std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, d
 // interpolation at k / to_hz, k = 0 .. while inside the signal.
 std::vector<double> resample(std::span<const double> x, double from_hz, double to_hz);
 
-// Convolution with the unit-area Bateman impulse response
-// h(t) = (e^(-t/tau2) - e^(-t/tau1)) / (tau2 - tau1), by its exact two-exponential
-// recursion with the input held over each step, starting from rest at x[0] (the output
-// begins at x[0], as if the input had been constant before).
-std::vector<double> bateman_convolve(std::span<const double> x, double rate_hz, double tau1_s,
-                                     double tau2_s);
-
 // Shape-preserving piecewise cubic Hermite interpolation (Fritsch-Carlson, as pchip): no
 // overshoot between knots. Knots strictly increasing; queries outside are held constant.
 std::vector<double> pchip(std::span<const double> knots_t, std::span<const double> knots_v,

@@ -6,6 +6,7 @@
 
 #include "features/features.hpp"
 #include "random/random.hpp"
+#include "signal/bateman.hpp"
 #include "sim/physiology.hpp"
 
 namespace saferoute::sim {
@@ -126,7 +127,8 @@ Physiology simulate_physiology(const SimulationParameters& p, const Session& ses
     b.driver[i] = b.attentive[i] ? std::max(0.0, b.arousal[i] + response_noise[i]) : distraction[i];
     b.tonic[i] = std::max(0.5, d.tonic_level_uS + drift[i] + d.tonic_trend_uS_per_min * t / 60.0);
   }
-  b.phasic = bateman_convolve(b.driver, b.dt, p.eda.tau_rise_s, p.eda.tau_decay_s);
+  b.phasic = signal::bateman_convolve(b.driver, b.dt, p.eda.tau_rise_s, p.eda.tau_decay_s,
+                                      signal::BatemanStart::at_rest);
   return b;
 }
 

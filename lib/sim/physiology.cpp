@@ -89,22 +89,4 @@ double robot_response(double distance_m, double distance_rate_mps, const Respons
   return std::exp(-distance_m / p.distance_scale_m) * (1.0 + p.approach_gain * approach);
 }
 
-std::vector<double> bateman_convolve(const std::vector<double>& driver, double dt_s,
-                                     double tau_rise_s, double tau_decay_s) {
-  // Each exponential e^(-t/tau) convolved with a step-held input obeys
-  //   y[i] = e^(-dt/tau) y[i-1] + tau (1 - e^(-dt/tau)) u[i].
-  const double a_decay = std::exp(-dt_s / tau_decay_s);
-  const double a_rise = std::exp(-dt_s / tau_rise_s);
-  const double g_decay = tau_decay_s * (1.0 - a_decay);
-  const double g_rise = tau_rise_s * (1.0 - a_rise);
-  std::vector<double> out(driver.size());
-  double slow = 0.0, fast = 0.0;
-  for (std::size_t i = 0; i < driver.size(); ++i) {
-    slow = a_decay * slow + g_decay * driver[i];
-    fast = a_rise * fast + g_rise * driver[i];
-    out[i] = (slow - fast) / (tau_decay_s - tau_rise_s);
-  }
-  return out;
-}
-
 }  // namespace saferoute::sim

@@ -34,10 +34,4 @@ double robot_response(double distance_m, double distance_rate_mps, const Respons
 // exponential smoothing, each starting at x[0]).
 std::vector<double> smooth_twice(std::vector<double> x, double dt_s, double tau_s);
 
-// Convolution of a driver (uS/s) with the Bateman impulse response
-//   h(t) = (e^(-t/tau_decay) - e^(-t/tau_rise)) / (tau_decay - tau_rise),  unit area,
-// by the exact recursion of its two exponentials (the driver is held over each step).
-std::vector<double> bateman_convolve(const std::vector<double>& driver, double dt_s,
-                                     double tau_rise_s, double tau_decay_s);
-
 }  // namespace saferoute::sim

@@ -15,6 +15,7 @@
 #include "io/file.hpp"
 #include "io/json.hpp"
 #include "random/random.hpp"
+#include "signal/bateman.hpp"
 #include "sim/participant.hpp"
 
 using namespace saferoute;
@@ -23,6 +24,11 @@ using namespace saferoute::eda;
 namespace {
 
 const std::string kData = std::string(SAFEROUTE_SOURCE_DIR) + "/tests/data/eda/";
+
+std::vector<double> steady_bateman(const std::vector<double>& x, double rate, double tau1,
+                                   double tau2) {
+  return signal::bateman_convolve(x, 1.0 / rate, tau1, tau2, signal::BatemanStart::in_steady);
+}
 
 std::vector<double> head(std::vector<double> x, std::size_t n) {
   x.resize(std::min(x.size(), n));
@@ -56,8 +62,8 @@ Synthetic synthetic_recording(std::uint64_t seed) {
   }
   std::vector<double> total(n);
   for (std::size_t i = 0; i < n; ++i) total[i] = tonic_driver[i] + s.driver[i];
-  s.sc = bateman_convolve(total, s.rate, s.tau1, s.tau2);
-  s.tonic = bateman_convolve(tonic_driver, s.rate, s.tau1, s.tau2);
+  s.sc = steady_bateman(total, s.rate, s.tau1, s.tau2);
+  s.tonic = steady_bateman(tonic_driver, s.rate, s.tau1, s.tau2);
   for (double& v : s.sc) v += 0.002 * rng.normal();
   return s;
 }
@@ -132,7 +138,7 @@ TEST_CASE("The Bateman response has unit area, and CDA's deconvolution inverts i
   std::vector<double> driver(4000, 0.2);
   for (std::size_t i = 500; i < 520; ++i) driver[i] += 2.0;
   for (std::size_t i = 1500; i < 1510; ++i) driver[i] += 4.0;
-  const std::vector<double> sc = bateman_convolve(driver, rate, tau1, tau2);
+  const std::vector<double> sc = steady_bateman(driver, rate, tau1, tau2);
   CHECK(sc.front() == Approx(0.2));
   CHECK(std::accumulate(sc.begin(), sc.end(), 0.0) ==
         Approx(std::accumulate(driver.begin(), driver.end(), 0.0)).epsilon(1e-3));

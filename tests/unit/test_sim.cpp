@@ -7,6 +7,7 @@
 #include "features/features.hpp"
 #include "io/error.hpp"
 #include "random/random.hpp"
+#include "signal/bateman.hpp"
 #include "sim/flight_path.hpp"
 #include "sim/parameters.hpp"
 #include "sim/participant.hpp"
@@ -103,14 +104,16 @@ TEST_CASE("Bateman convolution: unit area, analytic peak time", "[sim][physiolog
   const double dt = 1.0 / 1000.0, rise = 0.75, decay = 2.0;
   std::vector<double> impulse(30000, 0.0);
   impulse[0] = 1.0 / dt;  // unit area
-  const auto h = bateman_convolve(impulse, dt, rise, decay);
+  const auto h = saferoute::signal::bateman_convolve(impulse, dt, rise, decay,
+                                                     saferoute::signal::BatemanStart::at_rest);
   double area = 0.0;
   for (double v : h) area += v * dt;
   CHECK(area == Approx(1.0).epsilon(1e-3));
   const auto peak = std::max_element(h.begin(), h.end()) - h.begin();
   const double t_peak = std::log(decay / rise) * rise * decay / (decay - rise);
   CHECK(static_cast<double>(peak) * dt == Approx(t_peak).margin(2 * dt));
-  const auto step = bateman_convolve(std::vector<double>(40000, 1.0), dt, rise, decay);
+  const auto step = saferoute::signal::bateman_convolve(
+      std::vector<double>(40000, 1.0), dt, rise, decay, saferoute::signal::BatemanStart::at_rest);
   CHECK(step.back() == Approx(1.0).epsilon(1e-6));
 }
 
