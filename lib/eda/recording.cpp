@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "experiment/recordings.hpp"
 #include "io/csv.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
@@ -25,8 +26,8 @@ Recording read_recording(const std::string& path, const std::string& column, dou
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
   const std::size_t sc_column = table.column_index(column);
   for (std::size_t i = 0; i < r.sc_uS.size(); ++i) {
-    if (!std::isfinite(r.sc_uS[i]) || r.sc_uS[i] < 0.0) {
-      io::fail_data("skin conductance must be a finite, non-negative number of uS",
+    if (r.sc_uS[i] < 0.0) {  // (CsvTable::numbers already refuses NaN and infinities)
+      io::fail_data("skin conductance must be a non-negative number of uS",
                     table.location(i, sc_column));
     }
   }
@@ -51,18 +52,14 @@ Recording read_recording(const std::string& path, const std::string& column, dou
   if (!table.has_column("t_s")) {
     io::fail_data("no t_s column: give the sampling rate with --rate", table.header_location());
   }
-  r.t_s = table.numbers("t_s");
+  // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
+  r.t_s = experiment::read_time_axis(table).t_s;
   std::vector<double> steps;
   for (std::size_t i = 1; i < r.t_s.size(); ++i) steps.push_back(r.t_s[i] - r.t_s[i - 1]);
   std::vector<double> sorted = steps;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double step = sorted[sorted.size() / 2];
-  if (!(step > 0.0)) io::fail_data("t_s does not increase", table.header_location());
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (!(steps[i] > 0.0)) {
-      io::fail_data(steps[i] == 0.0 ? "t_s repeats the previous time" : "t_s goes back in time",
-                    table.location(i + 1, table.column_index("t_s")));
-    }
     if (std::abs(steps[i] - step) > 0.01 * step) {
       io::fail_data("t_s is not uniform: step " + io::format_general(steps[i], 6) +
                         " s, expected " + io::format_general(step, 6) +
