@@ -214,7 +214,6 @@ class Qp {
     assemble_constant_part();
   }
 
-  Eigen::Index n() const { return n_; }
   Eigen::Index nc() const { return basis_.size(); }
   const Band3& a() const { return a_; }
   const Band3& m() const { return m_; }
@@ -371,14 +370,14 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
   for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
     VectorXd gq, gc;
     qp.gradient(q, c, gq, gc);
-    const VectorXd rd = gq - qp.a().apply_transpose(z);           // dual residual (q)
+    const VectorXd a_z = qp.a().apply_transpose(z);
+    const VectorXd rd = gq - a_z;                                 // dual residual (q)
     const VectorXd rp = qp.constraint_rows(qp.a().apply(q) - s);  // primal residual
     const double mu = s.dot(z) / rows;
     const double objective = qp.objective(q, c);
     // Stop on a small duality gap with both residuals small against the size of the terms
     // they balance (the dual residual cancels A'z, whose terms reach 1e4 and more).
-    const double dual_scale =
-        1.0 + qp.a().apply_transpose(z).lpNorm<Eigen::Infinity>() + gq.lpNorm<Eigen::Infinity>();
+    const double dual_scale = 1.0 + a_z.lpNorm<Eigen::Infinity>() + gq.lpNorm<Eigen::Infinity>();
     const bool feasible = rd.lpNorm<Eigen::Infinity>() <= kFeasibility * dual_scale &&
                           gc.lpNorm<Eigen::Infinity>() <= kFeasibility * scale &&
                           rp.lpNorm<Eigen::Infinity>() <= kFeasibility * scale;
