@@ -104,6 +104,6 @@ $(FIGURES)/%.png $(FIGURES)/%.pdf &: $(HERE)figures/%.gp $(HERE)figures/style.gp
 	  gnuplot -e "data='$(WORK)/plot'; out='$(FIGURES)/$*'; format='$$format'; style='$(HERE)figures/style.gp'" $<; \
 	done
 
-$(OUT)/report.md: $(HERE)make-report $(WORK)/model/table.csv $(WORK)/model/predictions.csv $(PLANS) $(MODELS)
+$(OUT)/report.md: $(HERE)make-report $(HERE)truth_check.py $(WORK)/model/table.csv $(WORK)/model/predictions.csv $(PLANS) $(MODELS)
 	$(PY) $(HERE)make-report --study $(STUDY) --work $(WORK) --k-range "$(K_RANGE)" --k-plan $(K_PLAN) \
 	  --b-a "$(B_A)" > $@.tmp && mv $@.tmp $@

@@ -15,7 +15,7 @@ for k in 1 2 3 4 5; do
 done
 "$BIN/arousal-eval" "${models[@]}" "$samples" --subjects "$TMP/test.txt" --predictions "$TMP/pred.csv" --quiet -o "$TMP/table.csv"
 cat "$TMP/table.csv"
-"$PY" "$SRC/tests/tools/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss > "$TMP/truth.json"
+"$PY" "$SRC/scripts/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss > "$TMP/truth.json"
 cat "$TMP/truth.json"
 "$PY" - "$TMP/table.csv" "$TMP/truth.json" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
 import csv, json, sys

@@ -29,7 +29,8 @@ def scale_of(path):
     return float(m.group(1))
 
 
-def main(study, features, predictions, hmm, ls):
+def compare(study, features, predictions, hmm, ls):
+    """The measures above as a dict; predictions: a CSV path."""
     rows = list(csv.DictReader(open(predictions)))
     cache = {}
     agree = total = 0
@@ -53,9 +54,13 @@ def main(study, features, predictions, hmm, ls):
             n_att += 1
             for name in sq:
                 sq[name] += (float(r[f"yhat_{name}"]) - target) ** 2
-    print(json.dumps({"samples": total, "attention_agreement": agree / total,
-                      f"rmse_{hmm}": math.sqrt(sq[hmm] / n_att), f"rmse_{ls}": math.sqrt(sq[ls] / n_att),
-                      "attentive_samples": n_att}))
+    return {"samples": total, "attention_agreement": agree / total,
+            f"rmse_{hmm}": math.sqrt(sq[hmm] / n_att), f"rmse_{ls}": math.sqrt(sq[ls] / n_att),
+            "attentive_samples": n_att}
+
+
+def main(study, features, predictions, hmm, ls):
+    print(json.dumps(compare(study, features, predictions, hmm, ls)))
 
 
 if __name__ == "__main__":
