@@ -29,17 +29,17 @@ struct Timing {
 
 Timing time_solve(const Problem& p, const model::ArousalModel* m, SolveOptions options) {
   std::vector<double> ms;
-  PlanResult r;
+  Summary r;
   for (int i = 0; i < kRuns; ++i) {
     const auto began = std::chrono::steady_clock::now();
-    const Formulation f(p, m);
-    r = solve(f, options);
+    r = solve(p, m, options);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began)
                      .count());
   }
   std::sort(ms.begin(), ms.end());
-  return {ms[kRuns / 2],     ms.front(), ms.back(),
-          r.best.iterations, r.solved,   r.best.trajectory.duration_s};
+  int iterations = 0;
+  for (const Attempt& a : r.attempts) iterations += a.iterations;
+  return {ms[kRuns / 2], ms.front(), ms.back(), iterations, r.usable(), r.best.trajectory.duration_s};
 }
 
 void row(const std::string& name, const Timing& t) {
@@ -129,8 +129,8 @@ int main(int argc, char** argv) {
     const auto tf = [](const Problem& p, int starts) {
       SolveOptions o;
       o.starts = starts;
-      const PlanResult res = solve(Formulation(p, nullptr), o);
-      return res.solved ? res.best.trajectory.duration_s : NAN;
+      const Summary res = solve(p, nullptr, o);
+      return res.usable() ? res.best.trajectory.duration_s : NAN;
     };
     std::printf("| %d | %.4f | %.4f | %.4f |\n", n, tf(a, 1), tf(b, 1), tf(c, 3));
   }

@@ -1,51 +1,152 @@
 #include "plan/arousal.hpp"
 
-#include <unsupported/Eigen/AutoDiff>
-#include <vector>
+#include <cmath>
+#include <map>
 
 #include "features/features.hpp"
 
 namespace saferoute::plan {
 namespace {
 
-using Derivatives = Eigen::Matrix<double, 6, 1>;
-using Dual = Eigen::AutoDiffScalar<Derivatives>;
+// Second-order forward-mode scalar in the six state variables: value, gradient, Hessian.
+struct Jet {
+  double v = 0.0;
+  StateVector g = StateVector::Zero();
+  StateMatrix h = StateMatrix::Zero();
 
-template <typename Scalar>
-Scalar predict(const model::ArousalModel& model, const model::PolynomialBasis& basis,
-               const Eigen::Vector3d& head, const features::Vec3<Scalar>& position,
-               const features::Vec3<Scalar>& velocity) {
-  const features::FeatureVector<Scalar> x =
-      features::compute_features<Scalar>(position, velocity, {head.x(), head.y(), head.z()});
-  const auto z = model.standardisation.apply(x.data());
-  std::vector<Scalar> phi(basis.size());
-  basis.evaluate(z.data(), phi.data());
-  Scalar sum = Scalar(0.0);
-  for (std::size_t j = 0; j < phi.size(); ++j)
-    sum += model.parameters.beta(static_cast<Eigen::Index>(j)) * phi[j];
-  return sum;
+  Jet() = default;
+  Jet(double value) : v(value) {}  // NOLINT: constants mix with jets as doubles do
+  static Jet variable(double value, int index) {
+    Jet j(value);
+    j.g(index) = 1.0;
+    return j;
+  }
+  // phi(this) for a scalar function with phi' = d1, phi'' = d2 at v.
+  Jet apply(double value, double d1, double d2) const {
+    Jet r(value);
+    r.g = d1 * g;
+    r.h = d1 * h + d2 * g * g.transpose();
+    return r;
+  }
+  Jet& operator+=(const Jet& o) {
+    v += o.v;
+    g += o.g;
+    h += o.h;
+    return *this;
+  }
+};
+
+Jet operator-(const Jet& a, const Jet& b) {
+  Jet r(a.v - b.v);
+  r.g = a.g - b.g;
+  r.h = a.h - b.h;
+  return r;
 }
+Jet operator*(const Jet& a, const Jet& b) {
+  Jet r(a.v * b.v);
+  r.g = a.g * b.v + b.g * a.v;
+  const StateMatrix cross = a.g * b.g.transpose();
+  r.h = a.h * b.v + b.h * a.v + cross + cross.transpose();
+  return r;
+}
+Jet operator/(const Jet& a, const Jet& b) {
+  const double inverse = 1.0 / b.v;
+  return a * b.apply(inverse, -inverse * inverse, 2.0 * inverse * inverse * inverse);
+}
+bool operator>(const Jet& a, double b) { return a.v > b; }
+Jet sqrt(const Jet& a) {
+  const double root = std::sqrt(a.v);
+  return a.apply(root, 0.5 / root, -0.25 / (root * a.v));
+}
+
+// The index of each exponent vector in a basis.
+std::map<std::vector<int>, Eigen::Index> term_index(const model::PolynomialBasis& basis) {
+  std::map<std::vector<int>, Eigen::Index> index;
+  for (std::size_t j = 0; j < basis.size(); ++j)
+    index[basis.exponents()[j]] = static_cast<Eigen::Index>(j);
+  return index;
+}
+
+constexpr int kFeatures = static_cast<int>(features::kFeatureCount);
 
 }  // namespace
 
 ArousalField::ArousalField(const model::ArousalModel& model)
-    : model_(model), basis_(model.basis()) {}
+    : model_(model),
+      basis_(model.basis()),
+      gradient_table_{model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 1)),
+                      {}},
+      hessian_table_{model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 2)),
+                     {}} {
+  const auto once = term_index(gradient_table_.basis), twice = term_index(hessian_table_.basis);
+  gradient_table_.coefficients.setZero(kFeatures, static_cast<Eigen::Index>(once.size()));
+  hessian_table_.coefficients.setZero(kFeatures * kFeatures,
+                                      static_cast<Eigen::Index>(twice.size()));
+  // d/dz_a of beta z^e is beta e_a z^(e - u_a); again d/dz_b: beta e_a (e - u_a)_b z^(...).
+  for (std::size_t j = 0; j < basis_.size(); ++j) {
+    const double beta = model.parameters.beta(static_cast<Eigen::Index>(j));
+    for (int a = 0; a < kFeatures; ++a) {
+      std::vector<int> e = basis_.exponents()[j];
+      const int power_a = e[static_cast<std::size_t>(a)]--;
+      if (power_a == 0) continue;
+      gradient_table_.coefficients(a, once.at(e)) += beta * power_a;
+      for (int b = 0; b < kFeatures; ++b) {
+        std::vector<int> f = e;
+        const int power_b = f[static_cast<std::size_t>(b)]--;
+        if (power_b == 0) continue;
+        hessian_table_.coefficients(kFeatures * a + b, twice.at(f)) += beta * power_a * power_b;
+      }
+    }
+  }
+}
+
+Eigen::VectorXd ArousalField::evaluate(const Table& table, const double* z) const {
+  Eigen::VectorXd phi(static_cast<Eigen::Index>(table.basis.size()));
+  table.basis.evaluate(z, phi.data());
+  return table.coefficients * phi;
+}
 
 double ArousalField::value(const Eigen::Vector3d& head, const Eigen::Vector3d& position,
                            const Eigen::Vector3d& velocity) const {
-  return predict<double>(model_, basis_, head, {position.x(), position.y(), position.z()},
-                         {velocity.x(), velocity.y(), velocity.z()});
+  const features::FeatureVector<double> x = features::compute_features<double>(
+      {position.x(), position.y(), position.z()}, {velocity.x(), velocity.y(), velocity.z()},
+      {head.x(), head.y(), head.z()});
+  const auto z = model_.standardisation.apply(x.data());
+  Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
+  basis_.evaluate(z.data(), phi.data());
+  return model_.parameters.beta.dot(phi);
 }
 
-ArousalGradient ArousalField::gradient(const Eigen::Vector3d& head, const Eigen::Vector3d& position,
-                                       const Eigen::Vector3d& velocity) const {
-  features::Vec3<Dual> p, v;
+ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
+                                             const Eigen::Vector3d& position,
+                                             const Eigen::Vector3d& velocity) const {
+  features::Vec3<Jet> p, v;
   for (int i = 0; i < 3; ++i) {
-    p[static_cast<std::size_t>(i)] = Dual(position(i), 6, i);
-    v[static_cast<std::size_t>(i)] = Dual(velocity(i), 6, 3 + i);
+    p[static_cast<std::size_t>(i)] = Jet::variable(position(i), i);
+    v[static_cast<std::size_t>(i)] = Jet::variable(velocity(i), 3 + i);
   }
-  const Dual f = predict<Dual>(model_, basis_, head, p, v);
-  return {f.value(), f.derivatives().head<3>(), f.derivatives().tail<3>()};
+  const features::FeatureVector<Jet> x =
+      features::compute_features<Jet>(p, v, {head.x(), head.y(), head.z()});
+  // z = (x - mean) / sd; J: dx/dq, scaled to dz/dq.
+  std::array<double, features::kFeatureCount> z{};
+  Eigen::Matrix<double, kFeatures, 6> dz;
+  for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
+    const double sd = model_.standardisation.sd[i];
+    z[i] = (x[i].v - model_.standardisation.mean[i]) / sd;
+    dz.row(static_cast<Eigen::Index>(i)) = x[i].g.transpose() / sd;
+  }
+  ArousalDerivatives d;
+  Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
+  basis_.evaluate(z.data(), phi.data());
+  d.value = model_.parameters.beta.dot(phi);
+  const Eigen::VectorXd g_z = evaluate(gradient_table_, z.data());
+  const Eigen::VectorXd h_z = evaluate(hessian_table_, z.data());
+  const Eigen::Map<const Eigen::Matrix<double, kFeatures, kFeatures>> hessian_z(h_z.data());
+  d.gradient = dz.transpose() * g_z;
+  d.hessian = dz.transpose() * hessian_z * dz;
+  for (std::size_t i = 0; i < features::kFeatureCount; ++i)
+    d.hessian += g_z(static_cast<Eigen::Index>(i)) / model_.standardisation.sd[i] * x[i].h;
+  return d;
 }
 
 }  // namespace saferoute::plan

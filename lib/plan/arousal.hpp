@@ -1,19 +1,30 @@
-// The model's predicted arousal f_beta(x) for a robot state seen from one head, and its
-// gradient with respect to the robot's position and velocity. The features come from
-// features::compute_features, the same code feature-extract runs on flight logs, here
-// evaluated with Eigen's forward-mode AutoDiff scalars (six seeds: position, velocity).
+// The model's predicted arousal f_beta(x) for a robot state seen from one head, with its
+// gradient and Hessian with respect to the robot's position and velocity (q = (p, v) in
+// R^6). The features come from features::compute_features, the same code feature-extract
+// runs on flight logs, here evaluated with second-order forward-mode scalars; the
+// polynomial's own derivatives come from derivative tables built once from beta.
+//
+// Why the split: f = F(z(x(q))) with F the model's polynomial of 165 terms in the eight
+// standardised features. Carrying a 6-variable Hessian through all 165 products would cost
+// about 20,000 flops per evaluation; the chain rule with exact tables of dF/dz (8
+// polynomials of degree 2) and d2F/dz2 (36 of degree 1) costs under 1,000, plus the
+// features' own second derivatives (a few dozen operations).
 #pragma once
 
 #include <Eigen/Dense>
+#include <vector>
 
 #include "model/model.hpp"
 
 namespace saferoute::plan {
 
-struct ArousalGradient {
+using StateVector = Eigen::Matrix<double, 6, 1>;  // (position (m), velocity (m/s))
+using StateMatrix = Eigen::Matrix<double, 6, 6>;
+
+struct ArousalDerivatives {
   double value = 0.0;
-  Eigen::Vector3d d_position = Eigen::Vector3d::Zero();  // per m
-  Eigen::Vector3d d_velocity = Eigen::Vector3d::Zero();  // per m/s
+  StateVector gradient = StateVector::Zero();  // per m, per m/s
+  StateMatrix hessian = StateMatrix::Zero();
 };
 
 class ArousalField {
@@ -22,12 +33,21 @@ class ArousalField {
 
   double value(const Eigen::Vector3d& head, const Eigen::Vector3d& position,
                const Eigen::Vector3d& velocity) const;
-  ArousalGradient gradient(const Eigen::Vector3d& head, const Eigen::Vector3d& position,
-                           const Eigen::Vector3d& velocity) const;
+  ArousalDerivatives derivatives(const Eigen::Vector3d& head, const Eigen::Vector3d& position,
+                                 const Eigen::Vector3d& velocity) const;
 
  private:
+  // A polynomial in z as coefficients over the monomials of a lower-degree basis.
+  struct Table {
+    model::PolynomialBasis basis;
+    Eigen::MatrixXd coefficients;  // rows: derivative components, columns: basis terms
+  };
+  Eigen::VectorXd evaluate(const Table& table, const double* z) const;
+
   model::ArousalModel model_;
   model::PolynomialBasis basis_;
+  Table gradient_table_;  // 8 rows: dF/dz_a
+  Table hessian_table_;   // 64 rows: d2F/dz_a dz_b, row 8 a + b
 };
 
 }  // namespace saferoute::plan

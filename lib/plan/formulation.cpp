@@ -8,15 +8,366 @@
 namespace saferoute::plan {
 namespace {
 
-using Emit = std::function<void(int, int, double)>;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-// The control points of the piece [a, b] of the curve, as a matrix applied to P.
+// The control points of the piece [a, b] of a curve of `degree`, as a matrix applied to P.
 Eigen::MatrixXd piece_matrix(int degree, double a, double b) {
   Eigen::MatrixXd m = Eigen::MatrixXd::Identity(degree + 1, degree + 1);
   if (a > 0.0) m = bernstein::split_matrices(degree, a).right;
   if (b < 1.0) m = bernstein::split_matrices(degree, (b - a) / (1.0 - a)).left * m;
   return m;
 }
+
+int column(int control_point, int axis, int dimension) {
+  return control_point * dimension + axis;
+}
+
+// The first and second derivatives of a function phi(p, v) at the nodes of a rule, with
+// p = B P and v = D P / t_f (B, D: M x (N + 1)), mapped to the physical unknowns (P, t_f).
+// g: M x 2d (d phi / dp, d phi / dv per node, already weighted); h: the M weighted
+// 2d x 2d Hessians. With dv/dt_f = -v / t_f:
+//   d/dP_k      = B_k g_p + D_k g_v / t_f          d/dt_f = -sum g_v . v / t_f
+//   d2/dP_k dP_l = B_k B_l H_pp + (B_k D_l H_pv + D_k B_l H_vp) / t_f + D_k D_l H_vv / t_f^2
+//   d2/dP_k dt_f = -B_k H_pv v / t_f - D_k (g_v + H_vv v) / t_f^2
+//   d2/dt_f^2    = sum (v' H_vv v + 2 g_v . v) / t_f^2
+struct NodeMaps {
+  const Eigen::MatrixXd& values;       // B
+  const Eigen::MatrixXd& derivatives;  // D (d/ds)
+};
+
+void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velocities,
+                    const Eigen::MatrixXd& g, const std::vector<Eigen::MatrixXd>& h,
+                    Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian) {
+  const int d = static_cast<int>(velocities.cols());
+  const Eigen::Index points = maps.values.cols(), tf_col = points * d;
+  const Eigen::MatrixXd& b = maps.values;
+  const Eigen::MatrixXd& dd = maps.derivatives;
+  if (gradient != nullptr) {
+    const Eigen::MatrixXd by_point = b.transpose() * g.leftCols(d) +
+                                     dd.transpose() * g.rightCols(d) / tf;  // (N + 1) x d
+    for (Eigen::Index k = 0; k < points; ++k)
+      for (int a = 0; a < d; ++a) (*gradient)(k * d + a) += by_point(k, a);
+    (*gradient)(tf_col) -= (g.rightCols(d).array() * velocities.array()).sum() / tf;
+  }
+  if (hessian == nullptr) return;
+  const Eigen::Index m = b.rows();
+  Eigen::MatrixXd r1(m, d), r2(m, d);  // rows: (H_pv v)', (g_v + H_vv v)'
+  double tt = 0.0;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const Eigen::VectorXd v = velocities.row(j).transpose();
+    const Eigen::MatrixXd& hj = h[static_cast<std::size_t>(j)];
+    const Eigen::VectorXd hvv_v = hj.bottomRightCorner(d, d) * v;
+    r1.row(j) = (hj.topRightCorner(d, d) * v).transpose();
+    r2.row(j) = g.row(j).tail(d) + hvv_v.transpose();
+    tt += v.dot(hvv_v) + 2.0 * g.row(j).tail(d).dot(v.transpose());
+  }
+  const Eigen::MatrixXd pt = -(b.transpose() * r1) / tf - (dd.transpose() * r2) / (tf * tf);
+  Eigen::VectorXd w(m);
+  for (int a = 0; a < d; ++a) {
+    for (int c = 0; c < d; ++c) {
+      const auto entry = [&](int row, int col) {
+        for (Eigen::Index j = 0; j < m; ++j) w(j) = h[static_cast<std::size_t>(j)](row, col);
+        return w.asDiagonal();
+      };
+      Eigen::MatrixXd block = b.transpose() * (entry(a, c) * b);
+      block += b.transpose() * (entry(a, d + c) * dd) / tf;
+      block += dd.transpose() * (entry(d + a, c) * b) / tf;
+      block += dd.transpose() * (entry(d + a, d + c) * dd) / (tf * tf);
+      (*hessian)(Eigen::seqN(a, points, d), Eigen::seqN(c, points, d)) += block;
+    }
+    hessian->col(tf_col)(Eigen::seqN(a, points, d)) += pt.col(a);
+    hessian->row(tf_col)(Eigen::seqN(a, points, d)) += pt.col(a).transpose();
+  }
+  (*hessian)(tf_col, tf_col) += tt / (tf * tf);
+}
+
+// The robot's state at the nodes: positions B P and velocities D P / t_f (M x d).
+struct NodeStates {
+  Eigen::MatrixXd positions, velocities;
+};
+NodeStates node_states(const NodeMaps& maps, const Point& point) {
+  return {maps.values * point.control_points,
+          maps.derivatives * point.control_points / point.duration_s};
+}
+
+// The planning-space part (position and velocity axes) of the model's 6-d derivatives.
+Eigen::VectorXd planar(const StateVector& g, int d) {
+  Eigen::VectorXd out(2 * d);
+  out << g.head(d), g.segment(3, d);
+  return out;
+}
+Eigen::MatrixXd planar(const StateMatrix& h, int d) {
+  Eigen::MatrixXd out(2 * d, 2 * d);
+  out << h.topLeftCorner(d, d), h.block(0, 3, d, d), h.block(3, 0, d, d), h.block(3, 3, d, d);
+  return out;
+}
+
+class BoundaryVelocityBlock : public ConstraintBlock {
+ public:
+  explicit BoundaryVelocityBlock(const Problem& p)
+      : ConstraintBlock("boundary velocity", Eigen::VectorXd::Zero(2 * p.dimension),
+                        Eigen::VectorXd::Zero(2 * p.dimension)),
+        problem_(p) {}
+
+  // N (P_1 - P_0) - v_0 t_f and N (P_N - P_{N-1}) - v_f t_f, per axis (m).
+  void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
+    const bernstein::Points& p = x.control_points;
+    const int n = problem_.degree, d = problem_.dimension;
+    for (int a = 0; a < d; ++a) {
+      out(a) = n * (p(1, a) - p(0, a)) - problem_.start.velocity(a) * x.duration_s;
+      out(d + a) = n * (p(n, a) - p(n - 1, a)) - problem_.goal.velocity(a) * x.duration_s;
+    }
+  }
+  void jacobian(const Point&, const JacobianSink& sink) const override {
+    const int n = problem_.degree, d = problem_.dimension, tf = (n + 1) * d;
+    for (int a = 0; a < d; ++a) {
+      sink(a, column(0, a, d), -n);
+      sink(a, column(1, a, d), n);
+      sink(a, tf, -problem_.start.velocity(a));
+      sink(d + a, column(n - 1, a, d), -n);
+      sink(d + a, column(n, a, d), n);
+      sink(d + a, tf, -problem_.goal.velocity(a));
+    }
+  }
+  void add_hessian(const Point&, const Eigen::Ref<const Eigen::VectorXd>&,
+                   Eigen::MatrixXd&) const override {}  // linear
+
+ private:
+  const Problem& problem_;
+};
+
+// |A_r P|^2 / (limit T^order)^2 - (t_f / T)^(2 order) <= 0 for each row A_r of the map from
+// the control points to the control points of the order-th derivative curve's pieces
+// (times t_f^order).
+class DerivativeHullBlock : public ConstraintBlock {
+ public:
+  static std::unique_ptr<DerivativeHullBlock> make(const std::string& name, const Problem& p,
+                                                   int order, double limit, int pieces,
+                                                   double reference_time, double margin) {
+    const int n = p.degree, degree = n - order;
+    Eigen::MatrixXd to_derivative = Eigen::MatrixXd::Identity(n + 1, n + 1);
+    for (int k = 0; k < order; ++k)
+      to_derivative = bernstein::derivative_matrix(n - k) * to_derivative;
+    std::vector<Eigen::RowVectorXd> rows;
+    for (int s = 0; s < pieces; ++s) {
+      const Eigen::MatrixXd piece =
+          piece_matrix(degree, static_cast<double>(s) / pieces, static_cast<double>(s + 1) / pieces) *
+          to_derivative;
+      // A piece's first control point is the previous piece's last: imposed once.
+      for (int r = s == 0 ? 0 : 1; r <= degree; ++r) rows.push_back(piece.row(r));
+    }
+    // The velocity's first and last control points are the boundary velocities, fixed by
+    // the boundary block and checked against the limit when the problem is read.
+    if (order == 1) {
+      rows.erase(rows.end() - 1);
+      rows.erase(rows.begin());
+    }
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(rows.size()), n + 1);
+    for (std::size_t r = 0; r < rows.size(); ++r) a.row(static_cast<Eigen::Index>(r)) = rows[r];
+    const double scale = 1.0 / std::pow(limit * std::pow(reference_time, order), 2);
+    return std::unique_ptr<DerivativeHullBlock>(
+        new DerivativeHullBlock(name, std::move(a), order, scale, reference_time, p.dimension, margin));
+  }
+
+  void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
+    const Eigen::MatrixXd image = map_ * x.control_points;
+    out = image.rowwise().squaredNorm() * scale_ -
+          Eigen::VectorXd::Constant(rows(), std::pow(x.duration_s / big_t_, 2 * order_));
+  }
+  void jacobian(const Point& x, const JacobianSink& sink) const override {
+    const Eigen::MatrixXd image = map_ * x.control_points;
+    const int power = 2 * order_, tf = static_cast<int>(map_.cols()) * dimension_;
+    const double d_tf = -power * std::pow(x.duration_s, power - 1) / std::pow(big_t_, power);
+    for (int r = 0; r < rows(); ++r) {
+      for (Eigen::Index k = 0; k < map_.cols(); ++k) {
+        if (map_(r, k) == 0.0) continue;  // structural: the map does not depend on x
+        for (int a = 0; a < dimension_; ++a)
+          sink(r, column(static_cast<int>(k), a, dimension_), 2.0 * scale_ * image(r, a) * map_(r, k));
+      }
+      sink(r, tf, d_tf);
+    }
+  }
+  void add_hessian(const Point& x, const Eigen::Ref<const Eigen::VectorXd>& weights,
+                   Eigen::MatrixXd& hessian) const override {
+    const Eigen::MatrixXd quadratic =
+        2.0 * scale_ * map_.transpose() * weights.asDiagonal() * map_;
+    const Eigen::Index points = map_.cols();
+    for (int a = 0; a < dimension_; ++a)
+      hessian(Eigen::seqN(a, points, dimension_), Eigen::seqN(a, points, dimension_)) += quadratic;
+    const int power = 2 * order_;
+    hessian(points * dimension_, points * dimension_) -=
+        weights.sum() * power * (power - 1) * std::pow(x.duration_s, power - 2) /
+        std::pow(big_t_, power);
+  }
+
+ private:
+  DerivativeHullBlock(const std::string& name, Eigen::MatrixXd map, int order, double scale,
+                      double big_t, int dimension, double margin)
+      : ConstraintBlock(name, Eigen::VectorXd::Constant(map.rows(), -kInfinity),
+                        Eigen::VectorXd::Constant(map.rows(), -margin)),
+        map_(std::move(map)),
+        order_(order),
+        scale_(scale),
+        big_t_(big_t),
+        dimension_(dimension) {}
+
+  Eigen::MatrixXd map_;  // rows A_r over the N + 1 control points
+  int order_;
+  double scale_, big_t_;
+  int dimension_;
+};
+
+// Coefficient i of |Q(s) - q|^2 + offset on each piece Q = S P is offset + sum over the
+// constrained axes of e' W_i e with e = Q_axis - q_axis and W_i(a, b) = C(N,a) C(N,b) /
+// C(2N,a+b) where a + b = i; scaled by 1 / r^2, it must be >= 1.
+class ClearanceBlock : public ConstraintBlock {
+ public:
+  ClearanceBlock(const KeepOut& k, const Problem& p, double margin)
+      : ConstraintBlock("clearance " + k.name,
+                        Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), margin),
+                        Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), kInfinity)),
+        keep_out_(k),
+        degree_(p.degree),
+        dimension_(p.dimension),
+        scale_(1.0 / (k.radius_m * k.radius_m)) {
+    const int n = degree_, s = p.clearance_pieces;
+    for (int i = 0; i < s; ++i)
+      pieces_.push_back(piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
+    weights_.resize(n + 1, n + 1);
+    for (int a = 0; a <= n; ++a)
+      for (int b = 0; b <= n; ++b)
+        weights_(a, b) = bernstein::binomial(n, a) * bernstein::binomial(n, b) /
+                         bernstein::binomial(2 * n, a + b);
+  }
+
+  void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
+    const int n = degree_;
+    int row = 0;
+    for (const Eigen::MatrixXd& piece : pieces_) {
+      const Eigen::MatrixXd e = offsets(piece, x);
+      for (int i = 0; i <= 2 * n; ++i, ++row) {
+        double coefficient = keep_out_.offset_m2;
+        for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
+          coefficient += weights_(a, i - a) * e.row(a).dot(e.row(i - a));
+        out(row) = coefficient * scale_ - 1.0;
+      }
+    }
+  }
+  // d coefficient_i / dQ_a = 2 W(a, i - a) e_{i-a}; by P: S' times that.
+  void jacobian(const Point& x, const JacobianSink& sink) const override {
+    const int n = degree_;
+    int row = 0;
+    for (const Eigen::MatrixXd& piece : pieces_) {
+      const Eigen::MatrixXd e = offsets(piece, x);
+      for (int i = 0; i <= 2 * n; ++i, ++row) {
+        Eigen::MatrixXd d_q = Eigen::MatrixXd::Zero(n + 1, e.cols());
+        for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
+          d_q.row(a) = 2.0 * weights_(a, i - a) * e.row(i - a);
+        const Eigen::MatrixXd d_p = piece.transpose() * d_q;
+        for (int k = 0; k <= n; ++k)
+          for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax)
+            sink(row, column(k, keep_out_.axes[ax], dimension_),
+                 d_p(k, static_cast<Eigen::Index>(ax)) * scale_);
+      }
+    }
+  }
+  // sum_i w_i 2 S' W_i S / r^2 on each constrained axis, with (sum_i w_i W_i)(a, b) =
+  // w_{a+b} W(a, b).
+  void add_hessian(const Point&, const Eigen::Ref<const Eigen::VectorXd>& weights,
+                   Eigen::MatrixXd& hessian) const override {
+    const int n = degree_;
+    Eigen::MatrixXd quadratic = Eigen::MatrixXd::Zero(n + 1, n + 1);
+    for (std::size_t s = 0; s < pieces_.size(); ++s) {
+      Eigen::MatrixXd weighted(n + 1, n + 1);
+      for (int a = 0; a <= n; ++a)
+        for (int b = 0; b <= n; ++b)
+          weighted(a, b) = weights(static_cast<Eigen::Index>(s) * (2 * n + 1) + a + b) * weights_(a, b);
+      quadratic += pieces_[s].transpose() * weighted * pieces_[s];
+    }
+    quadratic *= 2.0 * scale_;
+    for (int axis : keep_out_.axes)
+      hessian(Eigen::seqN(axis, n + 1, dimension_), Eigen::seqN(axis, n + 1, dimension_)) += quadratic;
+  }
+
+ private:
+  Eigen::MatrixXd offsets(const Eigen::MatrixXd& piece, const Point& x) const {
+    Eigen::MatrixXd e(degree_ + 1, static_cast<Eigen::Index>(keep_out_.axes.size()));
+    for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
+      e.col(static_cast<Eigen::Index>(ax)) =
+          piece * x.control_points.col(keep_out_.axes[ax]) -
+          Eigen::VectorXd::Constant(degree_ + 1, keep_out_.center(static_cast<Eigen::Index>(ax)));
+    }
+    return e;
+  }
+
+  KeepOut keep_out_;
+  int degree_, dimension_;
+  double scale_;
+  std::vector<Eigen::MatrixXd> pieces_;
+  Eigen::MatrixXd weights_;  // W(a, b)
+};
+
+// f_beta(x(t_j)) - A <= 0 at each cap node t_j, for one human.
+class ArousalCapBlock : public ConstraintBlock {
+ public:
+  ArousalCapBlock(const Human& human, int number, const Problem& p, const ArousalField& field,
+                  const std::vector<double>& nodes, double margin)
+      : ConstraintBlock("arousal cap human " + std::to_string(number),
+                        Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -kInfinity),
+                        Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -margin)),
+        human_(human),
+        problem_(p),
+        field_(field) {
+    const Eigen::Map<const Eigen::VectorXd> s(nodes.data(), static_cast<Eigen::Index>(nodes.size()));
+    values_ = bernstein::value_matrix(p.degree, s);
+    derivatives_ = bernstein::value_matrix(p.degree - 1, s) * bernstein::derivative_matrix(p.degree);
+  }
+
+  void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
+    const NodeStates states = node_states({values_, derivatives_}, x);
+    for (Eigen::Index j = 0; j < out.size(); ++j)
+      out(j) = at(states, j).value - *problem_.max_arousal;
+  }
+  void jacobian(const Point& x, const JacobianSink& sink) const override {
+    const NodeStates states = node_states({values_, derivatives_}, x);
+    const int d = problem_.dimension, points = problem_.degree + 1;
+    for (Eigen::Index j = 0; j < values_.rows(); ++j) {
+      const Eigen::VectorXd g = planar(at(states, j).gradient, d);
+      for (int k = 0; k < points; ++k)
+        for (int a = 0; a < d; ++a)
+          sink(static_cast<int>(j), column(k, a, d),
+               values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
+      sink(static_cast<int>(j), points * d,
+           -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s);
+    }
+  }
+  void add_hessian(const Point& x, const Eigen::Ref<const Eigen::VectorXd>& weights,
+                   Eigen::MatrixXd& hessian) const override {
+    const NodeStates states = node_states({values_, derivatives_}, x);
+    const int d = problem_.dimension;
+    Eigen::MatrixXd g(values_.rows(), 2 * d);
+    std::vector<Eigen::MatrixXd> h;
+    for (Eigen::Index j = 0; j < values_.rows(); ++j) {
+      const ArousalDerivatives f = at(states, j);
+      g.row(j) = weights(j) * planar(f.gradient, d).transpose();
+      h.push_back(weights(j) * planar(f.hessian, d));
+    }
+    add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, nullptr,
+                   &hessian);
+  }
+
+ private:
+  ArousalDerivatives at(const NodeStates& states, Eigen::Index j) const {
+    return field_.derivatives(human_.head_m,
+                              to_world(problem_, states.positions.row(j).transpose(), false),
+                              to_world(problem_, states.velocities.row(j).transpose(), true));
+  }
+
+  Human human_;
+  const Problem& problem_;
+  const ArousalField& field_;
+  Eigen::MatrixXd values_, derivatives_;
+};
 
 }  // namespace
 
@@ -29,8 +380,10 @@ double straight_line_time(const Problem& p, double length_m) {
   return 2.0 * std::sqrt(length_m / a);
 }
 
-Formulation::Formulation(const Problem& problem, const model::ArousalModel* model)
+Formulation::Formulation(const Problem& problem, const model::ArousalModel* model,
+                         Discretisation discretisation)
     : problem_(problem),
+      discretisation_(std::move(discretisation)),
       degree_(problem.degree),
       dimension_(problem.dimension),
       variables_((problem.degree - 1) * problem.dimension + 1),
@@ -40,43 +393,76 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
       origin_((problem.start.position + problem.goal.position) / 2.0) {
   if (model != nullptr) {
     arousal_.emplace(*model);
-  } else if (problem.needs_model()) {
-    io::fail_usage("the problem has humans and a penalty gamma > 0: it needs a model");
+  } else if (problem.needs_model() || problem.max_arousal) {
+    io::fail_usage("the problem has humans and a penalty gamma > 0 or a cap: it needs a model");
   }
-  for (const KeepOut& k : keep_outs(problem)) {
-    if (k.radius_m * k.radius_m > k.offset_m2) keep_outs_.push_back(k);
+  Discretisation& d = discretisation_;
+  if (d.penalty_rule.nodes.size() == 0) d.penalty_rule = composite_lgl({0.0, 1.0}, problem.nodes());
+  if (d.cap_nodes.empty()) {
+    const Eigen::VectorXd& s = d.penalty_rule.nodes;
+    d.cap_nodes.assign(s.data(), s.data() + s.size());
+  }
+  if (d.derivative_pieces <= 0) {
+    d.derivative_pieces = problem.derivative_pieces > 0 ? problem.derivative_pieces
+                                                        : default_derivative_pieces(problem.degree);
   }
   const int n = degree_;
-  // The first and last velocity control points are the boundary velocities (checked
-  // against the limit when the problem is read): only the interior ones are constrained.
-  speed_rows_ = problem.max_speed_mps ? n - 2 : 0;
-  acceleration_rows_ = problem.max_acceleration_mps2 ? n - 1 : 0;
-  constraints_ = 2 * dimension_ + speed_rows_ + acceleration_rows_ +
-                 static_cast<int>(keep_outs_.size()) * problem.clearance_pieces * (2 * n + 1);
+  node_values_ = bernstein::value_matrix(n, d.penalty_rule.nodes);
+  node_derivatives_ =
+      bernstein::value_matrix(n - 1, d.penalty_rule.nodes) * bernstein::derivative_matrix(n);
 
-  const bernstein::Quadrature q = bernstein::legendre_gauss_lobatto(problem.nodes());
-  const Eigen::VectorXd nodes01 = (q.nodes.array() + 1.0) / 2.0;
-  weights_ = q.weights / 2.0;
-  node_values_ = bernstein::value_matrix(n, nodes01);
-  node_derivatives_ = bernstein::value_matrix(n - 1, nodes01) * bernstein::derivative_matrix(n);
-  const int s = problem.clearance_pieces;
-  for (int i = 0; i < s; ++i)
-    pieces_.push_back(piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
-  product_weights_.resize(n + 1, n + 1);
-  for (int i = 0; i <= n; ++i) {
-    for (int j = 0; j <= n; ++j) {
-      product_weights_(i, j) =
-          bernstein::binomial(n, i) * bernstein::binomial(n, j) / bernstein::binomial(2 * n, i + j);
+  blocks_.push_back(std::make_unique<BoundaryVelocityBlock>(problem_));
+  if (problem.max_speed_mps) {
+    blocks_.push_back(DerivativeHullBlock::make("speed", problem_, 1, *problem.max_speed_mps,
+                                                d.derivative_pieces, reference_time_, d.margin));
+  }
+  if (problem.max_acceleration_mps2) {
+    blocks_.push_back(DerivativeHullBlock::make("acceleration", problem_, 2,
+                                                *problem.max_acceleration_mps2,
+                                                d.derivative_pieces, reference_time_, d.margin));
+  }
+  for (const KeepOut& k : keep_outs(problem)) {
+    // Only zones that can constrain: a human below the plane by more than the clearance
+    // cannot be reached.
+    if (k.radius_m * k.radius_m > k.offset_m2)
+      blocks_.push_back(std::make_unique<ClearanceBlock>(k, problem_, d.margin));
+  }
+  if (problem.max_arousal) {
+    for (std::size_t h = 0; h < problem.humans.size(); ++h) {
+      blocks_.push_back(std::make_unique<ArousalCapBlock>(problem.humans[h], static_cast<int>(h) + 1,
+                                                          problem_, *arousal_, d.cap_nodes, d.margin));
     }
   }
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(variables_);
-  x(duration_index()) = 1.0;
-  const Emit record = [this](int row, int column, double) { structure_.push_back({row, column}); };
-  evaluate_constraints(x, nullptr, &record);
+  for (const auto& block : blocks_) {
+    block_offsets_.push_back(constraints_);
+    constraints_ += block->rows();
+  }
+  const Trajectory t = unpack(Eigen::VectorXd::Ones(variables_));
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    const int offset = block_offsets_[b];
+    blocks_[b]->jacobian({t.control_points, t.duration_s}, [&](int row, int col, double) {
+      const int variable = index(col / dimension_, col % dimension_);
+      if (col == (n + 1) * dimension_) {
+        structure_.push_back({offset + row, duration_index()});
+      } else if (variable >= 0) {
+        structure_.push_back({offset + row, variable});
+      }
+    });
+  }
 }
 
+Formulation::~Formulation() = default;
+
+std::string Formulation::row_name(int row) const {
+  for (std::size_t b = blocks_.size(); b-- > 0;) {
+    if (row >= block_offsets_[b]) return blocks_[b]->name() + " " + std::to_string(row - block_offsets_[b]);
+  }
+  return "row " + std::to_string(row);
+}
+
+// The variable of control point k's axis, or -1 for the fixed start and goal.
 int Formulation::index(int k, int axis) const {
-  return (k - 1) * dimension_ + axis;
+  return k > 0 && k < degree_ ? (k - 1) * dimension_ + axis : -1;
 }
 
 Eigen::VectorXd Formulation::pack(const Trajectory& t) const {
@@ -113,173 +499,162 @@ void Formulation::variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper
 }
 
 void Formulation::constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
-  const double inf = std::numeric_limits<double>::infinity();
-  lower = Eigen::VectorXd::Constant(constraints_, -inf);
-  upper = Eigen::VectorXd::Constant(constraints_, -kConstraintMargin);
-  lower.head(2 * dimension_).setZero();  // boundary velocities: equalities
-  upper.head(2 * dimension_).setZero();
-  const int clearance = 2 * dimension_ + speed_rows_ + acceleration_rows_;
-  lower.tail(constraints_ - clearance).setConstant(kConstraintMargin);  // clearance: >= 0
-  upper.tail(constraints_ - clearance).setConstant(inf);
+  lower.resize(constraints_);
+  upper.resize(constraints_);
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    lower.segment(block_offsets_[b], blocks_[b]->rows()) = blocks_[b]->lower();
+    upper.segment(block_offsets_[b], blocks_[b]->rows()) = blocks_[b]->upper();
+  }
+}
+
+Eigen::VectorXd Formulation::scaled_gradient(const Eigen::VectorXd& physical) const {
+  Eigen::VectorXd g(variables_);
+  for (int k = 1; k < degree_; ++k)
+    for (int a = 0; a < dimension_; ++a)
+      g(index(k, a)) = physical(column(k, a, dimension_)) * length_scale_;
+  g(duration_index()) = physical(physical.size() - 1) * reference_time_;
+  return g;
+}
+
+Eigen::MatrixXd Formulation::scaled_hessian(const Eigen::MatrixXd& physical) const {
+  // Variable i is physical unknown dimension + i (the interior control points follow P_0),
+  // scaled by L; t_f is the last of both, scaled by T.
+  const int interior = variables_ - 1;
+  Eigen::MatrixXd h(variables_, variables_);
+  const Eigen::Index tf = physical.rows() - 1;
+  h.topLeftCorner(interior, interior) =
+      physical.block(dimension_, dimension_, interior, interior) * (length_scale_ * length_scale_);
+  h.col(interior).head(interior) =
+      physical.col(tf).segment(dimension_, interior) * (length_scale_ * reference_time_);
+  h.row(interior).head(interior) = h.col(interior).head(interior).transpose();
+  h(interior, interior) = physical(tf, tf) * reference_time_ * reference_time_;
+  return h;
+}
+
+// sum = sum_j w_j sum_h max(0, f_h(x_j) - b_a)^2, and its physical derivatives.
+void Formulation::add_penalty_derivatives(const Trajectory& t, double& sum,
+                                          Eigen::VectorXd* gradient,
+                                          Eigen::MatrixXd* hessian) const {
+  const int d = dimension_;
+  const NodeMaps maps{node_values_, node_derivatives_};
+  const NodeStates states = node_states(maps, {t.control_points, t.duration_s});
+  const Eigen::Index m = node_values_.rows();
+  const Eigen::VectorXd& w = discretisation_.penalty_rule.weights;
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m, 2 * d);
+  std::vector<Eigen::MatrixXd> h(static_cast<std::size_t>(m), Eigen::MatrixXd::Zero(2 * d, 2 * d));
+  for (const Human& human : problem_.humans) {
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const ArousalDerivatives f =
+          arousal_->derivatives(human.head_m, to_world(problem_, states.positions.row(j).transpose(), false),
+                                to_world(problem_, states.velocities.row(j).transpose(), true));
+      const double excess = f.value - problem_.threshold;
+      if (excess <= 0.0) continue;
+      sum += w(j) * excess * excess;
+      // phi = e^2: grad 2 e grad f, Hessian 2 (grad f grad f' + e Hess f).
+      const Eigen::VectorXd gf = planar(f.gradient, d);
+      g.row(j) += 2.0 * w(j) * excess * gf.transpose();
+      if (hessian != nullptr)
+        h[static_cast<std::size_t>(j)] +=
+            2.0 * w(j) * (gf * gf.transpose() + excess * planar(f.hessian, d));
+    }
+  }
+  add_chain_rule(maps, t.duration_s, states.velocities, g, h, gradient, hessian);
 }
 
 Cost Formulation::cost(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) const {
   const Trajectory t = unpack(x);
-  const double tf = t.duration_s;
+  const double tf = t.duration_s, gamma = problem_.gamma;
+  const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
   Cost c{tf, tf, 0.0};
-  Eigen::MatrixXd d_points = Eigen::MatrixXd::Zero(degree_ + 1, dimension_);
-  double d_duration = 1.0;
-  if (arousal_ && problem_.gamma > 0.0) {
-    const Eigen::MatrixXd positions = node_values_ * t.control_points;
-    const Eigen::MatrixXd velocities = node_derivatives_ * t.control_points / tf;
-    // G_p, G_v: d(sum_j w_j e_j^2)/d(position_j), d(velocity_j), one row per node.
-    Eigen::MatrixXd g_position = Eigen::MatrixXd::Zero(positions.rows(), dimension_);
-    Eigen::MatrixXd g_velocity = g_position;
+  // penalty = gamma t_f S: d = gamma S e_tf + gamma t_f dS.
+  Eigen::VectorXd physical = Eigen::VectorXd::Zero(unknowns);
+  if (arousal_ && gamma > 0.0) {
     double sum = 0.0;
-    for (const Human& h : problem_.humans) {
-      for (Eigen::Index j = 0; j < positions.rows(); ++j) {
-        const ArousalGradient f =
-            arousal_->gradient(h.head_m, to_world(problem_, positions.row(j).transpose(), false),
-                               to_world(problem_, velocities.row(j).transpose(), true));
-        const double excess = f.value - problem_.threshold;
-        if (excess <= 0.0) continue;
-        sum += weights_(j) * excess * excess;
-        g_position.row(j) += 2.0 * weights_(j) * excess * f.d_position.head(dimension_).transpose();
-        g_velocity.row(j) += 2.0 * weights_(j) * excess * f.d_velocity.head(dimension_).transpose();
-      }
-    }
-    const double gamma = problem_.gamma;
+    add_penalty_derivatives(t, sum, gradient != nullptr ? &physical : nullptr, nullptr);
+    physical *= gamma * tf;
+    physical(unknowns - 1) += gamma * sum;
     c.penalty = gamma * tf * sum;
     c.total += c.penalty;
-    // penalty = gamma tf sum(w e^2), velocities = D P / tf.
-    d_points =
-        gamma * tf *
-        (node_values_.transpose() * g_position + node_derivatives_.transpose() * g_velocity / tf);
-    d_duration += gamma * sum - gamma * (g_velocity.array() * velocities.array()).sum();
   }
-  if (gradient != nullptr) {
-    gradient->resize(variables_);
-    for (int k = 1; k < degree_; ++k)
-      for (int a = 0; a < dimension_; ++a)
-        (*gradient)(index(k, a)) = d_points(k, a) * length_scale_;
-    (*gradient)(duration_index()) = d_duration * reference_time_;
-  }
+  physical(unknowns - 1) += 1.0;
+  if (gradient != nullptr) *gradient = scaled_gradient(physical);
   return c;
 }
 
-double Formulation::penalty_integral(const Trajectory& t, int nodes) const {
-  if (!arousal_) return 0.0;
-  const bernstein::Quadrature q = bernstein::legendre_gauss_lobatto(nodes);
-  double sum = 0.0;
-  for (Eigen::Index j = 0; j < q.nodes.size(); ++j) {
-    const State s = state_at(t, (q.nodes(j) + 1.0) / 2.0 * t.duration_s);
-    for (const Human& h : problem_.humans) {
-      const double excess = arousal_->value(h.head_m, to_world(problem_, s.position, false),
-                                            to_world(problem_, s.velocity, true)) -
-                            problem_.threshold;
-      if (excess > 0.0) sum += q.weights(j) / 2.0 * excess * excess;
-    }
+Eigen::MatrixXd Formulation::cost_hessian(const Eigen::VectorXd& x) const {
+  const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
+  Eigen::MatrixXd physical = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  if (arousal_ && problem_.gamma > 0.0) {
+    const Trajectory t = unpack(x);
+    const double gamma = problem_.gamma, tf = t.duration_s;
+    double sum = 0.0;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(unknowns);
+    add_penalty_derivatives(t, sum, &g, &physical);
+    // d2 (gamma t_f S) = gamma (e_tf dS' + dS e_tf') + gamma t_f d2S.
+    physical *= gamma * tf;
+    physical.col(unknowns - 1) += gamma * g;
+    physical.row(unknowns - 1) += gamma * g.transpose();
   }
+  return scaled_hessian(physical);
+}
+
+double Formulation::penalty_integrand(const Trajectory& t, double s) const {
+  const State state = state_at(t, s * t.duration_s);
+  double sum = 0.0;
+  for (const Human& h : problem_.humans) {
+    const double excess = arousal_->value(h.head_m, to_world(problem_, state.position, false),
+                                          to_world(problem_, state.velocity, true)) -
+                          problem_.threshold;
+    if (excess > 0.0) sum += excess * excess;
+  }
+  return sum;
+}
+
+double Formulation::penalty_integral(const Trajectory& t, const Rule& rule) const {
+  if (!arousal_) return 0.0;
+  double sum = 0.0;
+  for (Eigen::Index j = 0; j < rule.nodes.size(); ++j)
+    sum += rule.weights(j) * penalty_integrand(t, rule.nodes(j));
   return t.duration_s * sum;
 }
 
 Eigen::VectorXd Formulation::constraint_values(const Eigen::VectorXd& x) const {
+  const Trajectory t = unpack(x);
   Eigen::VectorXd values(constraints_);
-  evaluate_constraints(x, &values, nullptr);
+  for (std::size_t b = 0; b < blocks_.size(); ++b)
+    blocks_[b]->values({t.control_points, t.duration_s},
+                       values.segment(block_offsets_[b], blocks_[b]->rows()));
   return values;
 }
 
 Eigen::VectorXd Formulation::jacobian_values(const Eigen::VectorXd& x) const {
+  const Trajectory t = unpack(x);
   Eigen::VectorXd values(static_cast<Eigen::Index>(structure_.size()));
   Eigen::Index next = 0;
-  const Emit store = [&](int, int, double v) { values(next++) = v; };
-  evaluate_constraints(x, nullptr, &store);
+  const int tf_column = (degree_ + 1) * dimension_;
+  for (const auto& block : blocks_) {
+    block->jacobian({t.control_points, t.duration_s}, [&](int, int col, double v) {
+      if (col == tf_column) {
+        values(next++) = v * reference_time_;
+      } else if (index(col / dimension_, col % dimension_) >= 0) {
+        values(next++) = v * length_scale_;
+      }
+    });
+  }
   return values;
 }
 
-// One code path computes the values and the Jacobian entries (row, column, value), so the
-// declared structure, the values and the derivatives cannot disagree. Entries are emitted
-// for every structural nonzero, whatever its value at x.
-void Formulation::evaluate_constraints(const Eigen::VectorXd& x, Eigen::VectorXd* values,
-                                       const Emit* entry) const {
+Eigen::MatrixXd Formulation::lagrangian_hessian(const Eigen::VectorXd& x, double sigma,
+                                                const Eigen::VectorXd& lambda) const {
   const Trajectory t = unpack(x);
-  const bernstein::Points& p = t.control_points;
-  const double tf = t.duration_s, big_t = reference_time_;
-  const int n = degree_, tf_column = duration_index();
-  int row = 0;
-  const auto value = [&](double v) {
-    if (values != nullptr) (*values)(row) = v;
-  };
-  const auto emit = [&](int k, int axis, double v) {  // d row / d P_k[axis], interior only
-    if (entry != nullptr && k > 0 && k < n) (*entry)(row, index(k, axis), v * length_scale_);
-  };
-  const auto emit_duration = [&](double v) {
-    if (entry != nullptr) (*entry)(row, tf_column, v * big_t);
-  };
-
-  // Boundary velocities: N (P_1 - P_0) - v_0 t_f = 0 and N (P_N - P_{N-1}) - v_f t_f = 0.
-  for (int end = 0; end < 2; ++end) {
-    const Eigen::VectorXd& v = end == 0 ? problem_.start.velocity : problem_.goal.velocity;
-    for (int a = 0; a < dimension_; ++a, ++row) {
-      const double sign = end == 0 ? 1.0 : -1.0;
-      const int k = end == 0 ? 1 : n - 1;
-      value(n * (end == 0 ? p(1, a) - p(0, a) : p(n, a) - p(n - 1, a)) - v(a) * tf);
-      emit(k, a, sign * n);
-      emit_duration(-v(a));
-    }
-  }
-  if (problem_.max_speed_mps) {
-    const double scale = 1.0 / std::pow(*problem_.max_speed_mps * big_t, 2);
-    for (int k = 1; k + 1 < n; ++k, ++row) {
-      const Eigen::RowVectorXd delta = n * (p.row(k + 1) - p.row(k));
-      value(delta.squaredNorm() * scale - std::pow(tf / big_t, 2));
-      for (int a = 0; a < dimension_; ++a) {
-        emit(k, a, -2.0 * n * delta(a) * scale);
-        emit(k + 1, a, 2.0 * n * delta(a) * scale);
-      }
-      emit_duration(-2.0 * tf / (big_t * big_t));
-    }
-  }
-  if (problem_.max_acceleration_mps2) {
-    const double c = static_cast<double>(n) * (n - 1);
-    const double scale = 1.0 / std::pow(*problem_.max_acceleration_mps2 * big_t * big_t, 2);
-    const double stencil[3] = {1.0, -2.0, 1.0};
-    for (int k = 0; k + 1 < n; ++k, ++row) {
-      const Eigen::RowVectorXd second = c * (p.row(k + 2) - 2.0 * p.row(k + 1) + p.row(k));
-      value(second.squaredNorm() * scale - std::pow(tf / big_t, 4));
-      for (int i = 0; i < 3; ++i)
-        for (int a = 0; a < dimension_; ++a)
-          emit(k + i, a, 2.0 * c * stencil[i] * second(a) * scale);
-      emit_duration(-4.0 * std::pow(tf, 3) / std::pow(big_t, 4));
-    }
-  }
-  // Clearance: coefficient i of |Q(s) - q|^2 + offset, with Q = pieces_[s] P, is
-  // sum_axes sum_{a+b=i} W_ab (Q_a - q)(Q_b - q); d/dQ_a = 2 W_a,i-a (Q_{i-a} - q).
-  for (const KeepOut& k : keep_outs_) {
-    const double scale = 1.0 / (k.radius_m * k.radius_m);
-    for (const Eigen::MatrixXd& piece : pieces_) {
-      Eigen::MatrixXd e(n + 1, static_cast<Eigen::Index>(k.axes.size()));
-      for (std::size_t ax = 0; ax < k.axes.size(); ++ax) {
-        e.col(static_cast<Eigen::Index>(ax)) =
-            piece * p.col(k.axes[ax]) -
-            Eigen::VectorXd::Constant(n + 1, k.center(static_cast<Eigen::Index>(ax)));
-      }
-      for (int i = 0; i <= 2 * n; ++i, ++row) {
-        double coefficient = k.offset_m2;
-        Eigen::MatrixXd d_q = Eigen::MatrixXd::Zero(n + 1, e.cols());
-        for (int a = std::max(0, i - n); a <= std::min(i, n); ++a) {
-          coefficient += product_weights_(a, i - a) * e.row(a).dot(e.row(i - a));
-          d_q.row(a) = 2.0 * product_weights_(a, i - a) * e.row(i - a);
-        }
-        value(coefficient * scale - 1.0);
-        if (entry == nullptr) continue;
-        const Eigen::MatrixXd d_p = piece.transpose() * d_q;  // (N + 1) x axes
-        for (int m = 1; m < n; ++m)
-          for (std::size_t ax = 0; ax < k.axes.size(); ++ax)
-            emit(m, k.axes[ax], d_p(m, static_cast<Eigen::Index>(ax)) * scale);
-      }
-    }
-  }
+  const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
+  Eigen::MatrixXd physical = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  for (std::size_t b = 0; b < blocks_.size(); ++b)
+    blocks_[b]->add_hessian({t.control_points, t.duration_s},
+                            lambda.segment(block_offsets_[b], blocks_[b]->rows()), physical);
+  Eigen::MatrixXd h = scaled_hessian(physical);
+  if (sigma != 0.0) h += sigma * cost_hessian(x);
+  return h;
 }
 
 }  // namespace saferoute::plan

@@ -1,41 +1,42 @@
 // The planning problem as a finite-dimensional nonlinear program, independent of the
-// solver (Ipopt's adapter is in solver.cpp; the unit tests check every derivative here
-// against finite differences).
+// solver (Ipopt's adapter is in solver.cpp; the unit tests check every derivative here,
+// first and second, against finite differences).
 //
-// Variables: the interior control points P_1 .. P_{N-1} (P_0 and P_N are the start and
-// the goal) and t_f, scaled to O(1): (P_k - c) / L with c the middle of start and goal and
-// L their distance (at least 1 m), and t_f / T. The cost and constraints are in physical
-// units; derivatives are with respect to the scaled variables. Cost: J = t_f + gamma * sum over
-// humans of the LGL quadrature of int_0^t_f max(0, f_beta(x(t)) - b_a)^2 dt. Constraints, in this
-// order, all on control points so that by the convex-hull property they hold on the whole
-// continuous curve:
-//   boundary velocities  N (P_1 - P_0) = v_0 t_f and N (P_N - P_{N-1}) = v_f t_f;
-//   speed                |N (P_{k+1} - P_k)|^2 <= (v_max t_f)^2, scaled by 1 / (v_max T)^2,
-//                        for 0 < k < N - 1 (k = 0 and N - 1 are the boundary velocities);
-//   acceleration         |N (N-1) (P_{k+2} - 2 P_{k+1} + P_k)|^2 <= (a_max t_f^2)^2,
-//                        scaled by 1 / (a_max T^2)^2;
-//   clearance            every Bernstein coefficient of |p(t) - q|^2 (+ the height offset),
-//                        on each of `clearance_pieces` equal pieces of the curve, >= r^2,
-//                        scaled by 1 / r^2.
-// T is the reference time of the initial guess; the scaling makes every constraint O(1).
+// Variables: the interior control points P_1 .. P_{N-1} (P_0 and P_N are the start and the
+// goal) and t_f, scaled to O(1): (P_k - c) / L with c the middle of start and goal and L
+// their distance (at least 1 m), and t_f / T, T the straight-line time. The cost and the
+// constraints are written in physical units over all control points and t_f; the
+// formulation maps their derivatives to the scaled variables.
+//
+// Cost: J = t_f + gamma * sum over humans of int_0^t_f max(0, f_beta(x(t)) - b_a)^2 dt, by a
+// composite LGL rule (Discretisation::penalty_rule). Constraints: a list of named blocks,
+// each with its rows, bounds, values, Jacobian and Hessian, all on control points so that
+// by the convex-hull property they hold on the whole continuous curve:
+//   boundary velocity   N (P_1 - P_0) = v_0 t_f and N (P_N - P_{N-1}) = v_f t_f (m);
+//   speed               |V_j|^2 <= v_max^2 for every control point V_j of the velocity
+//                       curve after subdivision into `derivative_pieces` equal pieces
+//                       (written |t_f V_j|^2 / (v_max T)^2 - (t_f / T)^2 <= 0);
+//   acceleration        the same for the acceleration curve, with (t_f / T)^4;
+//   clearance <name>    every Bernstein coefficient of |p(t) - q|^2 (+ the height offset),
+//                       on each of `clearance_pieces` pieces, >= r^2 (scaled by 1 / r^2);
+//   arousal cap <name>  f_beta(x(t_j)) <= A at the cap nodes t_j (with --max-arousal).
+// The region box is a bound on the variables, not a block: Ipopt keeps bounds exactly.
 #pragma once
 
 #include <Eigen/Dense>
 #include <functional>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "model/model.hpp"
 #include "plan/arousal.hpp"
 #include "plan/problem.hpp"
+#include "plan/quadrature.hpp"
 #include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
-
-// Every inequality is imposed with this margin (in its scaled, dimensionless units), so
-// that Ipopt's tolerances (bound relaxation 1e-8, constraint violation 1e-8) can never
-// leave a limit exceeded: the verified figures meet the limits exactly.
-inline constexpr double kConstraintMargin = 1e-7;
 
 struct Cost {
   double total = 0.0;
@@ -47,16 +48,70 @@ struct Cost {
 // (bang-bang or trapezoidal speed profile): the reference time T and the start of t_f.
 double straight_line_time(const Problem& problem, double length_m);
 
+// What the solver may refine between solves of the same problem.
+struct Discretisation {
+  Rule penalty_rule;               // empty: LGL with problem.nodes() nodes
+  std::vector<double> cap_nodes;   // s in [0, 1]; empty: the penalty rule's nodes
+  int derivative_pieces = 0;       // 0: problem.derivative_pieces
+  // Every inequality is imposed with this margin in its scaled, dimensionless units, so
+  // that Ipopt's tolerances (bound relaxation and constraint violation 1e-8) never leave
+  // a limit exceeded: the verified figures meet the limits exactly.
+  double margin = 1e-7;
+};
+
+// The physical unknowns: all control points (row-major, (N + 1) x dimension) and t_f last.
+// Blocks write their derivatives in these; the formulation maps them to the variables.
+struct Point {
+  const bernstein::Points& control_points;
+  double duration_s;
+};
+
+// One Jacobian entry: row within the block, physical column, value.
+using JacobianSink = std::function<void(int, int, double)>;
+
+class ConstraintBlock {
+ public:
+  virtual ~ConstraintBlock() = default;
+  const std::string& name() const { return name_; }
+  int rows() const { return static_cast<int>(lower_.size()); }
+  const Eigen::VectorXd& lower() const { return lower_; }
+  const Eigen::VectorXd& upper() const { return upper_; }
+
+  virtual void values(const Point& point, Eigen::Ref<Eigen::VectorXd> out) const = 0;
+  // Emits every structural nonzero, whatever its value, in the same order on every call.
+  virtual void jacobian(const Point& point, const JacobianSink& sink) const = 0;
+  // hessian += sum_i weights(i) * the Hessian of row i (physical unknowns, full matrix).
+  virtual void add_hessian(const Point& point, const Eigen::Ref<const Eigen::VectorXd>& weights,
+                           Eigen::MatrixXd& hessian) const = 0;
+
+ protected:
+  ConstraintBlock(std::string name, Eigen::VectorXd lower, Eigen::VectorXd upper)
+      : name_(std::move(name)), lower_(std::move(lower)), upper_(std::move(upper)) {}
+
+ private:
+  std::string name_;
+  Eigen::VectorXd lower_, upper_;
+};
+
 class Formulation {
  public:
   // `model` may be null when the problem needs none (Problem::needs_model()); given, it
   // also serves the verification's arousal figures when gamma is 0.
-  Formulation(const Problem& problem, const model::ArousalModel* model);
+  Formulation(const Problem& problem, const model::ArousalModel* model,
+              Discretisation discretisation = {});
+  ~Formulation();
+  // The blocks refer to the formulation's own problem and model: it stays where it is built.
+  Formulation(const Formulation&) = delete;
+  Formulation& operator=(const Formulation&) = delete;
 
   int variables() const { return variables_; }
   int constraints() const { return constraints_; }
   double reference_time() const { return reference_time_; }
   const Problem& problem() const { return problem_; }
+  const Discretisation& discretisation() const { return discretisation_; }
+  const std::vector<std::unique_ptr<ConstraintBlock>>& blocks() const { return blocks_; }
+  // "speed 3": the block of a constraint row and the row's index within it (from 0).
+  std::string row_name(int row) const;
 
   Eigen::VectorXd pack(const Trajectory& trajectory) const;
   Trajectory unpack(const Eigen::VectorXd& x) const;
@@ -64,38 +119,45 @@ class Formulation {
   void constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 
   Cost cost(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
+  // The Hessian of the cost in the scaled variables (dense, symmetric).
+  Eigen::MatrixXd cost_hessian(const Eigen::VectorXd& x) const;
   Eigen::VectorXd constraint_values(const Eigen::VectorXd& x) const;
+
   // The Jacobian's nonzeros: a fixed (row, column) structure, and values in its order.
   struct Entry {
     int row, column;
   };
   const std::vector<Entry>& jacobian_structure() const { return structure_; }
   Eigen::VectorXd jacobian_values(const Eigen::VectorXd& x) const;
+  // sigma * the cost's Hessian + sum_i lambda_i * constraint i's Hessian, scaled variables.
+  Eigen::MatrixXd lagrangian_hessian(const Eigen::VectorXd& x, double sigma,
+                                     const Eigen::VectorXd& lambda) const;
 
-  // The penalty integral (without gamma) by an M-node LGL quadrature on any trajectory:
-  // verification uses it with more nodes than the optimiser.
-  double penalty_integral(const Trajectory& trajectory, int nodes) const;
+  // The penalty integral (without gamma) by the rule on any trajectory.
+  double penalty_integral(const Trajectory& trajectory, const Rule& rule) const;
+  // The integrand max(0, f - b_a)^2 summed over humans at normalised time s.
+  double penalty_integrand(const Trajectory& trajectory, double s) const;
   const std::optional<ArousalField>& arousal() const { return arousal_; }
 
  private:
   int index(int control_point, int axis) const;
   int duration_index() const { return variables_ - 1; }
-  void evaluate_constraints(const Eigen::VectorXd& x, Eigen::VectorXd* values,
-                            const std::function<void(int, int, double)>* entry) const;
+  Eigen::VectorXd scaled_gradient(const Eigen::VectorXd& physical) const;
+  Eigen::MatrixXd scaled_hessian(const Eigen::MatrixXd& physical) const;
+  void add_penalty_derivatives(const Trajectory& t, double& sum, Eigen::VectorXd* gradient,
+                               Eigen::MatrixXd* hessian) const;
 
   Problem problem_;
+  Discretisation discretisation_;
   std::optional<ArousalField> arousal_;
-  std::vector<KeepOut> keep_outs_;  // only those that can constrain (radius > height offset)
   int degree_, dimension_, variables_, constraints_ = 0;
-  int speed_rows_ = 0, acceleration_rows_ = 0;
-  double reference_time_;                // T (s)
-  double length_scale_;                  // L (m)
-  Eigen::VectorXd origin_;               // c (m)
-  Eigen::VectorXd weights_;              // LGL weights on [0, 1]
-  Eigen::MatrixXd node_values_;          // M x (N + 1): p at the nodes
-  Eigen::MatrixXd node_derivatives_;     // M x (N + 1): dp/ds at the nodes
-  std::vector<Eigen::MatrixXd> pieces_;  // control points of each piece = pieces_[s] * P
-  Eigen::MatrixXd product_weights_;      // C(N,i) C(N,j) / C(2N,i+j)
+  double reference_time_;  // T (s)
+  double length_scale_;    // L (m)
+  Eigen::VectorXd origin_;  // c (m)
+  Eigen::MatrixXd node_values_;       // M x (N + 1): p at the penalty rule's nodes
+  Eigen::MatrixXd node_derivatives_;  // M x (N + 1): dp/ds there
+  std::vector<std::unique_ptr<ConstraintBlock>> blocks_;
+  std::vector<int> block_offsets_;
   std::vector<Entry> structure_;
 };
 

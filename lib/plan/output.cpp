@@ -16,8 +16,9 @@ io::Json optional_number(const std::optional<double>& v) {
 
 io::Json attempt_json(const Attempt& a) {
   return {{"start", a.start},
-          {"status", a.status},
-          {"solved", a.solved},
+          {"status", termination_name(a.termination)},
+          {"message", a.message},
+          {"usable", a.usable()},
           {"iterations", a.iterations},
           {"solve_time_s", a.solve_time_s},
           {"cost", a.cost.total}};
@@ -40,15 +41,35 @@ io::Json verification_json(const Problem& p, const Verification& v) {
           {"max_acceleration_mps2", measured(v.max_acceleration_mps2)},
           {"humans", humans},
           {"obstacles", obstacles},
-          {"fine_penalty", optional_number(v.fine_penalty)},
+          {"dense_penalty", optional_number(v.dense_penalty)},
           {"limits_hold", v.limits_hold},
           {"violations", v.violations}};
 }
 
+io::Json penalty_json(const Summary& r) {
+  const Rule& rule = r.formulation->discretisation().penalty_rule;
+  io::Json passes = io::Json::array();
+  for (const Refinement& p : r.refinements) {
+    passes.push_back({{"panels", p.panels},
+                      {"nodes", p.nodes},
+                      {"cap_nodes", p.cap_nodes},
+                      {"quadrature_penalty", p.quadrature_penalty},
+                      {"dense_penalty", p.dense_penalty},
+                      {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
+                      {"iterations", p.iterations}});
+  }
+  return {{"rule", "composite Legendre-Gauss-Lobatto"},
+          {"panels", rule.panels()},
+          {"nodes_per_panel", rule.nodes_per_panel},
+          {"nodes", rule.nodes.size()},
+          {"agrees", r.penalty_agrees},
+          {"refinements", passes}};
+}
+
 }  // namespace
 
-io::Json path_to_json(const Formulation& f, const SolveOptions& options, const PlanResult& r,
-                      const Verification& v) {
+io::Json path_to_json(const SolveOptions& options, const Summary& r, const Verification& v) {
+  const Formulation& f = *r.formulation;
   const Problem& p = f.problem();
   const Trajectory& t = r.best.trajectory;
   io::Json points = io::Json::array();
@@ -56,6 +77,8 @@ io::Json path_to_json(const Formulation& f, const SolveOptions& options, const P
     const Eigen::RowVectorXd row = t.control_points.row(k);  // a copy: rows are strided
     points.push_back(std::vector<double>(row.data(), row.data() + row.size()));
   }
+  const bool exact_hessian =
+      options.hessian == Hessian::exact && options.derivatives == Derivatives::exact;
   io::Json doc = {
       {"format", kPathFormat},
       {"format_version", 1},
@@ -64,19 +87,24 @@ io::Json path_to_json(const Formulation& f, const SolveOptions& options, const P
       {"degree", p.degree},
       {"quadrature_nodes", p.nodes()},
       {"clearance_pieces", p.clearance_pieces},
+      {"derivative_pieces", f.discretisation().derivative_pieces},
       {"control_points_m", points},
       {"duration_s", t.duration_s},
       {"cost",
        {{"total", r.best.cost.total},
         {"time_s", r.best.cost.time_s},
         {"penalty", r.best.cost.penalty}}},
+      {"penalty", penalty_json(r)},
       {"limits",
        {{"max_speed_mps", optional_number(p.max_speed_mps)},
-        {"max_acceleration_mps2", optional_number(p.max_acceleration_mps2)}}},
+        {"max_acceleration_mps2", optional_number(p.max_acceleration_mps2)},
+        {"max_arousal", optional_number(p.max_arousal)}}},
       {"solver",
        {{"name", "Ipopt"},
         {"derivatives", options.derivatives == Derivatives::exact ? "exact" : "finite-differences"},
-        {"status", r.best.status},
+        {"hessian", exact_hessian ? "exact" : "limited-memory"},
+        {"status", termination_name(r.termination)},
+        {"message", r.message},
         {"iterations", r.best.iterations},
         {"solve_time_s", r.solve_time_s},
         {"start", r.best.start},

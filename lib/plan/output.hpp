@@ -11,8 +11,8 @@
 
 namespace saferoute::plan {
 
-io::Json path_to_json(const Formulation& formulation, const SolveOptions& options,
-                      const PlanResult& result, const Verification& verification);
+io::Json path_to_json(const SolveOptions& options, const Summary& result,
+                      const Verification& verification);
 
 // `count` >= 2 rows at uniform times over [0, t_f]: t_s, position (x_m, y_m, z_m), velocity,
 // acceleration, speed_mps, and per human h: d_h<h>_m and (with a model) arousal_h<h>.

@@ -102,17 +102,20 @@ struct ProblemReader : io::JsonReader {
   }
 
   void read_penalty(const Json& object, Problem& p) const {
-    only_members(object, {"gamma", "threshold"}, "/penalty");
+    only_members(object, {"gamma", "threshold", "max_arousal"}, "/penalty");
     if (object.contains("gamma")) {
       p.gamma = number(object["gamma"], "/penalty/gamma");
       if (p.gamma < 0.0) fail("/penalty/gamma", "must not be negative");
     }
     if (object.contains("threshold"))
       p.threshold = number(object["threshold"], "/penalty/threshold");
+    if (object.contains("max_arousal"))
+      p.max_arousal = number(object["max_arousal"], "/penalty/max_arousal");
   }
 
   void read_polynomial(const Json& object, Problem& p) const {
-    only_members(object, {"degree", "quadrature_nodes", "clearance_pieces"}, "/polynomial");
+    only_members(object, {"degree", "quadrature_nodes", "clearance_pieces", "derivative_pieces"},
+                 "/polynomial");
     // Degree 3 is the least with the four boundary conditions on separate control points.
     if (object.contains("degree"))
       p.degree = integer(object["degree"], "/polynomial/degree", 3, 60);
@@ -122,6 +125,9 @@ struct ProblemReader : io::JsonReader {
     if (object.contains("clearance_pieces"))
       p.clearance_pieces =
           integer(object["clearance_pieces"], "/polynomial/clearance_pieces", 1, 64);
+    if (object.contains("derivative_pieces"))
+      p.derivative_pieces =
+          integer(object["derivative_pieces"], "/polynomial/derivative_pieces", 1, 64);
   }
 };
 
@@ -185,6 +191,10 @@ Region default_region(const Problem& p) {
   r.max.array() += margin;
   if (p.dimension == 3) r.min(2) = std::max(r.min(2), 0.0);
   return r;
+}
+
+int default_derivative_pieces(int) {
+  return 1;
 }
 
 int default_quadrature_nodes(int degree) {

@@ -58,14 +58,19 @@ struct Problem {
   Region region;             // default_region() unless the document gives one
   double gamma = 0.0;        // penalty coefficient (s per squared unit of arousal, per s)
   double threshold = 0.0;    // b_a: arousal below it costs nothing
+  // A hard cap on predicted arousal (f_beta <= A along the whole flight), for users who
+  // need a limit rather than a penalty; with the penalty or alone.
+  std::optional<double> max_arousal;
   int degree = 10;           // N, of the Bernstein polynomial
   int quadrature_nodes = 0;  // M LGL nodes; 0: default_quadrature_nodes(degree)
   int clearance_pieces = 2;  // the curve is split into this many equal pieces in time for
                              // the clearance constraints (tighter hulls)
+  int derivative_pieces = 0;  // the same for the speed and acceleration limits; 0:
+                              // default_derivative_pieces(degree)
   std::optional<InitialGuess> initial_guess;
 
   int nodes() const;
-  bool needs_model() const { return gamma > 0.0 && !humans.empty(); }
+  bool needs_model() const { return !humans.empty() && (gamma > 0.0 || max_arousal); }
 };
 
 // The bounding box of the start, the goal, the humans' heads and the obstacles, grown on
@@ -77,6 +82,10 @@ Region default_region(const Problem& problem);
 // penalty errs by 2% at M = 20, 0.6% at 40, < 0.05% from 60; at an optimum, which leans on
 // the gaps between nodes, 0.2% at 64 (tests/unit/test_plan.cpp).
 int default_quadrature_nodes(int degree);
+
+// The pieces the speed and acceleration curves are split into before their control points
+// are bounded (see the README's "Guarantees" for the measurements behind it).
+int default_derivative_pieces(int degree);
 
 // The problem in the planning space's terms: a human's head as a point of it (2-D: its
 // horizontal position) and the squared height difference that the plane adds to every

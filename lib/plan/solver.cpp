@@ -6,9 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
+#include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/log.hpp"
+#include "plan/verify.hpp"
 
 namespace saferoute::plan {
 namespace {
@@ -16,7 +19,7 @@ namespace {
 using Ipopt::Index;
 using Ipopt::Number;
 
-const char* status_name(Ipopt::ApplicationReturnStatus s) {
+const char* ipopt_status_name(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
     case Ipopt::Solve_Succeeded:
       return "Solve_Succeeded";
@@ -65,20 +68,39 @@ double difference_step(double x) {
   return 1.49e-8 * std::max(1.0, std::abs(x));
 }
 
+// Stop a start once it is feasible and clearly worse than the best cost found so far.
+struct Screening {
+  std::optional<double> incumbent;  // the best cost (s) of an earlier start
+  int iterations = 0;
+  double ratio = 0.0, infeasibility = 0.0;
+};
+
 // The formulation as Ipopt's TNLP. Ipopt's arrays are wrapped, not copied, where Eigen can.
 class PlanningNlp : public Ipopt::TNLP {
  public:
-  PlanningNlp(const Formulation& f, const Eigen::VectorXd& start, Derivatives derivatives)
-      : f_(f), start_(start), derivatives_(derivatives), solution_(start) {}
+  PlanningNlp(const Formulation& f, const Eigen::VectorXd& start, const SolveOptions& options,
+              Screening screening)
+      : f_(f),
+        start_(start),
+        derivatives_(options.derivatives),
+        exact_hessian_(uses_exact_hessian(options)),
+        screening_(screening),
+        solution_(start) {}
 
+  static bool uses_exact_hessian(const SolveOptions& o) {
+    return o.hessian == Hessian::exact && o.derivatives == Derivatives::exact;
+  }
   const Eigen::VectorXd& solution() const { return solution_; }
+  bool abandoned() const { return abandoned_; }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_hess,
                     IndexStyleEnum& style) override {
     n = f_.variables();
     m = f_.constraints();
     nnz_jac = static_cast<Index>(f_.jacobian_structure().size());
-    nnz_hess = 0;  // limited-memory quasi-Newton: no Hessian is evaluated
+    // The cost couples every control point through the penalty and the subdivided hulls
+    // couple every control point of a curve: the lower triangle is dense.
+    nnz_hess = exact_hessian_ ? n * (n + 1) / 2 : 0;
     style = C_STYLE;
     return true;
   }
@@ -146,6 +168,39 @@ class PlanningNlp : public Ipopt::TNLP {
     return v.allFinite();
   }
 
+  // The structure (row >= column) and the values come from the same loop.
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index m, const Number* lambda,
+              bool, Index, Index* rows, Index* cols, Number* values) override {
+    Eigen::MatrixXd h;
+    if (values != nullptr) {
+      h = f_.lagrangian_hessian(vector(x, n), obj_factor / f_.reference_time(),
+                                Eigen::Map<const Eigen::VectorXd>(lambda, m));
+      if (!h.allFinite()) return false;
+    }
+    Index e = 0;
+    for (Index i = 0; i < n; ++i) {
+      for (Index j = 0; j <= i; ++j, ++e) {
+        if (values == nullptr) {
+          rows[e] = i;
+          cols[e] = j;
+        } else {
+          values[e] = h(i, j);
+        }
+      }
+    }
+    return true;
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iteration, Number objective,
+                             Number infeasibility, Number, Number, Number, Number, Number,
+                             Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    if (mode != Ipopt::RegularMode || !screening_.incumbent) return true;
+    if (iteration < screening_.iterations || infeasibility > screening_.infeasibility) return true;
+    abandoned_ = objective * f_.reference_time() > screening_.ratio * *screening_.incumbent;
+    return !abandoned_;
+  }
+
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
                          const Number*, Index, const Number*, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -182,6 +237,9 @@ class PlanningNlp : public Ipopt::TNLP {
   const Formulation& f_;
   Eigen::VectorXd start_;
   Derivatives derivatives_;
+  bool exact_hessian_;
+  Screening screening_;
+  bool abandoned_ = false;
   Eigen::VectorXd solution_;
 };
 
@@ -206,14 +264,15 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   if (options.verbose) app->Jnlst()->AddFileJournal("stderr", "stderr", Ipopt::J_ITERSUMMARY);
   set_option(*app, "sb", "yes");
   set_option(*app, "print_level", options.verbose ? 5 : 0);
-  set_option(*app, "hessian_approximation", "limited-memory");
+  const bool exact = PlanningNlp::uses_exact_hessian(options);
+  set_option(*app, "hessian_approximation", exact ? "exact" : "limited-memory");
   set_option(*app, "linear_solver", "mumps");
   set_option(*app, "mu_strategy", "adaptive");
   set_option(*app, "tol", options.tolerance);
   set_option(*app, "constr_viol_tol", options.tolerance);
   set_option(*app, "max_iter", options.max_iterations);
-  // The problems have tens of variables: 20 pairs make the limited-memory matrix nearly
-  // a full BFGS approximation (Ipopt's default of 6 needs far more iterations here).
+  // With the limited-memory Hessian: 20 pairs make it nearly a full BFGS approximation for
+  // these tens of variables (Ipopt's default of 6 needs far more iterations here).
   set_option(*app, "limited_memory_max_history", 20);
   // Approximate minimum degree: it eliminates the constraint rows first, so the dense
   // clearance rows cost little fill-in (METIS or the automatic choice: twice the time).
@@ -224,6 +283,16 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   return app;
 }
 
+// A re-solve after refinement starts at the last solution, which is feasible and nearly
+// optimal: a small fixed barrier parameter and push keep Ipopt from walking away from it
+// first (the adaptive strategy ignores mu_init: measured 50 iterations against 9).
+void set_warm_start(Ipopt::IpoptApplication& app) {
+  set_option(app, "mu_strategy", "monotone");
+  set_option(app, "mu_init", 1e-6);
+  set_option(app, "bound_push", 1e-6);
+  set_option(app, "bound_frac", 1e-6);
+}
+
 // Whether x meets every constraint to `tolerance` in the formulation's scaled units.
 bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
   Eigen::VectorXd lower, upper;
@@ -232,27 +301,274 @@ bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) 
   return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
 }
 
-Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Trajectory& guess,
-                    int start, const SolveOptions& options) {
-  Ipopt::SmartPtr<PlanningNlp> nlp = new PlanningNlp(f, f.pack(guess), options.derivatives);
+Termination termination_of(Ipopt::ApplicationReturnStatus status, bool meets_constraints) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+      return meets_constraints ? Termination::converged : Termination::infeasible;
+    case Ipopt::Solved_To_Acceptable_Level:
+      return meets_constraints ? Termination::converged_acceptable : Termination::infeasible;
+    case Ipopt::Infeasible_Problem_Detected:
+      return Termination::infeasible;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return Termination::iteration_limit;
+    case Ipopt::User_Requested_Stop:
+      return Termination::abandoned;
+    default:
+      return Termination::failed;
+  }
+}
+
+Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Eigen::VectorXd& x0,
+                    int start, const SolveOptions& options, const Screening& screening) {
+  Ipopt::SmartPtr<PlanningNlp> nlp = new PlanningNlp(f, x0, options, screening);
   const auto began = std::chrono::steady_clock::now();
   const Ipopt::ApplicationReturnStatus status = app.OptimizeTNLP(nlp);
   Attempt a;
   a.start = start;
   a.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
-  a.status = status_name(status);
   if (Ipopt::IsValid(app.Statistics())) a.iterations = app.Statistics()->IterationCount();
   a.trajectory = f.unpack(nlp->solution());
   a.cost = f.cost(nlp->solution());
-  const bool converged =
-      status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
-  a.solved = converged && feasible(f, nlp->solution(), 1e-6);
+  const bool meets = feasible(f, nlp->solution(), options.feasibility_tolerance);
+  a.termination = termination_of(status, meets);
+  a.message = std::string(termination_name(a.termination)) + " (Ipopt " + ipopt_status_name(status);
+  if ((status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level) && !meets)
+    a.message += ", constraints not met";
+  if (nlp->abandoned()) a.message += ", above " + io::format_general(options.screening_ratio, 3) +
+                                     " times the best cost after " +
+                                     std::to_string(options.screening_iterations) + " iterations";
+  a.message += ")";
   return a;
+}
+
+// The largest local maxima of f_beta along the path (per human), located by golden-section
+// search between the samples around each sampled maximum above `floor`.
+struct Peak {
+  double s, value;
+};
+std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, double floor) {
+  const Problem& p = f.problem();
+  std::vector<Peak> peaks;
+  const int count = kVerificationSamples;
+  for (const Human& h : p.humans) {
+    const auto at = [&](double s) {
+      const State state = state_at(t, s * t.duration_s);
+      return f.arousal()->value(h.head_m, to_world(p, state.position, false),
+                                to_world(p, state.velocity, true));
+    };
+    std::vector<double> values(static_cast<std::size_t>(count));
+    for (int i = 0; i < count; ++i) values[static_cast<std::size_t>(i)] = at(static_cast<double>(i) / (count - 1));
+    for (int i = 0; i < count; ++i) {
+      const double v = values[static_cast<std::size_t>(i)];
+      const bool left = i == 0 || v >= values[static_cast<std::size_t>(i) - 1];
+      const bool right = i == count - 1 || v >= values[static_cast<std::size_t>(i) + 1];
+      if (!left || !right || v <= floor) continue;
+      double a = std::max(0.0, (i - 1.0) / (count - 1)), b = std::min(1.0, (i + 1.0) / (count - 1));
+      const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;
+      double c = b - ratio * (b - a), d = a + ratio * (b - a), fc = at(c), fd = at(d);
+      for (int k = 0; k < 40; ++k) {
+        if (fc > fd) {
+          b = d, d = c, fd = fc, c = b - ratio * (b - a), fc = at(c);
+        } else {
+          a = c, c = d, fc = fd, d = a + ratio * (b - a), fd = at(d);
+        }
+      }
+      const Peak candidates[3] = {{static_cast<double>(i) / (count - 1), v}, {c, fc}, {d, fd}};
+      peaks.push_back(*std::max_element(candidates, candidates + 3,
+                                        [](const Peak& x, const Peak& y) { return x.value < y.value; }));
+    }
+  }
+  return peaks;
+}
+
+// Where the penalty's integrand switches on or off: the roots of max_h f_h(s) - b_a,
+// bracketed on the verification's samples and bisected to 1e-12. LGL on panels that end at
+// these kinks integrates a smooth function on each, instead of one with a kink inside.
+std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
+  const Problem& p = f.problem();
+  const auto excess = [&](double s) {
+    const State state = state_at(t, s * t.duration_s);
+    double most = -INFINITY;
+    for (const Human& h : p.humans) {
+      most = std::max(most, f.arousal()->value(h.head_m, to_world(p, state.position, false),
+                                               to_world(p, state.velocity, true)) -
+                                p.threshold);
+    }
+    return most;
+  };
+  std::vector<double> kinks;
+  const int count = kVerificationSamples;
+  double previous = excess(0.0);
+  for (int i = 1; i < count; ++i) {
+    double a = static_cast<double>(i - 1) / (count - 1), b = static_cast<double>(i) / (count - 1);
+    const double current = excess(b);
+    if ((previous > 0.0) != (current > 0.0)) {
+      const bool rising = current > 0.0;
+      while (b - a > 1e-12) {
+        const double middle = (a + b) / 2.0;
+        ((excess(middle) > 0.0) == rising ? b : a) = middle;
+      }
+      kinks.push_back((a + b) / 2.0);
+    }
+    previous = current;
+  }
+  return kinks;
+}
+
+bool needs_refinement_check(const Formulation& f) {
+  const Problem& p = f.problem();
+  return f.arousal() && !p.humans.empty() && (p.gamma > 0.0 || p.max_arousal);
+}
+
+Refinement measure(const Formulation& f, const Attempt& a) {
+  const Discretisation& d = f.discretisation();
+  Refinement r;
+  r.panels = d.penalty_rule.panels();
+  r.nodes = static_cast<int>(d.penalty_rule.nodes.size());
+  r.cap_nodes = f.problem().max_arousal ? static_cast<int>(d.cap_nodes.size()) : 0;
+  r.derivative_pieces = d.derivative_pieces;
+  r.iterations = a.iterations;
+  r.quadrature_penalty = a.cost.penalty;
+  if (f.problem().gamma > 0.0) {
+    const Trajectory& t = a.trajectory;
+    const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
+    r.dense_penalty =
+        f.problem().gamma * t.duration_s * gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
+  }
+  if (f.problem().max_arousal) {
+    r.max_arousal = -INFINITY;
+    for (const Peak& p : arousal_peaks(f, a.trajectory, -INFINITY))
+      r.max_arousal = std::max(r.max_arousal, p.value);
+  }
+  return r;
+}
+
+bool agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
+  const bool penalty = std::abs(r.quadrature_penalty - r.dense_penalty) <=
+                       std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+  return penalty && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
+}
+
+// Splits the panels that carry the disagreement (each keeps the rule's nodes per panel)
+// and adds a cap node at every local maximum of f_beta above the cap.
+Discretisation refined(const Formulation& f, const Attempt& a, const Refinement& r,
+                       const SolveOptions& o) {
+  const Problem& p = f.problem();
+  Discretisation d = f.discretisation();
+  const std::vector<double>& breaks = d.penalty_rule.breaks;
+  const double allowed =
+      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+  if (p.gamma > 0.0 && std::abs(r.quadrature_penalty - r.dense_penalty) > allowed) {
+    // Panels end where the integrand switches on or off; the earlier ends stay, so a bump
+    // that moves back is still resolved. A pass that finds no new kink halves every panel.
+    std::vector<double> next = breaks;
+    for (double kink : penalty_kinks(f, a.trajectory)) {
+      const bool known = std::any_of(next.begin(), next.end(),
+                                     [&](double b) { return std::abs(b - kink) < 1e-9; });
+      if (!known) next.push_back(kink);
+    }
+    if (next.size() == breaks.size()) {
+      for (std::size_t i = 0; i + 1 < breaks.size(); ++i) next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
+    }
+    std::sort(next.begin(), next.end());
+    d.penalty_rule = composite_lgl(next, d.penalty_rule.nodes_per_panel);
+  }
+  // The cap nodes: the (new) rule's nodes and every peak added so far.
+  std::vector<double> added(d.cap_nodes.begin() + f.discretisation().penalty_rule.nodes.size(),
+                            d.cap_nodes.end());
+  if (p.max_arousal) {
+    for (const Peak& peak : arousal_peaks(f, a.trajectory, *p.max_arousal)) added.push_back(peak.s);
+  }
+  d.cap_nodes.assign(d.penalty_rule.nodes.data(),
+                     d.penalty_rule.nodes.data() + d.penalty_rule.nodes.size());
+  d.cap_nodes.insert(d.cap_nodes.end(), added.begin(), added.end());
+  return d;
+}
+
+void check_cap_at_endpoints(const Formulation& f) {
+  const Problem& p = f.problem();
+  if (!p.max_arousal) return;
+  for (std::size_t h = 0; h < p.humans.size(); ++h) {
+    for (const auto& [name, e] : {std::pair{"start", &p.start}, std::pair{"goal", &p.goal}}) {
+      const double a = f.arousal()->value(p.humans[h].head_m, to_world(p, e->position, false),
+                                          to_world(p, e->velocity, true));
+      if (a > *p.max_arousal) {
+        io::fail_data("the arousal cap " + io::format_general(*p.max_arousal, 6) +
+                      " is below the predicted arousal of human " + std::to_string(h + 1) +
+                      " at the " + name + " (" + io::format_general(a, 6) + "): no path can meet it");
+      }
+    }
+  }
+}
+
+void log_attempt(const Attempt& a) {
+  io::info("start " + std::to_string(a.start) + ": " + a.message + ", " +
+           std::to_string(a.iterations) + " iterations, cost " + io::format_general(a.cost.total, 8));
+}
+
+// The least duration at which the curve's interior velocity control points and its
+// acceleration control points meet the limits (the curve's shape kept).
+double hull_time(const Problem& p, const Trajectory& t) {
+  const int n = t.degree();
+  double needed = 0.0;
+  const Eigen::MatrixXd velocity = bernstein::derivative_matrix(n) * t.control_points;  // * t_f
+  if (p.max_speed_mps) {
+    for (int k = 1; k + 1 < n; ++k)
+      needed = std::max(needed, velocity.row(k).norm() / *p.max_speed_mps);
+  }
+  if (p.max_acceleration_mps2) {
+    const Eigen::MatrixXd acceleration = bernstein::derivative_matrix(n - 1) * velocity;
+    for (Eigen::Index k = 0; k < acceleration.rows(); ++k)
+      needed = std::max(needed, std::sqrt(acceleration.row(k).norm() / *p.max_acceleration_mps2));
+  }
+  return needed;
 }
 
 }  // namespace
 
-std::vector<Trajectory> initial_guesses(const Problem& p, int count) {
+const char* termination_name(Termination t) {
+  switch (t) {
+    case Termination::converged:
+      return "converged";
+    case Termination::converged_acceptable:
+      return "converged_acceptable";
+    case Termination::kept_initial_guess:
+      return "kept_initial_guess";
+    case Termination::infeasible:
+      return "infeasible";
+    case Termination::iteration_limit:
+      return "iteration_limit";
+    case Termination::abandoned:
+      return "abandoned";
+    case Termination::failed:
+      return "failed";
+  }
+  return "failed";
+}
+
+bool Attempt::usable() const {
+  return termination == Termination::converged ||
+         termination == Termination::converged_acceptable ||
+         termination == Termination::kept_initial_guess;
+}
+
+bool Summary::usable() const {
+  return best.usable();
+}
+
+std::string Summary::brief_report() const {
+  int iterations = 0;
+  for (const Attempt& a : attempts) iterations += a.iterations;
+  std::string line = std::string(termination_name(termination)) + ": t_f " +
+                     io::format_general(best.cost.time_s, 6) + " s, penalty " +
+                     io::format_general(best.cost.penalty, 4);
+  if (!refinements.empty() && formulation->problem().gamma > 0.0)
+    line += " (dense rule " + io::format_general(refinements.back().dense_penalty, 4) + ")";
+  return line + ", " + std::to_string(attempts.size()) + " solves, " + std::to_string(iterations) +
+         " iterations, " + io::format_general(solve_time_s * 1e3, 3) + " ms";
+}
+
+std::vector<Trajectory> initial_guesses(const Problem& p, int count, const SolveOptions& options) {
   std::vector<Trajectory> guesses;
   if (p.initial_guess) {
     const InitialGuess g = elevated(*p.initial_guess, p.degree);
@@ -270,7 +586,8 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count) {
     side(0) = 1.0;
   }
   for (int g = 0; static_cast<int>(guesses.size()) < count; ++g) {
-    const double bow = (g % 2 == 1 ? 1.0 : -1.0) * ((g + 1) / 2) * 0.25 * std::max(length, 1.0);
+    const double bow =
+        (g % 2 == 1 ? 1.0 : -1.0) * ((g + 1) / 2) * options.bow_fraction * std::max(length, 1.0);
     Trajectory t{bernstein::Points(n + 1, p.dimension), 0.0};
     for (int k = 0; k <= n; ++k) {
       const double s = static_cast<double>(k) / n;
@@ -280,35 +597,108 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count) {
     double polygon = 0.0;
     for (int k = 0; k < n; ++k)
       polygon += (t.control_points.row(k + 1) - t.control_points.row(k)).norm();
-    t.duration_s = 1.2 * straight_line_time(p, polygon);
-    t.control_points.row(1) = (p.start.position + p.start.velocity * t.duration_s / n).transpose();
-    t.control_points.row(n - 1) =
-        (p.goal.position - p.goal.velocity * t.duration_s / n).transpose();
+    t.duration_s = options.guess_time_factor * straight_line_time(p, polygon);
+    // Slow the guess down until its own speed and acceleration hulls hold with the same
+    // slack: an interior point method started far outside them spends its first
+    // iterations, and with the exact Hessian much regularisation, on getting back.
+    for (int pass = 0; pass < 4; ++pass) {
+      t.control_points.row(1) = (p.start.position + p.start.velocity * t.duration_s / n).transpose();
+      t.control_points.row(n - 1) =
+          (p.goal.position - p.goal.velocity * t.duration_s / n).transpose();
+      t.duration_s = std::max(t.duration_s, options.guess_time_factor * hull_time(p, t));
+    }
     guesses.push_back(t);
   }
   return guesses;
 }
 
-PlanResult solve(const Formulation& f, const SolveOptions& options) {
-  PlanResult result;
-  // One application for all starts: setting it up costs about as much as a small solve.
+Summary solve(const Problem& problem, const model::ArousalModel* model,
+              const SolveOptions& options) {
+  Discretisation first;
+  first.margin = options.constraint_margin;
+  auto f = std::make_shared<const Formulation>(problem, model, first);
+  check_cap_at_endpoints(*f);
+  Summary s;
+  // One application for all solves: setting it up costs about as much as a small solve.
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
-  int start = 0;
-  for (const Trajectory& guess : initial_guesses(f.problem(), std::max(1, options.starts))) {
-    Attempt a = run_attempt(*app, f, guess, start++, options);
-    result.solve_time_s += a.solve_time_s;
-    if (options.verbose) {
-      io::info("start " + std::to_string(a.start) + ": " + a.status + ", " +
-               std::to_string(a.iterations) + " iterations, cost " + std::to_string(a.cost.total));
-    }
-    const bool better = a.solved && (!result.solved || a.cost.total < result.best.cost.total);
-    if (better || (!result.solved && !a.solved)) {
-      result.best = a;
-      result.solved = a.solved;
-    }
-    result.attempts.push_back(std::move(a));
+
+  // The problem's own initial guess, if it already meets every constraint, is a result
+  // that no start may make worse.
+  std::optional<Attempt> kept;
+  const std::vector<Trajectory> guesses = initial_guesses(problem, std::max(1, options.starts), options);
+  if (problem.initial_guess && feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
+    kept = Attempt{-1, Termination::kept_initial_guess, "the feasible initial guess", 0, 0.0,
+                   f->cost(f->pack(guesses.front())), guesses.front()};
   }
-  return result;
+  Screening screening{std::nullopt, options.screening_iterations, options.screening_ratio,
+                      options.screening_infeasibility};
+  if (kept) screening.incumbent = kept->cost.total;
+  bool found = false;
+  // A start that the exact Hessian does not bring to convergence is run again with the
+  // limited-memory one: on acceleration-limited problems the t_f^4 term of the limit makes
+  // the Lagrangian strongly indefinite and Ipopt's regularisation can stall (measured:
+  // rest to rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40).
+  SolveOptions fallback_options = options;
+  fallback_options.hessian = Hessian::limited_memory;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> fallback;
+  for (std::size_t g = 0; g < guesses.size(); ++g) {
+    Attempt a = run_attempt(*app, *f, f->pack(guesses[g]), static_cast<int>(g), options, screening);
+    if (!a.usable() && a.termination != Termination::abandoned &&
+        PlanningNlp::uses_exact_hessian(options)) {
+      if (!Ipopt::IsValid(fallback)) fallback = make_application(fallback_options);
+      Attempt retry = run_attempt(*fallback, *f, f->pack(guesses[g]), static_cast<int>(g),
+                                  fallback_options, screening);
+      retry.iterations += a.iterations;
+      retry.solve_time_s += a.solve_time_s;
+      retry.message += "; with the exact Hessian: " + a.message;
+      a = std::move(retry);
+    }
+    s.solve_time_s += a.solve_time_s;
+    if (options.verbose) log_attempt(a);
+    if (a.usable() && (!found || a.cost.total < s.best.cost.total)) {
+      s.best = a;
+      found = true;
+    } else if (!found) {
+      s.best = a;
+    }
+    if (a.usable())
+      screening.incumbent = std::min(screening.incumbent.value_or(INFINITY), a.cost.total);
+    s.attempts.push_back(std::move(a));
+  }
+  if (kept && (!found || kept->cost.total < s.best.cost.total)) {
+    s.best = *kept;
+    io::warn(std::string(found ? "every start ended worse than" : "no start converged from") +
+             " the feasible initial guess: returning the guess itself");
+  }
+
+  if (s.best.usable() && needs_refinement_check(*f)) {
+    set_warm_start(*app);
+    for (int pass = 0;; ++pass) {
+      Refinement r = measure(*f, s.best);
+      s.refinements.push_back(r);
+      if (agrees(problem, r, options)) break;
+      if (pass == options.max_refinements) {
+        s.penalty_agrees = false;
+        break;
+      }
+      auto next = std::make_shared<const Formulation>(problem, model, refined(*f, s.best, r, options));
+      Attempt a = run_attempt(*app, *next, next->pack(s.best.trajectory), s.best.start, options, {});
+      s.solve_time_s += a.solve_time_s;
+      if (options.verbose) log_attempt(a);
+      const bool usable = a.usable();
+      s.attempts.push_back(a);
+      if (!usable) {
+        s.penalty_agrees = false;
+        break;
+      }
+      s.best = std::move(a);
+      f = next;
+    }
+  }
+  s.termination = s.best.termination;
+  s.message = s.best.message;
+  s.formulation = f;
+  return s;
 }
 
 }  // namespace saferoute::plan

@@ -1,7 +1,10 @@
-// Solving the planning problem with Ipopt 3.11 (interior point; limited-memory Hessian;
-// MUMPS), from one or several initial guesses.
+// Solving the planning problem with Ipopt 3.11 (interior point, exact Hessian of the
+// Lagrangian, MUMPS) from several initial guesses, then refining the discretisation until
+// the cost that is minimised is the cost that is reported: an Options struct in, a Summary
+// out. Ipopt's own status codes stay inside solver.cpp.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,38 +18,108 @@ namespace saferoute::plan {
 enum class Derivatives {
   exact,               // the formulation's own derivatives (the default)
   finite_differences,  // forward differences, as BeBOT's SLSQP does: for comparison only
+                       // (always with the limited-memory Hessian)
+};
+
+enum class Hessian {
+  exact,           // the Lagrangian's exact second derivatives (the default)
+  limited_memory,  // Ipopt's L-BFGS approximation, for comparison
 };
 
 struct SolveOptions {
   int starts = 3;             // initial guesses: the straight line, then detours to alternate sides
-  int max_iterations = 1000;  // per start
-  double tolerance = 1e-8;    // Ipopt's tol and constr_viol_tol
+  int max_iterations = 1000;  // per start and per re-solve
   Derivatives derivatives = Derivatives::exact;
-  bool verbose = false;  // Ipopt's iteration log on stderr
+  Hessian hessian = Hessian::exact;
+  bool verbose = false;  // Ipopt's iteration log and each start's result on stderr
+
+  // Ipopt's tol and constr_viol_tol: well below the constraint margin, so a converged
+  // point meets every limit.
+  double tolerance = 1e-8;
+  // Every inequality's margin (scaled units): larger than Ipopt's bound relaxation and
+  // violation tolerance (1e-8), so that the exact verification never finds a limit
+  // exceeded; small enough to cost nothing measurable (t_f changes by ~1e-7 relative).
+  double constraint_margin = 1e-7;
+  // A converged point is accepted when every scaled constraint holds to this: a point
+  // beyond it is a solver failure, not rounding.
+  double feasibility_tolerance = 1e-6;
+  // Initial guesses: each bowed guess swings out by this fraction of the chord more than
+  // the last (0.25: the detours of an intersection's corners), and its duration is this
+  // factor times the straight-line time along its polygon (1.2: slack so the guess's own
+  // limits are nearly met and the first iterations are not spent on feasibility).
+  double bow_fraction = 0.25;
+  double guess_time_factor = 1.2;
+  // A later start is abandoned once, after `screening_iterations` iterations, it is
+  // nearly feasible (scaled violation below `screening_infeasibility`) with a cost above
+  // `screening_ratio` times the best found: a nearly feasible interior-point iterate's
+  // objective rarely falls by a quarter, and the losing starts of the sample problem end
+  // 38 and 40 times above the winner.
+  int screening_iterations = 10;
+  double screening_ratio = 1.25;
+  double screening_infeasibility = 1e-2;
+  // The penalty the optimiser sees and the dense rule's must agree to this (relative, or
+  // absolute in the penalty's units) or the quadrature is refined and the problem solved
+  // again from the last solution, at most `max_refinements` times.
+  double penalty_agreement = 0.01;
+  double penalty_agreement_absolute = 1e-9;
+  int max_refinements = 8;
 };
 
+enum class Termination {
+  converged,           // Ipopt converged to a point that meets every constraint
+  converged_acceptable,  // Ipopt's acceptable level, every constraint met
+  kept_initial_guess,  // no start did better than the feasible initial guess: it is returned
+  infeasible,          // Ipopt reports local infeasibility, or its point breaks a constraint
+  iteration_limit,     // max_iterations reached
+  abandoned,           // stopped by screening: clearly worse than an earlier start
+  failed,              // any other Ipopt failure (restoration, numerical trouble)
+};
+const char* termination_name(Termination t);
+
 struct Attempt {
-  int start = 0;
-  std::string status;  // Ipopt's return status, e.g. "Solve_Succeeded"
-  bool solved = false;
+  int start = 0;  // -1: the initial guess itself; refinements keep the start they refine
+  Termination termination = Termination::failed;
+  std::string message;  // what happened, in words (includes Ipopt's status)
   int iterations = 0;
   double solve_time_s = 0.0;
   Cost cost;
   Trajectory trajectory;
+  bool usable() const;
 };
 
-struct PlanResult {
-  bool solved = false;  // some attempt converged to a point that meets every constraint
-  Attempt best;         // the solved attempt of least cost, else the last attempt
-  std::vector<Attempt> attempts;
-  double solve_time_s = 0.0;  // all attempts
+// One pass of the refinement: the rule in force, the penalty by it and by the dense rule.
+struct Refinement {
+  int panels = 1, nodes = 0, cap_nodes = 0, derivative_pieces = 1;
+  double quadrature_penalty = 0.0;  // gamma * the integral by the optimiser's rule
+  double dense_penalty = 0.0;       // gamma * the integral by adaptive Gauss-Kronrod
+  double max_arousal = 0.0;         // the largest local maximum of f_beta (with a cap)
+  int iterations = 0;               // of the solve that produced this pass's path
+};
+
+struct Summary {
+  Termination termination = Termination::failed;
+  std::string message;
+  Attempt best;                     // the usable attempt of least cost, else the last one
+  std::vector<Attempt> attempts;    // every start, then every re-solve of the refinement
+  std::vector<Refinement> refinements;
+  bool penalty_agrees = true;       // the last pass's penalties agree (and the cap holds)
+  double solve_time_s = 0.0;        // all of Ipopt's solves
+  // The formulation of the final discretisation, for verification and output.
+  std::shared_ptr<const Formulation> formulation;
+
+  bool usable() const;
+  std::string brief_report() const;  // one line: status, t_f, penalty, iterations, time
 };
 
 // The initial guesses: the problem's own (if any) first, then the straight line from start
 // to goal, then curves bowed to alternating sides by growing amounts. Each has the
 // boundary velocities and t_f from straight_line_time scaled by the curve's length.
-std::vector<Trajectory> initial_guesses(const Problem& problem, int count);
+std::vector<Trajectory> initial_guesses(const Problem& problem, int count,
+                                        const SolveOptions& options = {});
 
-PlanResult solve(const Formulation& formulation, const SolveOptions& options);
+// Solves from the initial guesses, keeps the best, refines the discretisation until the
+// reported penalty is the dense rule's (and the arousal cap holds between nodes).
+Summary solve(const Problem& problem, const model::ArousalModel* model,
+              const SolveOptions& options);
 
 }  // namespace saferoute::plan

@@ -61,7 +61,11 @@ Verification verify(const Formulation& f, const Trajectory& t) {
         bernstein::minimum(squared_distance_polynomial(zones[z], t.control_points)).value;
     v.keep_outs[z].distance_m.exact = std::sqrt(std::max(0.0, d2));
   }
-  if (f.arousal()) v.fine_penalty = p.gamma * f.penalty_integral(t, 4 * p.nodes() + 1);
+  if (f.arousal() && p.gamma > 0.0) {
+    const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
+    v.dense_penalty =
+        p.gamma * t.duration_s * gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
+  }
 
   const double slack = 1.0 + kRelativeTolerance;
   if (p.max_speed_mps)
@@ -73,6 +77,11 @@ Verification verify(const Formulation& f, const Trajectory& t) {
   for (const KeepOutCheck& k : v.keep_outs) {
     check(v, k.distance_m.exact * slack >= k.radius_m,
           "closer to " + k.name + " than " + io::format_general(k.radius_m, 4) + " m");
+    if (p.max_arousal && k.max_arousal) {
+      check(v, *k.max_arousal <= *p.max_arousal,
+            "predicted arousal of " + k.name + " above the cap " +
+                io::format_general(*p.max_arousal, 6) + ": " + io::format_general(*k.max_arousal, 6));
+    }
   }
   v.limits_hold = v.violations.empty();
   return v;

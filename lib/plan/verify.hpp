@@ -8,11 +8,15 @@
 #include <vector>
 
 #include "plan/formulation.hpp"
+#include "plan/quadrature.hpp"
 #include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
 
 inline constexpr int kVerificationSamples = 4001;
+// The dense rule that checks the optimiser's quadrature of the penalty: adaptive
+// Gauss-Kronrod 7-15 from 64 panels to a relative error estimate of 1e-8.
+inline constexpr GaussKronrodOptions kDensePenaltyRule{1e-8, 1e-14, 64, 30};
 
 // A figure measured both ways: on the samples, and exactly (to 1e-9 of the squared value).
 struct Measured {
@@ -31,8 +35,9 @@ struct Verification {
   int samples = kVerificationSamples;
   Measured max_speed_mps, max_acceleration_mps2;
   std::vector<KeepOutCheck> keep_outs;
-  std::optional<double> fine_penalty;  // gamma * the integral by 4M + 1 nodes
-  // Every limit and clearance holds (exact figures, relative tolerance 1e-6).
+  std::optional<double> dense_penalty;  // gamma * the integral by kDensePenaltyRule
+  // Every limit and clearance holds (exact figures, relative tolerance 1e-6), and the
+  // arousal cap on the samples.
   bool limits_hold = false;
   std::vector<std::string> violations;
 };

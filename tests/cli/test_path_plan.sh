@@ -15,7 +15,7 @@ PYEOF
 problem="$SRC/sample_data/problems/intersection.json"
 validate problem.schema.json "$problem"
 
-expect 0 '^path-plan: t_f' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --threshold 1 -o "$TMP/path.json" --samples 101 --samples-out "$TMP/samples.csv" --hulls 3 --hulls-out "$TMP/hulls.csv"
+expect 0 '^path-plan: converged: t_f' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --threshold 1 -o "$TMP/path.json" --samples 101 --samples-out "$TMP/samples.csv" --hulls 3 --hulls-out "$TMP/hulls.csv"
 check "stdout empty with -o" test ! -s "$TMP/out"
 validate path.schema.json "$TMP/path.json"
 "$PY" - "$TMP/path.json" "$TMP/samples.csv" "$TMP/hulls.csv" <<'PYEOF' || fail "path, samples or hulls"
@@ -55,6 +55,29 @@ checks=$((checks + 1))
 expect 0 '' "$BIN/path-plan" --problem "$problem" --gamma 0 --degree 12 --initial "$TMP/fast.json" --starts 1 -o "$TMP/fast12.json" --quiet
 validate path.schema.json "$TMP/fast12.json"
 
+# The reported penalty is the dense rule's (the optimiser's quadrature is refined until it
+# is), and an arousal cap holds on the dense samples; exact and limited-memory Hessians
+# reach the same optimum.
+expect 0 '' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --threshold 0.5 --quiet -o "$TMP/honest.json"
+expect 0 '' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --threshold 0.5 --hessian limited-memory --quiet -o "$TMP/lbfgs.json"
+expect 0 '' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --gamma 0 --max-arousal 0.6 --quiet -o "$TMP/capped.json" --samples 4001 --samples-out "$TMP/capped.csv"
+for f in honest lbfgs capped; do validate path.schema.json "$TMP/$f.json"; done
+"$PY" - "$TMP" <<'PYEOF' || fail "penalty, cap or Hessians"
+import csv, json, sys
+d = sys.argv[1]
+h, l, c = (json.load(open(f"{d}/{n}.json")) for n in ("honest", "lbfgs", "capped"))
+dense = h["verification"]["dense_penalty"]
+assert h["penalty"]["agrees"] and abs(h["cost"]["penalty"] - dense) <= max(0.01 * dense, 1e-9), (h["cost"], dense)
+assert h["solver"]["hessian"] == "exact" and l["solver"]["hessian"] == "limited-memory"
+assert abs(h["cost"]["total"] - l["cost"]["total"]) <= 1e-6 * h["cost"]["total"], (h["cost"], l["cost"])
+assert c["limits"]["max_arousal"] == 0.6 and c["verification"]["humans"][0]["max_arousal"] <= 0.6
+assert max(float(r["arousal_h1"]) for r in csv.DictReader(open(f"{d}/capped.csv"))) <= 0.6
+PYEOF
+checks=$((checks + 1))
+expect 65 'the arousal cap -5 is below the predicted arousal of human 1 at the start' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --max-arousal -5 -o "$TMP/nocap.json"
+check "no output for an impossible cap" test ! -e "$TMP/nocap.json"
+expect 64 '' "$BIN/path-plan" --problem "$problem" --hessian exact-ish
+
 # Infeasible: a wall of obstacles across a narrow region. Exit 1, the reason, no output.
 cat > "$TMP/blocked.json" <<'JSON'
 {"start": {"position_m": [-10, 0]}, "goal": {"position_m": [10, 0]}, "limits": {"max_speed_mps": 2},
@@ -62,7 +85,7 @@ cat > "$TMP/blocked.json" <<'JSON'
  "obstacles": [{"shape": "circle", "center_m": [0, 0], "radius_m": 4}]}
 JSON
 expect 1 'no path found' "$BIN/path-plan" --problem "$TMP/blocked.json" -o "$TMP/blocked-path.json"
-check "the reason is on stderr" grep -qE "start [0-9]: Ipopt [A-Za-z_]+" "$TMP/err"
+check "the reason is on stderr" grep -qE "start [0-9]: [a-z_]+ \(Ipopt [A-Za-z_]+" "$TMP/err"
 check "no output for a failed plan" test ! -e "$TMP/blocked-path.json"
 
 # Bad input: a clear message and 65 before any solve; usage errors 64; missing files 66.

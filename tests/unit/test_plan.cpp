@@ -76,12 +76,14 @@ const char* kMixedProblem3d = R"({
   "penalty": {"gamma": 3, "threshold": -20},
   "polynomial": {"degree": 6, "quadrature_nodes": 25, "clearance_pieces": 2}})";
 
-Trajectory solved(const Problem& p, int starts = 1, const model::ArousalModel* m = nullptr) {
-  const Formulation f(p, m);
+Trajectory solved(const Problem& p, int starts = 1, const model::ArousalModel* m = nullptr,
+                  Hessian hessian = Hessian::exact) {
   SolveOptions options;
   options.starts = starts;
-  const PlanResult r = solve(f, options);
-  REQUIRE(r.solved);
+  options.hessian = hessian;
+  const Summary r = solve(p, m, options);
+  INFO(r.brief_report());
+  REQUIRE(r.usable());
   return r.best.trajectory;
 }
 
@@ -123,6 +125,177 @@ TEST_CASE("cost gradient and constraint Jacobian equal central differences", "[p
             1e-6 * std::max(1.0, numeric_jacobian.cwiseAbs().maxCoeff()));
     }
   }
+}
+
+// A degree-3 model (every Hessian table entry in use) with small random beta.
+model::ArousalModel cubic_model(std::uint64_t seed) {
+  model::ArousalModel m = hand_model(seed);
+  m.degree = 3;
+  Rng rng(seed + 100);
+  m.parameters.beta = Eigen::VectorXd(static_cast<Eigen::Index>(m.basis().size()));
+  for (Eigen::Index j = 0; j < m.parameters.beta.size(); ++j)
+    m.parameters.beta(j) = rng.uniform(-0.2, 0.2);
+  return m;
+}
+
+TEST_CASE("the model's second derivatives equal central differences of its gradient",
+          "[plan][hessian]") {
+  const model::ArousalModel m = cubic_model(4);
+  const ArousalField field(m);
+  Rng rng(9);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Vector3d head(rng.uniform(-2, 2), rng.uniform(-2, 2), 1.2);
+    StateVector q;
+    for (int i = 0; i < 6; ++i) q(i) = rng.uniform(-6.0, 6.0);
+    const auto at = [&](const StateVector& u) {
+      return field.derivatives(head, u.head<3>(), u.tail<3>());
+    };
+    const ArousalDerivatives d = at(q);
+    CHECK(d.value == Approx(field.value(head, q.head<3>(), q.tail<3>())).epsilon(1e-12));
+    const double h = 1e-5;
+    for (int i = 0; i < 6; ++i) {
+      StateVector up = q, down = q;
+      up(i) += h;
+      down(i) -= h;
+      const StateVector numeric = (at(up).gradient - at(down).gradient) / (2.0 * h);
+      const double value_slope = (at(up).value - at(down).value) / (2.0 * h);
+      CHECK(d.gradient(i) == Approx(value_slope).epsilon(1e-6).margin(1e-8));
+      for (int j = 0; j < 6; ++j)
+        CHECK(d.hessian(j, i) == Approx(numeric(j)).epsilon(1e-6).margin(1e-7));
+    }
+  }
+}
+
+TEST_CASE("every block's Hessian and the cost's equal central differences of the gradient",
+          "[plan][hessian]") {
+  const model::ArousalModel m = cubic_model(7);
+  for (const char* text : {kMixedProblem2d, kMixedProblem3d}) {
+    Problem p = parse(text);
+    p.max_arousal = 1e3;  // adds the cap blocks; the value does not matter here
+    p.derivative_pieces = 3;
+    const Formulation f(p, &m);
+    const Eigen::VectorXd x = perturbed_guess(f, 5);
+    REQUIRE(f.cost(x).penalty > 0.0);
+    const double h = 1e-6;
+    // The cost: its Hessian against differences of its gradient.
+    const auto gradient = [&](const Eigen::VectorXd& at) {
+      Eigen::VectorXd g;
+      f.cost(at, &g);
+      return g;
+    };
+    const Eigen::MatrixXd cost_numeric = central_differences(gradient, x, h);
+    const Eigen::MatrixXd cost_exact = f.cost_hessian(x);
+    CHECK((cost_exact - cost_numeric).cwiseAbs().maxCoeff() <=
+          1e-6 * std::max(1.0, cost_numeric.cwiseAbs().maxCoeff()));
+    CHECK((cost_exact - cost_exact.transpose()).cwiseAbs().maxCoeff() <=
+          1e-12 * std::max(1.0, cost_exact.cwiseAbs().maxCoeff()));
+    // Each block alone: sum_i lambda_i Hess g_i against differences of J' lambda.
+    int offset = 0;
+    Rng rng(3);
+    for (const auto& block : f.blocks()) {
+      Eigen::VectorXd lambda = Eigen::VectorXd::Zero(f.constraints());
+      for (int r = 0; r < block->rows(); ++r) lambda(offset + r) = rng.uniform(-1.0, 1.0);
+      offset += block->rows();
+      const auto weighted_jacobian = [&](const Eigen::VectorXd& at) {
+        Eigen::MatrixXd j = Eigen::MatrixXd::Zero(f.constraints(), f.variables());
+        const Eigen::VectorXd values = f.jacobian_values(at);
+        for (std::size_t e = 0; e < f.jacobian_structure().size(); ++e) {
+          const auto& entry = f.jacobian_structure()[e];
+          j(entry.row, entry.column) += values(static_cast<Eigen::Index>(e));
+        }
+        return Eigen::VectorXd(j.transpose() * lambda);
+      };
+      const Eigen::MatrixXd numeric = central_differences(weighted_jacobian, x, h);
+      const Eigen::MatrixXd exact = f.lagrangian_hessian(x, 0.0, lambda);
+      INFO(text << "\nblock " << block->name());
+      CHECK((exact - numeric).cwiseAbs().maxCoeff() <=
+            1e-6 * std::max(1.0, numeric.cwiseAbs().maxCoeff()));
+    }
+    CHECK(offset == f.constraints());
+  }
+}
+
+TEST_CASE("constraint rows are named by their block", "[plan]") {
+  const model::ArousalModel m = hand_model(1);
+  Problem p = parse(kMixedProblem2d);
+  const Formulation f(p, &m);
+  std::vector<std::string> names;
+  for (const auto& b : f.blocks()) names.push_back(b->name());
+  CHECK(names == std::vector<std::string>{"boundary velocity", "speed", "acceleration",
+                                          "clearance human 1", "clearance obstacle 1"});
+  CHECK(f.row_name(0) == "boundary velocity 0");
+  CHECK(f.row_name(4) == "speed 0");
+  CHECK(f.row_name(f.constraints() - 1) == "clearance obstacle 1 44");
+}
+
+TEST_CASE("quadrature rules: composite LGL and adaptive Gauss-Kronrod", "[plan][quadrature]") {
+  // LGL with m nodes is exact to degree 2m - 3 on each panel.
+  const Rule r = composite_lgl({0.0, 0.3, 0.5, 1.0}, 6);
+  CHECK(r.nodes.size() == 3 * 5 + 1);
+  CHECK(r.weights.sum() == Approx(1.0).epsilon(1e-14));
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < r.nodes.size(); ++i) sum += r.weights(i) * std::pow(r.nodes(i), 9);
+  CHECK(sum == Approx(0.1).epsilon(1e-13));
+  // Gauss-Kronrod 7-15 is exact to degree 22 on one panel; with bisection it integrates a
+  // kinked function, max(0, s - 1/3)^2, to its tolerance.
+  GaussKronrodOptions one;
+  one.initial_panels = 1;
+  one.relative = 1.0;  // no bisection
+  CHECK(gauss_kronrod([](double s) { return std::pow(s, 22); }, 0.0, 1.0, one).value ==
+        Approx(1.0 / 23.0).epsilon(1e-13));
+  const Adaptive kinked = gauss_kronrod(
+      [](double s) { return std::pow(std::max(0.0, s - 1.0 / 3.0), 2); }, 0.0, 1.0, {});
+  CHECK(kinked.value == Approx(std::pow(2.0 / 3.0, 3) / 3.0).epsilon(1e-10));
+}
+
+TEST_CASE("exact and limited-memory Hessians reach the same optimum", "[plan][hessian]") {
+  const model::ArousalModel m = hand_model(5);
+  Problem p = parse(kMixedProblem2d);
+  p.threshold = 0.5;
+  const Trajectory exact = solved(p, 1, &m, Hessian::exact);
+  const Trajectory limited = solved(p, 1, &m, Hessian::limited_memory);
+  const Formulation f(p, &m);
+  CHECK(f.cost(f.pack(exact)).total == Approx(f.cost(f.pack(limited)).total).epsilon(1e-6));
+  Problem line = parse(line_problem(30.0, R"({"max_speed_mps": 3, "max_acceleration_mps2": 1})"));
+  line.degree = 12;
+  CHECK(solved(line, 1, nullptr, Hessian::exact).duration_s ==
+        Approx(solved(line, 1, nullptr, Hessian::limited_memory).duration_s).epsilon(1e-6));
+}
+
+TEST_CASE("an arousal cap holds on the dense samples, not only at the nodes", "[plan][cap]") {
+  const model::ArousalModel m = hand_model(5);
+  Problem p = parse(kMixedProblem2d);
+  p.gamma = 0.0;  // the cap alone
+  const Formulation plain(p, &m);
+  const Trajectory fastest = solved(p, 1, &m);
+  const double unconstrained = *verify(plain, fastest).keep_outs[0].max_arousal;
+  p.max_arousal = unconstrained - 0.3;
+  p.quadrature_nodes = 10;  // few nodes: the peaks between them must be found
+  const Summary r = solve(p, &m, SolveOptions{});
+  INFO(r.brief_report() << ", unconstrained maximum " << unconstrained);
+  REQUIRE(r.usable());
+  const Verification v = verify(*r.formulation, r.best.trajectory);
+  CHECK(v.limits_hold);
+  CHECK(*v.keep_outs[0].max_arousal <= *p.max_arousal);
+  CHECK(r.best.cost.time_s > fastest.duration_s);  // the cap costs time
+  // A cap below the start's own arousal is refused before any solve.
+  p.max_arousal = -100.0;
+  CHECK_THAT(testing::error_message([&] { solve(p, &m, SolveOptions{}); }),
+             Catch::Contains("is below the predicted arousal of human 1 at the start"));
+}
+
+TEST_CASE("never worse than a feasible initial guess", "[plan]") {
+  Problem p = parse(line_problem(30.0, R"({"max_speed_mps": 3, "max_acceleration_mps2": 1})"));
+  p.degree = 8;
+  const Trajectory optimum = solved(p);
+  p.initial_guess = InitialGuess{optimum.control_points, optimum.duration_s * 1.01};
+  SolveOptions starved;
+  starved.max_iterations = 1;  // no start can converge
+  const Summary r = solve(p, nullptr, starved);
+  CHECK(r.termination == Termination::kept_initial_guess);
+  CHECK(r.usable());
+  CHECK(r.best.trajectory.duration_s == Approx(optimum.duration_s * 1.01));
+  CHECK(verify(*r.formulation, r.best.trajectory).limits_hold);
 }
 
 TEST_CASE("rest-to-rest minimum time along a line converges to the analytic optimum",
@@ -199,12 +372,10 @@ TEST_CASE("planned paths keep their limits and clearances on a dense sampling",
     o.center(1) += rng.uniform(-3.0, 3.0);
     p.obstacles.push_back(o);
     p.region = default_region(p);
-    const Formulation f(p, nullptr);
-    SolveOptions options;
-    const PlanResult r = solve(f, options);
-    if (!r.solved) continue;
+    const Summary r = solve(p, nullptr, SolveOptions{});
+    if (!r.usable()) continue;
     ++planned;
-    const Verification v = verify(f, r.best.trajectory);
+    const Verification v = verify(*r.formulation, r.best.trajectory);
     INFO("trial " << trial);
     CHECK(v.limits_hold);
     CHECK(v.max_speed_mps.sampled <= *p.max_speed_mps * (1.0 + 1e-9));
@@ -228,19 +399,22 @@ TEST_CASE("with gamma = 0 the planner is the pure minimum-time planner", "[plan]
   CHECK(Formulation(p, &m).cost(Formulation(p, &m).pack(with_model)).penalty == 0.0);
 }
 
-TEST_CASE("the default quadrature leaves a negligible error in the penalty", "[plan]") {
+TEST_CASE("the reported penalty is the dense rule's, to 1%", "[plan][quadrature]") {
   const model::ArousalModel m = hand_model(5);
-  Problem p = parse(kMixedProblem2d);
-  p.threshold = 0.0;
-  p.quadrature_nodes = 0;
-  const Formulation f(p, &m);
-  const Trajectory t = solved(p, 1, &m);
-  const double optimiser = f.cost(f.pack(t)).penalty / p.gamma;
-  const double fine = f.penalty_integral(t, 4 * p.nodes() + 1);
-  INFO("penalty integral " << optimiser << " with M = " << p.nodes() << ", " << fine
-                           << " with 4M+1");
-  // The optimum leans on the gaps between nodes a little: measured 0.19% at M = 64.
-  CHECK(optimiser == Approx(fine).epsilon(5e-3));
+  for (double threshold : {0.0, 0.5, 1.0}) {
+    Problem p = parse(kMixedProblem2d);
+    p.threshold = threshold;
+    p.quadrature_nodes = 12;  // coarse on purpose: the refinement must make up for it
+    const Summary r = solve(p, &m, SolveOptions{});
+    REQUIRE(r.usable());
+    const Verification v = verify(*r.formulation, r.best.trajectory);
+    INFO("b_a " << threshold << ": " << r.brief_report());
+    REQUIRE(v.dense_penalty);
+    CHECK(r.penalty_agrees);
+    CHECK(std::abs(r.best.cost.penalty - *v.dense_penalty) <=
+          std::max(0.01 * *v.dense_penalty, 1e-9));
+    CHECK(r.refinements.back().dense_penalty == Approx(*v.dense_penalty).epsilon(1e-6));
+  }
 }
 
 TEST_CASE("problem documents: bad values are rejected with the member named", "[plan][input]") {

@@ -14,13 +14,14 @@ using namespace saferoute;
 namespace {
 
 struct Overrides {
-  std::optional<double> threshold, gamma;
+  std::optional<double> threshold, gamma, max_arousal;
   std::optional<int> degree, nodes;
 };
 
 void apply(const Overrides& o, plan::Problem& p) {
   if (o.threshold) p.threshold = *o.threshold;
   if (o.gamma) p.gamma = *o.gamma;
+  if (o.max_arousal) p.max_arousal = *o.max_arousal;
   if (o.nodes) p.quadrature_nodes = *o.nodes;
   if (o.degree) {
     if (p.initial_guess && p.initial_guess->control_points.rows() > *o.degree + 1)
@@ -29,11 +30,10 @@ void apply(const Overrides& o, plan::Problem& p) {
   }
 }
 
-void report_failure(const plan::PlanResult& r, const plan::Verification& v) {
+void report_failure(const plan::Summary& r, const plan::Verification& v) {
   for (const plan::Attempt& a : r.attempts) {
-    io::error("start " + std::to_string(a.start) + ": Ipopt " + a.status + " after " +
-              std::to_string(a.iterations) + " iterations" +
-              (a.status == "Solve_Succeeded" && !a.solved ? " (constraints not met)" : ""));
+    io::error("start " + std::to_string(a.start) + ": " + a.message + " after " +
+              std::to_string(a.iterations) + " iterations");
   }
   for (const std::string& what : v.violations) io::error("verification: " + what);
 }
@@ -46,14 +46,15 @@ int main(int argc, char** argv) {
       "minimise J = t_f + gamma * integral of max(0, f_beta(x(t)) - b_a)^2 dt (LGL quadrature)\n"
       "subject to speed, acceleration and clearance limits imposed on control points, so that\n"
       "by the convex-hull property they hold on the whole continuous curve. Solved by Ipopt\n"
-      "with exact first derivatives; the result is verified on a dense sampling and exactly by\n"
-      "subdivision. Writes the path document (JSON).",
+      "with exact first and second derivatives; the quadrature is refined until the penalty\n"
+      "agrees with a dense adaptive rule to 1%. The result is verified on a dense sampling and\n"
+      "exactly by subdivision. Writes the path document (JSON).",
       "path-plan"};
   std::string problem_file, model_file, initial_file, output = "-", samples_out, hulls_out;
   int samples = 0, hulls = -1;
   Overrides overrides;
   plan::SolveOptions options;
-  std::string derivatives = "exact";
+  std::string derivatives = "exact", hessian = "exact";
   app.add_option("--problem", problem_file, "The problem (JSON, schemas/problem.schema.json), or -")
       ->required()
       ->type_name("FILE");
@@ -91,6 +92,11 @@ int main(int argc, char** argv) {
                  "Override the problem's penalty coefficient gamma (>= 0, 1/(arousal^2))")
       ->type_name("G")
       ->check(cli::quiet(CLI::NonNegativeNumber));
+  app.add_option("--max-arousal", overrides.max_arousal,
+                 "A hard cap on predicted arousal (the model's units): f_beta <= A at every "
+                 "quadrature node and at every local maximum found on 4001 samples; with or "
+                 "without the penalty. Override of the problem's /penalty/max_arousal")
+      ->type_name("A");
   app.add_option("--degree", overrides.degree, "Override the polynomial degree N, 3 to 60")
       ->type_name("N")
       ->check(cli::quiet(CLI::Range(3, 60)));
@@ -114,17 +120,32 @@ int main(int argc, char** argv) {
       ->type_name("KIND")
       ->check(CLI::IsMember({"exact", "finite-differences"}))
       ->capture_default_str();
+  app.add_option("--max-refinements", options.max_refinements,
+                 "Re-solves with a refined quadrature (or added arousal-cap nodes) until the "
+                 "penalty agrees with the dense rule to 1%; 0 reports the disagreement instead")
+      ->type_name("N")
+      ->check(cli::quiet(CLI::Range(0, 100)))
+      ->capture_default_str();
+  app.add_option("--hessian", hessian,
+                 "exact (the Lagrangian's second derivatives), or limited-memory (Ipopt's "
+                 "L-BFGS, for comparison); finite-differences always uses limited-memory")
+      ->type_name("KIND")
+      ->check(CLI::IsMember({"exact", "limited-memory"}))
+      ->capture_default_str();
   app.add_flag("--verbose", options.verbose,
                "Ipopt's iteration log and each start's result on stderr");
   cli::add_common_options(
       app,
       "Exit status 1: no path: Ipopt did not converge, or its result breaks a limit or a\n"
-      "clearance (the status and the reason are on stderr; nothing is written).\n"
+      "clearance (the status and the reason are on stderr; nothing is written). When no start\n"
+      "improves on a feasible --initial path, that path is written (status kept_initial_guess,\n"
+      "a warning on stderr, exit 0).\n"
       "Example: path-plan --problem problem.json --model hmm.json -o path.json --samples 500 \\\n"
       "           --samples-out path.csv");
   return cli::run_tool(app, argc, argv, [&] {
     options.derivatives =
         derivatives == "exact" ? plan::Derivatives::exact : plan::Derivatives::finite_differences;
+    options.hessian = hessian == "exact" ? plan::Hessian::exact : plan::Hessian::limited_memory;
     plan::Problem problem = plan::read_problem(problem_file);
     apply(overrides, problem);
     if (!initial_file.empty()) {
@@ -134,24 +155,27 @@ int main(int argc, char** argv) {
     }
     std::optional<model::ArousalModel> model;
     if (!model_file.empty()) model = model::read_model(model_file);
-    if (!model && problem.needs_model())
-      io::fail_usage("the problem has humans and gamma > 0: give the arousal model with --model");
-    const plan::Formulation formulation(problem, model ? &*model : nullptr);
-    const plan::PlanResult result = plan::solve(formulation, options);
-    const plan::Verification check = plan::verify(formulation, result.best.trajectory);
-    if (!result.solved || !check.limits_hold) {
+    if (!model && problem.needs_model()) {
+      io::fail_usage(
+          "the problem has humans and gamma > 0 or an arousal cap: give the arousal model with "
+          "--model");
+    }
+    const plan::Summary result = plan::solve(problem, model ? &*model : nullptr, options);
+    const plan::Verification check = plan::verify(*result.formulation, result.best.trajectory);
+    if (!result.usable() || !check.limits_hold) {
       report_failure(result, check);
       throw io::Error(io::ExitCode::no_path, "no path found");
     }
-    const std::string document =
-        plan::path_to_json(formulation, options, result, check).dump(2) + "\n";
+    if (!result.penalty_agrees) {
+      io::warn("the penalty by the optimiser's rule and by the dense rule still differ after " +
+               std::to_string(result.refinements.size() - 1) + " refinements");
+    }
+    const std::string document = plan::path_to_json(options, result, check).dump(2) + "\n";
+    const plan::Formulation& formulation = *result.formulation;
     if (samples > 0)
       io::write_text(samples_out, plan::samples_csv(formulation, result.best.trajectory, samples));
     if (hulls >= 0) io::write_text(hulls_out, plan::hulls_csv(result.best.trajectory, hulls));
     io::write_text(output, document);
-    io::info("t_f " + io::format_general(result.best.cost.time_s, 6) + " s, penalty " +
-             io::format_general(result.best.cost.penalty, 4) + ", " + result.best.status + " in " +
-             std::to_string(result.best.iterations) + " iterations, " +
-             io::format_general(result.solve_time_s * 1e3, 3) + " ms");
+    io::info(result.brief_report());
   });
 }
