@@ -39,7 +39,8 @@ Timing time_solve(const Problem& p, const model::ArousalModel* m, SolveOptions o
   std::sort(ms.begin(), ms.end());
   int iterations = 0;
   for (const Attempt& a : r.attempts) iterations += a.iterations;
-  return {ms[kRuns / 2], ms.front(), ms.back(), iterations, r.usable(), r.best.trajectory.duration_s};
+  return {ms[kRuns / 2], ms.front(), ms.back(),
+          iterations,    r.usable(), r.best.trajectory.duration_s};
 }
 
 void row(const std::string& name, const Timing& t) {

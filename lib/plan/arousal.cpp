@@ -53,7 +53,9 @@ Jet operator/(const Jet& a, const Jet& b) {
   const double inverse = 1.0 / b.v;
   return a * b.apply(inverse, -inverse * inverse, 2.0 * inverse * inverse * inverse);
 }
-bool operator>(const Jet& a, double b) { return a.v > b; }
+bool operator>(const Jet& a, double b) {
+  return a.v > b;
+}
 Jet sqrt(const Jet& a) {
   const double root = std::sqrt(a.v);
   return a.apply(root, 0.5 / root, -0.25 / (root * a.v));
@@ -74,8 +76,8 @@ constexpr int kFeatures = static_cast<int>(features::kFeatureCount);
 ArousalField::ArousalField(const model::ArousalModel& model)
     : model_(model),
       basis_(model.basis()),
-      gradient_table_{model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 1)),
-                      {}},
+      gradient_table_{
+          model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 1)), {}},
       hessian_table_{model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 2)),
                      {}} {
   const auto once = term_index(gradient_table_.basis), twice = term_index(hessian_table_.basis);

@@ -43,8 +43,8 @@ void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velo
   const Eigen::MatrixXd& b = maps.values;
   const Eigen::MatrixXd& dd = maps.derivatives;
   if (gradient != nullptr) {
-    const Eigen::MatrixXd by_point = b.transpose() * g.leftCols(d) +
-                                     dd.transpose() * g.rightCols(d) / tf;  // (N + 1) x d
+    const Eigen::MatrixXd by_point =
+        b.transpose() * g.leftCols(d) + dd.transpose() * g.rightCols(d) / tf;  // (N + 1) x d
     for (Eigen::Index k = 0; k < points; ++k)
       for (int a = 0; a < d; ++a) (*gradient)(k * d + a) += by_point(k, a);
     (*gradient)(tf_col) -= (g.rightCols(d).array() * velocities.array()).sum() / tf;
@@ -150,9 +150,9 @@ class DerivativeHullBlock : public ConstraintBlock {
       to_derivative = bernstein::derivative_matrix(n - k) * to_derivative;
     std::vector<Eigen::RowVectorXd> rows;
     for (int s = 0; s < pieces; ++s) {
-      const Eigen::MatrixXd piece =
-          piece_matrix(degree, static_cast<double>(s) / pieces, static_cast<double>(s + 1) / pieces) *
-          to_derivative;
+      const Eigen::MatrixXd piece = piece_matrix(degree, static_cast<double>(s) / pieces,
+                                                 static_cast<double>(s + 1) / pieces) *
+                                    to_derivative;
       // A piece's first control point is the previous piece's last: imposed once.
       for (int r = s == 0 ? 0 : 1; r <= degree; ++r) rows.push_back(piece.row(r));
     }
@@ -165,8 +165,8 @@ class DerivativeHullBlock : public ConstraintBlock {
     Eigen::MatrixXd a(static_cast<Eigen::Index>(rows.size()), n + 1);
     for (std::size_t r = 0; r < rows.size(); ++r) a.row(static_cast<Eigen::Index>(r)) = rows[r];
     const double scale = 1.0 / std::pow(limit * std::pow(reference_time, order), 2);
-    return std::unique_ptr<DerivativeHullBlock>(
-        new DerivativeHullBlock(name, std::move(a), order, scale, reference_time, p.dimension, margin));
+    return std::unique_ptr<DerivativeHullBlock>(new DerivativeHullBlock(
+        name, std::move(a), order, scale, reference_time, p.dimension, margin));
   }
 
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
@@ -182,22 +182,22 @@ class DerivativeHullBlock : public ConstraintBlock {
       for (Eigen::Index k = 0; k < map_.cols(); ++k) {
         if (map_(r, k) == 0.0) continue;  // structural: the map does not depend on x
         for (int a = 0; a < dimension_; ++a)
-          sink(r, column(static_cast<int>(k), a, dimension_), 2.0 * scale_ * image(r, a) * map_(r, k));
+          sink(r, column(static_cast<int>(k), a, dimension_),
+               2.0 * scale_ * image(r, a) * map_(r, k));
       }
       sink(r, tf, d_tf);
     }
   }
   void add_hessian(const Point& x, const Eigen::Ref<const Eigen::VectorXd>& weights,
                    Eigen::MatrixXd& hessian) const override {
-    const Eigen::MatrixXd quadratic =
-        2.0 * scale_ * map_.transpose() * weights.asDiagonal() * map_;
+    const Eigen::MatrixXd quadratic = 2.0 * scale_ * map_.transpose() * weights.asDiagonal() * map_;
     const Eigen::Index points = map_.cols();
     for (int a = 0; a < dimension_; ++a)
       hessian(Eigen::seqN(a, points, dimension_), Eigen::seqN(a, points, dimension_)) += quadratic;
     const int power = 2 * order_;
-    hessian(points * dimension_, points * dimension_) -=
-        weights.sum() * power * (power - 1) * std::pow(x.duration_s, power - 2) /
-        std::pow(big_t_, power);
+    hessian(points * dimension_, points * dimension_) -= weights.sum() * power * (power - 1) *
+                                                         std::pow(x.duration_s, power - 2) /
+                                                         std::pow(big_t_, power);
   }
 
  private:
@@ -223,16 +223,18 @@ class DerivativeHullBlock : public ConstraintBlock {
 class ClearanceBlock : public ConstraintBlock {
  public:
   ClearanceBlock(const KeepOut& k, const Problem& p, double margin)
-      : ConstraintBlock("clearance " + k.name,
-                        Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), margin),
-                        Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), kInfinity)),
+      : ConstraintBlock(
+            "clearance " + k.name,
+            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), margin),
+            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), kInfinity)),
         keep_out_(k),
         degree_(p.degree),
         dimension_(p.dimension),
         scale_(1.0 / (k.radius_m * k.radius_m)) {
     const int n = degree_, s = p.clearance_pieces;
     for (int i = 0; i < s; ++i)
-      pieces_.push_back(piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
+      pieces_.push_back(
+          piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
     weights_.resize(n + 1, n + 1);
     for (int a = 0; a <= n; ++a)
       for (int b = 0; b <= n; ++b)
@@ -281,12 +283,14 @@ class ClearanceBlock : public ConstraintBlock {
       Eigen::MatrixXd weighted(n + 1, n + 1);
       for (int a = 0; a <= n; ++a)
         for (int b = 0; b <= n; ++b)
-          weighted(a, b) = weights(static_cast<Eigen::Index>(s) * (2 * n + 1) + a + b) * weights_(a, b);
+          weighted(a, b) =
+              weights(static_cast<Eigen::Index>(s) * (2 * n + 1) + a + b) * weights_(a, b);
       quadratic += pieces_[s].transpose() * weighted * pieces_[s];
     }
     quadratic *= 2.0 * scale_;
     for (int axis : keep_out_.axes)
-      hessian(Eigen::seqN(axis, n + 1, dimension_), Eigen::seqN(axis, n + 1, dimension_)) += quadratic;
+      hessian(Eigen::seqN(axis, n + 1, dimension_), Eigen::seqN(axis, n + 1, dimension_)) +=
+          quadratic;
   }
 
  private:
@@ -312,15 +316,18 @@ class ArousalCapBlock : public ConstraintBlock {
  public:
   ArousalCapBlock(const Human& human, int number, const Problem& p, const ArousalField& field,
                   const std::vector<double>& nodes, double margin)
-      : ConstraintBlock("arousal cap human " + std::to_string(number),
-                        Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -kInfinity),
-                        Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -margin)),
+      : ConstraintBlock(
+            "arousal cap human " + std::to_string(number),
+            Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -kInfinity),
+            Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -margin)),
         human_(human),
         problem_(p),
         field_(field) {
-    const Eigen::Map<const Eigen::VectorXd> s(nodes.data(), static_cast<Eigen::Index>(nodes.size()));
+    const Eigen::Map<const Eigen::VectorXd> s(nodes.data(),
+                                              static_cast<Eigen::Index>(nodes.size()));
     values_ = bernstein::value_matrix(p.degree, s);
-    derivatives_ = bernstein::value_matrix(p.degree - 1, s) * bernstein::derivative_matrix(p.degree);
+    derivatives_ =
+        bernstein::value_matrix(p.degree - 1, s) * bernstein::derivative_matrix(p.degree);
   }
 
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
@@ -418,8 +425,8 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
   }
   if (problem.max_acceleration_mps2) {
     blocks_.push_back(DerivativeHullBlock::make("acceleration", problem_, 2,
-                                                *problem.max_acceleration_mps2,
-                                                d.derivative_pieces, reference_time_, d.margin));
+                                                *problem.max_acceleration_mps2, d.derivative_pieces,
+                                                reference_time_, d.margin));
   }
   for (const KeepOut& k : keep_outs(problem)) {
     // Only zones that can constrain: a human below the plane by more than the clearance
@@ -429,8 +436,8 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
   }
   if (problem.max_arousal) {
     for (std::size_t h = 0; h < problem.humans.size(); ++h) {
-      blocks_.push_back(std::make_unique<ArousalCapBlock>(problem.humans[h], static_cast<int>(h) + 1,
-                                                          problem_, *arousal_, d.cap_nodes, d.margin));
+      blocks_.push_back(std::make_unique<ArousalCapBlock>(
+          problem.humans[h], static_cast<int>(h) + 1, problem_, *arousal_, d.cap_nodes, d.margin));
     }
   }
   for (const auto& block : blocks_) {
@@ -455,7 +462,8 @@ Formulation::~Formulation() = default;
 
 std::string Formulation::row_name(int row) const {
   for (std::size_t b = blocks_.size(); b-- > 0;) {
-    if (row >= block_offsets_[b]) return blocks_[b]->name() + " " + std::to_string(row - block_offsets_[b]);
+    if (row >= block_offsets_[b])
+      return blocks_[b]->name() + " " + std::to_string(row - block_offsets_[b]);
   }
   return "row " + std::to_string(row);
 }
@@ -544,9 +552,9 @@ void Formulation::add_penalty_derivatives(const Trajectory& t, double& sum,
   std::vector<Eigen::MatrixXd> h(static_cast<std::size_t>(m), Eigen::MatrixXd::Zero(2 * d, 2 * d));
   for (const Human& human : problem_.humans) {
     for (Eigen::Index j = 0; j < m; ++j) {
-      const ArousalDerivatives f =
-          arousal_->derivatives(human.head_m, to_world(problem_, states.positions.row(j).transpose(), false),
-                                to_world(problem_, states.velocities.row(j).transpose(), true));
+      const ArousalDerivatives f = arousal_->derivatives(
+          human.head_m, to_world(problem_, states.positions.row(j).transpose(), false),
+          to_world(problem_, states.velocities.row(j).transpose(), true));
       const double excess = f.value - problem_.threshold;
       if (excess <= 0.0) continue;
       sum += w(j) * excess * excess;

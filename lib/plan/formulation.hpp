@@ -50,9 +50,9 @@ double straight_line_time(const Problem& problem, double length_m);
 
 // What the solver may refine between solves of the same problem.
 struct Discretisation {
-  Rule penalty_rule;               // empty: LGL with problem.nodes() nodes
-  std::vector<double> cap_nodes;   // s in [0, 1]; empty: the penalty rule's nodes
-  int derivative_pieces = 0;       // 0: problem.derivative_pieces
+  Rule penalty_rule;              // empty: LGL with problem.nodes() nodes
+  std::vector<double> cap_nodes;  // s in [0, 1]; empty: the penalty rule's nodes
+  int derivative_pieces = 0;      // 0: problem.derivative_pieces
   // Every inequality is imposed with this margin in its scaled, dimensionless units, so
   // that Ipopt's tolerances (bound relaxation and constraint violation 1e-8) never leave
   // a limit exceeded: the verified figures meet the limits exactly.
@@ -151,9 +151,9 @@ class Formulation {
   Discretisation discretisation_;
   std::optional<ArousalField> arousal_;
   int degree_, dimension_, variables_, constraints_ = 0;
-  double reference_time_;  // T (s)
-  double length_scale_;    // L (m)
-  Eigen::VectorXd origin_;  // c (m)
+  double reference_time_;             // T (s)
+  double length_scale_;               // L (m)
+  Eigen::VectorXd origin_;            // c (m)
   Eigen::MatrixXd node_values_;       // M x (N + 1): p at the penalty rule's nodes
   Eigen::MatrixXd node_derivatives_;  // M x (N + 1): dp/ds there
   std::vector<std::unique_ptr<ConstraintBlock>> blocks_;

@@ -15,12 +15,9 @@ io::Json optional_number(const std::optional<double>& v) {
 }
 
 io::Json attempt_json(const Attempt& a) {
-  return {{"start", a.start},
-          {"status", termination_name(a.termination)},
-          {"message", a.message},
-          {"usable", a.usable()},
-          {"iterations", a.iterations},
-          {"solve_time_s", a.solve_time_s},
+  return {{"start", a.start},           {"status", termination_name(a.termination)},
+          {"message", a.message},       {"usable", a.usable()},
+          {"iterations", a.iterations}, {"solve_time_s", a.solve_time_s},
           {"cost", a.cost.total}};
 }
 
@@ -50,13 +47,14 @@ io::Json penalty_json(const Summary& r) {
   const Rule& rule = r.formulation->discretisation().penalty_rule;
   io::Json passes = io::Json::array();
   for (const Refinement& p : r.refinements) {
-    passes.push_back({{"panels", p.panels},
-                      {"nodes", p.nodes},
-                      {"cap_nodes", p.cap_nodes},
-                      {"quadrature_penalty", p.quadrature_penalty},
-                      {"dense_penalty", p.dense_penalty},
-                      {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
-                      {"iterations", p.iterations}});
+    passes.push_back(
+        {{"panels", p.panels},
+         {"nodes", p.nodes},
+         {"cap_nodes", p.cap_nodes},
+         {"quadrature_penalty", p.quadrature_penalty},
+         {"dense_penalty", p.dense_penalty},
+         {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
+         {"iterations", p.iterations}});
   }
   return {{"rule", "composite Legendre-Gauss-Lobatto"},
           {"panels", rule.panels()},

@@ -55,16 +55,16 @@ struct Problem {
   std::optional<double> max_acceleration_mps2;  // without any, the minimum time is 0
   std::vector<Human> humans;
   std::vector<Obstacle> obstacles;
-  Region region;             // default_region() unless the document gives one
-  double gamma = 0.0;        // penalty coefficient (s per squared unit of arousal, per s)
-  double threshold = 0.0;    // b_a: arousal below it costs nothing
+  Region region;           // default_region() unless the document gives one
+  double gamma = 0.0;      // penalty coefficient (s per squared unit of arousal, per s)
+  double threshold = 0.0;  // b_a: arousal below it costs nothing
   // A hard cap on predicted arousal (f_beta <= A along the whole flight), for users who
   // need a limit rather than a penalty; with the penalty or alone.
   std::optional<double> max_arousal;
-  int degree = 10;           // N, of the Bernstein polynomial
-  int quadrature_nodes = 0;  // M LGL nodes; 0: default_quadrature_nodes(degree)
-  int clearance_pieces = 2;  // the curve is split into this many equal pieces in time for
-                             // the clearance constraints (tighter hulls)
+  int degree = 10;            // N, of the Bernstein polynomial
+  int quadrature_nodes = 0;   // M LGL nodes; 0: default_quadrature_nodes(degree)
+  int clearance_pieces = 2;   // the curve is split into this many equal pieces in time for
+                              // the clearance constraints (tighter hulls)
   int derivative_pieces = 0;  // the same for the speed and acceleration limits; 0:
                               // default_derivative_pieces(degree)
   std::optional<InitialGuess> initial_guess;

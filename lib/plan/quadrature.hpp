@@ -33,8 +33,8 @@ struct GaussKronrodOptions {
 };
 struct Adaptive {
   double value = 0.0;
-  double error = 0.0;    // the sum of the panels' Gauss-Kronrod error estimates
-  int evaluations = 0;   // calls of f
+  double error = 0.0;   // the sum of the panels' Gauss-Kronrod error estimates
+  int evaluations = 0;  // calls of f
 };
 Adaptive gauss_kronrod(const std::function<double(double)>& f, double a, double b,
                        const GaussKronrodOptions& options = {});

@@ -192,8 +192,8 @@ class PlanningNlp : public Ipopt::TNLP {
   }
 
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iteration, Number objective,
-                             Number infeasibility, Number, Number, Number, Number, Number,
-                             Number, Index, const Ipopt::IpoptData*,
+                             Number infeasibility, Number, Number, Number, Number, Number, Number,
+                             Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     if (mode != Ipopt::RegularMode || !screening_.incumbent) return true;
     if (iteration < screening_.iterations || infeasibility > screening_.infeasibility) return true;
@@ -334,9 +334,10 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   a.message = std::string(termination_name(a.termination)) + " (Ipopt " + ipopt_status_name(status);
   if ((status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level) && !meets)
     a.message += ", constraints not met";
-  if (nlp->abandoned()) a.message += ", above " + io::format_general(options.screening_ratio, 3) +
-                                     " times the best cost after " +
-                                     std::to_string(options.screening_iterations) + " iterations";
+  if (nlp->abandoned())
+    a.message += ", above " + io::format_general(options.screening_ratio, 3) +
+                 " times the best cost after " + std::to_string(options.screening_iterations) +
+                 " iterations";
   a.message += ")";
   return a;
 }
@@ -357,7 +358,8 @@ std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, doubl
                                 to_world(p, state.velocity, true));
     };
     std::vector<double> values(static_cast<std::size_t>(count));
-    for (int i = 0; i < count; ++i) values[static_cast<std::size_t>(i)] = at(static_cast<double>(i) / (count - 1));
+    for (int i = 0; i < count; ++i)
+      values[static_cast<std::size_t>(i)] = at(static_cast<double>(i) / (count - 1));
     for (int i = 0; i < count; ++i) {
       const double v = values[static_cast<std::size_t>(i)];
       const bool left = i == 0 || v >= values[static_cast<std::size_t>(i) - 1];
@@ -374,8 +376,9 @@ std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, doubl
         }
       }
       const Peak candidates[3] = {{static_cast<double>(i) / (count - 1), v}, {c, fc}, {d, fd}};
-      peaks.push_back(*std::max_element(candidates, candidates + 3,
-                                        [](const Peak& x, const Peak& y) { return x.value < y.value; }));
+      peaks.push_back(
+          *std::max_element(candidates, candidates + 3,
+                            [](const Peak& x, const Peak& y) { return x.value < y.value; }));
     }
   }
   return peaks;
@@ -432,8 +435,8 @@ Refinement measure(const Formulation& f, const Attempt& a) {
   if (f.problem().gamma > 0.0) {
     const Trajectory& t = a.trajectory;
     const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
-    r.dense_penalty =
-        f.problem().gamma * t.duration_s * gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
+    r.dense_penalty = f.problem().gamma * t.duration_s *
+                      gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
   }
   if (f.problem().max_arousal) {
     r.max_arousal = -INFINITY;
@@ -444,8 +447,9 @@ Refinement measure(const Formulation& f, const Attempt& a) {
 }
 
 bool agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
-  const bool penalty = std::abs(r.quadrature_penalty - r.dense_penalty) <=
-                       std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+  const bool penalty =
+      std::abs(r.quadrature_penalty - r.dense_penalty) <=
+      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
   return penalty && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
 }
 
@@ -468,7 +472,8 @@ Discretisation refined(const Formulation& f, const Attempt& a, const Refinement&
       if (!known) next.push_back(kink);
     }
     if (next.size() == breaks.size()) {
-      for (std::size_t i = 0; i + 1 < breaks.size(); ++i) next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
+      for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+        next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
     }
     std::sort(next.begin(), next.end());
     d.penalty_rule = composite_lgl(next, d.penalty_rule.nodes_per_panel);
@@ -495,7 +500,8 @@ void check_cap_at_endpoints(const Formulation& f) {
       if (a > *p.max_arousal) {
         io::fail_data("the arousal cap " + io::format_general(*p.max_arousal, 6) +
                       " is below the predicted arousal of human " + std::to_string(h + 1) +
-                      " at the " + name + " (" + io::format_general(a, 6) + "): no path can meet it");
+                      " at the " + name + " (" + io::format_general(a, 6) +
+                      "): no path can meet it");
       }
     }
   }
@@ -503,7 +509,8 @@ void check_cap_at_endpoints(const Formulation& f) {
 
 void log_attempt(const Attempt& a) {
   io::info("start " + std::to_string(a.start) + ": " + a.message + ", " +
-           std::to_string(a.iterations) + " iterations, cost " + io::format_general(a.cost.total, 8));
+           std::to_string(a.iterations) + " iterations, cost " +
+           io::format_general(a.cost.total, 8));
 }
 
 // The least duration at which the curve's interior velocity control points and its
@@ -602,7 +609,8 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
     // slack: an interior point method started far outside them spends its first
     // iterations, and with the exact Hessian much regularisation, on getting back.
     for (int pass = 0; pass < 4; ++pass) {
-      t.control_points.row(1) = (p.start.position + p.start.velocity * t.duration_s / n).transpose();
+      t.control_points.row(1) =
+          (p.start.position + p.start.velocity * t.duration_s / n).transpose();
       t.control_points.row(n - 1) =
           (p.goal.position - p.goal.velocity * t.duration_s / n).transpose();
       t.duration_s = std::max(t.duration_s, options.guess_time_factor * hull_time(p, t));
@@ -625,10 +633,17 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   // The problem's own initial guess, if it already meets every constraint, is a result
   // that no start may make worse.
   std::optional<Attempt> kept;
-  const std::vector<Trajectory> guesses = initial_guesses(problem, std::max(1, options.starts), options);
-  if (problem.initial_guess && feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
-    kept = Attempt{-1, Termination::kept_initial_guess, "the feasible initial guess", 0, 0.0,
-                   f->cost(f->pack(guesses.front())), guesses.front()};
+  const std::vector<Trajectory> guesses =
+      initial_guesses(problem, std::max(1, options.starts), options);
+  if (problem.initial_guess &&
+      feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
+    kept = Attempt{-1,
+                   Termination::kept_initial_guess,
+                   "the feasible initial guess",
+                   0,
+                   0.0,
+                   f->cost(f->pack(guesses.front())),
+                   guesses.front()};
   }
   Screening screening{std::nullopt, options.screening_iterations, options.screening_ratio,
                       options.screening_infeasibility};
@@ -681,8 +696,10 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
         s.penalty_agrees = false;
         break;
       }
-      auto next = std::make_shared<const Formulation>(problem, model, refined(*f, s.best, r, options));
-      Attempt a = run_attempt(*app, *next, next->pack(s.best.trajectory), s.best.start, options, {});
+      auto next =
+          std::make_shared<const Formulation>(problem, model, refined(*f, s.best, r, options));
+      Attempt a =
+          run_attempt(*app, *next, next->pack(s.best.trajectory), s.best.start, options, {});
       s.solve_time_s += a.solve_time_s;
       if (options.verbose) log_attempt(a);
       const bool usable = a.usable();

@@ -66,13 +66,13 @@ struct SolveOptions {
 };
 
 enum class Termination {
-  converged,           // Ipopt converged to a point that meets every constraint
+  converged,             // Ipopt converged to a point that meets every constraint
   converged_acceptable,  // Ipopt's acceptable level, every constraint met
-  kept_initial_guess,  // no start did better than the feasible initial guess: it is returned
-  infeasible,          // Ipopt reports local infeasibility, or its point breaks a constraint
-  iteration_limit,     // max_iterations reached
-  abandoned,           // stopped by screening: clearly worse than an earlier start
-  failed,              // any other Ipopt failure (restoration, numerical trouble)
+  kept_initial_guess,    // no start did better than the feasible initial guess: it is returned
+  infeasible,            // Ipopt reports local infeasibility, or its point breaks a constraint
+  iteration_limit,       // max_iterations reached
+  abandoned,             // stopped by screening: clearly worse than an earlier start
+  failed,                // any other Ipopt failure (restoration, numerical trouble)
 };
 const char* termination_name(Termination t);
 
@@ -99,11 +99,11 @@ struct Refinement {
 struct Summary {
   Termination termination = Termination::failed;
   std::string message;
-  Attempt best;                     // the usable attempt of least cost, else the last one
-  std::vector<Attempt> attempts;    // every start, then every re-solve of the refinement
+  Attempt best;                   // the usable attempt of least cost, else the last one
+  std::vector<Attempt> attempts;  // every start, then every re-solve of the refinement
   std::vector<Refinement> refinements;
-  bool penalty_agrees = true;       // the last pass's penalties agree (and the cap holds)
-  double solve_time_s = 0.0;        // all of Ipopt's solves
+  bool penalty_agrees = true;  // the last pass's penalties agree (and the cap holds)
+  double solve_time_s = 0.0;   // all of Ipopt's solves
   // The formulation of the final discretisation, for verification and output.
   std::shared_ptr<const Formulation> formulation;
 

@@ -80,7 +80,8 @@ Verification verify(const Formulation& f, const Trajectory& t) {
     if (p.max_arousal && k.max_arousal) {
       check(v, *k.max_arousal <= *p.max_arousal,
             "predicted arousal of " + k.name + " above the cap " +
-                io::format_general(*p.max_arousal, 6) + ": " + io::format_general(*k.max_arousal, 6));
+                io::format_general(*p.max_arousal, 6) + ": " +
+                io::format_general(*k.max_arousal, 6));
     }
   }
   v.limits_hold = v.violations.empty();
