@@ -74,29 +74,36 @@ int main(int argc, char** argv) {
   one.starts = 1;
 
   std::printf(
-      "### The issue's problem: degree 10, 2-D, one human (HMM, %zu terms), 3 obstacles, M = "
+      "### The benchmark problem: degree 10, 2-D, one human (HMM, %zu terms), 3 obstacles, M = "
       "40\n\n",
       m.basis().size());
   header("solve");
-  row("exact derivatives, 1 start", time_solve(base, &m, one));
+  row("exact Hessian, 1 start", time_solve(base, &m, one));
   SolveOptions three;
-  row("exact derivatives, 3 starts (the default)", time_solve(base, &m, three));
+  row("exact Hessian, 3 starts (the default)", time_solve(base, &m, three));
+  SolveOptions limited = one;
+  limited.hessian = Hessian::limited_memory;
+  row("limited-memory Hessian, 1 start", time_solve(base, &m, limited));
+  SolveOptions unrefined = one;
+  unrefined.max_refinements = 0;
+  row("exact Hessian, 1 start, no quadrature refinement", time_solve(base, &m, unrefined));
   SolveOptions fd = one;
   fd.derivatives = Derivatives::finite_differences;
   row("forward differences (as BeBOT), 1 start", time_solve(base, &m, fd));
 
   std::printf("\n### Against the degree N (the same problem, M = max(40, 4N), 1 start)\n\n");
   header("N");
-  for (int n : {5, 10, 15, 20, 25, 30}) {
+  for (int n : {5, 10, 15, 20, 25, 30, 40}) {
     Problem p = base;
     p.degree = n;
     p.quadrature_nodes = std::max(40, 4 * n);
-    row(std::to_string(n), time_solve(p, &m, one));
+    row(std::to_string(n) + ", exact", time_solve(p, &m, one));
+    row(std::to_string(n) + ", limited-memory", time_solve(p, &m, limited));
   }
 
   std::printf("\n### Against the number of obstacles (degree 10, 1 start)\n\n");
   header("obstacles");
-  for (int k = 0; k <= 6; ++k) {
+  for (int k = 0; k <= 8; ++k) {
     Problem p = base;
     p.obstacles.clear();
     for (int i = 0; i < k; ++i) {
@@ -106,6 +113,15 @@ int main(int argc, char** argv) {
       p.obstacles.push_back(o);
     }
     row(std::to_string(k), time_solve(p, &m, one));
+  }
+
+  std::printf("\n### Rest to rest over 30 m, |v| <= 3, |a| <= 1 (1 start, no human)\n\n");
+  header("N");
+  for (int n : {5, 10, 15, 20, 25, 30, 40}) {
+    Problem p = line(R"({"max_speed_mps": 3, "max_acceleration_mps2": 1})", 30.0);
+    p.degree = n;
+    row(std::to_string(n) + ", exact", time_solve(p, nullptr, one));
+    row(std::to_string(n) + ", limited-memory", time_solve(p, nullptr, limited));
   }
 
   std::printf("\n### Convergence to analytic optima (rest to rest, t_f in s)\n\n");

@@ -680,14 +680,22 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
       screening.incumbent = std::min(screening.incumbent.value_or(INFINITY), a.cost.total);
     s.attempts.push_back(std::move(a));
   }
+  set_warm_start(*app);
   if (kept && (!found || kept->cost.total < s.best.cost.total)) {
-    s.best = *kept;
-    io::warn(std::string(found ? "every start ended worse than" : "no start converged from") +
-             " the feasible initial guess: returning the guess itself");
+    // The cold starts left the guess behind; a warm solve from it usually improves it.
+    Attempt polished = run_attempt(*app, *f, f->pack(kept->trajectory), -1, options, {});
+    s.solve_time_s += polished.solve_time_s;
+    if (options.verbose) log_attempt(polished);
+    const bool better = polished.usable() && polished.cost.total <= kept->cost.total;
+    s.attempts.push_back(polished);
+    s.best = better ? polished : *kept;
+    if (!better) {
+      io::warn(std::string(found ? "every start ended worse than" : "no start converged from") +
+               " the feasible initial guess: returning the guess itself");
+    }
   }
 
   if (s.best.usable() && needs_refinement_check(*f)) {
-    set_warm_start(*app);
     for (int pass = 0;; ++pass) {
       Refinement r = measure(*f, s.best);
       s.refinements.push_back(r);
