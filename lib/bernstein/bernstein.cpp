@@ -50,6 +50,13 @@ Eigen::MatrixXd elevation_matrix(int n, int r) {
   return e;
 }
 
+Eigen::MatrixXd piece_matrix(int degree, double a, double b) {
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(degree + 1, degree + 1);
+  if (a > 0.0) m = split_matrices(degree, a).right;
+  if (b < 1.0) m = split_matrices(degree, (b - a) / (1.0 - a)).left * m;
+  return m;
+}
+
 Split split_matrices(int n, double t) {
   // Row k of the left matrix is the k-th step of de Casteljau's triangle's left edge:
   // sum_j b_j^k(t) c_j; the right edge mirrors it.

@@ -50,6 +50,9 @@ struct Split {
   Eigen::MatrixXd left, right;
 };
 Split split_matrices(int degree, double t);
+// The (n + 1) x (n + 1) matrix whose product with the control points is the control points
+// of the curve on [a, b] (0 <= a < b <= 1), reparametrised to [0, 1].
+Eigen::MatrixXd piece_matrix(int degree, double a, double b);
 
 // The product of two scalar Bernstein polynomials (Farouki's formula, any two degrees):
 // degree m + n, c_k = sum_{i+j=k} C(m,i) C(n,j) / C(m+n,k) a_i b_j.

@@ -10,14 +10,6 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-// The control points of the piece [a, b] of a curve of `degree`, as a matrix applied to P.
-Eigen::MatrixXd piece_matrix(int degree, double a, double b) {
-  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(degree + 1, degree + 1);
-  if (a > 0.0) m = bernstein::split_matrices(degree, a).right;
-  if (b < 1.0) m = bernstein::split_matrices(degree, (b - a) / (1.0 - a)).left * m;
-  return m;
-}
-
 int column(int control_point, int axis, int dimension) {
   return control_point * dimension + axis;
 }
@@ -150,7 +142,7 @@ class DerivativeHullBlock : public ConstraintBlock {
       to_derivative = bernstein::derivative_matrix(n - k) * to_derivative;
     std::vector<Eigen::RowVectorXd> rows;
     for (int s = 0; s < pieces; ++s) {
-      const Eigen::MatrixXd piece = piece_matrix(degree, static_cast<double>(s) / pieces,
+      const Eigen::MatrixXd piece = bernstein::piece_matrix(degree, static_cast<double>(s) / pieces,
                                                  static_cast<double>(s + 1) / pieces) *
                                     to_derivative;
       // A piece's first control point is the previous piece's last: imposed once.
@@ -234,7 +226,7 @@ class ClearanceBlock : public ConstraintBlock {
     const int n = degree_, s = p.clearance_pieces;
     for (int i = 0; i < s; ++i)
       pieces_.push_back(
-          piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
+          bernstein::piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
     weights_.resize(n + 1, n + 1);
     for (int a = 0; a <= n; ++a)
       for (int b = 0; b <= n; ++b)

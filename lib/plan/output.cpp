@@ -45,23 +45,28 @@ io::Json verification_json(const Problem& p, const Verification& v) {
 
 io::Json penalty_json(const Summary& r) {
   const Rule& rule = r.formulation->discretisation().penalty_rule;
-  io::Json passes = io::Json::array();
-  for (const Refinement& p : r.refinements) {
-    passes.push_back(
-        {{"panels", p.panels},
-         {"nodes", p.nodes},
-         {"cap_nodes", p.cap_nodes},
-         {"quadrature_penalty", p.quadrature_penalty},
-         {"dense_penalty", p.dense_penalty},
-         {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
-         {"iterations", p.iterations}});
-  }
   return {{"rule", "composite Legendre-Gauss-Lobatto"},
           {"panels", rule.panels()},
           {"nodes_per_panel", rule.nodes_per_panel},
           {"nodes", rule.nodes.size()},
-          {"agrees", r.penalty_agrees},
-          {"refinements", passes}};
+          {"agrees", r.penalty_agrees}};
+}
+
+io::Json refinements_json(const Summary& r) {
+  io::Json passes = io::Json::array();
+  for (const Refinement& p : r.refinements) {
+    passes.push_back({{"panels", p.panels},
+                      {"nodes", p.nodes},
+                      {"cap_nodes", p.cap_nodes},
+                      {"derivative_pieces", p.derivative_pieces},
+                      {"quadrature_penalty", p.quadrature_penalty},
+                      {"dense_penalty", p.dense_penalty},
+                      {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
+                      {"speed_hull_gap", p.speed_hull_gap},
+                      {"acceleration_hull_gap", p.acceleration_hull_gap},
+                      {"iterations", p.iterations}});
+  }
+  return passes;
 }
 
 }  // namespace
@@ -93,6 +98,7 @@ io::Json path_to_json(const SolveOptions& options, const Summary& r, const Verif
         {"time_s", r.best.cost.time_s},
         {"penalty", r.best.cost.penalty}}},
       {"penalty", penalty_json(r)},
+      {"refinements", refinements_json(r)},
       {"limits",
        {{"max_speed_mps", optional_number(p.max_speed_mps)},
         {"max_acceleration_mps2", optional_number(p.max_acceleration_mps2)},

@@ -418,9 +418,13 @@ std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
   return kinks;
 }
 
-bool needs_refinement_check(const Formulation& f) {
+bool penalty_checked(const Formulation& f) {
   const Problem& p = f.problem();
   return f.arousal() && !p.humans.empty() && (p.gamma > 0.0 || p.max_arousal);
+}
+
+double limit_gap(const Trajectory& t, int order, int pieces, const std::optional<double>& limit) {
+  return limit ? hull_gap(t, order, pieces, *limit).gap : 0.0;
 }
 
 Refinement measure(const Formulation& f, const Attempt& a) {
@@ -432,13 +436,16 @@ Refinement measure(const Formulation& f, const Attempt& a) {
   r.derivative_pieces = d.derivative_pieces;
   r.iterations = a.iterations;
   r.quadrature_penalty = a.cost.penalty;
-  if (f.problem().gamma > 0.0) {
+  r.speed_hull_gap = limit_gap(a.trajectory, 1, d.derivative_pieces, f.problem().max_speed_mps);
+  r.acceleration_hull_gap =
+      limit_gap(a.trajectory, 2, d.derivative_pieces, f.problem().max_acceleration_mps2);
+  if (penalty_checked(f) && f.problem().gamma > 0.0) {
     const Trajectory& t = a.trajectory;
     const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
     r.dense_penalty = f.problem().gamma * t.duration_s *
                       gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
   }
-  if (f.problem().max_arousal) {
+  if (penalty_checked(f) && f.problem().max_arousal) {
     r.max_arousal = -INFINITY;
     for (const Peak& p : arousal_peaks(f, a.trajectory, -INFINITY))
       r.max_arousal = std::max(r.max_arousal, p.value);
@@ -446,11 +453,15 @@ Refinement measure(const Formulation& f, const Attempt& a) {
   return r;
 }
 
-bool agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
-  const bool penalty =
-      std::abs(r.quadrature_penalty - r.dense_penalty) <=
-      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+bool penalty_agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
+  const bool penalty = std::abs(r.quadrature_penalty - r.dense_penalty) <=
+                       std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
   return penalty && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
+}
+
+bool hulls_tight(const Refinement& r, const SolveOptions& o) {
+  return r.derivative_pieces >= o.max_derivative_pieces ||
+         std::max(r.speed_hull_gap, r.acceleration_hull_gap) <= o.hull_agreement;
 }
 
 // Splits the panels that carry the disagreement (each keeps the rule's nodes per panel)
@@ -460,6 +471,7 @@ Discretisation refined(const Formulation& f, const Attempt& a, const Refinement&
   const Problem& p = f.problem();
   Discretisation d = f.discretisation();
   const std::vector<double>& breaks = d.penalty_rule.breaks;
+  if (!hulls_tight(r, o)) d.derivative_pieces = std::min(2 * d.derivative_pieces, o.max_derivative_pieces);
   const double allowed =
       std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
   if (p.gamma > 0.0 && std::abs(r.quadrature_penalty - r.dense_penalty) > allowed) {
@@ -511,24 +523,6 @@ void log_attempt(const Attempt& a) {
   io::info("start " + std::to_string(a.start) + ": " + a.message + ", " +
            std::to_string(a.iterations) + " iterations, cost " +
            io::format_general(a.cost.total, 8));
-}
-
-// The least duration at which the curve's interior velocity control points and its
-// acceleration control points meet the limits (the curve's shape kept).
-double hull_time(const Problem& p, const Trajectory& t) {
-  const int n = t.degree();
-  double needed = 0.0;
-  const Eigen::MatrixXd velocity = bernstein::derivative_matrix(n) * t.control_points;  // * t_f
-  if (p.max_speed_mps) {
-    for (int k = 1; k + 1 < n; ++k)
-      needed = std::max(needed, velocity.row(k).norm() / *p.max_speed_mps);
-  }
-  if (p.max_acceleration_mps2) {
-    const Eigen::MatrixXd acceleration = bernstein::derivative_matrix(n - 1) * velocity;
-    for (Eigen::Index k = 0; k < acceleration.rows(); ++k)
-      needed = std::max(needed, std::sqrt(acceleration.row(k).norm() / *p.max_acceleration_mps2));
-  }
-  return needed;
 }
 
 }  // namespace
@@ -605,16 +599,9 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
     for (int k = 0; k < n; ++k)
       polygon += (t.control_points.row(k + 1) - t.control_points.row(k)).norm();
     t.duration_s = options.guess_time_factor * straight_line_time(p, polygon);
-    // Slow the guess down until its own speed and acceleration hulls hold with the same
-    // slack: an interior point method started far outside them spends its first
-    // iterations, and with the exact Hessian much regularisation, on getting back.
-    for (int pass = 0; pass < 4; ++pass) {
-      t.control_points.row(1) =
-          (p.start.position + p.start.velocity * t.duration_s / n).transpose();
-      t.control_points.row(n - 1) =
-          (p.goal.position - p.goal.velocity * t.duration_s / n).transpose();
-      t.duration_s = std::max(t.duration_s, options.guess_time_factor * hull_time(p, t));
-    }
+    t.control_points.row(1) = (p.start.position + p.start.velocity * t.duration_s / n).transpose();
+    t.control_points.row(n - 1) =
+        (p.goal.position - p.goal.velocity * t.duration_s / n).transpose();
     guesses.push_back(t);
   }
   return guesses;
@@ -635,6 +622,19 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   std::optional<Attempt> kept;
   const std::vector<Trajectory> guesses =
       initial_guesses(problem, std::max(1, options.starts), options);
+  // The guess may need finer derivative hulls than the default to show its limits hold
+  // (it may come from a refined solve): the solve starts at the count it needs.
+  for (int pieces = first.derivative_pieces; problem.initial_guess && !kept;) {
+    if (feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) break;
+    pieces = 2 * f->discretisation().derivative_pieces;
+    if (pieces > options.max_derivative_pieces) {
+      f = std::make_shared<const Formulation>(problem, model, first);
+      break;
+    }
+    Discretisation finer = first;
+    finer.derivative_pieces = pieces;
+    f = std::make_shared<const Formulation>(problem, model, finer);
+  }
   if (problem.initial_guess &&
       feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
     kept = Attempt{-1,
@@ -695,15 +695,14 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
     }
   }
 
-  if (s.best.usable() && needs_refinement_check(*f)) {
+  if (s.best.usable()) {
     for (int pass = 0;; ++pass) {
       Refinement r = measure(*f, s.best);
       s.refinements.push_back(r);
-      if (agrees(problem, r, options)) break;
-      if (pass == options.max_refinements) {
-        s.penalty_agrees = false;
-        break;
-      }
+      s.penalty_agrees = penalty_agrees(problem, r, options);
+      s.hulls_tight = hulls_tight(r, options);
+      if (s.penalty_agrees && s.hulls_tight) break;
+      if (pass == options.max_refinements) break;
       auto next =
           std::make_shared<const Formulation>(problem, model, refined(*f, s.best, r, options));
       Attempt a =
@@ -712,10 +711,7 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
       if (options.verbose) log_attempt(a);
       const bool usable = a.usable();
       s.attempts.push_back(a);
-      if (!usable) {
-        s.penalty_agrees = false;
-        break;
-      }
+      if (!usable) break;  // the last pass's figures stand, with its disagreement
       s.best = std::move(a);
       f = next;
     }

@@ -56,13 +56,20 @@ struct SolveOptions {
   // 38 and 40 times above the winner.
   int screening_iterations = 10;
   double screening_ratio = 1.25;
-  double screening_infeasibility = 1e-2;
+  double screening_infeasibility = 1.0;
   // The penalty the optimiser sees and the dense rule's must agree to this (relative, or
   // absolute in the penalty's units) or the quadrature is refined and the problem solved
   // again from the last solution, at most `max_refinements` times.
   double penalty_agreement = 0.01;
   double penalty_agreement_absolute = 1e-9;
   int max_refinements = 8;
+  // Tight, not only safe: where a speed or acceleration limit is active, the largest
+  // control point of the split derivative curve (what is bounded) may exceed the curve's
+  // exact maximum by at most this fraction of the limit; else the pieces double (up to
+  // max_derivative_pieces) and the problem is solved again. A gap of 0.5% leaves t_f within
+  // about 0.5% of the optimum with the limit sampled (time scaling), inside the 1% asked.
+  double hull_agreement = 0.005;
+  int max_derivative_pieces = 32;
 };
 
 enum class Termination {
@@ -93,6 +100,9 @@ struct Refinement {
   double quadrature_penalty = 0.0;  // gamma * the integral by the optimiser's rule
   double dense_penalty = 0.0;       // gamma * the integral by adaptive Gauss-Kronrod
   double max_arousal = 0.0;         // the largest local maximum of f_beta (with a cap)
+  // (largest bounded control point - the curve's exact maximum) / limit, for each active
+  // derivative limit (0 where the limit is not active or absent).
+  double speed_hull_gap = 0.0, acceleration_hull_gap = 0.0;
   int iterations = 0;               // of the solve that produced this pass's path
 };
 
@@ -103,6 +113,7 @@ struct Summary {
   std::vector<Attempt> attempts;  // every start, then every re-solve of the refinement
   std::vector<Refinement> refinements;
   bool penalty_agrees = true;  // the last pass's penalties agree (and the cap holds)
+  bool hulls_tight = true;     // the last pass's hull gaps are within hull_agreement
   double solve_time_s = 0.0;   // all of Ipopt's solves
   // The formulation of the final discretisation, for verification and output.
   std::shared_ptr<const Formulation> formulation;

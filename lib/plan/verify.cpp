@@ -10,13 +10,6 @@ namespace {
 
 constexpr double kRelativeTolerance = 1e-6;
 
-// The exact maximum of |curve(t)| over [0, 1] from its squared norm polynomial.
-double exact_max_norm(const bernstein::Points& points) {
-  const bernstein::Coefficients squared =
-      bernstein::squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
-  return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
-}
-
 // |p(t) - q|^2 over the keep-out's axes, plus its offset, as a Bernstein polynomial.
 bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const bernstein::Points& p) {
   bernstein::Points projected(p.rows(), static_cast<Eigen::Index>(k.axes.size()));
@@ -30,6 +23,36 @@ void check(Verification& v, bool ok, const std::string& what) {
 }
 
 }  // namespace
+
+double exact_max_norm(const bernstein::Points& points) {
+  const bernstein::Coefficients squared =
+      bernstein::squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
+  return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
+}
+
+HullGap hull_gap(const Trajectory& t, int order, int pieces, double limit) {
+  const bernstein::Points points = order == 1 ? t.velocity_points() : t.acceleration_points();
+  const int degree = static_cast<int>(points.rows()) - 1;
+  HullGap gap;
+  for (int s = 0; s < pieces; ++s) {
+    const bernstein::Points piece =
+        bernstein::piece_matrix(degree, static_cast<double>(s) / pieces,
+                                static_cast<double>(s + 1) / pieces) *
+        points;
+    for (int r = 0; r <= degree; ++r) {
+      // The velocity's end points are the boundary velocities, not bounded by the limit.
+      const bool boundary = order == 1 && ((s == 0 && r == 0) || (s == pieces - 1 && r == degree));
+      const double bound = piece.row(r).norm();
+      if (boundary) continue;
+      gap.hull = std::max(gap.hull, bound);
+      if (bound < limit * (1.0 - 1e-3)) continue;  // an inactive point's gap costs nothing
+      // Control point r stands for the curve near its Greville abscissa r / degree.
+      const double curve = bernstein::evaluate(piece, static_cast<double>(r) / degree).norm();
+      gap.gap = std::max(gap.gap, (bound - curve) / limit);
+    }
+  }
+  return gap;
+}
 
 Verification verify(const Formulation& f, const Trajectory& t) {
   const Problem& p = f.problem();
