@@ -134,17 +134,17 @@ class BoundaryVelocityBlock : public ConstraintBlock {
 class DerivativeHullBlock : public ConstraintBlock {
  public:
   static std::unique_ptr<DerivativeHullBlock> make(const std::string& name, const Problem& p,
-                                                   int order, double limit, int pieces,
+                                                   int order, double limit,
+                                                   const std::vector<double>& breaks,
                                                    double reference_time, double margin) {
     const int n = p.degree, degree = n - order;
     Eigen::MatrixXd to_derivative = Eigen::MatrixXd::Identity(n + 1, n + 1);
     for (int k = 0; k < order; ++k)
       to_derivative = bernstein::derivative_matrix(n - k) * to_derivative;
     std::vector<Eigen::RowVectorXd> rows;
-    for (int s = 0; s < pieces; ++s) {
-      const Eigen::MatrixXd piece = bernstein::piece_matrix(degree, static_cast<double>(s) / pieces,
-                                                 static_cast<double>(s + 1) / pieces) *
-                                    to_derivative;
+    for (std::size_t s = 0; s + 1 < breaks.size(); ++s) {
+      const Eigen::MatrixXd piece =
+          bernstein::piece_matrix(degree, breaks[s], breaks[s + 1]) * to_derivative;
       // A piece's first control point is the previous piece's last: imposed once.
       for (int r = s == 0 ? 0 : 1; r <= degree; ++r) rows.push_back(piece.row(r));
     }
@@ -370,6 +370,12 @@ class ArousalCapBlock : public ConstraintBlock {
 
 }  // namespace
 
+std::vector<double> uniform_breaks(int pieces) {
+  std::vector<double> breaks;
+  for (int i = 0; i <= pieces; ++i) breaks.push_back(static_cast<double>(i) / pieces);
+  return breaks;
+}
+
 double straight_line_time(const Problem& p, double length_m) {
   if (!(length_m > 0.0)) return 1.0;
   if (!p.max_acceleration_mps2) return length_m / *p.max_speed_mps;
@@ -401,10 +407,10 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
     const Eigen::VectorXd& s = d.penalty_rule.nodes;
     d.cap_nodes.assign(s.data(), s.data() + s.size());
   }
-  if (d.derivative_pieces <= 0) {
-    d.derivative_pieces = problem.derivative_pieces > 0 ? problem.derivative_pieces
-                                                        : default_derivative_pieces(problem.degree);
-  }
+  const int pieces = problem.derivative_pieces > 0 ? problem.derivative_pieces
+                                                   : default_derivative_pieces(problem.degree);
+  if (d.speed_breaks.empty()) d.speed_breaks = uniform_breaks(pieces);
+  if (d.acceleration_breaks.empty()) d.acceleration_breaks = uniform_breaks(pieces);
   const int n = degree_;
   node_values_ = bernstein::value_matrix(n, d.penalty_rule.nodes);
   node_derivatives_ =
@@ -413,12 +419,12 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
   blocks_.push_back(std::make_unique<BoundaryVelocityBlock>(problem_));
   if (problem.max_speed_mps) {
     blocks_.push_back(DerivativeHullBlock::make("speed", problem_, 1, *problem.max_speed_mps,
-                                                d.derivative_pieces, reference_time_, d.margin));
+                                                d.speed_breaks, reference_time_, d.margin));
   }
   if (problem.max_acceleration_mps2) {
     blocks_.push_back(DerivativeHullBlock::make("acceleration", problem_, 2,
-                                                *problem.max_acceleration_mps2, d.derivative_pieces,
-                                                reference_time_, d.margin));
+                                                *problem.max_acceleration_mps2,
+                                                d.acceleration_breaks, reference_time_, d.margin));
   }
   for (const KeepOut& k : keep_outs(problem)) {
     // Only zones that can constrain: a human below the plane by more than the clearance
@@ -433,18 +439,28 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
     }
   }
   for (const auto& block : blocks_) {
-    block_offsets_.push_back(constraints_);
-    constraints_ += block->rows();
+    block_offsets_.push_back(all_rows_);
+    const auto selection = d.working_rows.find(block->name());
+    for (int r = 0; r < block->rows(); ++r) {
+      const bool imposed = selection == d.working_rows.end() ||
+                           selection->second.at(static_cast<std::size_t>(r)) != 0;
+      position_.push_back(imposed ? static_cast<int>(imposed_.size()) : -1);
+      if (imposed) imposed_.push_back(all_rows_ + r);
+    }
+    all_rows_ += block->rows();
   }
+  constraints_ = static_cast<int>(imposed_.size());
   const Trajectory t = unpack(Eigen::VectorXd::Ones(variables_));
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     const int offset = block_offsets_[b];
     blocks_[b]->jacobian({t.control_points, t.duration_s}, [&](int row, int col, double) {
+      const int at = position_[static_cast<std::size_t>(offset + row)];
       const int variable = index(col / dimension_, col % dimension_);
+      if (at < 0) return;
       if (col == (n + 1) * dimension_) {
-        structure_.push_back({offset + row, duration_index()});
+        structure_.push_back({at, duration_index()});
       } else if (variable >= 0) {
-        structure_.push_back({offset + row, variable});
+        structure_.push_back({at, variable});
       }
     });
   }
@@ -452,12 +468,16 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
 
 Formulation::~Formulation() = default;
 
-std::string Formulation::row_name(int row) const {
+std::pair<const ConstraintBlock*, int> Formulation::locate(int row) const {
   for (std::size_t b = blocks_.size(); b-- > 0;) {
-    if (row >= block_offsets_[b])
-      return blocks_[b]->name() + " " + std::to_string(row - block_offsets_[b]);
+    if (row >= block_offsets_[b]) return {blocks_[b].get(), row - block_offsets_[b]};
   }
-  return "row " + std::to_string(row);
+  return {nullptr, row};
+}
+
+std::string Formulation::row_name(int row) const {
+  const auto [block, within] = locate(imposed_.at(static_cast<std::size_t>(row)));
+  return block->name() + " " + std::to_string(within);
 }
 
 // The variable of control point k's axis, or -1 for the fixed start and goal.
@@ -498,13 +518,20 @@ void Formulation::variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper
   upper(duration_index()) = 1e3;
 }
 
-void Formulation::constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
-  lower.resize(constraints_);
-  upper.resize(constraints_);
+void Formulation::all_constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  lower.resize(all_rows_);
+  upper.resize(all_rows_);
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     lower.segment(block_offsets_[b], blocks_[b]->rows()) = blocks_[b]->lower();
     upper.segment(block_offsets_[b], blocks_[b]->rows()) = blocks_[b]->upper();
   }
+}
+
+void Formulation::constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  Eigen::VectorXd all_lower, all_upper;
+  all_constraint_bounds(all_lower, all_upper);
+  lower = all_lower(imposed_);
+  upper = all_upper(imposed_);
 }
 
 Eigen::VectorXd Formulation::scaled_gradient(const Eigen::VectorXd& physical) const {
@@ -618,13 +645,17 @@ double Formulation::penalty_integral(const Trajectory& t, const Rule& rule) cons
   return t.duration_s * sum;
 }
 
-Eigen::VectorXd Formulation::constraint_values(const Eigen::VectorXd& x) const {
+Eigen::VectorXd Formulation::all_constraint_values(const Eigen::VectorXd& x) const {
   const Trajectory t = unpack(x);
-  Eigen::VectorXd values(constraints_);
+  Eigen::VectorXd values(all_rows_);
   for (std::size_t b = 0; b < blocks_.size(); ++b)
     blocks_[b]->values({t.control_points, t.duration_s},
                        values.segment(block_offsets_[b], blocks_[b]->rows()));
   return values;
+}
+
+Eigen::VectorXd Formulation::constraint_values(const Eigen::VectorXd& x) const {
+  return all_constraint_values(x)(imposed_);
 }
 
 Eigen::VectorXd Formulation::jacobian_values(const Eigen::VectorXd& x) const {
@@ -632,8 +663,10 @@ Eigen::VectorXd Formulation::jacobian_values(const Eigen::VectorXd& x) const {
   Eigen::VectorXd values(static_cast<Eigen::Index>(structure_.size()));
   Eigen::Index next = 0;
   const int tf_column = (degree_ + 1) * dimension_;
-  for (const auto& block : blocks_) {
-    block->jacobian({t.control_points, t.duration_s}, [&](int, int col, double v) {
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    const int offset = block_offsets_[b];
+    blocks_[b]->jacobian({t.control_points, t.duration_s}, [&](int row, int col, double v) {
+      if (position_[static_cast<std::size_t>(offset + row)] < 0) return;
       if (col == tf_column) {
         values(next++) = v * reference_time_;
       } else if (index(col / dimension_, col % dimension_) >= 0) {
@@ -649,9 +682,11 @@ Eigen::MatrixXd Formulation::lagrangian_hessian(const Eigen::VectorXd& x, double
   const Trajectory t = unpack(x);
   const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
   Eigen::MatrixXd physical = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  Eigen::VectorXd all_lambda = Eigen::VectorXd::Zero(all_rows_);
+  all_lambda(imposed_) = lambda;
   for (std::size_t b = 0; b < blocks_.size(); ++b)
     blocks_[b]->add_hessian({t.control_points, t.duration_s},
-                            lambda.segment(block_offsets_[b], blocks_[b]->rows()), physical);
+                            all_lambda.segment(block_offsets_[b], blocks_[b]->rows()), physical);
   Eigen::MatrixXd h = scaled_hessian(physical);
   if (sigma != 0.0) h += sigma * cost_hessian(x);
   return h;

@@ -14,9 +14,10 @@
 // by the convex-hull property they hold on the whole continuous curve:
 //   boundary velocity   N (P_1 - P_0) = v_0 t_f and N (P_N - P_{N-1}) = v_f t_f (m);
 //   speed               |V_j|^2 <= v_max^2 for every control point V_j of the velocity
-//                       curve after subdivision into `derivative_pieces` equal pieces
+//                       curve after subdivision at Discretisation::speed_breaks
 //                       (written |t_f V_j|^2 / (v_max T)^2 - (t_f / T)^2 <= 0);
-//   acceleration        the same for the acceleration curve, with (t_f / T)^4;
+//   acceleration        the same for the acceleration curve (acceleration_breaks), with
+//                       (t_f / T)^4;
 //   clearance <name>    every Bernstein coefficient of |p(t) - q|^2 (+ the height offset),
 //                       on each of `clearance_pieces` pieces, >= r^2 (scaled by 1 / r^2);
 //   arousal cap <name>  f_beta(x(t_j)) <= A at the cap nodes t_j (with --max-arousal).
@@ -25,6 +26,7 @@
 
 #include <Eigen/Dense>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -52,7 +54,16 @@ double straight_line_time(const Problem& problem, double length_m);
 struct Discretisation {
   Rule penalty_rule;              // empty: LGL with problem.nodes() nodes
   std::vector<double> cap_nodes;  // s in [0, 1]; empty: the penalty rule's nodes
-  int derivative_pieces = 0;      // 0: problem.derivative_pieces
+  // The pieces of the velocity and of the acceleration curve whose control points are
+  // bounded, as break points in [0, 1] (0 first, 1 last); empty: problem.derivative_pieces
+  // equal pieces. The solver splits only the pieces where the bound is loose.
+  std::vector<double> speed_breaks, acceleration_breaks;
+  // A working set: the rows of a clearance block that are imposed, by block name (1:
+  // imposed); a block not named imposes every row. The solver starts
+  // with the rows near their bounds and adds any that its solution comes near, so that the
+  // KKT systems stay small (MUMPS factors the dense rows as one front: its cost grows as
+  // the cube of the rows).
+  std::map<std::string, std::vector<char>> working_rows;
   // Every inequality is imposed with this margin in its scaled, dimensionless units, so
   // that Ipopt's tolerances (bound relaxation and constraint violation 1e-8) never leave
   // a limit exceeded: the verified figures meet the limits exactly.
@@ -65,6 +76,9 @@ struct Point {
   const bernstein::Points& control_points;
   double duration_s;
 };
+
+// n equal pieces of [0, 1] as break points.
+std::vector<double> uniform_breaks(int pieces);
 
 // One Jacobian entry: row within the block, physical column, value.
 using JacobianSink = std::function<void(int, int, double)>;
@@ -105,12 +119,13 @@ class Formulation {
   Formulation& operator=(const Formulation&) = delete;
 
   int variables() const { return variables_; }
-  int constraints() const { return constraints_; }
+  int constraints() const { return constraints_; }   // the imposed rows
+  int all_constraints() const { return all_rows_; }  // also those left out of the working set
   double reference_time() const { return reference_time_; }
   const Problem& problem() const { return problem_; }
   const Discretisation& discretisation() const { return discretisation_; }
   const std::vector<std::unique_ptr<ConstraintBlock>>& blocks() const { return blocks_; }
-  // "speed 3": the block of a constraint row and the row's index within it (from 0).
+  // "speed 3": the block of an imposed constraint row and the row's index within it.
   std::string row_name(int row) const;
 
   Eigen::VectorXd pack(const Trajectory& trajectory) const;
@@ -122,6 +137,11 @@ class Formulation {
   // The Hessian of the cost in the scaled variables (dense, symmetric).
   Eigen::MatrixXd cost_hessian(const Eigen::VectorXd& x) const;
   Eigen::VectorXd constraint_values(const Eigen::VectorXd& x) const;
+  // Every row of every block, imposed or not, and their bounds.
+  Eigen::VectorXd all_constraint_values(const Eigen::VectorXd& x) const;
+  void all_constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
+  // Block and row within it of row i of all_constraint_values.
+  std::pair<const ConstraintBlock*, int> locate(int row) const;
 
   // The Jacobian's nonzeros: a fixed (row, column) structure, and values in its order.
   struct Entry {
@@ -157,7 +177,10 @@ class Formulation {
   Eigen::MatrixXd node_values_;       // M x (N + 1): p at the penalty rule's nodes
   Eigen::MatrixXd node_derivatives_;  // M x (N + 1): dp/ds there
   std::vector<std::unique_ptr<ConstraintBlock>> blocks_;
-  std::vector<int> block_offsets_;
+  std::vector<int> block_offsets_;  // in the numbering of all rows
+  int all_rows_ = 0;
+  std::vector<int> imposed_;   // all-row index of each imposed row
+  std::vector<int> position_;  // imposed index of each row, -1 where it is left out
   std::vector<Entry> structure_;
 };
 

@@ -55,16 +55,20 @@ io::Json penalty_json(const Summary& r) {
 io::Json refinements_json(const Summary& r) {
   io::Json passes = io::Json::array();
   for (const Refinement& p : r.refinements) {
-    passes.push_back({{"panels", p.panels},
-                      {"nodes", p.nodes},
-                      {"cap_nodes", p.cap_nodes},
-                      {"derivative_pieces", p.derivative_pieces},
-                      {"quadrature_penalty", p.quadrature_penalty},
-                      {"dense_penalty", p.dense_penalty},
-                      {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
-                      {"speed_hull_gap", p.speed_hull_gap},
-                      {"acceleration_hull_gap", p.acceleration_hull_gap},
-                      {"iterations", p.iterations}});
+    passes.push_back(
+        {{"panels", p.panels},
+         {"nodes", p.nodes},
+         {"cap_nodes", p.cap_nodes},
+         {"speed_pieces", p.speed_pieces},
+         {"acceleration_pieces", p.acceleration_pieces},
+         {"quadrature_penalty", p.quadrature_penalty},
+         {"dense_penalty", p.dense_penalty},
+         {"max_arousal", p.cap_nodes > 0 ? io::Json(p.max_arousal) : io::Json(nullptr)},
+         {"speed_hull_gap", p.speed_hull_gap},
+         {"acceleration_hull_gap", p.acceleration_hull_gap},
+         {"imposed_rows", p.imposed_rows},
+         {"all_rows", p.all_rows},
+         {"iterations", p.iterations}});
   }
   return passes;
 }
@@ -90,7 +94,8 @@ io::Json path_to_json(const SolveOptions& options, const Summary& r, const Verif
       {"degree", p.degree},
       {"quadrature_nodes", p.nodes()},
       {"clearance_pieces", p.clearance_pieces},
-      {"derivative_pieces", f.discretisation().derivative_pieces},
+      {"speed_breaks", f.discretisation().speed_breaks},
+      {"acceleration_breaks", f.discretisation().acceleration_breaks},
       {"control_points_m", points},
       {"duration_s", t.duration_s},
       {"cost",

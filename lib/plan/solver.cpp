@@ -301,6 +301,36 @@ bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) 
   return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
 }
 
+// The same for every row, imposed or not.
+bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
+  Eigen::VectorXd lower, upper;
+  f.all_constraint_bounds(lower, upper);
+  const Eigen::VectorXd g = f.all_constraint_values(x);
+  return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
+}
+
+// The clearance rows to impose: those already imposed and those within
+// SolveOptions::clearance_window of their bound at any of the points.
+std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
+                                                   const std::vector<Eigen::VectorXd>& points,
+                                                   const SolveOptions& o) {
+  std::map<std::string, std::vector<char>> rows = f.discretisation().working_rows;
+  Eigen::VectorXd lower, upper;
+  f.all_constraint_bounds(lower, upper);
+  std::vector<Eigen::VectorXd> values;
+  for (const Eigen::VectorXd& x : points) values.push_back(f.all_constraint_values(x));
+  for (int i = 0; i < f.all_constraints(); ++i) {
+    const auto [block, row] = f.locate(i);
+    const std::string& name = block->name();
+    if (name.rfind("clearance ", 0) != 0) continue;
+    std::vector<char>& imposed = rows[name];
+    imposed.resize(static_cast<std::size_t>(block->rows()), 0);
+    for (const Eigen::VectorXd& g : values)
+      if (g(i) - lower(i) < o.clearance_window) imposed[static_cast<std::size_t>(row)] = 1;
+  }
+  return rows;
+}
+
 Termination termination_of(Ipopt::ApplicationReturnStatus status, bool meets_constraints) {
   switch (status) {
     case Ipopt::Solve_Succeeded:
@@ -339,6 +369,30 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
                  " times the best cost after " + std::to_string(options.screening_iterations) +
                  " iterations";
   a.message += ")";
+  return a;
+}
+
+// Solves again, from the attempt's own solution, with the rows its solution comes near,
+// until the working set holds every such row; then the attempt must meet every row.
+Attempt complete_working_set(Ipopt::IpoptApplication& app, std::shared_ptr<const Formulation>& f,
+                             Attempt a, const Problem& problem, const model::ArousalModel* model,
+                             const SolveOptions& options) {
+  for (int round = 0; round < 8 && a.usable(); ++round) {
+    auto rows = near_rows(*f, {f->pack(a.trajectory)}, options);
+    if (rows == f->discretisation().working_rows) break;
+    Discretisation d = f->discretisation();
+    d.working_rows = std::move(rows);
+    f = std::make_shared<const Formulation>(problem, model, d);
+    Attempt again = run_attempt(app, *f, f->pack(a.trajectory), a.start, options, {});
+    again.iterations += a.iterations;
+    again.solve_time_s += a.solve_time_s;
+    a = std::move(again);
+  }
+  if (a.usable() &&
+      !feasible_everywhere(*f, f->pack(a.trajectory), options.feasibility_tolerance)) {
+    a.termination = Termination::infeasible;
+    a.message += ", rows outside the working set not met";
+  }
   return a;
 }
 
@@ -423,22 +477,49 @@ bool penalty_checked(const Formulation& f) {
   return f.arousal() && !p.humans.empty() && (p.gamma > 0.0 || p.max_arousal);
 }
 
-double limit_gap(const Trajectory& t, int order, int pieces, const std::optional<double>& limit) {
-  return limit ? hull_gap(t, order, pieces, *limit).gap : 0.0;
+// The breaks after halving every piece whose hull gap is above the agreement and that is
+// wider than the narrowest allowed; the same breaks when none is.
+std::vector<double> split_loose(const Trajectory& t, int order, const std::vector<double>& breaks,
+                                const std::optional<double>& limit, const SolveOptions& o) {
+  if (!limit) return breaks;
+  const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
+  std::vector<double> next{breaks.front()};
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    const double width = breaks[i + 1] - breaks[i];
+    if (gaps[i] > o.hull_agreement && width > 1.5 / o.max_derivative_pieces)
+      next.push_back(breaks[i] + width / 2.0);
+    next.push_back(breaks[i + 1]);
+  }
+  return next;
 }
 
-Refinement measure(const Formulation& f, const Attempt& a) {
+double largest_gap(const Trajectory& t, int order, const std::vector<double>& breaks,
+                   const std::optional<double>& limit) {
+  if (!limit) return 0.0;
+  const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
+  return *std::max_element(gaps.begin(), gaps.end());
+}
+
+Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o) {
   const Discretisation& d = f.discretisation();
   Refinement r;
   r.panels = d.penalty_rule.panels();
   r.nodes = static_cast<int>(d.penalty_rule.nodes.size());
   r.cap_nodes = f.problem().max_arousal ? static_cast<int>(d.cap_nodes.size()) : 0;
-  r.derivative_pieces = d.derivative_pieces;
+  r.speed_pieces = static_cast<int>(d.speed_breaks.size()) - 1;
+  r.acceleration_pieces = static_cast<int>(d.acceleration_breaks.size()) - 1;
   r.iterations = a.iterations;
+  r.imposed_rows = f.constraints();
+  r.all_rows = f.all_constraints();
   r.quadrature_penalty = a.cost.penalty;
-  r.speed_hull_gap = limit_gap(a.trajectory, 1, d.derivative_pieces, f.problem().max_speed_mps);
+  const Problem& p = f.problem();
+  r.speed_hull_gap = largest_gap(a.trajectory, 1, d.speed_breaks, p.max_speed_mps);
   r.acceleration_hull_gap =
-      limit_gap(a.trajectory, 2, d.derivative_pieces, f.problem().max_acceleration_mps2);
+      largest_gap(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2);
+  r.hulls_refinable =
+      split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o) != d.speed_breaks ||
+      split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o) !=
+          d.acceleration_breaks;
   if (penalty_checked(f) && f.problem().gamma > 0.0) {
     const Trajectory& t = a.trajectory;
     const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
@@ -447,21 +528,21 @@ Refinement measure(const Formulation& f, const Attempt& a) {
   }
   if (penalty_checked(f) && f.problem().max_arousal) {
     r.max_arousal = -INFINITY;
-    for (const Peak& p : arousal_peaks(f, a.trajectory, -INFINITY))
-      r.max_arousal = std::max(r.max_arousal, p.value);
+    for (const Peak& peak : arousal_peaks(f, a.trajectory, -INFINITY))
+      r.max_arousal = std::max(r.max_arousal, peak.value);
   }
   return r;
 }
 
 bool penalty_agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
-  const bool penalty = std::abs(r.quadrature_penalty - r.dense_penalty) <=
-                       std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+  const bool penalty =
+      std::abs(r.quadrature_penalty - r.dense_penalty) <=
+      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
   return penalty && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
 }
 
-bool hulls_tight(const Refinement& r, const SolveOptions& o) {
-  return r.derivative_pieces >= o.max_derivative_pieces ||
-         std::max(r.speed_hull_gap, r.acceleration_hull_gap) <= o.hull_agreement;
+bool hulls_tight(const Refinement& r) {
+  return !r.hulls_refinable;
 }
 
 // Splits the panels that carry the disagreement (each keeps the rule's nodes per panel)
@@ -471,7 +552,9 @@ Discretisation refined(const Formulation& f, const Attempt& a, const Refinement&
   const Problem& p = f.problem();
   Discretisation d = f.discretisation();
   const std::vector<double>& breaks = d.penalty_rule.breaks;
-  if (!hulls_tight(r, o)) d.derivative_pieces = std::min(2 * d.derivative_pieces, o.max_derivative_pieces);
+  d.speed_breaks = split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o);
+  d.acceleration_breaks =
+      split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o);
   const double allowed =
       std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
   if (p.gamma > 0.0 && std::abs(r.quadrature_penalty - r.dense_penalty) > allowed) {
@@ -622,21 +705,27 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   std::optional<Attempt> kept;
   const std::vector<Trajectory> guesses =
       initial_guesses(problem, std::max(1, options.starts), options);
+  {
+    std::vector<Eigen::VectorXd> starts;
+    for (const Trajectory& g : guesses) starts.push_back(f->pack(g));
+    first.working_rows = near_rows(*f, starts, options);
+    f = std::make_shared<const Formulation>(problem, model, first);
+  }
   // The guess may need finer derivative hulls than the default to show its limits hold
-  // (it may come from a refined solve): the solve starts at the count it needs.
-  for (int pieces = first.derivative_pieces; problem.initial_guess && !kept;) {
-    if (feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) break;
-    pieces = 2 * f->discretisation().derivative_pieces;
-    if (pieces > options.max_derivative_pieces) {
-      f = std::make_shared<const Formulation>(problem, model, first);
-      break;
+  // (it may come from a refined solve): the solve starts at the equal pieces it needs.
+  if (problem.initial_guess) {
+    for (int pieces = 2; pieces <= options.max_derivative_pieces; pieces *= 2) {
+      if (feasible_everywhere(*f, f->pack(guesses.front()), options.feasibility_tolerance)) break;
+      Discretisation finer = first;
+      finer.speed_breaks = finer.acceleration_breaks = uniform_breaks(pieces);
+      auto candidate = std::make_shared<const Formulation>(problem, model, finer);
+      if (feasible_everywhere(*candidate, candidate->pack(guesses.front()),
+                              options.feasibility_tolerance))
+        f = candidate;
     }
-    Discretisation finer = first;
-    finer.derivative_pieces = pieces;
-    f = std::make_shared<const Formulation>(problem, model, finer);
   }
   if (problem.initial_guess &&
-      feasible(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
+      feasible_everywhere(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
     kept = Attempt{-1,
                    Termination::kept_initial_guess,
                    "the feasible initial guess",
@@ -668,6 +757,7 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
       retry.message += "; with the exact Hessian: " + a.message;
       a = std::move(retry);
     }
+    a = complete_working_set(*app, f, std::move(a), problem, model, options);
     s.solve_time_s += a.solve_time_s;
     if (options.verbose) log_attempt(a);
     if (a.usable() && (!found || a.cost.total < s.best.cost.total)) {
@@ -683,7 +773,9 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   set_warm_start(*app);
   if (kept && (!found || kept->cost.total < s.best.cost.total)) {
     // The cold starts left the guess behind; a warm solve from it usually improves it.
-    Attempt polished = run_attempt(*app, *f, f->pack(kept->trajectory), -1, options, {});
+    Attempt polished = complete_working_set(
+        *app, f, run_attempt(*app, *f, f->pack(kept->trajectory), -1, options, {}), problem, model,
+        options);
     s.solve_time_s += polished.solve_time_s;
     if (options.verbose) log_attempt(polished);
     const bool better = polished.usable() && polished.cost.total <= kept->cost.total;
@@ -697,16 +789,18 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
 
   if (s.best.usable()) {
     for (int pass = 0;; ++pass) {
-      Refinement r = measure(*f, s.best);
+      Refinement r = measure(*f, s.best, options);
       s.refinements.push_back(r);
       s.penalty_agrees = penalty_agrees(problem, r, options);
-      s.hulls_tight = hulls_tight(r, options);
+      s.hulls_tight = hulls_tight(r);
       if (s.penalty_agrees && s.hulls_tight) break;
       if (pass == options.max_refinements) break;
       auto next =
           std::make_shared<const Formulation>(problem, model, refined(*f, s.best, r, options));
-      Attempt a =
-          run_attempt(*app, *next, next->pack(s.best.trajectory), s.best.start, options, {});
+      Attempt a = complete_working_set(
+          *app, next,
+          run_attempt(*app, *next, next->pack(s.best.trajectory), s.best.start, options, {}),
+          problem, model, options);
       s.solve_time_s += a.solve_time_s;
       if (options.verbose) log_attempt(a);
       const bool usable = a.usable();

@@ -63,13 +63,19 @@ struct SolveOptions {
   double penalty_agreement = 0.01;
   double penalty_agreement_absolute = 1e-9;
   int max_refinements = 8;
-  // Tight, not only safe: where a speed or acceleration limit is active, the largest
-  // control point of the split derivative curve (what is bounded) may exceed the curve's
-  // exact maximum by at most this fraction of the limit; else the pieces double (up to
-  // max_derivative_pieces) and the problem is solved again. A gap of 0.5% leaves t_f within
-  // about 0.5% of the optimum with the limit sampled (time scaling), inside the 1% asked.
+  // Tight, not only safe: a bounded control point of the split velocity or acceleration
+  // curve that is at its limit may exceed the curve (at its Greville abscissa) by at most
+  // this fraction of the limit; the pieces where it does are halved (down to
+  // 1 / max_derivative_pieces of the flight) and the problem solved again. A gap of 0.5%
+  // leaves t_f within about 0.5% of the optimum with the limits sampled (time scaling).
   double hull_agreement = 0.005;
   int max_derivative_pieces = 32;
+  // The working set: a clearance row is imposed when within this scaled distance of its
+  // bound (squared-distance coefficient below (1 + window) r^2) at a start or a solution;
+  // a solve is repeated until its solution leaves every other row further than that.
+  // (Speed and acceleration rows are always imposed: a working set there was measured to
+  // cost more re-solves than it saves.)
+  double clearance_window = 3.0;
 };
 
 enum class Termination {
@@ -96,14 +102,16 @@ struct Attempt {
 
 // One pass of the refinement: the rule in force, the penalty by it and by the dense rule.
 struct Refinement {
-  int panels = 1, nodes = 0, cap_nodes = 0, derivative_pieces = 1;
+  int panels = 1, nodes = 0, cap_nodes = 0, speed_pieces = 1, acceleration_pieces = 1;
   double quadrature_penalty = 0.0;  // gamma * the integral by the optimiser's rule
   double dense_penalty = 0.0;       // gamma * the integral by adaptive Gauss-Kronrod
   double max_arousal = 0.0;         // the largest local maximum of f_beta (with a cap)
-  // (largest bounded control point - the curve's exact maximum) / limit, for each active
-  // derivative limit (0 where the limit is not active or absent).
+  // The largest hull gap (see hull_gaps) of each derivative limit, 0 where it is absent,
+  // and whether a piece with a gap above hull_agreement can still be split.
   double speed_hull_gap = 0.0, acceleration_hull_gap = 0.0;
-  int iterations = 0;               // of the solve that produced this pass's path
+  bool hulls_refinable = false;
+  int iterations = 0;                  // of the solve that produced this pass's path
+  int imposed_rows = 0, all_rows = 0;  // constraint rows in the working set, and in all
 };
 
 struct Summary {

@@ -30,28 +30,26 @@ double exact_max_norm(const bernstein::Points& points) {
   return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
 }
 
-HullGap hull_gap(const Trajectory& t, int order, int pieces, double limit) {
+std::vector<double> hull_gaps(const Trajectory& t, int order, const std::vector<double>& breaks,
+                              double limit) {
   const bernstein::Points points = order == 1 ? t.velocity_points() : t.acceleration_points();
   const int degree = static_cast<int>(points.rows()) - 1;
-  HullGap gap;
-  for (int s = 0; s < pieces; ++s) {
+  const std::size_t pieces = breaks.size() - 1;
+  std::vector<double> gaps(pieces, 0.0);
+  for (std::size_t s = 0; s < pieces; ++s) {
     const bernstein::Points piece =
-        bernstein::piece_matrix(degree, static_cast<double>(s) / pieces,
-                                static_cast<double>(s + 1) / pieces) *
-        points;
+        bernstein::piece_matrix(degree, breaks[s], breaks[s + 1]) * points;
     for (int r = 0; r <= degree; ++r) {
       // The velocity's end points are the boundary velocities, not bounded by the limit.
       const bool boundary = order == 1 && ((s == 0 && r == 0) || (s == pieces - 1 && r == degree));
       const double bound = piece.row(r).norm();
-      if (boundary) continue;
-      gap.hull = std::max(gap.hull, bound);
-      if (bound < limit * (1.0 - 1e-3)) continue;  // an inactive point's gap costs nothing
+      if (boundary || bound < limit * (1.0 - 1e-3)) continue;  // inactive: costs nothing
       // Control point r stands for the curve near its Greville abscissa r / degree.
       const double curve = bernstein::evaluate(piece, static_cast<double>(r) / degree).norm();
-      gap.gap = std::max(gap.gap, (bound - curve) / limit);
+      gaps[s] = std::max(gaps[s], (bound - curve) / limit);
     }
   }
-  return gap;
+  return gaps;
 }
 
 Verification verify(const Formulation& f, const Trajectory& t) {

@@ -48,13 +48,11 @@ Verification verify(const Formulation& formulation, const Trajectory& trajectory
 double exact_max_norm(const bernstein::Points& points);
 
 // How much the control points that the speed (order 1) or acceleration (order 2) limit
-// bounds, after splitting that curve into `pieces`, overstate the curve: for each bounded
+// bounds, after splitting that curve at `breaks`, overstate the curve: for each bounded
 // control point at the limit (within 0.1%), its norm minus the curve's at the point's
-// Greville abscissa, over the limit; the largest such gap (0 where none is active).
-struct HullGap {
-  double hull = 0.0;  // the largest bounded control point (m/s or m/s^2)
-  double gap = 0.0;
-};
-HullGap hull_gap(const Trajectory& trajectory, int order, int pieces, double limit);
+// Greville abscissa, over the limit; per piece the largest such gap (0 where none is
+// active).
+std::vector<double> hull_gaps(const Trajectory& trajectory, int order,
+                              const std::vector<double>& breaks, double limit);
 
 }  // namespace saferoute::plan

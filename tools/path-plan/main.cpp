@@ -171,8 +171,8 @@ int main(int argc, char** argv) {
                std::to_string(result.refinements.size() - 1) + " refinements");
     }
     if (!result.hulls_tight) {
-      io::warn("a speed or acceleration hull is still looser than 0.5% of its limit at " +
-               std::to_string(result.formulation->discretisation().derivative_pieces) + " pieces");
+      io::warn("a speed or acceleration hull is still looser than 0.5% of its limit after " +
+               std::to_string(result.refinements.size() - 1) + " refinements");
     }
     const std::string document = plan::path_to_json(options, result, check).dump(2) + "\n";
     const plan::Formulation& formulation = *result.formulation;
