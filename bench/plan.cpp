@@ -1,5 +1,6 @@
 // path-plan's solve times and convergence tables for `make bench` (scripts/bench):
-// Markdown on stdout. Usage: saferoute_plan_bench MODEL.json PROBLEM.json
+// Markdown on stdout. Usage: saferoute_plan_bench MODEL.json PROBLEM.json [MODEL2 PROBLEM2]
+// (the second pair: a problem with obstacles across the path, for the growth with N).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -64,8 +65,8 @@ Problem line(const std::string& limits, double length) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: saferoute_plan_bench MODEL.json PROBLEM.json\n");
+  if (argc != 3 && argc != 5) {
+    std::fprintf(stderr, "usage: saferoute_plan_bench MODEL.json PROBLEM.json [MODEL2 PROBLEM2]\n");
     return 64;
   }
   const model::ArousalModel m = model::read_model(argv[1]);
@@ -113,6 +114,18 @@ int main(int argc, char** argv) {
       p.obstacles.push_back(o);
     }
     row(std::to_string(k), time_solve(p, &m, one));
+  }
+
+  if (argc == 5) {
+    const model::ArousalModel m2 = model::read_model(argv[3]);
+    const Problem trees = read_problem(argv[4]);
+    std::printf("\n### %s with %s (default starts)\n\n", argv[4], argv[3]);
+    header("N");
+    for (int n : {5, 10, 15, 20, 30, 40}) {
+      Problem p = trees;
+      p.degree = n;
+      row(std::to_string(n) + ", exact", time_solve(p, &m2, SolveOptions{}));
+    }
   }
 
   std::printf("\n### Rest to rest over 30 m, |v| <= 3, |a| <= 1 (1 start, no human)\n\n");

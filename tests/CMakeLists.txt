@@ -18,6 +18,7 @@ saferoute_unit_test(test_bernstein saferoute_bernstein saferoute_random)
 saferoute_unit_test(test_plan saferoute_plan saferoute_random)
 saferoute_unit_test(test_eda saferoute_eda saferoute_sim saferoute_random)
 target_compile_definitions(test_eda PRIVATE SAFEROUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_plan PRIVATE SAFEROUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # End-to-end tests: the real binaries on real files (tests/cli/*.sh).
 file(GLOB cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)

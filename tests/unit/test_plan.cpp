@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "model/model_json.hpp"
 #include "plan/formulation.hpp"
 #include "plan/output.hpp"
 #include "plan/solver.hpp"
@@ -282,6 +283,50 @@ TEST_CASE("an arousal cap holds on the dense samples, not only at the nodes", "[
   p.max_arousal = -100.0;
   CHECK_THAT(testing::error_message([&] { solve(p, &m, SolveOptions{}); }),
              Catch::Contains("is below the predicted arousal of human 1 at the start"));
+}
+
+// Arousal rising as the robot comes closer and as it approaches: a linear model shipped
+// with the sample problems.
+model::ArousalModel approach_model() {
+  return model::read_model(std::string(SAFEROUTE_SOURCE_DIR) + "/sample_data/models/approach.json");
+}
+
+TEST_CASE("three trees and a person: tight guarantees, and N = 30 from any start",
+          "[plan][tight]") {
+  const model::ArousalModel m = approach_model();
+  Problem p = read_problem(std::string(SAFEROUTE_SOURCE_DIR) + "/sample_data/problems/three-trees.json");
+  const Summary r = solve(p, &m, SolveOptions{});
+  INFO(r.brief_report());
+  REQUIRE(r.usable());
+  const Verification v = verify(*r.formulation, r.best.trajectory);
+  CHECK(v.limits_hold);
+  CHECK(r.hulls_tight);
+  CHECK(r.penalty_agrees);
+  // The reference: hulls 32 pieces fine (their gap to the curve is below 1e-4 of the limit,
+  // so this is the optimum with the limits sampled, to that) and 16 clearance pieces.
+  Problem fine = p;
+  fine.derivative_pieces = 32;
+  fine.clearance_pieces = 16;
+  fine.initial_guess = InitialGuess{r.best.trajectory.control_points, r.best.trajectory.duration_s};
+  SolveOptions one;
+  one.starts = 1;
+  const Summary reference = solve(fine, &m, one);
+  REQUIRE(reference.usable());
+  INFO("reference " << reference.brief_report());
+  CHECK(r.best.cost.total <= reference.best.cost.total * 1.01);  // measured: 0.06% above
+
+  // N = 30 converges from the default starts, and from the N = 20 optimum (elevated).
+  p.degree = 20;
+  const Summary twenty = solve(p, &m, SolveOptions{});
+  REQUIRE(twenty.usable());
+  p.degree = 30;
+  CHECK(solve(p, &m, SolveOptions{}).usable());
+  p.initial_guess =
+      InitialGuess{twenty.best.trajectory.control_points, twenty.best.trajectory.duration_s};
+  const Summary continued = solve(p, &m, one);
+  INFO("N = 30 from N = 20: " << continued.brief_report());
+  REQUIRE(continued.usable());
+  CHECK(continued.best.cost.total <= twenty.best.cost.total * (1.0 + 1e-6));
 }
 
 TEST_CASE("never worse than a feasible initial guess", "[plan]") {
