@@ -690,130 +690,178 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
   return guesses;
 }
 
+namespace {
+
+// What the stages of one solve() share.
+struct Session {
+  const Problem& problem;
+  const model::ArousalModel* model;
+  const SolveOptions& options;
+  // One application for all solves: setting it up costs about as much as a small solve.
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app, fallback;
+  std::shared_ptr<const Formulation> f;  // the current discretisation
+  Summary summary;
+  bool found = false;  // a start converged
+
+  std::shared_ptr<const Formulation> formulation(const Discretisation& d) const {
+    return std::make_shared<const Formulation>(problem, model, d);
+  }
+  void record(const Attempt& a) {
+    summary.solve_time_s += a.solve_time_s;
+    if (options.verbose) log_attempt(a);
+    summary.attempts.push_back(a);
+  }
+};
+
+// The first discretisation: the clearance rows near any start, and, when the problem has
+// its own guess (it may come from a refined solve), the equal derivative pieces it needs
+// to show that it meets its limits.
+void first_formulation(Session& session, const std::vector<Trajectory>& guesses) {
+  Discretisation d;
+  d.margin = session.options.constraint_margin;
+  std::vector<Eigen::VectorXd> starts;
+  for (const Trajectory& g : guesses) starts.push_back(session.f->pack(g));
+  d.working_rows = near_rows(*session.f, starts, session.options);
+  session.f = session.formulation(d);
+  if (!session.problem.initial_guess) return;
+  const double tolerance = session.options.feasibility_tolerance;
+  for (int pieces = 2; pieces <= session.options.max_derivative_pieces; pieces *= 2) {
+    if (feasible_everywhere(*session.f, session.f->pack(guesses.front()), tolerance)) return;
+    Discretisation finer = d;
+    finer.speed_breaks = finer.acceleration_breaks = uniform_breaks(pieces);
+    auto candidate = session.formulation(finer);
+    if (feasible_everywhere(*candidate, candidate->pack(guesses.front()), tolerance))
+      session.f = candidate;
+  }
+}
+
+// A start that the exact Hessian does not bring to convergence is run again with the
+// limited-memory one: on acceleration-limited problems the t_f^4 term of the limit makes
+// the Lagrangian strongly indefinite and Ipopt's regularisation can stall (measured: rest
+// to rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40).
+Attempt solve_start(Session& session, const Trajectory& guess, int start,
+                    const Screening& screening) {
+  const SolveOptions& options = session.options;
+  Attempt a =
+      run_attempt(*session.app, *session.f, session.f->pack(guess), start, options, screening);
+  if (!a.usable() && a.termination != Termination::abandoned &&
+      PlanningNlp::uses_exact_hessian(options)) {
+    SolveOptions limited = options;
+    limited.hessian = Hessian::limited_memory;
+    if (!Ipopt::IsValid(session.fallback)) session.fallback = make_application(limited);
+    Attempt retry = run_attempt(*session.fallback, *session.f, session.f->pack(guess), start,
+                                limited, screening);
+    retry.iterations += a.iterations;
+    retry.solve_time_s += a.solve_time_s;
+    retry.message += "; with the exact Hessian: " + a.message;
+    a = std::move(retry);
+  }
+  return complete_working_set(*session.app, session.f, std::move(a), session.problem, session.model,
+                              options);
+}
+
+// Every start; the usable one of least cost is the best.
+void run_starts(Session& session, const std::vector<Trajectory>& guesses,
+                const std::optional<Attempt>& kept) {
+  const SolveOptions& o = session.options;
+  Screening screening{std::nullopt, o.screening_iterations, o.screening_ratio,
+                      o.screening_infeasibility};
+  if (kept) screening.incumbent = kept->cost.total;
+  Summary& s = session.summary;
+  for (std::size_t g = 0; g < guesses.size(); ++g) {
+    Attempt a = solve_start(session, guesses[g], static_cast<int>(g), screening);
+    session.record(a);
+    if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
+      s.best = a;
+      session.found = true;
+    } else if (!session.found) {
+      s.best = a;
+    }
+    if (a.usable())
+      screening.incumbent = std::min(screening.incumbent.value_or(INFINITY), a.cost.total);
+  }
+}
+
+// Never worse than a feasible initial guess: when no start beats it, a warm solve from it
+// usually improves it; else it is returned itself.
+void keep_or_polish(Session& session, const Attempt& kept) {
+  Summary& s = session.summary;
+  if (session.found && kept.cost.total >= s.best.cost.total) return;
+  Attempt polished =
+      complete_working_set(*session.app, session.f,
+                           run_attempt(*session.app, *session.f, session.f->pack(kept.trajectory),
+                                       -1, session.options, {}),
+                           session.problem, session.model, session.options);
+  session.record(polished);
+  const bool better = polished.usable() && polished.cost.total <= kept.cost.total;
+  s.best = better ? polished : kept;
+  if (!better) {
+    io::warn(
+        std::string(session.found ? "every start ended worse than" : "no start converged from") +
+        " the feasible initial guess: returning the guess itself");
+  }
+}
+
+// Until the penalty agrees with the dense rule, the cap holds between nodes and the hulls
+// are tight: refine the discretisation and solve again from the best solution.
+void refine(Session& session) {
+  Summary& s = session.summary;
+  const SolveOptions& o = session.options;
+  for (int pass = 0;; ++pass) {
+    const Refinement r = measure(*session.f, s.best, o);
+    s.refinements.push_back(r);
+    s.penalty_agrees = penalty_agrees(session.problem, r, o);
+    s.hulls_tight = hulls_tight(r);
+    if ((s.penalty_agrees && s.hulls_tight) || pass == o.max_refinements) return;
+    auto next = session.formulation(refined(*session.f, s.best, r, o));
+    Attempt a = complete_working_set(
+        *session.app, next,
+        run_attempt(*session.app, *next, next->pack(s.best.trajectory), s.best.start, o, {}),
+        session.problem, session.model, o);
+    session.record(a);
+    if (!a.usable()) return;  // the last pass's figures stand, with its disagreement
+    s.best = std::move(a);
+    session.f = next;
+  }
+}
+
+}  // namespace
+
 Summary solve(const Problem& problem, const model::ArousalModel* model,
               const SolveOptions& options) {
-  Discretisation first;
-  first.margin = options.constraint_margin;
-  auto f = std::make_shared<const Formulation>(problem, model, first);
-  check_cap_at_endpoints(*f);
-  Summary s;
-  // One application for all solves: setting it up costs about as much as a small solve.
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(options);
-
+  Discretisation plain;
+  plain.margin = options.constraint_margin;
+  Session session{problem, model,
+                  options, make_application(options),
+                  {},      std::make_shared<const Formulation>(problem, model, plain),
+                  {}};
+  check_cap_at_endpoints(*session.f);
+  const std::vector<Trajectory> guesses =
+      initial_guesses(problem, std::max(1, options.starts), options);
+  first_formulation(session, guesses);
   // The problem's own initial guess, if it already meets every constraint, is a result
   // that no start may make worse.
   std::optional<Attempt> kept;
-  const std::vector<Trajectory> guesses =
-      initial_guesses(problem, std::max(1, options.starts), options);
-  {
-    std::vector<Eigen::VectorXd> starts;
-    for (const Trajectory& g : guesses) starts.push_back(f->pack(g));
-    first.working_rows = near_rows(*f, starts, options);
-    f = std::make_shared<const Formulation>(problem, model, first);
-  }
-  // The guess may need finer derivative hulls than the default to show its limits hold
-  // (it may come from a refined solve): the solve starts at the equal pieces it needs.
-  if (problem.initial_guess) {
-    for (int pieces = 2; pieces <= options.max_derivative_pieces; pieces *= 2) {
-      if (feasible_everywhere(*f, f->pack(guesses.front()), options.feasibility_tolerance)) break;
-      Discretisation finer = first;
-      finer.speed_breaks = finer.acceleration_breaks = uniform_breaks(pieces);
-      auto candidate = std::make_shared<const Formulation>(problem, model, finer);
-      if (feasible_everywhere(*candidate, candidate->pack(guesses.front()),
-                              options.feasibility_tolerance))
-        f = candidate;
-    }
-  }
+  const Eigen::VectorXd guess = session.f->pack(guesses.front());
   if (problem.initial_guess &&
-      feasible_everywhere(*f, f->pack(guesses.front()), options.feasibility_tolerance)) {
+      feasible_everywhere(*session.f, guess, options.feasibility_tolerance)) {
     kept = Attempt{-1,
                    Termination::kept_initial_guess,
                    "the feasible initial guess",
                    0,
                    0.0,
-                   f->cost(f->pack(guesses.front())),
+                   session.f->cost(guess),
                    guesses.front()};
   }
-  Screening screening{std::nullopt, options.screening_iterations, options.screening_ratio,
-                      options.screening_infeasibility};
-  if (kept) screening.incumbent = kept->cost.total;
-  bool found = false;
-  // A start that the exact Hessian does not bring to convergence is run again with the
-  // limited-memory one: on acceleration-limited problems the t_f^4 term of the limit makes
-  // the Lagrangian strongly indefinite and Ipopt's regularisation can stall (measured:
-  // rest to rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40).
-  SolveOptions fallback_options = options;
-  fallback_options.hessian = Hessian::limited_memory;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> fallback;
-  for (std::size_t g = 0; g < guesses.size(); ++g) {
-    Attempt a = run_attempt(*app, *f, f->pack(guesses[g]), static_cast<int>(g), options, screening);
-    if (!a.usable() && a.termination != Termination::abandoned &&
-        PlanningNlp::uses_exact_hessian(options)) {
-      if (!Ipopt::IsValid(fallback)) fallback = make_application(fallback_options);
-      Attempt retry = run_attempt(*fallback, *f, f->pack(guesses[g]), static_cast<int>(g),
-                                  fallback_options, screening);
-      retry.iterations += a.iterations;
-      retry.solve_time_s += a.solve_time_s;
-      retry.message += "; with the exact Hessian: " + a.message;
-      a = std::move(retry);
-    }
-    a = complete_working_set(*app, f, std::move(a), problem, model, options);
-    s.solve_time_s += a.solve_time_s;
-    if (options.verbose) log_attempt(a);
-    if (a.usable() && (!found || a.cost.total < s.best.cost.total)) {
-      s.best = a;
-      found = true;
-    } else if (!found) {
-      s.best = a;
-    }
-    if (a.usable())
-      screening.incumbent = std::min(screening.incumbent.value_or(INFINITY), a.cost.total);
-    s.attempts.push_back(std::move(a));
-  }
-  set_warm_start(*app);
-  if (kept && (!found || kept->cost.total < s.best.cost.total)) {
-    // The cold starts left the guess behind; a warm solve from it usually improves it.
-    Attempt polished = complete_working_set(
-        *app, f, run_attempt(*app, *f, f->pack(kept->trajectory), -1, options, {}), problem, model,
-        options);
-    s.solve_time_s += polished.solve_time_s;
-    if (options.verbose) log_attempt(polished);
-    const bool better = polished.usable() && polished.cost.total <= kept->cost.total;
-    s.attempts.push_back(polished);
-    s.best = better ? polished : *kept;
-    if (!better) {
-      io::warn(std::string(found ? "every start ended worse than" : "no start converged from") +
-               " the feasible initial guess: returning the guess itself");
-    }
-  }
-
-  if (s.best.usable()) {
-    for (int pass = 0;; ++pass) {
-      Refinement r = measure(*f, s.best, options);
-      s.refinements.push_back(r);
-      s.penalty_agrees = penalty_agrees(problem, r, options);
-      s.hulls_tight = hulls_tight(r);
-      if (s.penalty_agrees && s.hulls_tight) break;
-      if (pass == options.max_refinements) break;
-      auto next =
-          std::make_shared<const Formulation>(problem, model, refined(*f, s.best, r, options));
-      Attempt a = complete_working_set(
-          *app, next,
-          run_attempt(*app, *next, next->pack(s.best.trajectory), s.best.start, options, {}),
-          problem, model, options);
-      s.solve_time_s += a.solve_time_s;
-      if (options.verbose) log_attempt(a);
-      const bool usable = a.usable();
-      s.attempts.push_back(a);
-      if (!usable) break;  // the last pass's figures stand, with its disagreement
-      s.best = std::move(a);
-      f = next;
-    }
-  }
+  run_starts(session, guesses, kept);
+  set_warm_start(*session.app);
+  if (kept) keep_or_polish(session, *kept);
+  if (session.summary.best.usable()) refine(session);
+  Summary& s = session.summary;
   s.termination = s.best.termination;
   s.message = s.best.message;
-  s.formulation = f;
-  return s;
+  s.formulation = session.f;
+  return std::move(s);
 }
 
 }  // namespace saferoute::plan

@@ -50,6 +50,12 @@ def distance(m, b):
 levels = ["3", "2.5", "2", "1.5", "1"]
 for m in ("hmm2", "gauss"):
     print(m, "closest approach (m) for b_a", levels, [round(distance(m, b), 3) for b in levels])
+for m in ("hmm2", "gauss"):
+    for b in levels:
+        p = json.load(open(f"{sys.argv[1]}/path-{m}-{b}.json"))
+        dense, reported = p["verification"]["dense_penalty"], p["cost"]["penalty"]
+        # The penalty that was minimised is the one the dense rule measures.
+        assert abs(reported - dense) <= max(0.01 * dense, 1e-9), (m, b, reported, dense)
 d = [distance("hmm2", b) for b in levels]
 assert all(b >= a - 1e-3 for a, b in zip(d, d[1:])) and d[-1] > d[0] + 0.2, d
 PYEOF
