@@ -372,30 +372,6 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   return a;
 }
 
-// Solves again, from the attempt's own solution, with the rows its solution comes near,
-// until the working set holds every such row; then the attempt must meet every row.
-Attempt complete_working_set(Ipopt::IpoptApplication& app, std::shared_ptr<const Formulation>& f,
-                             Attempt a, const Problem& problem, const model::ArousalModel* model,
-                             const SolveOptions& options) {
-  for (int round = 0; round < 8 && a.usable(); ++round) {
-    auto rows = near_rows(*f, {f->pack(a.trajectory)}, options);
-    if (rows == f->discretisation().working_rows) break;
-    Discretisation d = f->discretisation();
-    d.working_rows = std::move(rows);
-    f = std::make_shared<const Formulation>(problem, model, d);
-    Attempt again = run_attempt(app, *f, f->pack(a.trajectory), a.start, options, {});
-    again.iterations += a.iterations;
-    again.solve_time_s += a.solve_time_s;
-    a = std::move(again);
-  }
-  if (a.usable() &&
-      !feasible_everywhere(*f, f->pack(a.trajectory), options.feasibility_tolerance)) {
-    a.termination = Termination::infeasible;
-    a.message += ", rows outside the working set not met";
-  }
-  return a;
-}
-
 // The largest local maxima of f_beta along the path (per human), located by golden-section
 // search between the samples around each sampled maximum above `floor`.
 struct Peak {
@@ -697,8 +673,10 @@ struct Session {
   const Problem& problem;
   const model::ArousalModel* model;
   const SolveOptions& options;
-  // One application for all solves: setting it up costs about as much as a small solve.
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app, fallback;
+  // Applications are reused: setting one up costs about as much as a small solve. `cold`
+  // and `warm` (from a solution: working set, polish, refinement) use the options'
+  // Hessian; `fallback` is the limited-memory one.
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> cold, warm, fallback;
   std::shared_ptr<const Formulation> f;  // the current discretisation
   Summary summary;
   bool found = false;  // a start converged
@@ -711,7 +689,62 @@ struct Session {
     if (options.verbose) log_attempt(a);
     summary.attempts.push_back(a);
   }
+  Attempt attempt(const Formulation& on, const Trajectory& from, int start,
+                  const Screening& screening, bool from_solution);
+  Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a);
 };
+
+// A solve that the exact Hessian does not bring to convergence within
+// SolveOptions::exact_hessian_patience iterations is done again with the limited-memory
+// one: with a cubic arousal model, or with the acceleration limit's t_f^4 term, the
+// Lagrangian can be so indefinite that Ipopt's regularisation stalls (measured: rest to
+// rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40; the intersection problem with the HMM
+// of `make bench`).
+Attempt Session::attempt(const Formulation& on, const Trajectory& from, int start,
+                         const Screening& screening, bool from_solution) {
+  Attempt a =
+      run_attempt(from_solution ? *warm : *cold, on, on.pack(from), start, options, screening);
+  if (a.usable() || a.termination == Termination::abandoned ||
+      !PlanningNlp::uses_exact_hessian(options))
+    return a;
+  SolveOptions limited = options;
+  limited.hessian = Hessian::limited_memory;
+  if (!Ipopt::IsValid(fallback)) fallback = make_application(limited);
+  Attempt retry = run_attempt(*fallback, on, on.pack(from), start, limited, screening);
+  retry.iterations += a.iterations;
+  retry.solve_time_s += a.solve_time_s;
+  retry.message += "; with the exact Hessian: " + a.message;
+  return retry;
+}
+
+// Solves again, from the attempt's own solution, with the rows its solution comes near,
+// until the working set holds every such row; then the attempt must meet every row. A
+// re-solve that fails is repeated once with every row imposed.
+Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a) {
+  for (int round = 0; round < 8 && a.usable(); ++round) {
+    auto rows = near_rows(*on, {on->pack(a.trajectory)}, options);
+    if (rows == on->discretisation().working_rows) break;
+    Discretisation d = on->discretisation();
+    d.working_rows = std::move(rows);
+    auto larger = formulation(d);
+    Attempt again = attempt(*larger, a.trajectory, a.start, {}, true);
+    if (!again.usable()) {
+      d.working_rows.clear();
+      larger = formulation(d);
+      again = attempt(*larger, a.trajectory, a.start, {}, true);
+    }
+    again.iterations += a.iterations;
+    again.solve_time_s += a.solve_time_s;
+    a = std::move(again);
+    on = larger;
+  }
+  if (a.usable() &&
+      !feasible_everywhere(*on, on->pack(a.trajectory), options.feasibility_tolerance)) {
+    a.termination = Termination::infeasible;
+    a.message += ", rows outside the working set not met";
+  }
+  return a;
+}
 
 // The first discretisation: the clearance rows near any start, and, when the problem has
 // its own guess (it may come from a refined solve), the equal derivative pieces it needs
@@ -735,31 +768,6 @@ void first_formulation(Session& session, const std::vector<Trajectory>& guesses)
   }
 }
 
-// A start that the exact Hessian does not bring to convergence is run again with the
-// limited-memory one: on acceleration-limited problems the t_f^4 term of the limit makes
-// the Lagrangian strongly indefinite and Ipopt's regularisation can stall (measured: rest
-// to rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40).
-Attempt solve_start(Session& session, const Trajectory& guess, int start,
-                    const Screening& screening) {
-  const SolveOptions& options = session.options;
-  Attempt a =
-      run_attempt(*session.app, *session.f, session.f->pack(guess), start, options, screening);
-  if (!a.usable() && a.termination != Termination::abandoned &&
-      PlanningNlp::uses_exact_hessian(options)) {
-    SolveOptions limited = options;
-    limited.hessian = Hessian::limited_memory;
-    if (!Ipopt::IsValid(session.fallback)) session.fallback = make_application(limited);
-    Attempt retry = run_attempt(*session.fallback, *session.f, session.f->pack(guess), start,
-                                limited, screening);
-    retry.iterations += a.iterations;
-    retry.solve_time_s += a.solve_time_s;
-    retry.message += "; with the exact Hessian: " + a.message;
-    a = std::move(retry);
-  }
-  return complete_working_set(*session.app, session.f, std::move(a), session.problem, session.model,
-                              options);
-}
-
 // Every start; the usable one of least cost is the best.
 void run_starts(Session& session, const std::vector<Trajectory>& guesses,
                 const std::optional<Attempt>& kept) {
@@ -769,7 +777,8 @@ void run_starts(Session& session, const std::vector<Trajectory>& guesses,
   if (kept) screening.incumbent = kept->cost.total;
   Summary& s = session.summary;
   for (std::size_t g = 0; g < guesses.size(); ++g) {
-    Attempt a = solve_start(session, guesses[g], static_cast<int>(g), screening);
+    Attempt a = session.complete_working_set(
+        session.f, session.attempt(*session.f, guesses[g], static_cast<int>(g), screening, false));
     session.record(a);
     if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
       s.best = a;
@@ -787,11 +796,8 @@ void run_starts(Session& session, const std::vector<Trajectory>& guesses,
 void keep_or_polish(Session& session, const Attempt& kept) {
   Summary& s = session.summary;
   if (session.found && kept.cost.total >= s.best.cost.total) return;
-  Attempt polished =
-      complete_working_set(*session.app, session.f,
-                           run_attempt(*session.app, *session.f, session.f->pack(kept.trajectory),
-                                       -1, session.options, {}),
-                           session.problem, session.model, session.options);
+  Attempt polished = session.complete_working_set(
+      session.f, session.attempt(*session.f, kept.trajectory, -1, {}, true));
   session.record(polished);
   const bool better = polished.usable() && polished.cost.total <= kept.cost.total;
   s.best = better ? polished : kept;
@@ -814,10 +820,8 @@ void refine(Session& session) {
     s.hulls_tight = hulls_tight(r);
     if ((s.penalty_agrees && s.hulls_tight) || pass == o.max_refinements) return;
     auto next = session.formulation(refined(*session.f, s.best, r, o));
-    Attempt a = complete_working_set(
-        *session.app, next,
-        run_attempt(*session.app, *next, next->pack(s.best.trajectory), s.best.start, o, {}),
-        session.problem, session.model, o);
+    Attempt a = session.complete_working_set(
+        next, session.attempt(*next, s.best.trajectory, s.best.start, {}, true));
     session.record(a);
     if (!a.usable()) return;  // the last pass's figures stand, with its disagreement
     s.best = std::move(a);
@@ -831,9 +835,16 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
               const SolveOptions& options) {
   Discretisation plain;
   plain.margin = options.constraint_margin;
-  Session session{problem, model,
-                  options, make_application(options),
-                  {},      std::make_shared<const Formulation>(problem, model, plain),
+  SolveOptions patient = options;
+  if (PlanningNlp::uses_exact_hessian(options))
+    patient.max_iterations = std::min(options.max_iterations, options.exact_hessian_patience);
+  Session session{problem,
+                  model,
+                  options,
+                  make_application(patient),
+                  make_application(patient),
+                  {},
+                  std::make_shared<const Formulation>(problem, model, plain),
                   {}};
   check_cap_at_endpoints(*session.f);
   const std::vector<Trajectory> guesses =
@@ -853,8 +864,8 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
                    session.f->cost(guess),
                    guesses.front()};
   }
+  set_warm_start(*session.warm);
   run_starts(session, guesses, kept);
-  set_warm_start(*session.app);
   if (kept) keep_or_polish(session, *kept);
   if (session.summary.best.usable()) refine(session);
   Summary& s = session.summary;

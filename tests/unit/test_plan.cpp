@@ -294,7 +294,8 @@ model::ArousalModel approach_model() {
 TEST_CASE("three trees and a person: tight guarantees, and N = 30 from any start",
           "[plan][tight]") {
   const model::ArousalModel m = approach_model();
-  Problem p = read_problem(std::string(SAFEROUTE_SOURCE_DIR) + "/sample_data/problems/three-trees.json");
+  Problem p =
+      read_problem(std::string(SAFEROUTE_SOURCE_DIR) + "/sample_data/problems/three-trees.json");
   const Summary r = solve(p, &m, SolveOptions{});
   INFO(r.brief_report());
   REQUIRE(r.usable());
