@@ -1,5 +1,5 @@
 # Ipopt is used by solver.cpp only; everything else is solver-independent.
 add_library(saferoute_plan STATIC problem.cpp arousal.cpp trajectory.cpp formulation.cpp
-                                  solver.cpp verify.cpp output.cpp quadrature.cpp)
+                                  solver.cpp verify.cpp output.cpp quadrature.cpp refinement.cpp)
 target_link_libraries(saferoute_plan PUBLIC saferoute_bernstein saferoute_model saferoute_io
                       Eigen3::Eigen PRIVATE PkgConfig::IPOPT saferoute_warnings)

@@ -34,8 +34,8 @@ struct SolveOptions {
   bool verbose = false;  // Ipopt's iteration log and each start's result on stderr
   // A solve that the exact Hessian has not brought to convergence in this many iterations
   // is done again with the limited-memory Hessian (every problem of the tests that the
-  // exact Hessian solves, it mostly solves in under 100; those it stalls on never converge).
-  int exact_hessian_patience = 100;
+  // exact Hessian solves, it mostly solves in under 200; those it stalls on rarely converge).
+  int exact_hessian_patience = 200;
 
   // Ipopt's tol and constr_viol_tol: well below the constraint margin, so a converged
   // point meets every limit.

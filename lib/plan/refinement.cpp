@@ -1,0 +1,259 @@
+#include "plan/refinement.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/csv.hpp"
+#include "io/error.hpp"
+#include "plan/verify.hpp"
+
+namespace saferoute::plan {
+namespace {
+
+// The largest local maxima of f_beta along the path (per human), located by golden-section
+// search between the samples around each sampled maximum above `floor`.
+struct Peak {
+  double s, value;
+};
+std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, double floor) {
+  const Problem& p = f.problem();
+  std::vector<Peak> peaks;
+  const int count = kVerificationSamples;
+  for (const Human& h : p.humans) {
+    const auto at = [&](double s) {
+      const State state = state_at(t, s * t.duration_s);
+      return f.arousal()->value(h.head_m, to_world(p, state.position, false),
+                                to_world(p, state.velocity, true));
+    };
+    std::vector<double> values(static_cast<std::size_t>(count));
+    for (int i = 0; i < count; ++i)
+      values[static_cast<std::size_t>(i)] = at(static_cast<double>(i) / (count - 1));
+    for (int i = 0; i < count; ++i) {
+      const double v = values[static_cast<std::size_t>(i)];
+      const bool left = i == 0 || v >= values[static_cast<std::size_t>(i) - 1];
+      const bool right = i == count - 1 || v >= values[static_cast<std::size_t>(i) + 1];
+      if (!left || !right || v <= floor) continue;
+      double a = std::max(0.0, (i - 1.0) / (count - 1)), b = std::min(1.0, (i + 1.0) / (count - 1));
+      const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;
+      double c = b - ratio * (b - a), d = a + ratio * (b - a), fc = at(c), fd = at(d);
+      for (int k = 0; k < 40; ++k) {
+        if (fc > fd) {
+          b = d, d = c, fd = fc, c = b - ratio * (b - a), fc = at(c);
+        } else {
+          a = c, c = d, fc = fd, d = a + ratio * (b - a), fd = at(d);
+        }
+      }
+      const Peak candidates[3] = {{static_cast<double>(i) / (count - 1), v}, {c, fc}, {d, fd}};
+      peaks.push_back(
+          *std::max_element(candidates, candidates + 3,
+                            [](const Peak& x, const Peak& y) { return x.value < y.value; }));
+    }
+  }
+  return peaks;
+}
+
+// Where the penalty's integrand switches on or off: the roots of max_h f_h(s) - b_a,
+// bracketed on the verification's samples and bisected to 1e-12. LGL on panels that end at
+// these kinks integrates a smooth function on each, instead of one with a kink inside.
+std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
+  const Problem& p = f.problem();
+  const auto excess = [&](double s) {
+    const State state = state_at(t, s * t.duration_s);
+    double most = -INFINITY;
+    for (const Human& h : p.humans) {
+      most = std::max(most, f.arousal()->value(h.head_m, to_world(p, state.position, false),
+                                               to_world(p, state.velocity, true)) -
+                                p.threshold);
+    }
+    return most;
+  };
+  std::vector<double> kinks;
+  const int count = kVerificationSamples;
+  double previous = excess(0.0);
+  for (int i = 1; i < count; ++i) {
+    double a = static_cast<double>(i - 1) / (count - 1), b = static_cast<double>(i) / (count - 1);
+    const double current = excess(b);
+    if ((previous > 0.0) != (current > 0.0)) {
+      const bool rising = current > 0.0;
+      while (b - a > 1e-12) {
+        const double middle = (a + b) / 2.0;
+        ((excess(middle) > 0.0) == rising ? b : a) = middle;
+      }
+      kinks.push_back((a + b) / 2.0);
+    }
+    previous = current;
+  }
+  return kinks;
+}
+
+bool penalty_checked(const Formulation& f) {
+  const Problem& p = f.problem();
+  return f.arousal() && !p.humans.empty() && (p.gamma > 0.0 || p.max_arousal);
+}
+
+// The breaks after halving every piece whose hull gap is above the agreement and that is
+// wider than the narrowest allowed; the same breaks when none is.
+std::vector<double> split_loose(const Trajectory& t, int order, const std::vector<double>& breaks,
+                                const std::optional<double>& limit, const SolveOptions& o) {
+  if (!limit) return breaks;
+  const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
+  std::vector<double> next{breaks.front()};
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    const double width = breaks[i + 1] - breaks[i];
+    if (gaps[i] > o.hull_agreement && width > 1.5 / o.max_derivative_pieces)
+      next.push_back(breaks[i] + width / 2.0);
+    next.push_back(breaks[i + 1]);
+  }
+  return next;
+}
+
+double largest_gap(const Trajectory& t, int order, const std::vector<double>& breaks,
+                   const std::optional<double>& limit) {
+  if (!limit) return 0.0;
+  const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
+  return *std::max_element(gaps.begin(), gaps.end());
+}
+
+}  // namespace
+
+// Whether x meets every constraint to `tolerance` in the formulation's scaled units.
+bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
+  Eigen::VectorXd lower, upper;
+  f.constraint_bounds(lower, upper);
+  const Eigen::VectorXd g = f.constraint_values(x);
+  return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
+}
+
+// The same for every row, imposed or not.
+bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
+  Eigen::VectorXd lower, upper;
+  f.all_constraint_bounds(lower, upper);
+  const Eigen::VectorXd g = f.all_constraint_values(x);
+  return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
+}
+
+// The clearance rows to impose: those already imposed and those within
+// SolveOptions::clearance_window of their bound at any of the points.
+std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
+                                                   const std::vector<Eigen::VectorXd>& points,
+                                                   const SolveOptions& o) {
+  std::map<std::string, std::vector<char>> rows = f.discretisation().working_rows;
+  Eigen::VectorXd lower, upper;
+  f.all_constraint_bounds(lower, upper);
+  std::vector<Eigen::VectorXd> values;
+  for (const Eigen::VectorXd& x : points) values.push_back(f.all_constraint_values(x));
+  for (int i = 0; i < f.all_constraints(); ++i) {
+    const auto [block, row] = f.locate(i);
+    const std::string& name = block->name();
+    if (name.rfind("clearance ", 0) != 0) continue;
+    std::vector<char>& imposed = rows[name];
+    imposed.resize(static_cast<std::size_t>(block->rows()), 0);
+    for (const Eigen::VectorXd& g : values)
+      if (g(i) - lower(i) < o.clearance_window) imposed[static_cast<std::size_t>(row)] = 1;
+  }
+  return rows;
+}
+
+Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o) {
+  const Discretisation& d = f.discretisation();
+  Refinement r;
+  r.panels = d.penalty_rule.panels();
+  r.nodes = static_cast<int>(d.penalty_rule.nodes.size());
+  r.cap_nodes = f.problem().max_arousal ? static_cast<int>(d.cap_nodes.size()) : 0;
+  r.speed_pieces = static_cast<int>(d.speed_breaks.size()) - 1;
+  r.acceleration_pieces = static_cast<int>(d.acceleration_breaks.size()) - 1;
+  r.iterations = a.iterations;
+  r.imposed_rows = f.constraints();
+  r.all_rows = f.all_constraints();
+  r.quadrature_penalty = a.cost.penalty;
+  const Problem& p = f.problem();
+  r.speed_hull_gap = largest_gap(a.trajectory, 1, d.speed_breaks, p.max_speed_mps);
+  r.acceleration_hull_gap =
+      largest_gap(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2);
+  r.hulls_refinable =
+      split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o) != d.speed_breaks ||
+      split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o) !=
+          d.acceleration_breaks;
+  if (penalty_checked(f) && f.problem().gamma > 0.0) {
+    const Trajectory& t = a.trajectory;
+    const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
+    r.dense_penalty = f.problem().gamma * t.duration_s *
+                      gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
+  }
+  if (penalty_checked(f) && f.problem().max_arousal) {
+    r.max_arousal = -INFINITY;
+    for (const Peak& peak : arousal_peaks(f, a.trajectory, -INFINITY))
+      r.max_arousal = std::max(r.max_arousal, peak.value);
+  }
+  return r;
+}
+
+bool penalty_agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
+  const bool penalty =
+      std::abs(r.quadrature_penalty - r.dense_penalty) <=
+      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+  return penalty && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
+}
+
+bool hulls_tight(const Refinement& r) {
+  return !r.hulls_refinable;
+}
+
+// Splits the panels that carry the disagreement (each keeps the rule's nodes per panel)
+// and adds a cap node at every local maximum of f_beta above the cap.
+Discretisation refined(const Formulation& f, const Attempt& a, const Refinement& r,
+                       const SolveOptions& o) {
+  const Problem& p = f.problem();
+  Discretisation d = f.discretisation();
+  const std::vector<double>& breaks = d.penalty_rule.breaks;
+  d.speed_breaks = split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o);
+  d.acceleration_breaks =
+      split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o);
+  const double allowed =
+      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+  if (p.gamma > 0.0 && std::abs(r.quadrature_penalty - r.dense_penalty) > allowed) {
+    // Panels end where the integrand switches on or off; the earlier ends stay, so a bump
+    // that moves back is still resolved. A pass that finds no new kink halves every panel.
+    std::vector<double> next = breaks;
+    for (double kink : penalty_kinks(f, a.trajectory)) {
+      const bool known = std::any_of(next.begin(), next.end(),
+                                     [&](double b) { return std::abs(b - kink) < 1e-9; });
+      if (!known) next.push_back(kink);
+    }
+    if (next.size() == breaks.size()) {
+      for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+        next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
+    }
+    std::sort(next.begin(), next.end());
+    d.penalty_rule = composite_lgl(next, d.penalty_rule.nodes_per_panel);
+  }
+  // The cap nodes: the (new) rule's nodes and every peak added so far.
+  std::vector<double> added(d.cap_nodes.begin() + f.discretisation().penalty_rule.nodes.size(),
+                            d.cap_nodes.end());
+  if (p.max_arousal) {
+    for (const Peak& peak : arousal_peaks(f, a.trajectory, *p.max_arousal)) added.push_back(peak.s);
+  }
+  d.cap_nodes.assign(d.penalty_rule.nodes.data(),
+                     d.penalty_rule.nodes.data() + d.penalty_rule.nodes.size());
+  d.cap_nodes.insert(d.cap_nodes.end(), added.begin(), added.end());
+  return d;
+}
+
+void check_cap_at_endpoints(const Formulation& f) {
+  const Problem& p = f.problem();
+  if (!p.max_arousal) return;
+  for (std::size_t h = 0; h < p.humans.size(); ++h) {
+    for (const auto& [name, e] : {std::pair{"start", &p.start}, std::pair{"goal", &p.goal}}) {
+      const double a = f.arousal()->value(p.humans[h].head_m, to_world(p, e->position, false),
+                                          to_world(p, e->velocity, true));
+      if (a > *p.max_arousal) {
+        io::fail_data("the arousal cap " + io::format_general(*p.max_arousal, 6) +
+                      " is below the predicted arousal of human " + std::to_string(h + 1) +
+                      " at the " + name + " (" + io::format_general(a, 6) +
+                      "): no path can meet it");
+      }
+    }
+  }
+}
+
+}  // namespace saferoute::plan

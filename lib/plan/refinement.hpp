@@ -1,0 +1,41 @@
+// What the solver checks after a solve, and how it refines the discretisation until the
+// result is honest and tight: the penalty by the optimiser's rule against a dense rule, the
+// arousal cap between nodes, the speed and acceleration hulls against the curve, and the
+// working set of clearance rows.
+#pragma once
+
+#include <Eigen/Dense>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "plan/formulation.hpp"
+#include "plan/solver.hpp"
+
+namespace saferoute::plan {
+
+// Whether x meets every imposed constraint (feasible) or every row, imposed or not
+// (feasible_everywhere), to `tolerance` in the formulation's scaled units.
+bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance);
+bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double tolerance);
+
+// The clearance rows to impose: those already imposed and those within
+// SolveOptions::clearance_window of their bound at any of the points.
+std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
+                                                   const std::vector<Eigen::VectorXd>& points,
+                                                   const SolveOptions& options);
+
+// The figures of one pass: penalty by both rules, the largest arousal peak (with a cap),
+// the hull gaps.
+Refinement measure(const Formulation& f, const Attempt& attempt, const SolveOptions& options);
+bool penalty_agrees(const Problem& problem, const Refinement& pass, const SolveOptions& options);
+bool hulls_tight(const Refinement& pass);
+// The next discretisation: panels that end at the integrand's kinks, cap nodes at the
+// arousal peaks above the cap, loose derivative pieces halved.
+Discretisation refined(const Formulation& f, const Attempt& attempt, const Refinement& pass,
+                       const SolveOptions& options);
+
+// Error(data) when the cap is below the predicted arousal at the start or the goal.
+void check_cap_at_endpoints(const Formulation& f);
+
+}  // namespace saferoute::plan
