@@ -407,10 +407,9 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
     const Eigen::VectorXd& s = d.penalty_rule.nodes;
     d.cap_nodes.assign(s.data(), s.data() + s.size());
   }
-  const int pieces = problem.derivative_pieces > 0 ? problem.derivative_pieces
-                                                   : default_derivative_pieces(problem.degree);
-  if (d.speed_breaks.empty()) d.speed_breaks = uniform_breaks(pieces);
-  if (d.acceleration_breaks.empty()) d.acceleration_breaks = uniform_breaks(pieces);
+  if (d.speed_breaks.empty()) d.speed_breaks = uniform_breaks(problem.derivative_pieces);
+  if (d.acceleration_breaks.empty())
+    d.acceleration_breaks = uniform_breaks(problem.derivative_pieces);
   const int n = degree_;
   node_values_ = bernstein::value_matrix(n, d.penalty_rule.nodes);
   node_derivatives_ =
@@ -635,14 +634,6 @@ double Formulation::penalty_integrand(const Trajectory& t, double s) const {
     if (excess > 0.0) sum += excess * excess;
   }
   return sum;
-}
-
-double Formulation::penalty_integral(const Trajectory& t, const Rule& rule) const {
-  if (!arousal_) return 0.0;
-  double sum = 0.0;
-  for (Eigen::Index j = 0; j < rule.nodes.size(); ++j)
-    sum += rule.weights(j) * penalty_integrand(t, rule.nodes(j));
-  return t.duration_s * sum;
 }
 
 Eigen::VectorXd Formulation::all_constraint_values(const Eigen::VectorXd& x) const {

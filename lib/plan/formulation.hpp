@@ -153,8 +153,6 @@ class Formulation {
   Eigen::MatrixXd lagrangian_hessian(const Eigen::VectorXd& x, double sigma,
                                      const Eigen::VectorXd& lambda) const;
 
-  // The penalty integral (without gamma) by the rule on any trajectory.
-  double penalty_integral(const Trajectory& trajectory, const Rule& rule) const;
   // The integrand max(0, f - b_a)^2 summed over humans at normalised time s.
   double penalty_integrand(const Trajectory& trajectory, double s) const;
   const std::optional<ArousalField>& arousal() const { return arousal_; }

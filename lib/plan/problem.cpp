@@ -193,10 +193,6 @@ Region default_region(const Problem& p) {
   return r;
 }
 
-int default_derivative_pieces(int) {
-  return 1;
-}
-
 int default_quadrature_nodes(int degree) {
   return std::max(64, 6 * degree);
 }

@@ -65,8 +65,8 @@ struct Problem {
   int quadrature_nodes = 0;   // M LGL nodes; 0: default_quadrature_nodes(degree)
   int clearance_pieces = 2;   // the curve is split into this many equal pieces in time for
                               // the clearance constraints (tighter hulls)
-  int derivative_pieces = 0;  // the same for the speed and acceleration limits; 0:
-                              // default_derivative_pieces(degree)
+  int derivative_pieces = 1;  // the equal pieces of the velocity and acceleration curves
+                              // the solve starts from (it splits loose ones further)
   std::optional<InitialGuess> initial_guess;
 
   int nodes() const;
@@ -82,10 +82,6 @@ Region default_region(const Problem& problem);
 // penalty errs by 2% at M = 20, 0.6% at 40, < 0.05% from 60; at an optimum, which leans on
 // the gaps between nodes, 0.2% at 64 (tests/unit/test_plan.cpp).
 int default_quadrature_nodes(int degree);
-
-// The pieces the speed and acceleration curves are split into before their control points
-// are bounded (see the README's "Guarantees" for the measurements behind it).
-int default_derivative_pieces(int degree);
 
 // The problem in the planning space's terms: a human's head as a point of it (2-D: its
 // horizontal position) and the squared height difference that the plane adds to every

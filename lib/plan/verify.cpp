@@ -10,6 +10,13 @@ namespace {
 
 constexpr double kRelativeTolerance = 1e-6;
 
+// The exact maximum of |curve(t)| over [0, 1] from its squared norm polynomial.
+double exact_max_norm(const bernstein::Points& points) {
+  const bernstein::Coefficients squared =
+      bernstein::squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
+  return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
+}
+
 // |p(t) - q|^2 over the keep-out's axes, plus its offset, as a Bernstein polynomial.
 bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const bernstein::Points& p) {
   bernstein::Points projected(p.rows(), static_cast<Eigen::Index>(k.axes.size()));
@@ -23,12 +30,6 @@ void check(Verification& v, bool ok, const std::string& what) {
 }
 
 }  // namespace
-
-double exact_max_norm(const bernstein::Points& points) {
-  const bernstein::Coefficients squared =
-      bernstein::squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
-  return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
-}
 
 std::vector<double> hull_gaps(const Trajectory& t, int order, const std::vector<double>& breaks,
                               double limit) {

@@ -44,9 +44,6 @@ struct Verification {
 
 Verification verify(const Formulation& formulation, const Trajectory& trajectory);
 
-// The exact maximum of |curve(t)| over [0, 1], from its squared norm polynomial.
-double exact_max_norm(const bernstein::Points& points);
-
 // How much the control points that the speed (order 1) or acceleration (order 2) limit
 // bounds, after splitting that curve at `breaks`, overstate the curve: for each bounded
 // control point at the limit (within 0.1%), its norm minus the curve's at the point's
