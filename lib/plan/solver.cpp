@@ -278,6 +278,11 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   // Approximate minimum degree: it eliminates the constraint rows first, so the dense
   // clearance rows cost little fill-in (METIS or the automatic choice: twice the time).
   set_option(*app, "mumps_pivot_order", 0);
+  // No iterative refinement unless the residual asks for it: every back-solve is a call of
+  // Debian's MUMPS 5.5, which copies its whole state through string-keyed Fortran code on
+  // each call (41% of the time in a profile); the mandatory refinement step made the
+  // intersection problem 9 times slower (1.39 s against 0.14 s, measured).
+  set_option(*app, "min_refinement_steps", 0);
   // "" skips the ipopt.opt file that Ipopt would otherwise read from the working directory.
   if (app->Initialize("") != Ipopt::Solve_Succeeded)
     throw io::Error(io::ExitCode::software, "Ipopt failed to initialise");
