@@ -14,6 +14,7 @@ json.dump({"format": "saferoute-arousal-model", "format_version": 1, "kind": "ga
 PYEOF
 problem="$SRC/sample_data/problems/intersection.json"
 validate problem.schema.json "$problem"
+validate problem.schema.json "$SRC/sample_data/problems/three-trees.json"
 
 expect 0 '^path-plan: converged: t_f' "$BIN/path-plan" --problem "$problem" --model "$TMP/model.json" --threshold 1 -o "$TMP/path.json" --samples 101 --samples-out "$TMP/samples.csv" --hulls 3 --hulls-out "$TMP/hulls.csv"
 check "stdout empty with -o" test ! -s "$TMP/out"
