@@ -403,10 +403,6 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
   }
   Discretisation& d = discretisation_;
   if (d.penalty_rule.nodes.size() == 0) d.penalty_rule = composite_lgl({0.0, 1.0}, problem.nodes());
-  if (d.cap_nodes.empty()) {
-    const Eigen::VectorXd& s = d.penalty_rule.nodes;
-    d.cap_nodes.assign(s.data(), s.data() + s.size());
-  }
   if (d.speed_breaks.empty()) d.speed_breaks = uniform_breaks(problem.derivative_pieces);
   if (d.acceleration_breaks.empty())
     d.acceleration_breaks = uniform_breaks(problem.derivative_pieces);
@@ -434,7 +430,7 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
   if (problem.max_arousal) {
     for (std::size_t h = 0; h < problem.humans.size(); ++h) {
       blocks_.push_back(std::make_unique<ArousalCapBlock>(
-          problem.humans[h], static_cast<int>(h) + 1, problem_, *arousal_, d.cap_nodes, d.margin));
+          problem.humans[h], static_cast<int>(h) + 1, problem_, *arousal_, cap_nodes(), d.margin));
     }
   }
   for (const auto& block : blocks_) {
@@ -466,6 +462,13 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
 }
 
 Formulation::~Formulation() = default;
+
+std::vector<double> Formulation::cap_nodes() const {
+  const Eigen::VectorXd& rule = discretisation_.penalty_rule.nodes;
+  std::vector<double> nodes(rule.data(), rule.data() + rule.size());
+  nodes.insert(nodes.end(), discretisation_.cap_peaks.begin(), discretisation_.cap_peaks.end());
+  return nodes;
+}
 
 std::pair<const ConstraintBlock*, int> Formulation::locate(int row) const {
   for (std::size_t b = blocks_.size(); b-- > 0;) {
@@ -624,16 +627,31 @@ Eigen::MatrixXd Formulation::cost_hessian(const Eigen::VectorXd& x) const {
   return scaled_hessian(physical);
 }
 
+double Formulation::predicted_arousal(const Human& h, const Eigen::VectorXd& position,
+                                      const Eigen::VectorXd& velocity) const {
+  return arousal_->value(h.head_m, to_world(problem_, position, false),
+                         to_world(problem_, velocity, true));
+}
+
+double Formulation::predicted_arousal(const Human& h, const Trajectory& t, double s) const {
+  const State state = state_at(t, s * t.duration_s);
+  return predicted_arousal(h, state.position, state.velocity);
+}
+
 double Formulation::penalty_integrand(const Trajectory& t, double s) const {
   const State state = state_at(t, s * t.duration_s);
   double sum = 0.0;
   for (const Human& h : problem_.humans) {
-    const double excess = arousal_->value(h.head_m, to_world(problem_, state.position, false),
-                                          to_world(problem_, state.velocity, true)) -
-                          problem_.threshold;
+    const double excess = predicted_arousal(h, state.position, state.velocity) - problem_.threshold;
     if (excess > 0.0) sum += excess * excess;
   }
   return sum;
+}
+
+double Formulation::dense_penalty(const Trajectory& t) const {
+  const auto integrand = [&](double s) { return penalty_integrand(t, s); };
+  return problem_.gamma * t.duration_s *
+         gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
 }
 
 Eigen::VectorXd Formulation::all_constraint_values(const Eigen::VectorXd& x) const {

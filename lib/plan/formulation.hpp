@@ -40,6 +40,10 @@
 
 namespace saferoute::plan {
 
+// The dense rule that checks the optimiser's quadrature of the penalty: adaptive
+// Gauss-Kronrod 7-15 from 64 panels to a relative error estimate of 1e-8.
+inline constexpr GaussKronrodOptions kDensePenaltyRule{1e-8, 1e-14, 64, 30};
+
 struct Cost {
   double total = 0.0;
   double time_s = 0.0;   // t_f
@@ -52,8 +56,10 @@ double straight_line_time(const Problem& problem, double length_m);
 
 // What the solver may refine between solves of the same problem.
 struct Discretisation {
-  Rule penalty_rule;              // empty: LGL with problem.nodes() nodes
-  std::vector<double> cap_nodes;  // s in [0, 1]; empty: the penalty rule's nodes
+  Rule penalty_rule;  // empty: LGL with problem.nodes() nodes
+  // The arousal cap holds at the penalty rule's nodes and at these (s in [0, 1]): the
+  // peaks that the solver found between nodes.
+  std::vector<double> cap_peaks;
   // The pieces of the velocity and of the acceleration curve whose control points are
   // bounded, as break points in [0, 1] (0 first, 1 last); empty: problem.derivative_pieces
   // equal pieces. The solver splits only the pieces where the bound is loose.
@@ -124,6 +130,8 @@ class Formulation {
   double reference_time() const { return reference_time_; }
   const Problem& problem() const { return problem_; }
   const Discretisation& discretisation() const { return discretisation_; }
+  // Where the arousal cap is imposed: the penalty rule's nodes and the cap peaks.
+  std::vector<double> cap_nodes() const;
   const std::vector<std::unique_ptr<ConstraintBlock>>& blocks() const { return blocks_; }
   // "speed 3": the block of an imposed constraint row and the row's index within it.
   std::string row_name(int row) const;
@@ -155,6 +163,13 @@ class Formulation {
 
   // The integrand max(0, f - b_a)^2 summed over humans at normalised time s.
   double penalty_integrand(const Trajectory& trajectory, double s) const;
+  // gamma * the penalty integral by the dense rule (kDensePenaltyRule).
+  double dense_penalty(const Trajectory& trajectory) const;
+  // f_beta of a human for the robot at a point and velocity of the planning space, and
+  // at normalised time s of a trajectory (needs the model).
+  double predicted_arousal(const Human& human, const Eigen::VectorXd& position,
+                           const Eigen::VectorXd& velocity) const;
+  double predicted_arousal(const Human& human, const Trajectory& trajectory, double s) const;
   const std::optional<ArousalField>& arousal() const { return arousal_; }
 
  private:

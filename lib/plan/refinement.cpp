@@ -20,11 +20,7 @@ std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, doubl
   std::vector<Peak> peaks;
   const int count = kVerificationSamples;
   for (const Human& h : p.humans) {
-    const auto at = [&](double s) {
-      const State state = state_at(t, s * t.duration_s);
-      return f.arousal()->value(h.head_m, to_world(p, state.position, false),
-                                to_world(p, state.velocity, true));
-    };
+    const auto at = [&](double s) { return f.predicted_arousal(h, t, s); };
     std::vector<double> values(static_cast<std::size_t>(count));
     for (int i = 0; i < count; ++i)
       values[static_cast<std::size_t>(i)] = at(static_cast<double>(i) / (count - 1));
@@ -61,9 +57,7 @@ std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
     const State state = state_at(t, s * t.duration_s);
     double most = -INFINITY;
     for (const Human& h : p.humans) {
-      most = std::max(most, f.arousal()->value(h.head_m, to_world(p, state.position, false),
-                                               to_world(p, state.velocity, true)) -
-                                p.threshold);
+      most = std::max(most, f.predicted_arousal(h, state.position, state.velocity) - p.threshold);
     }
     return most;
   };
@@ -114,22 +108,23 @@ double largest_gap(const Trajectory& t, int order, const std::vector<double>& br
   return *std::max_element(gaps.begin(), gaps.end());
 }
 
-}  // namespace
-
-// Whether x meets every constraint to `tolerance` in the formulation's scaled units.
-bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
-  Eigen::VectorXd lower, upper;
-  f.constraint_bounds(lower, upper);
-  const Eigen::VectorXd g = f.constraint_values(x);
+bool within(const Eigen::VectorXd& g, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+            double tolerance) {
   return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
 }
 
-// The same for every row, imposed or not.
+}  // namespace
+
+bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
+  Eigen::VectorXd lower, upper;
+  f.constraint_bounds(lower, upper);
+  return within(f.constraint_values(x), lower, upper, tolerance);
+}
+
 bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
   Eigen::VectorXd lower, upper;
   f.all_constraint_bounds(lower, upper);
-  const Eigen::VectorXd g = f.all_constraint_values(x);
-  return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
+  return within(f.all_constraint_values(x), lower, upper, tolerance);
 }
 
 // The clearance rows to impose: those already imposed and those within
@@ -159,7 +154,7 @@ Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o
   Refinement r;
   r.panels = d.penalty_rule.panels();
   r.nodes = static_cast<int>(d.penalty_rule.nodes.size());
-  r.cap_nodes = f.problem().max_arousal ? static_cast<int>(d.cap_nodes.size()) : 0;
+  r.cap_nodes = f.problem().max_arousal ? static_cast<int>(f.cap_nodes().size()) : 0;
   r.speed_pieces = static_cast<int>(d.speed_breaks.size()) - 1;
   r.acceleration_pieces = static_cast<int>(d.acceleration_breaks.size()) - 1;
   r.iterations = a.iterations;
@@ -174,13 +169,8 @@ Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o
       split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o) != d.speed_breaks ||
       split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o) !=
           d.acceleration_breaks;
-  if (penalty_checked(f) && f.problem().gamma > 0.0) {
-    const Trajectory& t = a.trajectory;
-    const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
-    r.dense_penalty = f.problem().gamma * t.duration_s *
-                      gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
-  }
-  if (penalty_checked(f) && f.problem().max_arousal) {
+  if (penalty_checked(f) && p.gamma > 0.0) r.dense_penalty = f.dense_penalty(a.trajectory);
+  if (penalty_checked(f) && p.max_arousal) {
     r.max_arousal = -INFINITY;
     for (const Peak& peak : arousal_peaks(f, a.trajectory, -INFINITY))
       r.max_arousal = std::max(r.max_arousal, peak.value);
@@ -227,15 +217,10 @@ Discretisation refined(const Formulation& f, const Attempt& a, const Refinement&
     std::sort(next.begin(), next.end());
     d.penalty_rule = composite_lgl(next, d.penalty_rule.nodes_per_panel);
   }
-  // The cap nodes: the (new) rule's nodes and every peak added so far.
-  std::vector<double> added(d.cap_nodes.begin() + f.discretisation().penalty_rule.nodes.size(),
-                            d.cap_nodes.end());
   if (p.max_arousal) {
-    for (const Peak& peak : arousal_peaks(f, a.trajectory, *p.max_arousal)) added.push_back(peak.s);
+    for (const Peak& peak : arousal_peaks(f, a.trajectory, *p.max_arousal))
+      d.cap_peaks.push_back(peak.s);
   }
-  d.cap_nodes.assign(d.penalty_rule.nodes.data(),
-                     d.penalty_rule.nodes.data() + d.penalty_rule.nodes.size());
-  d.cap_nodes.insert(d.cap_nodes.end(), added.begin(), added.end());
   return d;
 }
 
@@ -244,8 +229,7 @@ void check_cap_at_endpoints(const Formulation& f) {
   if (!p.max_arousal) return;
   for (std::size_t h = 0; h < p.humans.size(); ++h) {
     for (const auto& [name, e] : {std::pair{"start", &p.start}, std::pair{"goal", &p.goal}}) {
-      const double a = f.arousal()->value(p.humans[h].head_m, to_world(p, e->position, false),
-                                          to_world(p, e->velocity, true));
+      const double a = f.predicted_arousal(p.humans[h], e->position, e->velocity);
       if (a > *p.max_arousal) {
         io::fail_data("the arousal cap " + io::format_general(*p.max_arousal, 6) +
                       " is below the predicted arousal of human " + std::to_string(h + 1) +

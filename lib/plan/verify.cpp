@@ -70,8 +70,7 @@ Verification verify(const Formulation& f, const Trajectory& t) {
     }
     if (!f.arousal()) continue;
     for (std::size_t h = 0; h < p.humans.size(); ++h) {
-      const double a = f.arousal()->value(p.humans[h].head_m, to_world(p, s.position, false),
-                                          to_world(p, s.velocity, true));
+      const double a = f.predicted_arousal(p.humans[h], s.position, s.velocity);
       auto& best = v.keep_outs[h].max_arousal;
       best = best ? std::max(*best, a) : a;
     }
@@ -83,11 +82,7 @@ Verification verify(const Formulation& f, const Trajectory& t) {
         bernstein::minimum(squared_distance_polynomial(zones[z], t.control_points)).value;
     v.keep_outs[z].distance_m.exact = std::sqrt(std::max(0.0, d2));
   }
-  if (f.arousal() && p.gamma > 0.0) {
-    const auto integrand = [&](double s) { return f.penalty_integrand(t, s); };
-    v.dense_penalty =
-        p.gamma * t.duration_s * gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
-  }
+  if (f.arousal() && p.gamma > 0.0) v.dense_penalty = f.dense_penalty(t);
 
   const double slack = 1.0 + kRelativeTolerance;
   if (p.max_speed_mps)

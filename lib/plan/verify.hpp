@@ -8,15 +8,11 @@
 #include <vector>
 
 #include "plan/formulation.hpp"
-#include "plan/quadrature.hpp"
 #include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
 
 inline constexpr int kVerificationSamples = 4001;
-// The dense rule that checks the optimiser's quadrature of the penalty: adaptive
-// Gauss-Kronrod 7-15 from 64 panels to a relative error estimate of 1e-8.
-inline constexpr GaussKronrodOptions kDensePenaltyRule{1e-8, 1e-14, 64, 30};
 
 // A figure measured both ways: on the samples, and exactly (to 1e-9 of the squared value).
 struct Measured {
