@@ -85,27 +85,41 @@ bool penalty_checked(const Formulation& f) {
   return f.arousal() && !p.humans.empty() && (p.gamma > 0.0 || p.max_arousal);
 }
 
-// The breaks after halving every piece whose hull gap is above the agreement and that is
-// wider than the narrowest allowed; the same breaks when none is.
+// A piece is split when its hull gap is above the agreement and it is wider than the
+// narrowest allowed.
+bool loose(double gap, double width, const SolveOptions& o) {
+  return gap > o.hull_agreement && width > 1.5 / o.max_derivative_pieces;
+}
+
+// The breaks after halving every loose piece; the same breaks when none is.
 std::vector<double> split_loose(const Trajectory& t, int order, const std::vector<double>& breaks,
                                 const std::optional<double>& limit, const SolveOptions& o) {
   if (!limit) return breaks;
   const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
   std::vector<double> next{breaks.front()};
   for (std::size_t i = 0; i < gaps.size(); ++i) {
-    const double width = breaks[i + 1] - breaks[i];
-    if (gaps[i] > o.hull_agreement && width > 1.5 / o.max_derivative_pieces)
-      next.push_back(breaks[i] + width / 2.0);
+    if (loose(gaps[i], breaks[i + 1] - breaks[i], o))
+      next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
     next.push_back(breaks[i + 1]);
   }
   return next;
 }
 
-double largest_gap(const Trajectory& t, int order, const std::vector<double>& breaks,
-                   const std::optional<double>& limit) {
-  if (!limit) return 0.0;
+// The largest hull gap of one limit and whether a piece is loose (0 and no without it).
+struct HullState {
+  double largest = 0.0;
+  bool refinable = false;
+};
+HullState hull_state(const Trajectory& t, int order, const std::vector<double>& breaks,
+                     const std::optional<double>& limit, const SolveOptions& o) {
+  HullState h;
+  if (!limit) return h;
   const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
-  return *std::max_element(gaps.begin(), gaps.end());
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    h.largest = std::max(h.largest, gaps[i]);
+    h.refinable = h.refinable || loose(gaps[i], breaks[i + 1] - breaks[i], o);
+  }
+  return h;
 }
 
 bool within(const Eigen::VectorXd& g, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
@@ -162,13 +176,12 @@ Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o
   r.all_rows = f.all_constraints();
   r.quadrature_penalty = a.cost.penalty;
   const Problem& p = f.problem();
-  r.speed_hull_gap = largest_gap(a.trajectory, 1, d.speed_breaks, p.max_speed_mps);
-  r.acceleration_hull_gap =
-      largest_gap(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2);
-  r.hulls_refinable =
-      split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o) != d.speed_breaks ||
-      split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o) !=
-          d.acceleration_breaks;
+  const HullState speed = hull_state(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o);
+  const HullState acceleration =
+      hull_state(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o);
+  r.speed_hull_gap = speed.largest;
+  r.acceleration_hull_gap = acceleration.largest;
+  r.hulls_refinable = speed.refinable || acceleration.refinable;
   if (penalty_checked(f) && p.gamma > 0.0) r.dense_penalty = f.dense_penalty(a.trajectory);
   if (penalty_checked(f) && p.max_arousal) {
     r.max_arousal = -INFINITY;
