@@ -1,9 +1,13 @@
 #include "cli/tool.hpp"
 
+#include <charconv>
+#include <cmath>
 #include <exception>
 #include <iostream>
+#include <limits>
 #include <new>
 
+#include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
@@ -14,6 +18,23 @@ bool g_quiet = false;
 
 int code(io::ExitCode c) {
   return static_cast<int>(c);
+}
+
+// "" if `text` is a finite number from `lowest` to `highest` (above `lowest` if
+// exclusive_lowest); otherwise why not, naming the range as `range_words`.
+std::string real_failure(const std::string& text, double lowest, double highest,
+                         bool exclusive_lowest, const std::string& range_words) {
+  const std::string_view field(text);
+  double value = 0.0;
+  const char* first = field.data() + (field.starts_with('+') ? 1 : 0);
+  const auto [end, ec] = std::from_chars(first, field.data() + field.size(), value);
+  if (ec == std::errc::result_out_of_range) return text + " is outside " + range_words;
+  if (field.empty() || ec != std::errc() || end != field.data() + field.size())
+    return "not a number: '" + text + "'";
+  if (!std::isfinite(value)) return "not a finite number: '" + text + "'";
+  if (value < lowest || value > highest || (exclusive_lowest && value == lowest))
+    return text + " is outside " + range_words;
+  return "";
 }
 
 int parse_failure(CLI::App& app, const CLI::ParseError& e) {
@@ -42,12 +63,51 @@ CLI::Validator quiet(CLI::Validator validator) {
   return validator;
 }
 
+CLI::Validator within(const io::Range& range) {
+  return CLI::Validator(
+      [range](std::string& text) {
+        return real_failure(text, range.lowest, range.highest, false, "the " + range.describe());
+      },
+      "");
+}
+
+CLI::Validator real(double lowest, double highest, bool exclusive_lowest) {
+  const std::string interval = (exclusive_lowest ? "(" : "[") + io::format_general(lowest, 6) +
+                               ", " + io::format_general(highest, 6) + "]";
+  return CLI::Validator(
+      [=](std::string& text) {
+        return real_failure(text, lowest, highest, exclusive_lowest, interval);
+      },
+      "");
+}
+
+CLI::Validator integer(long long lowest, long long highest) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        long long value = 0;
+        const char* last = text.data() + text.size();
+        const auto [end, ec] = std::from_chars(text.data(), last, value);
+        if (text.empty() || ec == std::errc::invalid_argument || end != last)
+          return "not an integer: '" + text + "'";
+        if (ec == std::errc::result_out_of_range || value < lowest || value > highest) {
+          return text + " is outside " + std::to_string(lowest) + " to " + std::to_string(highest);
+        }
+        return "";
+      },
+      "");
+}
+
+CLI::Validator seed() {
+  return integer(0, std::numeric_limits<long long>::max());
+}
+
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description) {
   return app.add_option(name, value, description)
       ->expected(3)
       ->delimiter(',')
-      ->option_text("X,Y,Z");
+      ->option_text("X,Y,Z")
+      ->check(within(io::range::position));
 }
 
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {

@@ -7,6 +7,8 @@
 #include <functional>
 #include <string>
 
+#include "io/ranges.hpp"
+
 namespace saferoute::cli {
 
 // Runs `body` after `app` parsed argv. Returns the process exit code:
@@ -21,7 +23,19 @@ void add_common_options(CLI::App& app, const std::string& footer = "");
 // option's own description states the range, in words, with the unit).
 CLI::Validator quiet(CLI::Validator validator);
 
-// A position "X,Y,Z" in metres as an option.
+// Validators of numeric options. Each says "not a number" (or "not an integer") for text,
+// never accepts NaN or an infinity, and names the range when a value is outside it. Their
+// descriptions stay out of --help: the option's own description states the range.
+// A real number in one of the physical ranges of io/ranges.hpp.
+CLI::Validator within(const io::Range& range);
+// A real number from `lowest` to `highest`; with `exclusive_lowest`, above `lowest`.
+CLI::Validator real(double lowest, double highest, bool exclusive_lowest = false);
+// An integer from `lowest` to `highest` (so a seed of -1 is refused, not wrapped around).
+CLI::Validator integer(long long lowest, long long highest);
+// A random seed: an integer from 0 to 2^63 - 1.
+CLI::Validator seed();
+
+// A position "X,Y,Z" in metres as an option, each coordinate in io::range::position.
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description);
 

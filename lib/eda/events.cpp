@@ -18,7 +18,7 @@ std::vector<Event> read_events(const std::string& path) {
   const std::string label = table.has_column("label")    ? "label"
                             : table.has_column("flight") ? "flight"
                                                          : "";
-  const std::vector<double> onsets = table.numbers(onset);
+  const std::vector<double> onsets = table.numbers(onset, io::range::time);
   const std::vector<std::string> labels =
       label.empty() ? std::vector<std::string>(onsets.size()) : table.strings(label);
   std::vector<Event> events;

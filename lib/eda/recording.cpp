@@ -11,8 +11,30 @@
 namespace saferoute::eda {
 namespace {
 
-constexpr double kFlatLine_uS = 1e-9;      // a range below this is no signal
-constexpr double kImplausible_uS = 200.0;  // a median above this is not skin conductance in uS
+constexpr double kFlatLine_uS = 1e-9;  // a range below this is no signal
+
+// Every sample within io::range::skin_conductance (the message says what a value above it
+// usually is), and a warning for the samples where an electrode is probably off.
+void check_conductance(const io::CsvTable& table, const std::string& column,
+                       const std::vector<double>& sc_uS) {
+  const std::size_t col = table.column_index(column);
+  const io::Range& range = io::range::skin_conductance;
+  std::size_t off = 0, first_off = 0;
+  for (std::size_t i = 0; i < sc_uS.size(); ++i) {
+    if (sc_uS[i] > range.highest && sc_uS[i] <= 1e8) {  // the size of nS and ADC counts
+      io::fail_data("'" + column + "' = " + table.cell(i, col) + " is outside the " +
+                        range.describe() + " (values in nS or raw ADC counts? the tools expect uS)",
+                    table.location(i, col));
+    }
+    io::check_range(range, sc_uS[i], column, table.location(i, col));
+    if (sc_uS[i] < io::range::kSkinConductanceOff_uS && off++ == 0) first_off = i;
+  }
+  if (off > 0) {
+    io::warn(io::format_location(table.location(first_off, col)) + std::to_string(off) +
+             " samples below " + io::format_general(io::range::kSkinConductanceOff_uS, 3) +
+             " uS (an electrode off?); they are decomposed as they are");
+  }
+}
 
 }  // namespace
 
@@ -24,27 +46,15 @@ Recording read_recording(const std::string& path, const std::string& column, dou
   Recording r;
   r.sc_uS = table.numbers(column);
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
-  const std::size_t sc_column = table.column_index(column);
-  for (std::size_t i = 0; i < r.sc_uS.size(); ++i) {
-    if (r.sc_uS[i] < 0.0) {  // (CsvTable::numbers already refuses NaN and infinities)
-      io::fail_data("skin conductance must be a non-negative number of uS",
-                    table.location(i, sc_column));
-    }
-  }
+  check_conductance(table, column, r.sc_uS);
   const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
   if (*highest - *lowest < kFlatLine_uS) {
     io::fail_data("the conductance is a flat line (range " +
                       io::format_general(*highest - *lowest, 3) + " uS): nothing to decompose",
                   table.header_location());
   }
-  std::vector<double> values = r.sc_uS;
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  if (values[values.size() / 2] > kImplausible_uS) {
-    io::warn("the median conductance is " + io::format_general(values[values.size() / 2], 4) +
-             ": the methods expect uS (typically 0.5 to 50), not raw ADC counts or nS");
-  }
   if (rate_hz > 0.0) {
-    r.rate_hz = rate_hz;
+    r.rate_hz = io::check_range(io::range::eda_rate, rate_hz, "sampling rate");
     for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
       r.t_s.push_back(static_cast<double>(i) / rate_hz);
     return r;
@@ -67,7 +77,8 @@ Recording read_recording(const std::string& path, const std::string& column, dou
                     table.location(i + 1, table.column_index("t_s")));
     }
   }
-  r.rate_hz = 1.0 / step;
+  r.rate_hz = io::check_range(io::range::eda_rate, 1.0 / step, "sampling rate implied by t_s",
+                              table.location(1, table.column_index("t_s")));
   return r;
 }
 

@@ -37,6 +37,13 @@ Kinematics track_kinematics(const PositionTrack& track, const std::vector<double
   return k;
 }
 
+// signal::uniform_grid, after checking that it is not larger than io::range::kMaxSamples.
+std::vector<double> bounded_grid(double from_s, double to_s, double rate_hz,
+                                 const std::string& what) {
+  io::check_sample_count((to_s - from_s) * rate_hz, "the sample grid of " + what);
+  return signal::uniform_grid(from_s, to_s, rate_hz);
+}
+
 // Grid points of one flight that the robot track covers; checks the coverage.
 std::vector<double> flight_grid(const Event& event, const PositionTrack& robot,
                                 const ExtractOptions& o) {
@@ -51,7 +58,7 @@ std::vector<double> flight_grid(const Event& event, const PositionTrack& robot,
                   {axis.source});
   }
   check_no_gap(axis, o.max_gap_s, event.start_s, event.end_s);
-  return signal::uniform_grid(*first, *(last - 1), o.rate_hz);
+  return bounded_grid(*first, *(last - 1), o.rate_hz, "flight '" + event.flight + "'");
 }
 
 bool inside(double t, const TimeAxis& axis) {
@@ -91,7 +98,8 @@ void add_parked_points(const SessionInputs& in, const ExtractOptions& o,
                        std::vector<Point>& points) {
   const double first_flight = in.events.empty() ? INFINITY : in.events.front().start_s;
   const TimeAxis& phasic = in.phasic.time;
-  for (double t : signal::uniform_grid(phasic.t_s.front(), phasic.t_s.back(), o.rate_hz)) {
+  for (double t :
+       bounded_grid(phasic.t_s.front(), phasic.t_s.back(), o.rate_hz, "the phasic signal")) {
     const bool in_flight = std::any_of(in.events.begin(), in.events.end(), [&](const Event& e) {
       return t >= e.start_s && t <= e.end_s;
     });
@@ -119,6 +127,21 @@ Kinematics head_kinematics(const SessionInputs& in, const std::vector<double>& t
   return track_kinematics(*in.head, times, o.smoothing);
 }
 
+// Positions in range can still give a velocity out of range (a jump between two samples):
+// that is bad data, not a sample.
+void check_features(const features::FeatureVector<double>& x, double t_s,
+                    const std::string& source) {
+  for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
+    if (!features::feature_range(f).contains(x[f])) {
+      io::fail_data("at t = " + io::format_fixed(t_s, 3) + " s " +
+                        std::string(features::kFeatureNames[f]) + " = " +
+                        io::format_general(x[f], 6) + " is outside the " +
+                        features::feature_range(f).describe() + " (a jump in the track?)",
+                    {source});
+    }
+  }
+}
+
 void normalise(Samples& s, Normalisation how) {
   if (how == Normalisation::none) return;
   double mean = 0.0;
@@ -130,7 +153,14 @@ void normalise(Samples& s, Normalisation how) {
   if (!(sd > 0.0))
     io::fail_data("the phasic signal is constant over the samples: cannot normalise it");
   s.y_scale = sd;
-  for (double& v : s.y) v /= sd;
+  for (double& v : s.y) {
+    v /= sd;
+    if (!io::range::target.contains(v)) {
+      io::fail_data("the phasic signal is nearly constant (standard deviation " +
+                    io::format_general(sd, 3) + "): normalised, y would leave the " +
+                    io::range::target.describe());
+    }
+  }
 }
 
 }  // namespace
@@ -152,6 +182,7 @@ Samples extract_samples(const SessionInputs& in, const ExtractOptions& o) {
   for (std::size_t i = 0; i < points.size(); ++i) {
     s.x.push_back(features::compute_features<double>(points[i].position, points[i].velocity,
                                                      head.position[i], head.velocity[i]));
+    check_features(s.x.back(), points[i].t, in.robot.time.source);
   }
   // The phasic signal's mean over each grid cell: keeps the area of short SCR bursts when
   // going down from the EDA rate, rather than picking single samples (which aliases).

@@ -9,7 +9,7 @@ namespace saferoute::experiment {
 TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name) {
   TimeAxis axis;
   axis.source = table.source();
-  axis.t_s = table.numbers(name);
+  axis.t_s = table.numbers(name, io::range::time);
   const std::size_t col = table.column_index(name);
   axis.line.resize(table.rows());
   for (std::size_t i = 0; i < table.rows(); ++i) {
@@ -34,7 +34,9 @@ PositionTrack read_position_track(const std::string& path) {
   const io::CsvTable table = io::CsvTable::read(path);
   PositionTrack track;
   track.time = read_time_axis(table);
-  track.position_m = {table.numbers("x_m"), table.numbers("y_m"), table.numbers("z_m")};
+  track.position_m = {table.numbers("x_m", io::range::position),
+                      table.numbers("y_m", io::range::position),
+                      table.numbers("z_m", io::range::position)};
   if (table.rows() == 0) io::fail_data("no samples", table.header_location());
   return track;
 }
@@ -42,8 +44,8 @@ PositionTrack read_position_track(const std::string& path) {
 std::vector<Event> read_events(const std::string& path) {
   const io::CsvTable table = io::CsvTable::read(path);
   const std::vector<std::string> flights = table.strings("flight");
-  const std::vector<double> start = table.numbers("start_s");
-  const std::vector<double> end = table.numbers("end_s");
+  const std::vector<double> start = table.numbers("start_s", io::range::time);
+  const std::vector<double> end = table.numbers("end_s", io::range::time);
   const std::size_t start_col = table.column_index("start_s");
   const std::size_t end_col = table.column_index("end_s");
   std::vector<Event> events;
@@ -64,13 +66,14 @@ Signal read_signal(const std::string& path, const std::string& column,
                    std::optional<double> rate_hz) {
   const io::CsvTable table = io::CsvTable::read(path);
   Signal signal;
-  signal.value = table.numbers(column);
+  signal.value = table.numbers(column, io::range::phasic);
   if (table.has_column("t_s") && !rate_hz) {
     signal.time = read_time_axis(table);
   } else {
-    if (!rate_hz || !(*rate_hz > 0.0)) {
+    if (!rate_hz) {
       io::fail_data("no t_s column: give the sampling rate (--rate)", table.header_location());
     }
+    io::check_range(io::range::rate, *rate_hz, "sampling rate");
     signal.time.source = table.source();
     const std::size_t col = table.column_index(column);
     for (std::size_t i = 0; i < table.rows(); ++i) {

@@ -7,22 +7,18 @@ namespace {
 
 Position read_position(const io::Json& value, const std::string& source,
                        const std::string& pointer) {
-  if (!value.is_array() || value.size() != 3) {
-    io::fail_data("'" + pointer + "' must be an array of three numbers (m)", {source});
-  }
-  Position p{};
-  for (std::size_t i = 0; i < 3; ++i) {
-    if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
-      io::fail_data("'" + pointer + "' must hold finite numbers", {source});
-    }
-    p[i] = value[i].get<double>();
-  }
-  return p;
+  const std::vector<double> v =
+      io::JsonReader{source}.numbers(value, pointer, 3, io::range::position);
+  return {v[0], v[1], v[2]};
 }
 
-}  // namespace
+// A rate member of the study (Hz); 0 if it is absent.
+double read_rate(const io::Json& doc, const std::string& key, const std::string& source) {
+  if (!doc.contains(key)) return 0.0;
+  return io::JsonReader{source}.number(doc[key], "/" + key, io::range::rate);
+}
 
-StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
+StudyInfo read_document(const io::Json& doc, const std::string& source) {
   if (!doc.is_object()) io::fail_data("study must be a JSON object", {source});
   const io::Json& format = io::require_member(doc, "format", source);
   if (format != kStudyFormat)
@@ -40,12 +36,11 @@ StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
       read_position(io::require_member(scene, "head_position_m", source, "/scene"), source,
                     "/scene/head_position_m");
   if (scene.contains("flight_altitude_m")) {
-    study.flight_altitude_m = io::require_number(scene, "flight_altitude_m", source, "/scene");
+    study.flight_altitude_m = io::JsonReader{source}.number(
+        scene["flight_altitude_m"], "/scene/flight_altitude_m", io::range::position);
   }
-  if (doc.contains("eda_rate_hz"))
-    study.eda_rate_hz = io::require_number(doc, "eda_rate_hz", source);
-  if (doc.contains("robot_rate_hz"))
-    study.robot_rate_hz = io::require_number(doc, "robot_rate_hz", source);
+  study.eda_rate_hz = read_rate(doc, "eda_rate_hz", source);
+  study.robot_rate_hz = read_rate(doc, "robot_rate_hz", source);
   const io::Json& list = io::require_member(doc, "participants", source);
   if (!list.is_array()) io::fail_data("'/participants' must be an array", {source});
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -64,6 +59,12 @@ StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
   }
   if (doc.contains("simulation")) study.simulation = doc["simulation"];
   return study;
+}
+
+}  // namespace
+
+StudyInfo study_from_json(const io::Json& doc, const std::string& source) {
+  return io::guard_document(source, [&] { return read_document(doc, source); });
 }
 
 StudyInfo read_study(const std::string& path) {

@@ -1,2 +1,3 @@
 add_library(saferoute_features INTERFACE)
 target_include_directories(saferoute_features INTERFACE ${PROJECT_SOURCE_DIR}/lib)
+target_link_libraries(saferoute_features INTERFACE saferoute_io)

@@ -14,6 +14,8 @@
 #include <cstddef>
 #include <string_view>
 
+#include "io/ranges.hpp"
+
 namespace saferoute::features {
 
 inline constexpr std::size_t kFeatureCount = 8;
@@ -23,6 +25,22 @@ inline constexpr std::array<std::string_view, kFeatureCount> kFeatureNames = {
     "d_m", "ddot_mps", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"};
 
 enum FeatureIndex : std::size_t { kD = 0, kDdot, kX, kY, kZ, kVx, kVy, kVz };
+
+// The physical range of each feature, checked where samples are read and written.
+inline const io::Range& feature_range(std::size_t f) {
+  switch (f) {
+    case kD:
+      return io::range::distance;
+    case kDdot:
+      return io::range::distance_rate;
+    case kX:
+    case kY:
+    case kZ:
+      return io::range::position;
+    default:
+      return io::range::velocity;
+  }
+}
 
 template <typename Scalar>
 using Vec3 = std::array<Scalar, 3>;

@@ -185,6 +185,14 @@ std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_fini
   return out;
 }
 
+std::vector<double> CsvTable::numbers(std::string_view name, const Range& range) const {
+  std::vector<double> out = numbers(name);
+  const std::size_t col = column_index(name);
+  for (std::size_t r = 0; r < out.size(); ++r)
+    check_range(range, out[r], std::string(name), location(r, col));
+  return out;
+}
+
 std::vector<std::string> CsvTable::strings(std::string_view name) const {
   const std::size_t col = column_index(name);
   std::vector<std::string> out(rows());
@@ -236,6 +244,10 @@ void CsvWriter::separator() {
 CsvWriter& CsvWriter::add(double value) {
   separator();
   const CsvColumn& column = columns_[cell_];
+  if (!std::isfinite(value)) {
+    throw Error(ExitCode::software, "refusing to write a non-finite value in column '" +
+                                        column.name + "', row " + std::to_string(rows_ + 1));
+  }
   text_ += column.significant > 0 ? format_general(value, column.significant)
                                   : format_fixed(value, column.decimals);
   ++cell_;
@@ -254,6 +266,10 @@ CsvWriter& CsvWriter::add(std::string_view text) {
   }
   ++cell_;
   return *this;
+}
+
+CsvWriter& CsvWriter::add(std::optional<double> value) {
+  return value ? add(*value) : add_empty();
 }
 
 CsvWriter& CsvWriter::add_empty() {

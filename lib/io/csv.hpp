@@ -7,11 +7,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "io/error.hpp"
+#include "io/ranges.hpp"
 
 namespace saferoute::io {
 
@@ -44,6 +46,8 @@ class CsvTable {
   // A whole column as numbers. Rejects empty fields, text and (unless allow_non_finite)
   // NaN and infinities, naming the cell.
   std::vector<double> numbers(std::string_view name, bool allow_non_finite = false) const;
+  // A whole column as numbers within `range`, naming the first cell outside it.
+  std::vector<double> numbers(std::string_view name, const Range& range) const;
   std::vector<std::string> strings(std::string_view name) const;
 
  private:
@@ -78,7 +82,10 @@ class CsvWriter {
 
   // A "# ..." line; only before the first row.
   void comment(std::string_view text);
+  // A number; a NaN or an infinity is a bug, not data: Error(software) naming the column.
   CsvWriter& add(double value);
+  // A number, or an empty cell for a value that is undefined (R^2 of a constant target).
+  CsvWriter& add(std::optional<double> value);
   CsvWriter& add(std::string_view text);
   CsvWriter& add(long long value);
   CsvWriter& add(int value) { return add(static_cast<long long>(value)); }

@@ -34,10 +34,11 @@ void check_columns(const io::CsvTable& table) {
 void append(Dataset& data, const io::CsvTable& table, std::set<std::string>& finished) {
   check_columns(table);
   const std::vector<std::string> ids = table.strings("subject");
-  const std::vector<double> t = table.numbers("t_s");
-  const std::vector<double> y = table.numbers("y");
+  const std::vector<double> t = table.numbers("t_s", io::range::time);
+  const std::vector<double> y = table.numbers("y", io::range::target);
   std::vector<std::vector<double>> columns;
-  for (std::string_view f : features::kFeatureNames) columns.push_back(table.numbers(f));
+  for (std::size_t f = 0; f < features::kFeatureCount; ++f)
+    columns.push_back(table.numbers(features::kFeatureNames[f], features::feature_range(f)));
   const std::size_t t_col = table.column_index("t_s");
   const std::size_t first = data.size();
   data.t_s.resize(first + table.rows());

@@ -20,6 +20,14 @@ struct Reader : io::JsonReader {
   }
 };
 
+// Ranges of a model's numbers that keep every prediction and likelihood finite for samples
+// within the ranges of io/ranges.hpp: standardised features stay below 1e15, their cubes
+// below 1e45, predictions below 1e75.
+constexpr io::Range kFeatureMean{"feature mean", "m or m/s", -4e5, 4e5};
+constexpr io::Range kFeatureSd{"feature standard deviation", "m or m/s", 1e-9, 4e5};
+constexpr io::Range kCoefficient{"coefficient", "arousal units", -1e30, 1e30};
+constexpr io::Range kSpread{"standard deviation", "arousal units", 1e-12, 1e6};
+
 }  // namespace
 
 io::Json model_to_json(const ArousalModel& m) {
@@ -71,7 +79,9 @@ io::Json model_to_json(const ArousalModel& m) {
   return doc;
 }
 
-ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
+namespace {
+
+ArousalModel read_document(const io::Json& doc, const std::string& source) {
   const Reader r{{source}};
   if (!doc.is_object()) io::fail_data("a model must be a JSON object", {source});
   if (r.member(doc, "format", "") != kModelFormat)
@@ -98,12 +108,11 @@ ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
              "vy_mps, vz_mps)");
     }
   }
-  const auto mean =
-      r.numbers(r.member(feats, "mean", "/features"), "/features/mean", features::kFeatureCount);
-  const auto sd =
-      r.numbers(r.member(feats, "sd", "/features"), "/features/sd", features::kFeatureCount);
+  const auto mean = r.numbers(r.member(feats, "mean", "/features"), "/features/mean",
+                              features::kFeatureCount, kFeatureMean);
+  const auto sd = r.numbers(r.member(feats, "sd", "/features"), "/features/sd",
+                            features::kFeatureCount, kFeatureSd);
   for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
-    if (!(sd[i] > 0.0)) r.fail("/features/sd/" + std::to_string(i), "must be positive");
     m.standardisation.mean[i] = mean[i];
     m.standardisation.sd[i] = sd[i];
   }
@@ -114,10 +123,10 @@ ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
     r.fail("/basis/exponents",
            "do not match the monomials of degree <= " + std::to_string(m.degree));
   }
-  const auto beta = r.numbers(r.member(doc, "beta", ""), "/beta", m.basis().size());
+  const auto beta = r.numbers(r.member(doc, "beta", ""), "/beta", m.basis().size(), kCoefficient);
   m.parameters.beta =
       Eigen::Map<const Eigen::VectorXd>(beta.data(), static_cast<Eigen::Index>(beta.size()));
-  m.parameters.sigma = r.positive(r.member(doc, "sigma", ""), "/sigma");
+  m.parameters.sigma = r.number(r.member(doc, "sigma", ""), "/sigma", kSpread);
   if (m.kind == ModelKind::hmm) {
     const io::Json& att = r.member(doc, "attention", "");
     const auto initial = r.numbers(r.member(att, "initial", "/attention"), "/attention/initial", 2);
@@ -136,9 +145,10 @@ ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
     std::vector<double> weights;
     for (std::size_t k = 0; k < mix.size(); ++k) {
       const std::string pointer = "/mixture/" + std::to_string(k);
-      MixtureComponent c{r.number(r.member(mix[k], "weight", pointer), pointer + "/weight"),
-                         r.number(r.member(mix[k], "mean", pointer), pointer + "/mean"),
-                         r.positive(r.member(mix[k], "sd", pointer), pointer + "/sd")};
+      MixtureComponent c{
+          r.number(r.member(mix[k], "weight", pointer), pointer + "/weight"),
+          r.number(r.member(mix[k], "mean", pointer), pointer + "/mean", io::range::target),
+          r.number(r.member(mix[k], "sd", pointer), pointer + "/sd", kSpread)};
       weights.push_back(c.weight);
       m.parameters.mixture.push_back(c);
     }
@@ -158,6 +168,12 @@ ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
     if (fit.contains("options")) m.options = fit["options"];
   }
   return m;
+}
+
+}  // namespace
+
+ArousalModel model_from_json(const io::Json& doc, const std::string& source) {
+  return io::guard_document(source, [&] { return read_document(doc, source); });
 }
 
 ArousalModel read_model(const std::string& path) {

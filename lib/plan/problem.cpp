@@ -12,29 +12,33 @@ namespace {
 
 using io::Json;
 
+// The penalty's weight (1/arousal^2): beyond 1e12 the cost is the penalty alone.
+constexpr io::Range kGamma{"penalty weight", "1/arousal^2", 0.0, 1e12};
+
 Eigen::VectorXd vector_of(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
 struct ProblemReader : io::JsonReader {
   Eigen::VectorXd point(const Json& object, const std::string& key, const std::string& pointer,
-                        int size) const {
-    return vector_of(
-        numbers(member(object, key, pointer), pointer + "/" + key, static_cast<std::size_t>(size)));
+                        int size, const io::Range& range = io::range::position) const {
+    return vector_of(numbers(member(object, key, pointer), pointer + "/" + key,
+                             static_cast<std::size_t>(size), range));
   }
 
   Endpoint endpoint(const Json& object, const std::string& pointer, int dimension) const {
     only_members(object, {"position_m", "velocity_mps"}, pointer);
     Endpoint e{point(object, "position_m", pointer, dimension), Eigen::VectorXd::Zero(dimension)};
     if (object.contains("velocity_mps"))
-      e.velocity = point(object, "velocity_mps", pointer, dimension);
+      e.velocity = point(object, "velocity_mps", pointer, dimension, io::range::velocity);
     return e;
   }
 
   std::optional<double> optional_positive(const Json& object, const std::string& key,
-                                          const std::string& pointer) const {
+                                          const std::string& pointer,
+                                          const io::Range& range) const {
     if (!object.contains(key) || object[key].is_null()) return std::nullopt;
-    return positive(object[key], pointer + "/" + key);
+    return positive(object[key], pointer + "/" + key, range);
   }
 
   Obstacle obstacle(const Json& object, const std::string& pointer, int dimension) const {
@@ -52,7 +56,8 @@ struct ProblemReader : io::JsonReader {
                                               : "must be \"sphere\" or \"cylinder\" in 3-D");
     }
     o.center = point(object, "center_m", pointer, o.shape == Shape::sphere ? 3 : 2);
-    o.radius_m = positive(member(object, "radius_m", pointer), pointer + "/radius_m");
+    o.radius_m =
+        positive(member(object, "radius_m", pointer), pointer + "/radius_m", io::range::length);
     return o;
   }
 
@@ -60,8 +65,7 @@ struct ProblemReader : io::JsonReader {
     only_members(object, {"head_position_m", "clearance_m"}, pointer);
     Human h{point(object, "head_position_m", pointer, 3), 0.0};
     if (object.contains("clearance_m")) {
-      h.clearance_m = number(object["clearance_m"], pointer + "/clearance_m");
-      if (h.clearance_m < 0.0) fail(pointer + "/clearance_m", "must not be negative");
+      h.clearance_m = number(object["clearance_m"], pointer + "/clearance_m", io::range::length);
     }
     return h;
   }
@@ -78,10 +82,11 @@ struct ProblemReader : io::JsonReader {
       g.control_points.row(k) =
           vector_of(numbers(rows[static_cast<std::size_t>(k)],
                             pointer + "/control_points_m/" + std::to_string(k),
-                            static_cast<std::size_t>(dimension)))
+                            static_cast<std::size_t>(dimension), io::range::position))
               .transpose();
     }
-    g.duration_s = positive(member(object, "duration_s", pointer), pointer + "/duration_s");
+    g.duration_s = positive(member(object, "duration_s", pointer), pointer + "/duration_s",
+                            io::range::duration);
     return g;
   }
 
@@ -95,8 +100,9 @@ struct ProblemReader : io::JsonReader {
 
   void read_limits(const Json& object, Problem& p) const {
     only_members(object, {"max_speed_mps", "max_acceleration_mps2"}, "/limits");
-    p.max_speed_mps = optional_positive(object, "max_speed_mps", "/limits");
-    p.max_acceleration_mps2 = optional_positive(object, "max_acceleration_mps2", "/limits");
+    p.max_speed_mps = optional_positive(object, "max_speed_mps", "/limits", io::range::velocity);
+    p.max_acceleration_mps2 =
+        optional_positive(object, "max_acceleration_mps2", "/limits", io::range::acceleration);
     if (!p.max_speed_mps && !p.max_acceleration_mps2)
       fail("/limits", "needs max_speed_mps or max_acceleration_mps2 (else the minimum time is 0)");
   }
@@ -104,13 +110,12 @@ struct ProblemReader : io::JsonReader {
   void read_penalty(const Json& object, Problem& p) const {
     only_members(object, {"gamma", "threshold", "max_arousal"}, "/penalty");
     if (object.contains("gamma")) {
-      p.gamma = number(object["gamma"], "/penalty/gamma");
-      if (p.gamma < 0.0) fail("/penalty/gamma", "must not be negative");
+      p.gamma = number(object["gamma"], "/penalty/gamma", kGamma);
     }
     if (object.contains("threshold"))
-      p.threshold = number(object["threshold"], "/penalty/threshold");
+      p.threshold = number(object["threshold"], "/penalty/threshold", io::range::target);
     if (object.contains("max_arousal"))
-      p.max_arousal = number(object["max_arousal"], "/penalty/max_arousal");
+      p.max_arousal = number(object["max_arousal"], "/penalty/max_arousal", io::range::target);
   }
 
   void read_polynomial(const Json& object, Problem& p) const {
@@ -219,7 +224,9 @@ std::vector<KeepOut> keep_outs(const Problem& p) {
   return out;
 }
 
-Problem problem_from_json(const Json& doc, const std::string& source) {
+namespace {
+
+Problem read_document(const Json& doc, const std::string& source) {
   const ProblemReader r{{source}};
   r.only_members(
       doc,
@@ -233,7 +240,7 @@ Problem problem_from_json(const Json& doc, const std::string& source) {
   if (doc.contains("dimension")) p.dimension = r.integer(doc["dimension"], "/dimension", 2, 3);
   if (doc.contains("altitude_m")) {
     if (p.dimension == 3) r.fail("/altitude_m", "applies to 2-D problems only");
-    p.altitude_m = r.number(doc["altitude_m"], "/altitude_m");
+    p.altitude_m = r.number(doc["altitude_m"], "/altitude_m", io::range::position);
   }
   p.start = r.endpoint(r.member(doc, "start", ""), "/start", p.dimension);
   p.goal = r.endpoint(r.member(doc, "goal", ""), "/goal", p.dimension);
@@ -263,13 +270,22 @@ Problem problem_from_json(const Json& doc, const std::string& source) {
   return p;
 }
 
+}  // namespace
+
+Problem problem_from_json(const Json& doc, const std::string& source) {
+  return io::guard_document(source, [&] { return read_document(doc, source); });
+}
+
 InitialGuess guess_from_path(const io::Json& path, const std::string& source, int degree,
                              int dimension) {
-  const ProblemReader r{{source}};
-  if (!path.is_object() || path.value("format", "") != kPathFormat)
-    r.fail("/format", "must be \"" + std::string(kPathFormat) + "\" (is this path-plan's output?)");
-  InitialGuess g = r.guess(path, "", degree, dimension);
-  return elevated(g, degree);
+  return io::guard_document(source, [&] {
+    const ProblemReader r{{source}};
+    if (!path.is_object() || !path.contains("format") || path["format"] != kPathFormat) {
+      r.fail("/format",
+             "must be \"" + std::string(kPathFormat) + "\" (is this path-plan's output?)");
+    }
+    return elevated(r.guess(path, "", degree, dimension), degree);
+  });
 }
 
 Problem read_problem(const std::string& path) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "io/csv.hpp"
+
 namespace saferoute::sim {
 
 // JSON mapping: missing members keep their defaults.
@@ -98,65 +100,67 @@ SimulationParameters parameters_from_json(const io::Json& overrides, const std::
 }
 
 void validate(const SimulationParameters& p, const std::string& source) {
-  const auto positive = [&](double v, const char* name) {
-    require(v > 0 && std::isfinite(v), std::string(name) + " must be > 0", source);
+  // Every parameter within a physical range: the upper bounds keep a study's size finite
+  // (a pause of 1e308 s would be a study without end), the lower bounds of divisors keep its
+  // signals finite.
+  const auto in = [&](double v, const char* name, double lowest, double highest) {
+    require(v >= lowest && v <= highest,
+            std::string(name) + " must be in [" + io::format_general(lowest, 6) + ", " +
+                io::format_general(highest, 6) + "]",
+            source);
   };
-  const auto non_negative = [&](double v, const char* name) {
-    require(v >= 0 && std::isfinite(v), std::string(name) + " must be >= 0", source);
-  };
-  positive(p.scene.road_length_m, "scene.road_length_m");
-  require(p.scene.road_length_m >= 60.0,
-          "scene.road_length_m must be >= 60 (flights start out of sight)", source);
+  for (double c : p.scene.head_position_m) in(c, "scene.head_position_m", -1e3, 1e3);
+  in(p.scene.flight_altitude_m, "scene.flight_altitude_m", 0.0, 1e3);
+  in(p.scene.road_length_m, "scene.road_length_m (flights start out of sight)", 60.0, 1e4);
   require(p.routes.size() == 3, "routes must list exactly three routes (six flights)", source);
   for (const RouteParameters& r : p.routes) {
     const auto a = road_direction(r.from, source);
     const auto b = road_direction(r.to, source);
     require(a != b, "a route must join two different roads", source);
-    non_negative(r.corner_radius_m, "routes[].corner_radius_m");
-    positive(r.cruise_speed_there_mps, "routes[].cruise_speed_there_mps");
-    positive(r.cruise_speed_back_mps, "routes[].cruise_speed_back_mps");
+    for (double c : r.pass_point_m) in(c, "routes[].pass_point_m", -1e3, 1e3);
+    in(r.corner_radius_m, "routes[].corner_radius_m", 0.0, 1e3);
+    in(r.cruise_speed_there_mps, "routes[].cruise_speed_there_mps", 0.1, 100.0);
+    in(r.cruise_speed_back_mps, "routes[].cruise_speed_back_mps", 0.1, 100.0);
   }
-  positive(p.motion.max_accel_mps2, "motion.max_accel_mps2");
-  positive(p.motion.max_lateral_accel_mps2, "motion.max_lateral_accel_mps2");
-  non_negative(p.timeline.baseline_s, "timeline.baseline_s");
-  non_negative(p.timeline.pause_min_s, "timeline.pause_min_s");
-  require(p.timeline.pause_max_s >= p.timeline.pause_min_s,
-          "timeline.pause_max_s must be >= pause_min_s", source);
-  non_negative(p.timeline.tail_s, "timeline.tail_s");
-  positive(p.tracking.robot_rate_hz, "tracking.robot_rate_hz");
-  non_negative(p.tracking.position_noise_m, "tracking.position_noise_m");
-  require(p.eda.rate_hz >= 1.0 && p.eda.rate_hz <= 10000.0, "eda.rate_hz must be in [1, 10000]",
-          source);
-  positive(p.eda.tau_rise_s, "eda.tau_rise_s");
+  in(p.motion.max_accel_mps2, "motion.max_accel_mps2", 0.01, 100.0);
+  in(p.motion.max_lateral_accel_mps2, "motion.max_lateral_accel_mps2", 0.01, 100.0);
+  in(p.timeline.baseline_s, "timeline.baseline_s", 0.0, 3600.0);
+  in(p.timeline.pause_min_s, "timeline.pause_min_s", 0.0, 3600.0);
+  in(p.timeline.pause_max_s, "timeline.pause_max_s", p.timeline.pause_min_s, 3600.0);
+  in(p.timeline.tail_s, "timeline.tail_s", 0.0, 3600.0);
+  in(p.tracking.robot_rate_hz, "tracking.robot_rate_hz", 1.0, 1e4);
+  in(p.tracking.position_noise_m, "tracking.position_noise_m", 0.0, 10.0);
+  in(p.eda.rate_hz, "eda.rate_hz", 1.0, 1e4);
+  in(p.eda.tau_rise_s, "eda.tau_rise_s", 0.01, 100.0);
   require(p.eda.tau_decay_s > p.eda.tau_rise_s, "eda.tau_decay_s must exceed eda.tau_rise_s",
           source);
-  non_negative(p.eda.noise_uS, "eda.noise_uS");
-  non_negative(p.eda.quantum_uS, "eda.quantum_uS");
-  positive(p.eda.tonic_min_uS, "eda.tonic_min_uS");
-  require(p.eda.tonic_max_uS >= p.eda.tonic_min_uS, "eda.tonic_max_uS must be >= tonic_min_uS",
-          source);
-  non_negative(p.eda.tonic_drift_sd_uS, "eda.tonic_drift_sd_uS");
-  positive(p.eda.tonic_drift_time_constant_s, "eda.tonic_drift_time_constant_s");
-  positive(p.eda.tonic_drift_smoothing_s, "eda.tonic_drift_smoothing_s");
-  non_negative(p.eda.tonic_trend_sd_uS_per_min, "eda.tonic_trend_sd_uS_per_min");
-  positive(p.response.distance_scale_m, "response.distance_scale_m");
-  non_negative(p.response.approach_gain, "response.approach_gain");
-  positive(p.response.approach_speed_scale_mps, "response.approach_speed_scale_mps");
-  non_negative(p.response.latency_s, "response.latency_s");
-  positive(p.response.gain_median_uS_per_s, "response.gain_median_uS_per_s");
-  non_negative(p.response.gain_log_sd, "response.gain_log_sd");
-  non_negative(p.response.offset_max_uS_per_s, "response.offset_max_uS_per_s");
-  non_negative(p.response.noise_sd_uS_per_s, "response.noise_sd_uS_per_s");
-  positive(p.response.noise_time_constant_s, "response.noise_time_constant_s");
-  positive(p.attention.mean_attentive_s, "attention.mean_attentive_s");
-  positive(p.attention.mean_distracted_s, "attention.mean_distracted_s");
-  positive(p.distraction.level_median_uS_per_s, "distraction.level_median_uS_per_s");
-  non_negative(p.distraction.level_log_sd, "distraction.level_log_sd");
-  non_negative(p.distraction.noise_sd_uS_per_s, "distraction.noise_sd_uS_per_s");
-  non_negative(p.distraction.spike_rate_per_s, "distraction.spike_rate_per_s");
-  positive(p.distraction.spike_area_median_uS, "distraction.spike_area_median_uS");
-  non_negative(p.distraction.spike_area_log_sd, "distraction.spike_area_log_sd");
-  positive(p.distraction.spike_width_s, "distraction.spike_width_s");
+  in(p.eda.tau_decay_s, "eda.tau_decay_s", 0.01, 100.0);
+  in(p.eda.noise_uS, "eda.noise_uS", 0.0, 10.0);
+  in(p.eda.quantum_uS, "eda.quantum_uS", 0.0, 1.0);
+  in(p.eda.tonic_min_uS, "eda.tonic_min_uS", 0.01, 100.0);
+  in(p.eda.tonic_max_uS, "eda.tonic_max_uS", p.eda.tonic_min_uS, 100.0);
+  in(p.eda.tonic_drift_sd_uS, "eda.tonic_drift_sd_uS", 0.0, 100.0);
+  in(p.eda.tonic_drift_time_constant_s, "eda.tonic_drift_time_constant_s", 1.0, 1e6);
+  in(p.eda.tonic_drift_smoothing_s, "eda.tonic_drift_smoothing_s", 0.01, 1e4);
+  in(p.eda.tonic_trend_sd_uS_per_min, "eda.tonic_trend_sd_uS_per_min", 0.0, 100.0);
+  in(p.response.distance_scale_m, "response.distance_scale_m", 0.01, 1e4);
+  in(p.response.approach_gain, "response.approach_gain", 0.0, 1e3);
+  in(p.response.approach_speed_scale_mps, "response.approach_speed_scale_mps", 0.01, 1e3);
+  in(p.response.latency_s, "response.latency_s", 0.0, 60.0);
+  in(p.response.gain_median_uS_per_s, "response.gain_median_uS_per_s", 1e-6, 1e3);
+  in(p.response.gain_log_sd, "response.gain_log_sd", 0.0, 10.0);
+  in(p.response.offset_max_uS_per_s, "response.offset_max_uS_per_s", 0.0, 1e3);
+  in(p.response.noise_sd_uS_per_s, "response.noise_sd_uS_per_s", 0.0, 1e3);
+  in(p.response.noise_time_constant_s, "response.noise_time_constant_s", 0.01, 1e4);
+  in(p.attention.mean_attentive_s, "attention.mean_attentive_s", 0.01, 1e6);
+  in(p.attention.mean_distracted_s, "attention.mean_distracted_s", 0.01, 1e6);
+  in(p.distraction.level_median_uS_per_s, "distraction.level_median_uS_per_s", 1e-6, 1e3);
+  in(p.distraction.level_log_sd, "distraction.level_log_sd", 0.0, 10.0);
+  in(p.distraction.noise_sd_uS_per_s, "distraction.noise_sd_uS_per_s", 0.0, 1e3);
+  in(p.distraction.spike_rate_per_s, "distraction.spike_rate_per_s", 0.0, 100.0);
+  in(p.distraction.spike_area_median_uS, "distraction.spike_area_median_uS", 1e-6, 1e3);
+  in(p.distraction.spike_area_log_sd, "distraction.spike_area_log_sd", 0.0, 10.0);
+  in(p.distraction.spike_width_s, "distraction.spike_width_s", 0.01, 100.0);
 }
 
 }  // namespace saferoute::sim

@@ -63,7 +63,7 @@ PYEOF
 expect 65 "empty.csv" "$E" "$TMP/empty.csv" -o "$TMP/bad.csv"
 expect 65 "single.csv.*fewer than 3 samples" "$E" "$TMP/single.csv" -o "$TMP/bad.csv"
 expect 65 "nan.csv:102:[0-9]+: non-finite" "$E" "$TMP/nan.csv" -o "$TMP/bad.csv"
-expect 65 "negative.csv:202:[0-9]+: .*non-negative" "$E" "$TMP/negative.csv" -o "$TMP/bad.csv"
+expect 65 "negative.csv:202:[0-9]+: .*outside the skin conductance range 0 to 100 uS" "$E" "$TMP/negative.csv" -o "$TMP/bad.csv"
 expect 65 "backwards.csv:302:[0-9]+: time goes backwards" "$E" "$TMP/backwards.csv" -o "$TMP/bad.csv"
 expect 65 "duplicate.csv:302:[0-9]+: duplicate time stamp" "$E" "$TMP/duplicate.csv" -o "$TMP/bad.csv"
 expect 65 "too short for CDA" "$E" "$TMP/short.csv" -o "$TMP/bad.csv"
@@ -72,7 +72,8 @@ expect 65 "too short for cvx" "$E" "$TMP/ten-s.csv" --method cvx -o "$TMP/bad.cs
 expect 65 "too short for a 0.05 Hz high-pass" "$E" "$TMP/ten-s.csv" --method highpass -o "$TMP/bad.csv"
 expect 65 "flat line" "$E" "$TMP/flat.csv" -o "$TMP/bad.csv"
 check "no output is left by a failure" test ! -e "$TMP/bad.csv"
-expect 0 "expect uS" "$E" "$TMP/counts.csv" --method highpass -o "$TMP/counts-out.csv"
+expect 65 "counts.csv:2:[0-9]+: .*outside the skin conductance range.*ADC counts" "$E" "$TMP/counts.csv" --method highpass -o "$TMP/counts-out.csv"
+[ ! -e "$TMP/counts-out.csv" ] || fail "a rejected recording left an output"
 expect 65 "eda.csv:1: no onset_s" "$E" "$P01/eda.csv" --events "$P01/eda.csv" --measures "$TMP/m.csv" -o "$TMP/bad.csv"
 check "no output after bad events" test ! -e "$TMP/bad.csv"
 

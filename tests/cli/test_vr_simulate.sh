@@ -40,7 +40,7 @@ printf '{\n  "eda": {"rate_hz": }\n}\n' > "$TMP/broken.json"
 expect 65 "^vr-simulate: $TMP/broken.json:2:[0-9]+: invalid JSON" "$sim" --params "$TMP/broken.json" -o "$TMP/x"
 expect 66 "^vr-simulate: $TMP/none.json: no such file" "$sim" --params "$TMP/none.json" -o "$TMP/x"
 echo '{"timeline": {"pause_min_s": 50}}' > "$TMP/bad.json"
-expect 65 'pause_max_s must be >= pause_min_s' "$sim" --params "$TMP/bad.json" -o "$TMP/x"
+expect 65 'pause_max_s must be in \[50, 3600\]' "$sim" --params "$TMP/bad.json" -o "$TMP/x"
 check "failed runs leave no folder" test ! -e "$TMP/x"
 expect 64 'output' "$sim" --subjects 2
 expect 64 'subjects' "$sim" --subjects 0 -o "$TMP/x"

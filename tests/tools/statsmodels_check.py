@@ -28,6 +28,7 @@ def main(bin_dir, tmp):
     rows = []
     for s, n in subjects.items():
         x = rng.normal(size=(n, 8)) * 3 + 1
+        x[:, 0] = np.abs(x[:, 0])  # d_m is a distance
         y = rng.normal(size=n) * 1.5 + 0.5
         rows += [(s, 0.1 * t, x[t], y[t]) for t in range(n)]
     with open(f"{tmp}/samples.csv", "w") as f:

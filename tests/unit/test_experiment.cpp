@@ -73,7 +73,7 @@ TEST_CASE("study.json: round trip and checks", "[experiment][study]") {
   bad = study_to_json(s);
   bad["scene"]["head_position_m"] = {1.0, 2.0};
   CHECK(testing::error_message([&] { study_from_json(bad, "s.json"); }) ==
-        "s.json: '/scene/head_position_m' must be an array of three numbers (m)");
+        "s.json: '/scene/head_position_m' must be an array of 3 numbers");
   bad = study_to_json(s);
   bad["participants"][0]["id"] = "../x";
   CHECK_THROWS_AS(study_from_json(bad, "s.json"), io::Error);

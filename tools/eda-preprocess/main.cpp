@@ -36,42 +36,47 @@ int main(int argc, char** argv) {
       ->type_name("NAME")
       ->capture_default_str();
   app.add_option("--rate", rate,
-                 "Sampling rate in Hz when there is no t_s column (any positive rate, also "
+                 "Sampling rate in Hz when there is no t_s column, 1 to 100000 (also "
                  "non-integer); without it the rate comes from t_s")
       ->type_name("HZ")
-      ->check(cli::quiet(CLI::PositiveNumber));
+      ->check(cli::within(io::range::eda_rate));
   app.add_option("--method", method, "cda, cvx or highpass")
       ->type_name("NAME")
       ->check(CLI::IsMember({"cda", "cvx", "highpass"}))
       ->capture_default_str();
   app.add_option("--tau1", cda.tau1_s,
                  "Rise time constant of the Bateman response in s (cda: the starting value of the "
-                 "fit; cvx default 0.7)")
+                 "fit; cvx default 0.7), 0.01 to 100")
       ->type_name("S")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.01, 100.0))
       ->capture_default_str();
   app.add_option("--tau2", cda.tau2_s,
-                 "Decay time constant in s, > tau1 (cda: the starting value; cvx default 2)")
+                 "Decay time constant in s, > tau1, up to 100 (cda: the starting value; cvx "
+                 "default 2)")
       ->type_name("S")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.01, 100.0))
       ->capture_default_str();
   app.add_flag("--fixed-tau", fixed_tau,
                "cda: use --tau1, --tau2 as given instead of fitting them");
-  app.add_option("--alpha", cvx.alpha, "cvx: sparsity weight of the driver (z-scored units)")
+  app.add_option("--alpha", cvx.alpha,
+                 "cvx: sparsity weight of the driver (z-scored units), 0 to 1e6")
       ->type_name("X")
-      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->check(cli::real(0.0, 1e6))
       ->capture_default_str();
-  app.add_option("--gamma", cvx.gamma, "cvx: ridge weight of the tonic spline coefficients")
+  app.add_option("--gamma", cvx.gamma,
+                 "cvx: ridge weight of the tonic spline coefficients, 0 to 1e6")
       ->type_name("X")
-      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->check(cli::real(0.0, 1e6))
       ->capture_default_str();
-  app.add_option("--knots", cvx.knot_spacing_s, "cvx: spacing of the tonic spline's knots in s")
+  app.add_option("--knots", cvx.knot_spacing_s,
+                 "cvx: spacing of the tonic spline's knots in s, 0.1 to 10000")
       ->type_name("S")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.1, 1e4))
       ->capture_default_str();
-  app.add_option("--cutoff", hp.cutoff_hz, "highpass: cutoff frequency in Hz")
+  app.add_option("--cutoff", hp.cutoff_hz,
+                 "highpass: cutoff frequency in Hz, above 0 and up to 1000")
       ->type_name("HZ")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.0, 1e3, true))
       ->capture_default_str();
   app.add_option("-o,--output", output,
                  "t_s, sc_uS, tonic_uS, phasic_uS (uS) and driver (uS/s) as CSV, or - for stdout")
@@ -89,14 +94,16 @@ int main(int argc, char** argv) {
                  "Write Ledalab-style measures per event window as CSV: SCR count, latency (s), "
                  "amplitude sum (uS), ISCR (uS), mean and max driver (uS/s), mean tonic (uS)")
       ->type_name("FILE");
-  app.add_option("--window", window_s, "Event window after each onset, FROM,TO in s (default 1,4)")
+  app.add_option("--window", window_s,
+                 "Event window after each onset, FROM,TO in s, -3600 to 3600 (default 1,4)")
       ->type_name("FROM,TO")
+      ->check(cli::real(-3600.0, 3600.0))
       ->delimiter(',')
       ->expected(2);
   app.add_option("--scr-min", window.scr_min_uS,
-                 "Smallest SCR amplitude counted in an event window, uS")
+                 "Smallest SCR amplitude counted in an event window, uS, 0 to 100")
       ->type_name("US")
-      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->check(cli::real(0.0, 100.0))
       ->capture_default_str();
   cli::add_common_options(app,
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "

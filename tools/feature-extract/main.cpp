@@ -44,15 +44,15 @@ int main(int argc, char** argv) {
       ->type_name("NAME")
       ->capture_default_str();
   app.add_option("--phasic-rate", phasic_rate,
-                 "Sampling rate in Hz of a phasic file without a t_s column")
+                 "Sampling rate in Hz of a phasic file without a t_s column, 0.01 to 100000")
       ->type_name("HZ")
-      ->check(cli::quiet(CLI::PositiveNumber));
+      ->check(cli::within(io::range::rate));
   app.add_option("--subject", paths.subject,
                  "Subject id written in every row (default: the participant folder's name)")
       ->type_name("ID");
   app.add_option("--rate", options.rate_hz, "Sample rate in Hz, 0.01 to 1000 (grid t = k / rate)")
       ->type_name("HZ")
-      ->check(cli::quiet(CLI::Range(0.01, 1000.0)))
+      ->check(cli::real(0.01, 1000.0))
       ->capture_default_str();
   app.add_option("--absent", absent,
                  "Samples while no robot is in the scene: drop, or park the robot at "
@@ -74,20 +74,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-gap", options.max_gap_s,
                  "Largest step in s allowed between samples within a flight, in the phasic signal "
-                 "and the head track")
+                 "and the head track, up to 3600")
       ->type_name("S")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.0, 3600.0, true))
       ->capture_default_str();
   app.add_option("--smooth-window", options.smoothing.half_window_s,
                  "Half-width in s of the local polynomial fit that smooths positions and estimates "
-                 "velocities (widened to the nearest samples in a gap)")
+                 "velocities (widened to the nearest samples in a gap), up to 3600")
       ->type_name("S")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.0, 3600.0, true))
       ->capture_default_str();
   app.add_option("--smooth-degree", options.smoothing.degree,
                  "Degree of that local polynomial, 1 to 4")
       ->type_name("N")
-      ->check(cli::quiet(CLI::Range(1, 4)))
+      ->check(cli::integer(1, 4))
       ->capture_default_str();
   app.add_option("-o,--output", output, "Output CSV, or - for stdout (written atomically)")
       ->type_name("FILE")

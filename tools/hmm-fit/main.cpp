@@ -49,42 +49,48 @@ int main(int argc, char** argv) {
   app.add_option("-K,--components", o.components,
                  "Gaussian components K of the distracted source, 1 to 16")
       ->type_name("K")
-      ->check(cli::quiet(CLI::Range(1, 16)))
+      ->check(cli::integer(1, 16))
       ->capture_default_str();
   app.add_option("--degree", o.degree, "Degree of the polynomial basis, 0 to 8 (3: 165 terms)")
       ->type_name("N")
-      ->check(cli::quiet(CLI::Range(0, 8)))
+      ->check(cli::integer(0, 8))
       ->capture_default_str();
-  app.add_option("--tol", o.tolerance, "Stop when |relative change of the log-likelihood| < this")
+  app.add_option("--tol", o.tolerance,
+                 "Stop when |relative change of the log-likelihood| < this, above 0 and up to 1")
       ->type_name("X")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.0, 1.0, true))
       ->capture_default_str();
-  app.add_option("--max-iter", o.max_iterations, "Most EM iterations per start")
+  app.add_option("--max-iter", o.max_iterations, "Most EM iterations per start, 1 to 1000000")
       ->type_name("N")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::integer(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--restarts", o.restarts,
+                 "Starts with different random mixture means, 1 to 1000; the best training "
+                 "log-likelihood is kept")
+      ->type_name("N")
+      ->check(cli::integer(1, 1000))
+      ->capture_default_str();
+  app.add_option("--seed", o.seed,
+                 "Seed of the mixture means' start (and of the folds), 0 to 2^63 - 1")
+      ->type_name("N")
+      ->check(cli::seed())
       ->capture_default_str();
   app.add_option(
-         "--restarts", o.restarts,
-         "Starts with different random mixture means; the best training log-likelihood is kept")
-      ->type_name("N")
-      ->check(cli::quiet(CLI::Range(1, 1000)))
-      ->capture_default_str();
-  app.add_option("--seed", o.seed, "Seed of the mixture means' start (and of the folds)")
-      ->type_name("N")
-      ->capture_default_str();
-  app.add_option("--ridge", o.ridge,
-                 "Ridge penalty on beta's non-constant terms (units of the weighted Gram matrix)")
+         "--ridge", o.ridge,
+         "Ridge penalty on beta's non-constant terms (units of the weighted Gram matrix), 0 "
+         "to 1e12")
       ->type_name("X")
-      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->check(cli::real(0.0, 1e12))
       ->capture_default_str();
   app.add_option("--variance-floor", o.variance_floor,
-                 "Floor of sigma^2 and every sigma_k^2, relative to var(y)")
+                 "Floor of sigma^2 and every sigma_k^2, relative to var(y), above 0 and up to 1")
       ->type_name("X")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::real(0.0, 1.0, true))
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "Threads (0: all cores); results do not depend on it")
+  app.add_option("--threads", o.threads,
+                 "Threads, 0 to 1024 (0: all cores); results do not depend on it")
       ->type_name("N")
-      ->check(cli::quiet(CLI::NonNegativeNumber))
+      ->check(cli::integer(0, 1024))
       ->capture_default_str();
   app.add_option("--subjects", subjects,
                  "Fit only the subjects listed in FILE (one id per line), e.g. subject-split's "
@@ -95,9 +101,9 @@ int main(int argc, char** argv) {
       ->type_name("FILE");
   app.add_option("--cross-validate", folds,
                  "Instead of a model, write subject-wise FOLDS-fold cross-validated test "
-                 "log-likelihoods (CSV)")
+                 "log-likelihoods (CSV), 2 to 1000 folds")
       ->type_name("FOLDS")
-      ->check(cli::quiet(CLI::Range(2, 1000)));
+      ->check(cli::integer(2, 1000));
   app.add_option("-o,--output", output, "model.json (schemas/model.schema.json), or - for stdout")
       ->type_name("FILE")
       ->capture_default_str();

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--samples", samples, "Rows of the dense sampling written to --samples-out")
       ->type_name("N")
-      ->check(cli::quiet(CLI::Range(2, 10000000)))
+      ->check(cli::integer(2, 10000000))
       ->needs(app.add_option("--samples-out", samples_out,
                              "Write t_s, position (m), velocity (m/s), acceleration (m/s^2), "
                              "speed, and per human distance (m) and predicted arousal (CSV)")
@@ -80,39 +80,43 @@ int main(int argc, char** argv) {
   app.add_option("--hulls", hulls,
                  "Levels of de Casteljau subdivision (2^L pieces) for --hulls-out, 0 to 12")
       ->type_name("L")
-      ->check(cli::quiet(CLI::Range(0, 12)))
+      ->check(cli::integer(0, 12))
       ->needs(app.add_option("--hulls-out", hulls_out,
                              "Write the (x, y) convex hull of each piece's control points: "
                              "piece, vertex, x_m, y_m (CSV)")
                   ->type_name("FILE"));
   app.get_option("--hulls-out")->needs("--hulls");
-  app.add_option("--threshold", overrides.threshold, "Override the problem's b_a (arousal units)")
-      ->type_name("B");
+  app.add_option("--threshold", overrides.threshold,
+                 "Override the problem's b_a (arousal units), -1e6 to 1e6")
+      ->type_name("B")
+      ->check(cli::within(io::range::target));
   app.add_option("--gamma", overrides.gamma,
-                 "Override the problem's penalty coefficient gamma (>= 0, 1/(arousal^2))")
+                 "Override the problem's penalty coefficient gamma, 0 to 1e12 (1/(arousal^2))")
       ->type_name("G")
-      ->check(cli::quiet(CLI::NonNegativeNumber));
+      ->check(cli::real(0.0, 1e12));
   app.add_option("--max-arousal", overrides.max_arousal,
                  "A hard cap on predicted arousal (the model's units): f_beta <= A at every "
                  "quadrature node and at every local maximum found on 4001 samples; with or "
-                 "without the penalty. Override of the problem's /penalty/max_arousal")
-      ->type_name("A");
+                 "without the penalty; -1e6 to 1e6. Override of the problem's /penalty/max_arousal")
+      ->type_name("A")
+      ->check(cli::within(io::range::target));
   app.add_option("--degree", overrides.degree, "Override the polynomial degree N, 3 to 60")
       ->type_name("N")
-      ->check(cli::quiet(CLI::Range(3, 60)));
+      ->check(cli::integer(3, 60));
   app.add_option("--nodes", overrides.nodes, "Override the LGL quadrature node count M, 2 to 1000")
       ->type_name("M")
-      ->check(cli::quiet(CLI::Range(2, 1000)));
+      ->check(cli::integer(2, 1000));
   app.add_option("--starts", options.starts,
                  "Initial guesses: --initial or the problem's own, the straight line, then curves "
                  "bowed to "
-                 "alternate sides; the least-cost solution wins")
+                 "alternate sides; the least-cost solution wins; 1 to 50")
       ->type_name("K")
-      ->check(cli::quiet(CLI::Range(1, 50)))
+      ->check(cli::integer(1, 50))
       ->capture_default_str();
-  app.add_option("--max-iterations", options.max_iterations, "Ipopt iterations per start")
+  app.add_option("--max-iterations", options.max_iterations,
+                 "Ipopt iterations per start, 1 to 100000")
       ->type_name("N")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::integer(1, 100000))
       ->capture_default_str();
   app.add_option("--derivatives", derivatives,
                  "exact, or finite-differences (forward differences as BeBOT uses; for "
@@ -124,7 +128,7 @@ int main(int argc, char** argv) {
                  "Re-solves with a refined quadrature (or added arousal-cap nodes) until the "
                  "penalty agrees with the dense rule to 1%; 0 reports the disagreement instead")
       ->type_name("N")
-      ->check(cli::quiet(CLI::Range(0, 100)))
+      ->check(cli::integer(0, 100))
       ->capture_default_str();
   app.add_option("--hessian", hessian,
                  "exact (the Lagrangian's second derivatives), or limited-memory (Ipopt's "
@@ -174,7 +178,7 @@ int main(int argc, char** argv) {
       io::warn("a speed or acceleration hull is still looser than 0.5% of its limit after " +
                std::to_string(result.refinements.size() - 1) + " refinements");
     }
-    const std::string document = plan::path_to_json(options, result, check).dump(2) + "\n";
+    const std::string document = io::json_text(plan::path_to_json(options, result, check), output);
     const plan::Formulation& formulation = *result.formulation;
     if (samples > 0)
       io::write_text(samples_out, plan::samples_csv(formulation, result.best.trajectory, samples));

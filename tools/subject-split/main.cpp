@@ -21,13 +21,15 @@ int main(int argc, char** argv) {
   app.add_option("samples", inputs, "Samples CSV files, or - for stdin")
       ->required()
       ->type_name("FILE");
-  app.add_option("--test-count", test_count, "Subjects in the test set")
+  app.add_option("--test-count", test_count, "Subjects in the test set, 1 to 1000000")
       ->type_name("N")
-      ->check(cli::quiet(CLI::PositiveNumber))
+      ->check(cli::integer(1, 1000000))
       ->capture_default_str();
   app.add_option("--seed", seed,
-                 "Seed of the partition (the same seed and subjects give the same split)")
+                 "Seed of the partition, 0 to 2^63 - 1 (the same seed and subjects give the same "
+                 "split)")
       ->type_name("N")
+      ->check(cli::seed())
       ->capture_default_str();
   app.add_option("--train", train, "Where to write the training list")
       ->type_name("FILE")

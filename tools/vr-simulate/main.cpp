@@ -25,20 +25,22 @@ int main(int argc, char** argv) {
       ->type_name("DIR");
   app.add_option("--subjects", subjects, "Number of participants P01 ..., 1 to 999")
       ->type_name("N")
-      ->check(cli::quiet(CLI::Range(1, 999)))
+      ->check(cli::integer(1, 999))
       ->capture_default_str();
-  app.add_option("--seed", seed, "Random seed: the same seed gives byte-identical files")
+  app.add_option("--seed", seed,
+                 "Random seed, 0 to 2^63 - 1: the same seed gives byte-identical files")
       ->type_name("N")
+      ->check(cli::seed())
       ->capture_default_str();
   app.add_option("--rate", eda_rate,
                  "Skin-conductance sampling rate in Hz, 1 to 10000 (sets eda.rate_hz)")
       ->type_name("HZ")
-      ->check(cli::quiet(CLI::Range(1.0, 10000.0)))
+      ->check(cli::real(1.0, 10000.0))
       ->capture_default_str();
   app.add_option("--robot-rate", robot_rate,
                  "Tracker rate of robot.csv in Hz, 1 to 10000 (sets tracking.robot_rate_hz)")
       ->type_name("HZ")
-      ->check(cli::quiet(CLI::Range(1.0, 10000.0)))
+      ->check(cli::real(1.0, 10000.0))
       ->capture_default_str();
   app.add_option("--params", params_file,
                  "JSON file overriding any simulation parameter (the shape of --print-params)")
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
     options.parameters =
         sim::parameters_from_json(overrides, params_file.empty() ? "--params" : params_file);
     if (print_params) {
-      std::cout << sim::to_json(options.parameters).dump(2) << '\n';
+      std::cout << io::json_text(sim::to_json(options.parameters), "-");
       return;
     }
     if (output.empty()) io::fail_usage("--output DIR is required");
