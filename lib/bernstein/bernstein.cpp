@@ -94,13 +94,20 @@ Minimum minimum(const Coefficients& c, double tolerance) {
   };
   Minimum best{c(0), c.minCoeff(), 0.0};
   if (c(c.size() - 1) < best.value) best = {c(c.size() - 1), best.lower, 1.0};
+  // Never below what de Casteljau's rounding (a few ulps of the largest coefficient) can
+  // resolve: an absolute 1e-9 is out of reach at 1e308.
+  const double gap = std::max(tolerance, kMinimumRelativeTolerance * c.cwiseAbs().maxCoeff());
   std::vector<Piece> stack{{c, 0.0, 1.0}};
   double proven = INFINITY;  // the smallest lower bound among pieces not yet refined away
-  while (!stack.empty()) {
+  for (std::size_t pieces = 0; !stack.empty(); ++pieces) {
+    if (pieces == kMaxMinimumPieces) {  // give up refining: what is left still bounds
+      for (const Piece& p : stack) proven = std::min(proven, p.c.minCoeff());
+      break;
+    }
     Piece p = std::move(stack.back());
     stack.pop_back();
     const double lower = p.c.minCoeff();
-    if (lower >= best.value - tolerance) {
+    if (lower >= best.value - gap) {
       proven = std::min(proven, lower);
       continue;
     }

@@ -88,7 +88,11 @@ Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1> squared_distance(
 
 // The exact minimum of a scalar polynomial on [0, 1] by branch and bound on de Casteljau
 // subdivision: the coefficients bound each piece from below (convex hull), its end values
-// from above. Stops when the bounds are within `tolerance`.
+// from above. Stops when the bounds are within `tolerance`, or kMinimumRelativeTolerance
+// times the largest |coefficient| if that is more (an absolute 1e-9 cannot be met at
+// 1e308), or after kMaxMinimumPieces pieces; `lower` stays a proven bound either way.
+inline constexpr double kMinimumRelativeTolerance = 1e-14;
+inline constexpr std::size_t kMaxMinimumPieces = 100000;
 struct Minimum {
   double value;  // an upper bound within tolerance of the true minimum
   double lower;  // a proven lower bound

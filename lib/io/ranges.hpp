@@ -34,6 +34,9 @@ inline constexpr Range distance{"distance", "m", 0.0, 4e5};
 inline constexpr Range velocity{"velocity", "m/s", -1e3, 1e3};
 inline constexpr Range distance_rate{"distance rate", "m/s", -2e3, 2e3};
 inline constexpr Range acceleration{"acceleration", "m/s^2", -1e4, 1e4};
+// A planner's limits: below 1 mm/s (1 mm/s^2) a flight of 100 km takes longer than a year.
+inline constexpr Range speed_limit{"speed limit", "m/s", 1e-3, 1e3};
+inline constexpr Range acceleration_limit{"acceleration limit", "m/s^2", 1e-3, 1e4};
 // Skin conductance: human skin is 0.05 to 60 uS; values below kSkinConductanceOff_uS
 // mean an electrode is off (a warning), values above 100 are nS or ADC counts.
 inline constexpr Range skin_conductance{"skin conductance", "uS", 0.0, 100.0};

@@ -53,7 +53,7 @@ RegressionQuality regression_quality(const Eigen::VectorXd& y, const Eigen::Vect
     ss_tot += (y(i) - mean) * (y(i) - mean);
   }
   q.mse = ss_res / static_cast<double>(q.samples);
-  q.r2 = ss_tot > 0.0 ? 1.0 - ss_res / ss_tot : 0.0;
+  if (ss_tot > 0.0) q.r2 = 1.0 - ss_res / ss_tot;
   return q;
 }
 

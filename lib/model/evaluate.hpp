@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,9 @@ Evaluation evaluate(const ArousalModel& model, const Dataset& data, int threads 
 
 struct RegressionQuality {
   double mse = 0.0;
-  double r2 = 0.0;  // 1 - SS_res / SS_tot, SS_tot about the mean of the same samples
+  // 1 - SS_res / SS_tot, SS_tot about the mean of the same samples; undefined (written as
+  // an empty cell) when the target is constant.
+  std::optional<double> r2;
   std::size_t samples = 0;
 };
 // Over the samples with mask[i] != 0, or all of them for an empty mask.

@@ -34,11 +34,10 @@ struct ProblemReader : io::JsonReader {
     return e;
   }
 
-  std::optional<double> optional_positive(const Json& object, const std::string& key,
-                                          const std::string& pointer,
-                                          const io::Range& range) const {
+  std::optional<double> optional_limit(const Json& object, const std::string& key,
+                                       const io::Range& range) const {
     if (!object.contains(key) || object[key].is_null()) return std::nullopt;
-    return positive(object[key], pointer + "/" + key, range);
+    return number(object[key], "/limits/" + key, range);
   }
 
   Obstacle obstacle(const Json& object, const std::string& pointer, int dimension) const {
@@ -100,9 +99,9 @@ struct ProblemReader : io::JsonReader {
 
   void read_limits(const Json& object, Problem& p) const {
     only_members(object, {"max_speed_mps", "max_acceleration_mps2"}, "/limits");
-    p.max_speed_mps = optional_positive(object, "max_speed_mps", "/limits", io::range::velocity);
+    p.max_speed_mps = optional_limit(object, "max_speed_mps", io::range::speed_limit);
     p.max_acceleration_mps2 =
-        optional_positive(object, "max_acceleration_mps2", "/limits", io::range::acceleration);
+        optional_limit(object, "max_acceleration_mps2", io::range::acceleration_limit);
     if (!p.max_speed_mps && !p.max_acceleration_mps2)
       fail("/limits", "needs max_speed_mps or max_acceleration_mps2 (else the minimum time is 0)");
   }

@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "features/features.hpp"
+#include "io/csv.hpp"
+#include "io/ranges.hpp"
 #include "random/random.hpp"
 #include "signal/bateman.hpp"
 #include "sim/physiology.hpp"
@@ -61,8 +63,11 @@ const Flight* active_flight(const std::vector<Flight>& flights,
   return nullptr;
 }
 
+// The ADC's resolution; a quantum below the value's own resolution (2^-52 of it) changes
+// nothing, and dividing by it could overflow.
 double quantise(double value, double quantum) {
-  return quantum > 0.0 ? quantum * std::round(value / quantum) : value;
+  const double steps = value / quantum;
+  return quantum > 0.0 && std::abs(steps) < 0x1p52 ? quantum * std::round(steps) : value;
 }
 
 ParticipantDraws draw_participant(const SimulationParameters& p, const std::string& id,
@@ -97,6 +102,8 @@ Physiology simulate_physiology(const SimulationParameters& p, const Session& ses
   const double duration = session.events.back().end_s + p.timeline.tail_s;
   b.substeps = substeps(p.eda.rate_hz);
   b.dt = 1.0 / (p.eda.rate_hz * static_cast<double>(b.substeps));
+  io::check_sample_count(duration * p.eda.rate_hz * static_cast<double>(b.substeps),
+                         "the simulated session of " + io::format_fixed(duration, 0) + " s");
   b.samples = static_cast<std::size_t>(std::floor(duration * p.eda.rate_hz)) + 1;
   const std::size_t n = b.samples * b.substeps;
   Rng attention_rng(derive_seed(seed, kAttention)), noise_rng(derive_seed(seed, kResponseNoise)),
@@ -159,6 +166,8 @@ void record_robot(const SimulationParameters& p, const Session& session, std::ui
                   ParticipantRecording& rec) {
   Rng tracking_rng(derive_seed(seed, kTracking));
   const double rate = p.tracking.robot_rate_hz, sd = p.tracking.position_noise_m;
+  io::check_sample_count((session.events.back().end_s - session.events.front().start_s) * rate,
+                         "the robot track");
   for (std::size_t k = 0; k < session.events.size(); ++k) {
     const FlightEvent& e = session.events[k];
     const auto first = static_cast<long long>(std::ceil(e.start_s * rate));

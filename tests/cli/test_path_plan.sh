@@ -97,8 +97,8 @@ bad() {  # bad JSON_EDIT MESSAGE: the sample problem edited by the Python expres
 }
 bad 'p["start"]["position_m"] = [8, 12.5]' 'the start is inside obstacle 1'
 bad 'p["goal"]["position_m"] = [0.5, 0]' 'the goal is inside human 1'
-bad 'p["limits"]["max_speed_mps"] = 0' "'/limits/max_speed_mps' must be positive"
-bad 'p["limits"]["max_acceleration_mps2"] = -1' "'/limits/max_acceleration_mps2' must be positive"
+bad 'p["limits"]["max_speed_mps"] = 0' "'/limits/max_speed_mps' = 0 is outside the speed limit range 0.001 to 1000 m/s"
+bad 'p["limits"]["max_acceleration_mps2"] = -1' "'/limits/max_acceleration_mps2' = -1 is outside the acceleration limit range"
 bad 'p["limits"]["max_speed_mps"] = 4' "'/start/velocity_mps' is faster than /limits/max_speed_mps"
 bad 'p["polynomial"]["degree"] = 2' "'/polynomial/degree' must be an integer 3 to 60"
 bad 'p["obstacles"][0]["radius_m"] = "big"' "'/obstacles/0/radius_m' must be a finite number"

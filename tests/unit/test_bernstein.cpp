@@ -133,6 +133,28 @@ TEST_CASE("the exact minimum by subdivision", "[bernstein]") {
   }
 }
 
+TEST_CASE("the minimum at any magnitude ends, with a bound that holds", "[bernstein]") {
+  // An absolute tolerance cannot be met at 1e300 (the spacing of doubles there is 1e284):
+  // the tolerance scales with the coefficients.
+  Rng rng(8);
+  for (double scale : {1e-300, 1.0, 1e150, 1e300}) {
+    const Coefficients c = scale * random_points(rng, 12, 1).col(0);
+    const Minimum m = minimum(c);
+    double dense = INFINITY;
+    for (int i = 0; i <= 20000; ++i) dense = std::min(dense, evaluate(c, i / 20000.0));
+    CHECK(m.lower <= dense + 1e-12 * std::abs(dense));
+    CHECK(m.value - m.lower <= 1e-9 * std::max(1.0, c.cwiseAbs().maxCoeff()));
+  }
+  // A zero tolerance asks for the impossible: the piece limit ends it, and the lower bound
+  // is still proven.
+  const Coefficients wavy = random_points(rng, 30, 1).col(0);
+  const Minimum m = minimum(wavy, 0.0);
+  double dense = INFINITY;
+  for (int i = 0; i <= 20000; ++i) dense = std::min(dense, evaluate(wavy, i / 20000.0));
+  CHECK(m.lower <= dense + 1e-12);
+  CHECK(m.value == Approx(dense).margin(1e-6));
+}
+
 TEST_CASE("LGL quadrature with M nodes is exact to degree 2M - 3, and no further", "[bernstein]") {
   for (int m : {2, 3, 5, 10, 20, 40}) {
     const Quadrature q = legendre_gauss_lobatto(m);

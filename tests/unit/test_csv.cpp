@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include "io/csv.hpp"
 #include "support.hpp"
@@ -89,4 +91,23 @@ TEST_CASE("CsvWriter output reads back", "[io][csv]") {
   CHECK(t.cell(0, 0) == "a,b");
   CHECK(t.numbers("t_s")[0] == 0.123);
   CHECK(t.numbers("n")[0] == 7);
+}
+
+TEST_CASE("CSV columns within a physical range", "[io][csv]") {
+  const CsvTable t = CsvTable::parse("t_s,x_m\n0,1\n1,-2e5\n", "r.csv");
+  CHECK(t.numbers("t_s", saferoute::io::range::time) == std::vector<double>{0.0, 1.0});
+  CHECK(error_message([&] { t.numbers("x_m", saferoute::io::range::position); }) ==
+        "r.csv:3:3: 'x_m' = -200000 is outside the position range -100000 to 100000 m");
+}
+
+TEST_CASE("CsvWriter refuses NaN and infinities; an undefined value is an empty cell",
+          "[io][csv]") {
+  CsvWriter w({{"a", 3}, {"b", 3}});
+  w.add(1.0).add(std::optional<double>{});
+  w.end_row();
+  CHECK(w.text() == "a,b\n1,\n");
+  CsvWriter bad({{"a", 3}});
+  CHECK(error_message([&] { bad.add(std::numeric_limits<double>::infinity()); },
+                      ExitCode::software) ==
+        "refusing to write a non-finite value in column 'a', row 1");
 }

@@ -60,3 +60,40 @@ TEST_CASE("Error formats its location", "[io][error]") {
   CHECK(std::string(Error(ExitCode::data, "bad", {"f.csv"}).what()) == "f.csv: bad");
   CHECK(std::string(Error(ExitCode::usage, "bad").what()) == "bad");
 }
+
+TEST_CASE("a number that overflows a double is bad data at its first character", "[io][json]") {
+  CHECK(saferoute::testing::error_message([] {
+          parse_json("{\n  \"a\": [1, -2e999]\n}", "d.json");
+        }) == "d.json:2:12: number out of range: '-2e999'");
+  CHECK(parse_json("[1e-400]", "d.json")[0].get<double>() == 0.0);  // underflow is just 0
+}
+
+TEST_CASE("members out of their physical range name the pointer and the range", "[io][json]") {
+  const JsonReader r{"p.json"};
+  const Json doc = parse_json(R"({"x": [1, 2e5], "v": 3, "z": 0})", "p.json");
+  CHECK(saferoute::testing::error_message([&] { r.numbers(doc["x"], "/x", 2, range::position); }) ==
+        "p.json: '/x/1' = 200000 is outside the position range -100000 to 100000 m");
+  CHECK(r.number(doc["v"], "/v", range::velocity) == 3.0);
+  CHECK(saferoute::testing::error_message([&] { r.positive(doc["z"], "/z", range::length); }) ==
+        "p.json: '/z' must be positive");
+}
+
+TEST_CASE("a reader's unexpected nlohmann exception becomes bad data", "[io][json]") {
+  const Json doc = parse_json(R"({"n": "text"})", "d.json");
+  const std::string message = saferoute::testing::error_message(
+      [&] { guard_document("d.json", [&] { return doc["n"].get<int>(); }); });
+  CHECK(message.rfind("d.json: unexpected JSON content: ", 0) == 0);
+}
+
+TEST_CASE("JSON output refuses NaN and infinities, naming the member", "[io][json]") {
+  const fs::path target = scratch("nan.json");
+  Json doc = {{"a", {{"b", {1.0, std::nan("")}}}}};
+  CHECK(saferoute::testing::error_message([&] { write_json(target.string(), doc); },
+                                          ExitCode::software) ==
+        target.string() + ": refusing to write a non-finite number at '/a/b/1'");
+  CHECK_FALSE(fs::exists(target));
+  doc["a"]["b"][1] = 2.0;
+  write_json(target.string(), doc);
+  CHECK(fs::exists(target));
+  fs::remove_all(target.parent_path());
+}

@@ -468,9 +468,9 @@ TEST_CASE("problem documents: bad values are rejected with the member named", "[
   const auto bad = [](const std::string& text) { return error_message([&] { parse(text); }); };
   const std::string ends = R"("start": {"position_m": [0, 0]}, "goal": {"position_m": [10, 0]})";
   CHECK_THAT(bad("{" + ends + R"(, "limits": {"max_speed_mps": 0}})"),
-             Catch::Contains("/limits/max_speed_mps' must be positive"));
+             Catch::Contains("/limits/max_speed_mps' = 0 is outside the speed limit range"));
   CHECK_THAT(bad("{" + ends + R"(, "limits": {"max_acceleration_mps2": -1}})"),
-             Catch::Contains("must be positive"));
+             Catch::Contains("outside the acceleration limit range"));
   CHECK_THAT(bad("{" + ends + R"(, "limits": {}})"), Catch::Contains("needs max_speed_mps"));
   CHECK_THAT(bad("{" + ends + R"(, "limits": {"max_speed_mps": 1}, "polynomial": {"degree": 2}})"),
              Catch::Contains("/polynomial/degree' must be an integer 3 to 60"));
