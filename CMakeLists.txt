@@ -14,6 +14,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SAFEROUTE_WERROR "Treat compiler warnings as errors" ON)
 option(SAFEROUTE_BENCHMARKS "Build the Google Benchmark kernels" ON)
 option(SAFEROUTE_NATIVE "Use the build machine's vector instructions (-march=native)" ON)
+option(SAFEROUTE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SAFEROUTE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+
+# make sanitize and make fuzz: every report is fatal (-fno-sanitize-recover), so a test that
+# triggers one fails.
+if(SAFEROUTE_SANITIZE OR SAFEROUTE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SAFEROUTE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # The weighted Gram matrix of an EM fit is 2.5x faster with the build machine's vector
 # instructions. It applies to every target: Eigen's memory alignment must agree across all
@@ -56,6 +69,9 @@ enable_testing()
 add_subdirectory(lib)
 add_subdirectory(tools)
 add_subdirectory(tests)
+if(SAFEROUTE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(SAFEROUTE_BENCHMARKS)
   add_subdirectory(bench)
 endif()

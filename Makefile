@@ -14,7 +14,7 @@ SEED ?= 1
 TEST_SUBJECTS ?= 18
 SAMPLE_STUDY := sample_data/study
 
-.PHONY: all deps configure build test bench sample-data simulate clean figures reproduce docs-figures
+.PHONY: all deps configure build test bench fuzz sanitize sample-data simulate clean figures reproduce docs-figures
 
 deps:
 	@scripts/install-deps
@@ -32,6 +32,23 @@ test: build
 
 bench: build
 	scripts/bench $(BUILD) bench/results.md
+
+# libFuzzer on the CSV and JSON readers and every document reader (clang, ASan + UBSan), each
+# target for FUZZ_SECONDS; see scripts/fuzz.
+FUZZ_SECONDS ?= 60
+fuzz: build
+	@scripts/install-deps fuzz
+	scripts/fuzz build-fuzz $(FUZZ_SECONDS) $(BIN)
+
+# The unit and end-to-end tests built with AddressSanitizer and UBSan (portable flags, -O1),
+# heavy tests at reduced size (SAFEROUTE_REDUCED); any report fails the test.
+sanitize: deps
+	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DSAFEROUTE_SANITIZE=ON -DSAFEROUTE_NATIVE=OFF \
+	  -DSAFEROUTE_BENCHMARKS=OFF
+	cmake --build build-sanitize -j$(JOBS)
+	SAFEROUTE_REDUCED=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir build-sanitize --output-on-failure --no-tests=error -j$(JOBS) --timeout 1200
 
 # The main job: every participant of the shipped sample study through eda-preprocess and
 # feature-extract (its phasic driver is the target), and a simulated full study; on the

@@ -67,8 +67,10 @@ void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velo
       block += dd.transpose() * (entry(d + a, d + c) * dd) / (tf * tf);
       (*hessian)(Eigen::seqN(a, points, d), Eigen::seqN(c, points, d)) += block;
     }
-    hessian->col(tf_col)(Eigen::seqN(a, points, d)) += pt.col(a);
-    hessian->row(tf_col)(Eigen::seqN(a, points, d)) += pt.col(a).transpose();
+    for (Eigen::Index k = 0; k < points; ++k) {  // the t_f row and column
+      (*hessian)(a + k * d, tf_col) += pt(k, a);
+      (*hessian)(tf_col, a + k * d) += pt(k, a);
+    }
   }
   (*hessian)(tf_col, tf_col) += tt / (tf * tf);
 }
