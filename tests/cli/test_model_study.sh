@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
 # The paper's protocol on a simulated study of 56 participants: 38/18 subject split, the
-# Gaussian baseline and the HMM for K = 1..5, evaluated on the held-out subjects and checked
-# against the simulator's truth.
+# Gaussian baseline and the HMM for K = 1..3 (K = 4 and 5 take as long as the rest together;
+# make reproduce sweeps K = 1..5), evaluated on the held-out subjects and checked against
+# the simulator's truth. SAFEROUTE_REDUCED=1 (make sanitize): K = 1, 2.
 source "$(dirname "$0")/lib.sh"
+components=(1 2 3)
+[ -z "${SAFEROUTE_REDUCED:-}" ] || components=(1 2)
 "$BIN/vr-simulate" --subjects 56 --seed 1 -o "$TMP/study" --quiet
 bash "$SRC/scripts/extract-study" "$BIN" "$TMP/study" "$TMP/features" truth 2>/dev/null
 samples="$TMP/features/samples.csv"
 "$BIN/subject-split" "$samples" --test-count 18 --seed 1 --train "$TMP/train.txt" --test "$TMP/test.txt" --quiet
 "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"
 models=(--model "$TMP/gauss.json")
-for k in 1 2 3 4 5; do
+for k in "${components[@]}"; do
   "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" -K "$k" --quiet -o "$TMP/hmm$k.json"
   models+=(--model "$TMP/hmm$k.json")
 done
@@ -17,12 +20,12 @@ done
 cat "$TMP/table.csv"
 "$PY" "$SRC/scripts/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss > "$TMP/truth.json"
 cat "$TMP/truth.json"
-"$PY" - "$TMP/table.csv" "$TMP/truth.json" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
+"$PY" - "$TMP/table.csv" "$TMP/truth.json" "${components[@]}" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
 import csv, json, sys
 t = {r["model"]: r for r in csv.DictReader(open(sys.argv[1]))}
 truth = json.load(open(sys.argv[2]))
 gauss = float(t["gauss"]["test_log_likelihood"])
-for k in range(1, 6):
+for k in map(int, sys.argv[3:]):
     hmm = float(t[f"hmm{k}"]["test_log_likelihood"])
     # "A wide margin": the paper reports lambda > 4000 on real data.
     assert hmm - gauss > 2000, (k, hmm, gauss)
