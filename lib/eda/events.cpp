@@ -46,7 +46,9 @@ std::vector<EventMeasures> event_measures(const Recording& r, const Decompositio
       m.amplitude_sum_uS += s.amplitude_uS;
     }
     const auto lo = static_cast<std::size_t>(std::max(0.0, std::ceil((from - t0) / dt)));
-    const auto hi = std::min(r.t_s.size() - 1, static_cast<std::size_t>((to - t0) / dt));
+    // A window shorter than a sample period still holds the first sample after its start.
+    const auto hi = std::max(
+        lo, std::min(r.t_s.size() - 1, static_cast<std::size_t>(std::max(0.0, (to - t0) / dt))));
     m.max_driver_uS_s = -std::numeric_limits<double>::infinity();
     for (std::size_t i = lo; i <= hi; ++i) {
       m.integrated_driver_uS += d.driver[i] * dt;

@@ -199,8 +199,10 @@ def main(bin_dir, work, cases):
     all_cases = {
         "eda-preprocess": Case("eda-preprocess",
                                ["{bin}/eda-preprocess", "{eda}", "-q", "-o", "{out_csv}",
-                                "--report", "{report_json}"],
-                               {"eda": f"{p01}/eda.csv"}, ["out.csv", "report.json"]),
+                                "--report", "{report_json}", "--events", "{events}",
+                                "--measures", "{measures_csv}"],
+                               {"eda": f"{p01}/eda.csv", "events": f"{p01}/events.csv"},
+                               ["out.csv", "report.json", "measures.csv"]),
         "feature-extract": Case("feature-extract",
                                 ["{bin}/feature-extract", p01, "--robot", "{robot}", "--events",
                                  "{events}", "--study", "{study}", "--phasic", "{phasic}",
