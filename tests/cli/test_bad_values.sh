@@ -27,6 +27,10 @@ gone "$TMP/out.csv"
 awk -F, -v OFS=, 'NR >= 1000 && NR < 1096 { $2 = 0 } { print }' "$P/eda.csv" > "$TMP/off.csv"
 fast 0 "off.csv:1000:[0-9]+: 96 samples below 0.05 uS \(an electrode off\?\)" \
   "$BIN/eda-preprocess" "$TMP/off.csv" --method highpass -o "$TMP/off-out.csv"
+# An event window shorter than a sample period still has a sample: finite measures.
+fast 0 "" "$BIN/eda-preprocess" "$P/eda.csv" --method highpass --events "$P/events.csv" \
+  --measures "$TMP/short.csv" --window 1.01,1.02 -o "$TMP/short-out.csv"
+check "finite measures for a short window" test -z "$(grep -iE 'nan|inf' "$TMP/short.csv")"
 # Rates: ranges, not hangs; non-numbers said as such.
 fast 64 "--rate: 1e-300 is outside the skin-conductance sampling rate range 1 to 100000 Hz" \
   "$BIN/eda-preprocess" "$P/eda.csv" --rate 1e-300 -o "$TMP/out.csv"
