@@ -2,14 +2,17 @@
 # The paper's protocol on a simulated study of 56 participants: 38/18 subject split, the
 # Gaussian baseline and the HMM for K = 1..3 (K = 4 and 5 take as long as the rest together;
 # make reproduce sweeps K = 1..5), evaluated on the held-out subjects and checked against
-# the simulator's truth. SAFEROUTE_REDUCED=1 (make sanitize): K = 1, 2.
+# the simulator's truth. SAFEROUTE_REDUCED=1 (make sanitize): 20 participants, a 14/6
+# split, K = 1, 2, and the log-likelihood margin scaled to the 6 test subjects.
 source "$(dirname "$0")/lib.sh"
-components=(1 2 3)
-[ -z "${SAFEROUTE_REDUCED:-}" ] || components=(1 2)
-"$BIN/vr-simulate" --subjects 56 --seed 1 -o "$TMP/study" --quiet
+subjects=56 test_count=18 margin=2000 components=(1 2 3)
+if [ -n "${SAFEROUTE_REDUCED:-}" ]; then
+  subjects=20 test_count=6 margin=600 components=(1 2)
+fi
+"$BIN/vr-simulate" --subjects "$subjects" --seed 1 -o "$TMP/study" --quiet
 bash "$SRC/scripts/extract-study" "$BIN" "$TMP/study" "$TMP/features" truth 2>/dev/null
 samples="$TMP/features/samples.csv"
-"$BIN/subject-split" "$samples" --test-count 18 --seed 1 --train "$TMP/train.txt" --test "$TMP/test.txt" --quiet
+"$BIN/subject-split" "$samples" --test-count "$test_count" --seed 1 --train "$TMP/train.txt" --test "$TMP/test.txt" --quiet
 "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"
 models=(--model "$TMP/gauss.json")
 for k in "${components[@]}"; do
@@ -20,15 +23,16 @@ done
 cat "$TMP/table.csv"
 "$PY" "$SRC/scripts/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss > "$TMP/truth.json"
 cat "$TMP/truth.json"
-"$PY" - "$TMP/table.csv" "$TMP/truth.json" "${components[@]}" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
+"$PY" - "$TMP/table.csv" "$TMP/truth.json" "$margin" "${components[@]}" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
 import csv, json, sys
 t = {r["model"]: r for r in csv.DictReader(open(sys.argv[1]))}
 truth = json.load(open(sys.argv[2]))
 gauss = float(t["gauss"]["test_log_likelihood"])
-for k in map(int, sys.argv[3:]):
+margin = float(sys.argv[3])
+for k in map(int, sys.argv[4:]):
     hmm = float(t[f"hmm{k}"]["test_log_likelihood"])
     # "A wide margin": the paper reports lambda > 4000 on real data.
-    assert hmm - gauss > 2000, (k, hmm, gauss)
+    assert hmm - gauss > margin, (k, hmm, gauss)
     assert float(t[f"hmm{k}"]["p_value"]) < 0.01
 assert truth["attention_agreement"] >= 0.85, truth
 assert truth["rmse_hmm2"] < truth["rmse_gauss"], truth
