@@ -9,6 +9,7 @@
 
 #include "eda/filters.hpp"
 #include "io/error.hpp"
+#include "io/ranges.hpp"
 #include "signal/bateman.hpp"
 #include "signal/resample.hpp"
 
@@ -282,7 +283,8 @@ std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate, doubl
 }
 
 Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOptions& options) {
-  if (!(rate_hz > 0.0)) io::fail_data("the sampling rate must be positive");
+  // The range bounds the work: at 1 Hz or more there are fewer tonic knots than samples.
+  io::check_range(io::range::eda_rate, rate_hz, "sampling rate");
   const CdaOptions& o = options;
   for (double v : sc) {
     if (!std::isfinite(v)) io::fail_data("skin conductance has a non-finite value");

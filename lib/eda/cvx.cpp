@@ -428,6 +428,7 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
 }
 
 Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOptions& o) {
+  io::check_range(io::range::eda_rate, rate_hz, "sampling rate");
   const double n = static_cast<double>(sc.size());
   if (n / rate_hz < 2.0 * o.knot_spacing_s) {
     io::fail_data("the recording is too short for cvx: at least two knot spacings (" +

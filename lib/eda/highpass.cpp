@@ -52,6 +52,7 @@ std::vector<double> highpass_filter(const std::vector<double>& x, double rate, d
 }
 
 Decomposition highpass(const std::vector<double>& sc, double rate, const HighpassOptions& o) {
+  io::check_range(io::range::eda_rate, rate, "sampling rate");
   for (double v : sc) {
     if (!std::isfinite(v)) io::fail_data("skin conductance has a non-finite value");
   }

@@ -115,6 +115,27 @@ cat > "$TMP/huge.json" <<'EOF'
  "obstacles": [{"shape": "circle", "center_m": [0, 0], "radius_m": 50000}]}
 EOF
 fast 0 "converged" "$BIN/path-plan" --problem "$TMP/huge.json" -o "$TMP/huge-path.json"
+# The worst legal inputs end in bounded time and memory (4 GB of address space; not under
+# AddressSanitizer, which reserves more).
+bounded() {
+  local code=$1 pattern=$2
+  shift 2
+  if [ -n "${SAFEROUTE_REDUCED:-}" ]; then
+    expect "$code" "$pattern" timeout 120 "$@"
+  else
+    expect "$code" "$pattern" bash -c 'ulimit -v 4194304 && exec timeout 60 "$@"' bounded "$@"
+  fi
+}
+"$PY" -c "
+import math
+print('t_s,sc_uS')
+for i in range(7200):  # two hours at 1 Hz, the lowest rate
+    print(f'{i},{5 + math.sin(i / 50):.4f}')" > "$TMP/slow.csv"
+bounded 0 "" "$BIN/eda-preprocess" "$TMP/slow.csv" -o "$TMP/slow-out.csv"
+bounded 0 "" "$BIN/feature-extract" "$P" --phasic "$P/truth.csv" --phasic-column driver_true --rate 1000 -o "$TMP/fast.csv"
+echo '{"timeline": {"baseline_s": 3600, "pause_min_s": 3600, "pause_max_s": 3600, "tail_s": 3600}}' > "$TMP/long.json"
+bounded 0 "" "$BIN/vr-simulate" --params "$TMP/long.json" --subjects 1 --rate 1 --robot-rate 1 -o "$TMP/long"
+bounded 0 "converged" "$BIN/path-plan" --problem "$TMP/huge.json" --degree 30 -o "$TMP/huge-path.json"
 # The simulator: parameters that would make a session without end are out of range.
 echo '{"timeline": {"pause_min_s": 1e308, "pause_max_s": 1e308}}' > "$TMP/params.json"
 fast 65 "timeline.pause_min_s must be in \[0, 3600\]" "$BIN/vr-simulate" --params "$TMP/params.json" -o "$TMP/sim-out"

@@ -17,6 +17,7 @@
 #include "random/random.hpp"
 #include "signal/bateman.hpp"
 #include "sim/participant.hpp"
+#include "support.hpp"
 
 using namespace saferoute;
 using namespace saferoute::eda;
@@ -388,4 +389,19 @@ TEST_CASE("The comparison measures", "[eda]") {
   REQUIRE(cells.size() == 31);
   CHECK(cells[0] == Approx(1.0));
   CHECK(cells[30] == Approx(91.0));
+}
+
+TEST_CASE("every method refuses a rate outside its range before any work", "[eda][input]") {
+  // At 1e-300 Hz, 3000 samples span 3e303 s: CDA's tonic knots every 10 s would never end.
+  const std::vector<double> sc(3000, 2.0);
+  for (double rate : {1e-300, 0.5, 2e5}) {
+    for (const std::string method : {"cda", "cvx", "highpass"}) {
+      const std::string message = testing::error_message([&] {
+        if (method == "cda") cda(sc, rate, CdaOptions{});
+        if (method == "cvx") cvx(sc, rate, CvxOptions{});
+        if (method == "highpass") highpass(sc, rate, HighpassOptions{});
+      });
+      CHECK_THAT(message, Catch::Contains("is outside the skin-conductance sampling rate range"));
+    }
+  }
 }
