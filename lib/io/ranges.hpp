@@ -30,10 +30,9 @@ inline constexpr Range position{"position", "m", -1e5, 1e5};
 inline constexpr Range length{"length", "m", 0.0, 1e5};
 // The distance between two positions in range.
 inline constexpr Range distance{"distance", "m", 0.0, 4e5};
-// Velocity components, speeds and distance rates: 1 km/s (3.6 times a drone's record).
+// Velocity components and distance rates: 1 km/s, several times any drone's top speed.
 inline constexpr Range velocity{"velocity", "m/s", -1e3, 1e3};
 inline constexpr Range distance_rate{"distance rate", "m/s", -2e3, 2e3};
-inline constexpr Range acceleration{"acceleration", "m/s^2", -1e4, 1e4};
 // A planner's limits: below 1 mm/s (1 mm/s^2) a flight of 100 km takes longer than a year.
 inline constexpr Range speed_limit{"speed limit", "m/s", 1e-3, 1e3};
 inline constexpr Range acceleration_limit{"acceleration limit", "m/s^2", 1e-3, 1e4};

@@ -61,8 +61,8 @@ Panel gauss_kronrod_panel(const std::function<double(double)>& f, double a, doub
 }
 
 void bisect(const std::function<double(double)>& f, double a, double b, const Panel& p,
-            double tolerance, int depth, Adaptive& out) {
-  if (p.error <= tolerance || depth == 0) {
+            double tolerance, int depth, int max_evaluations, Adaptive& out) {
+  if (p.error <= tolerance || depth == 0 || out.evaluations >= max_evaluations) {
     out.value += p.kronrod;
     out.error += p.error;
     return;
@@ -70,8 +70,8 @@ void bisect(const std::function<double(double)>& f, double a, double b, const Pa
   const double middle = (a + b) / 2.0;
   const Panel left = gauss_kronrod_panel(f, a, middle, out.evaluations);
   const Panel right = gauss_kronrod_panel(f, middle, b, out.evaluations);
-  bisect(f, a, middle, left, tolerance / 2.0, depth - 1, out);
-  bisect(f, middle, b, right, tolerance / 2.0, depth - 1, out);
+  bisect(f, a, middle, left, tolerance / 2.0, depth - 1, max_evaluations, out);
+  bisect(f, middle, b, right, tolerance / 2.0, depth - 1, max_evaluations, out);
 }
 
 }  // namespace
@@ -92,7 +92,7 @@ Adaptive gauss_kronrod(const std::function<double(double)>& f, double a, double 
   const double tolerance = std::max(options.relative * std::abs(scale), options.absolute) / count;
   for (int i = 0; i < count; ++i) {
     bisect(f, a + i * width, a + (i + 1) * width, panels[static_cast<std::size_t>(i)], tolerance,
-           options.max_depth, out);
+           options.max_depth, options.max_evaluations, out);
   }
   return out;
 }

@@ -30,6 +30,10 @@ struct GaussKronrodOptions {
   double absolute = 1e-14;
   int initial_panels = 32;
   int max_depth = 30;
+  // A bound on the work whatever the integrand (rounding noise above the tolerance would
+  // otherwise bisect every panel to max_depth): panels stop splitting after this many
+  // evaluations of f, and their error estimates still count.
+  int max_evaluations = 1000000;
 };
 struct Adaptive {
   double value = 0.0;

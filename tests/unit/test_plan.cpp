@@ -247,6 +247,17 @@ TEST_CASE("quadrature rules: composite LGL and adaptive Gauss-Kronrod", "[plan][
   const Adaptive kinked = gauss_kronrod(
       [](double s) { return std::pow(std::max(0.0, s - 1.0 / 3.0), 2); }, 0.0, 1.0, {});
   CHECK(kinked.value == Approx(std::pow(2.0 / 3.0, 3) / 3.0).epsilon(1e-10));
+  // An integrand that never meets the tolerance (a discontinuity at every scale) stops at
+  // the evaluation budget, with an error estimate that says so.
+  GaussKronrodOptions budget;
+  budget.relative = 0.0;
+  budget.absolute = 0.0;
+  budget.max_evaluations = 20000;
+  const Adaptive rough =
+      gauss_kronrod([](double s) { return std::sin(1e6 * s) > 0.0 ? 1.0 : 0.0; }, 0.0, 1.0, budget);
+  CHECK(rough.evaluations < 20000 + 2 * 15 * 30);
+  CHECK(rough.value == Approx(0.5).margin(0.01));
+  CHECK(rough.error > 0.0);
 }
 
 TEST_CASE("exact and limited-memory Hessians reach the same optimum", "[plan][hessian]") {
