@@ -48,7 +48,7 @@ sanitize: deps
 	  -DSAFEROUTE_BENCHMARKS=OFF
 	cmake --build build-sanitize -j$(JOBS)
 	SAFEROUTE_REDUCED=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --test-dir build-sanitize --output-on-failure --no-tests=error -j$(JOBS) --timeout 1200
+	  ctest --test-dir build-sanitize --output-on-failure --no-tests=error -j$(JOBS)
 
 # The main job: every participant of the shipped sample study through eda-preprocess and
 # feature-extract (its phasic driver is the target), and a simulated full study; on the

@@ -20,14 +20,19 @@ saferoute_unit_test(test_eda saferoute_eda saferoute_sim saferoute_random)
 target_compile_definitions(test_eda PRIVATE SAFEROUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_plan PRIVATE SAFEROUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# End-to-end tests: the real binaries on real files (tests/cli/*.sh).
+# End-to-end tests: the real binaries on real files (tests/cli/*.sh). Sanitized binaries
+# run 5 to 10 times slower (make sanitize), and the machine may be busy.
+set(cli_timeout 300)
+if(SAFEROUTE_SANITIZE)
+  set(cli_timeout 1500)
+endif()
 file(GLOB cli_tests ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
 foreach(script ${cli_tests})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME "cli: ${name}" COMMAND bash ${script})
   set_tests_properties("cli: ${name}" PROPERTIES
     ENVIRONMENT "BIN=${PROJECT_BINARY_DIR}/bin;SRC=${PROJECT_SOURCE_DIR}"
-    TIMEOUT 300)
+    TIMEOUT ${cli_timeout})
 endforeach()
 
 # Style: the sources follow .clang-format.
