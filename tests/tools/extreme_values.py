@@ -193,6 +193,9 @@ def main(bin_dir, work, cases):
                "obstacles": [{"shape": "circle", "center_m": [8, 12], "radius_m": 1.5}],
                "penalty": {"gamma": 10, "threshold": 1.5},
                "polynomial": {"degree": 6, "quadrature_nodes": 30}}, open(problem, "w"))
+    initial = os.path.join(work, "initial.json")
+    subprocess.run([f"{bin_dir}/path-plan", "--problem", problem, "--model", model, "--starts",
+                    "1", "--quiet", "-o", initial], check=True)
     params = os.path.join(work, "params.json")
     subprocess.run([f"{bin_dir}/vr-simulate", "--print-params"], check=True,
                    stdout=open(params, "w"))
@@ -221,9 +224,10 @@ def main(bin_dir, work, cases):
                              {"model": model, "samples": samples}, ["table.csv", "pred.csv"]),
         "path-plan": Case("path-plan",
                           ["{bin}/path-plan", "--problem", "{problem}", "--model", "{model}",
-                           "--starts", "1", "-q", "-o", "{path_json}", "--samples", "50",
-                           "--samples-out", "{samples_csv}"],
-                          {"problem": problem, "model": model}, ["path.json", "samples.csv"],
+                           "--initial", "{initial}", "--starts", "1", "-q", "-o", "{path_json}",
+                           "--samples", "50", "--samples-out", "{samples_csv}"],
+                          {"problem": problem, "model": model, "initial": initial},
+                          ["path.json", "samples.csv"],
                           allowed=(0, 1, 65)),
         "vr-simulate": Case("vr-simulate",
                             ["{bin}/vr-simulate", "--params", "{params}", "--subjects", "1",
