@@ -9,6 +9,7 @@ endfunction()
 
 saferoute_unit_test(test_csv saferoute_io)
 saferoute_unit_test(test_file_json saferoute_io)
+saferoute_unit_test(test_cli saferoute_cli)
 saferoute_unit_test(test_signal saferoute_signal)
 saferoute_unit_test(test_features saferoute_features)
 saferoute_unit_test(test_sim saferoute_sim)

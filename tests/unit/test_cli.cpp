@@ -1,0 +1,42 @@
+#include <catch2/catch.hpp>
+#include <string>
+
+#include "cli/tool.hpp"
+
+using namespace saferoute;
+
+namespace {
+// What a validator says about `text` ("" when it accepts it).
+std::string verdict(const CLI::Validator& v, std::string text) {
+  return v(text);
+}
+}  // namespace
+
+TEST_CASE("numeric options: text, NaN and infinities are said as such", "[cli]") {
+  const CLI::Validator rate = cli::within(io::range::eda_rate);
+  CHECK(verdict(rate, "32") == "");
+  CHECK(verdict(rate, "+1e5") == "");
+  CHECK(verdict(rate, "fast") == "not a number: 'fast'");
+  CHECK(verdict(rate, "32Hz") == "not a number: '32Hz'");
+  CHECK(verdict(rate, "") == "not a number: ''");
+  CHECK(verdict(rate, "nan") == "not a finite number: 'nan'");
+  CHECK(verdict(rate, "-inf") == "not a finite number: '-inf'");
+  CHECK(verdict(rate, "1e-300") ==
+        "1e-300 is outside the skin-conductance sampling rate range 1 to 100000 Hz");
+  CHECK(verdict(rate, "1e999") ==
+        "1e999 is outside the skin-conductance sampling rate range 1 to 100000 Hz");
+}
+
+TEST_CASE("numeric options: open and closed lower bounds, integers, seeds", "[cli]") {
+  CHECK(verdict(cli::real(0.0, 1.0), "0") == "");
+  CHECK(verdict(cli::real(0.0, 1.0, true), "0") == "0 is outside (0, 1]");
+  CHECK(verdict(cli::real(0.0, 1.0, true), "1.5") == "1.5 is outside (0, 1]");
+  CHECK(verdict(cli::integer(1, 16), "16") == "");
+  CHECK(verdict(cli::integer(1, 16), "2.5") == "not an integer: '2.5'");
+  CHECK(verdict(cli::integer(1, 16), "17") == "17 is outside 1 to 16");
+  CHECK(verdict(cli::seed(), "0") == "");
+  CHECK(verdict(cli::seed(), "9223372036854775807") == "");
+  CHECK(verdict(cli::seed(), "-1") == "-1 is outside 0 to 9223372036854775807");
+  CHECK(verdict(cli::seed(), "99999999999999999999") ==
+        "99999999999999999999 is outside 0 to 9223372036854775807");
+}
