@@ -43,6 +43,8 @@ inline constexpr double kSkinConductanceOff_uS = 0.05;
 // A phasic signal or driver (uS or uS/s), and the model's target y (normalised arousal).
 inline constexpr Range phasic{"phasic signal", "uS or uS/s", -1e3, 1e3};
 inline constexpr Range target{"target y", "arousal units", -1e6, 1e6};
+// The planner's penalty weight gamma: beyond 1e12 the cost is the penalty alone.
+inline constexpr Range penalty_weight{"penalty weight", "1/arousal^2", 0.0, 1e12};
 // Sampling rates of any signal, and of skin conductance (an SCR rises in about 1 s).
 inline constexpr Range rate{"sampling rate", "Hz", 0.01, 1e5};
 inline constexpr Range eda_rate{"skin-conductance sampling rate", "Hz", 1.0, 1e5};

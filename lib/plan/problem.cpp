@@ -12,9 +12,6 @@ namespace {
 
 using io::Json;
 
-// The penalty's weight (1/arousal^2): beyond 1e12 the cost is the penalty alone.
-constexpr io::Range kGamma{"penalty weight", "1/arousal^2", 0.0, 1e12};
-
 Eigen::VectorXd vector_of(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
@@ -109,7 +106,7 @@ struct ProblemReader : io::JsonReader {
   void read_penalty(const Json& object, Problem& p) const {
     only_members(object, {"gamma", "threshold", "max_arousal"}, "/penalty");
     if (object.contains("gamma")) {
-      p.gamma = number(object["gamma"], "/penalty/gamma", kGamma);
+      p.gamma = number(object["gamma"], "/penalty/gamma", io::range::penalty_weight);
     }
     if (object.contains("threshold"))
       p.threshold = number(object["threshold"], "/penalty/threshold", io::range::target);

@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   app.add_option("--gamma", overrides.gamma,
                  "Override the problem's penalty coefficient gamma, 0 to 1e12 (1/(arousal^2))")
       ->type_name("G")
-      ->check(cli::real(0.0, 1e12));
+      ->check(cli::within(io::range::penalty_weight));
   app.add_option("--max-arousal", overrides.max_arousal,
                  "A hard cap on predicted arousal (the model's units): f_beta <= A at every "
                  "quadrature node and at every local maximum found on 4001 samples; with or "
