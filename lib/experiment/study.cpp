@@ -5,17 +5,15 @@
 namespace saferoute::experiment {
 namespace {
 
-Position read_position(const io::Json& value, const std::string& source,
-                       const std::string& pointer) {
-  const std::vector<double> v =
-      io::JsonReader{source}.numbers(value, pointer, 3, io::range::position);
+Position read_position(const io::JsonReader& r, const io::Json& value, const std::string& pointer) {
+  const std::vector<double> v = r.numbers(value, pointer, 3, io::range::position);
   return {v[0], v[1], v[2]};
 }
 
 // A rate member of the study (Hz); 0 if it is absent.
-double read_rate(const io::Json& doc, const std::string& key, const std::string& source) {
+double read_rate(const io::JsonReader& r, const io::Json& doc, const std::string& key) {
   if (!doc.contains(key)) return 0.0;
-  return io::JsonReader{source}.number(doc[key], "/" + key, io::range::rate);
+  return r.number(doc[key], "/" + key, io::range::rate);
 }
 
 StudyInfo read_document(const io::Json& doc, const std::string& source) {
@@ -29,18 +27,18 @@ StudyInfo read_document(const io::Json& doc, const std::string& source) {
                       " (this is version " + std::to_string(kStudyFormatVersion) + ")",
                   {source});
   }
+  const io::JsonReader r{source};
   StudyInfo study;
   study.description = doc.value("description", "");
   const io::Json& scene = io::require_member(doc, "scene", source);
   study.head_position_m =
-      read_position(io::require_member(scene, "head_position_m", source, "/scene"), source,
-                    "/scene/head_position_m");
+      read_position(r, r.member(scene, "head_position_m", "/scene"), "/scene/head_position_m");
   if (scene.contains("flight_altitude_m")) {
-    study.flight_altitude_m = io::JsonReader{source}.number(
-        scene["flight_altitude_m"], "/scene/flight_altitude_m", io::range::position);
+    study.flight_altitude_m =
+        r.number(scene["flight_altitude_m"], "/scene/flight_altitude_m", io::range::position);
   }
-  study.eda_rate_hz = read_rate(doc, "eda_rate_hz", source);
-  study.robot_rate_hz = read_rate(doc, "robot_rate_hz", source);
+  study.eda_rate_hz = read_rate(r, doc, "eda_rate_hz");
+  study.robot_rate_hz = read_rate(r, doc, "robot_rate_hz");
   const io::Json& list = io::require_member(doc, "participants", source);
   if (!list.is_array()) io::fail_data("'/participants' must be an array", {source});
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -53,7 +51,7 @@ StudyInfo read_document(const io::Json& doc, const std::string& source) {
     ParticipantInfo info{id.get<std::string>(), std::nullopt};
     if (list[i].contains("head_position_m")) {
       info.head_position_m =
-          read_position(list[i]["head_position_m"], source, pointer + "/head_position_m");
+          read_position(r, list[i]["head_position_m"], pointer + "/head_position_m");
     }
     study.participants.push_back(std::move(info));
   }

@@ -23,7 +23,18 @@ Location offset_to_location(const std::string& text, std::size_t offset,
   }
   return {source, line, column};
 }
-}  // namespace
+
+// The JSON pointer of the first non-finite number in `document`, if there is one.
+std::optional<std::string> first_non_finite(const Json& document) {
+  if (document.is_number_float() && !std::isfinite(document.get<double>())) return "";
+  if (!document.is_structured()) return std::nullopt;
+  std::size_t index = 0;
+  for (const auto& item : document.items()) {
+    const std::string key = document.is_array() ? std::to_string(index++) : item.key();
+    if (auto below = first_non_finite(item.value())) return "/" + key + *below;
+  }
+  return std::nullopt;
+}
 
 // Builds the document as nlohmann's own parser does, but keeps the position of every
 // failure: nlohmann reports a number that overflows a double (out_of_range 406) without
@@ -49,6 +60,8 @@ class LocatingParser : public nlohmann::detail::json_sax_dom_parser<Json> {
   const std::string& source_;
 };
 
+}  // namespace
+
 Json parse_json(const std::string& text, const std::string& source) {
   Json document;
   LocatingParser parser(document, text, source);
@@ -59,21 +72,6 @@ Json parse_json(const std::string& text, const std::string& source) {
 Json read_json(const std::string& path) {
   return parse_json(read_text(path), display_name(path));
 }
-
-namespace {
-// The JSON pointer of the first non-finite number in `document`, if there is one.
-std::optional<std::string> first_non_finite(const Json& document) {
-  if (document.is_number_float() && !std::isfinite(document.get<double>())) return "";
-  if (!document.is_structured()) return std::nullopt;
-  std::size_t index = 0;
-  for (const auto& item : document.items()) {
-    const std::string key = document.is_array() ? std::to_string(index++) : item.key();
-    if (auto below = first_non_finite(item.value())) return "/" + key + *below;
-  }
-  return std::nullopt;
-}
-
-}  // namespace
 
 std::string json_text(const Json& document, const std::string& path) {
   if (const auto pointer = first_non_finite(document)) {

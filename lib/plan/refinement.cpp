@@ -122,6 +122,13 @@ HullState hull_state(const Trajectory& t, int order, const std::vector<double>& 
   return h;
 }
 
+// The penalty by the optimiser's rule against the dense rule's, within
+// SolveOptions::penalty_agreement (relative) or penalty_agreement_absolute.
+bool penalty_rules_agree(const Refinement& r, const SolveOptions& o) {
+  return std::abs(r.quadrature_penalty - r.dense_penalty) <=
+         std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+}
+
 bool within(const Eigen::VectorXd& g, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
             double tolerance) {
   return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
@@ -192,10 +199,7 @@ Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o
 }
 
 bool penalty_agrees(const Problem& p, const Refinement& r, const SolveOptions& o) {
-  const bool penalty =
-      std::abs(r.quadrature_penalty - r.dense_penalty) <=
-      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
-  return penalty && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
+  return penalty_rules_agree(r, o) && (!p.max_arousal || r.max_arousal <= *p.max_arousal);
 }
 
 bool hulls_tight(const Refinement& r) {
@@ -212,9 +216,7 @@ Discretisation refined(const Formulation& f, const Attempt& a, const Refinement&
   d.speed_breaks = split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o);
   d.acceleration_breaks =
       split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o);
-  const double allowed =
-      std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
-  if (p.gamma > 0.0 && std::abs(r.quadrature_penalty - r.dense_penalty) > allowed) {
+  if (p.gamma > 0.0 && !penalty_rules_agree(r, o)) {
     // Panels end where the integrand switches on or off; the earlier ends stay, so a bump
     // that moves back is still resolved. A pass that finds no new kink halves every panel.
     std::vector<double> next = breaks;

@@ -456,6 +456,12 @@ struct Session {
   Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a);
 };
 
+// A later solve of the same start counts the iterations and time of the earlier ones.
+void add_effort(Attempt& later, const Attempt& earlier) {
+  later.iterations += earlier.iterations;
+  later.solve_time_s += earlier.solve_time_s;
+}
+
 // A solve that the exact Hessian does not bring to convergence within
 // SolveOptions::exact_hessian_patience iterations is done again with the limited-memory
 // one: with a cubic arousal model, or with the acceleration limit's t_f^4 term, the
@@ -473,8 +479,7 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
   limited.hessian = Hessian::limited_memory;
   if (!Ipopt::IsValid(fallback)) fallback = make_application(limited);
   Attempt retry = run_attempt(*fallback, on, on.pack(from), start, limited, screening);
-  retry.iterations += a.iterations;
-  retry.solve_time_s += a.solve_time_s;
+  add_effort(retry, a);
   retry.message += "; with the exact Hessian: " + a.message;
   return retry;
 }
@@ -495,8 +500,7 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
       larger = formulation(d);
       again = attempt(*larger, a.trajectory, a.start, {}, true);
     }
-    again.iterations += a.iterations;
-    again.solve_time_s += a.solve_time_s;
+    add_effort(again, a);
     a = std::move(again);
     on = larger;
   }
