@@ -91,18 +91,28 @@ bool loose(double gap, double width, const SolveOptions& o) {
   return gap > o.hull_agreement && width > 1.5 / o.max_derivative_pieces;
 }
 
-// The breaks after halving every loose piece; the same breaks when none is.
+// Control points this close to the limit (a fraction of it) may reach it at the next
+// solve, which spends the slack that splitting gives: their gaps predict the next ones.
+constexpr double kPredictedActive = 0.1;
+
+// The breaks after halving every loose piece, and halving again while the current curve's
+// pieces would still be loose once at the limit (so that one re-solve mostly suffices); the
+// same breaks when no piece is loose.
 std::vector<double> split_loose(const Trajectory& t, int order, const std::vector<double>& breaks,
                                 const std::optional<double>& limit, const SolveOptions& o) {
   if (!limit) return breaks;
-  const std::vector<double> gaps = hull_gaps(t, order, breaks, *limit);
-  std::vector<double> next{breaks.front()};
-  for (std::size_t i = 0; i < gaps.size(); ++i) {
-    if (loose(gaps[i], breaks[i + 1] - breaks[i], o))
-      next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
-    next.push_back(breaks[i + 1]);
+  std::vector<double> gaps = hull_gaps(t, order, breaks, *limit), current = breaks;
+  for (;;) {
+    std::vector<double> next{current.front()};
+    for (std::size_t i = 0; i < gaps.size(); ++i) {
+      if (loose(gaps[i], current[i + 1] - current[i], o))
+        next.push_back((current[i] + current[i + 1]) / 2.0);
+      next.push_back(current[i + 1]);
+    }
+    if (next.size() == current.size()) return current;
+    current = std::move(next);
+    gaps = hull_gaps(t, order, current, *limit, kPredictedActive);
   }
-  return next;
 }
 
 // The largest hull gap of one limit and whether a piece is loose (0 and no without it).
@@ -129,9 +139,15 @@ bool penalty_rules_agree(const Refinement& r, const SolveOptions& o) {
          std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
 }
 
+double excess(const Eigen::VectorXd& g, const Eigen::VectorXd& lower,
+              const Eigen::VectorXd& upper) {
+  if (g.size() == 0) return 0.0;
+  return std::max(0.0, std::max((lower - g).maxCoeff(), (g - upper).maxCoeff()));
+}
+
 bool within(const Eigen::VectorXd& g, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
             double tolerance) {
-  return ((g - lower).array() >= -tolerance).all() && ((upper - g).array() >= -tolerance).all();
+  return excess(g, lower, upper) <= tolerance;
 }
 
 }  // namespace
@@ -143,9 +159,13 @@ bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance) 
 }
 
 bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double tolerance) {
+  return violation(f, x) <= tolerance;
+}
+
+double violation(const Formulation& f, const Eigen::VectorXd& x) {
   Eigen::VectorXd lower, upper;
   f.all_constraint_bounds(lower, upper);
-  return within(f.all_constraint_values(x), lower, upper, tolerance);
+  return excess(f.all_constraint_values(x), lower, upper);
 }
 
 // The clearance rows to impose: those already imposed and those within

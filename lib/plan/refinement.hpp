@@ -18,6 +18,8 @@ namespace saferoute::plan {
 // (feasible_everywhere), to `tolerance` in the formulation's scaled units.
 bool feasible(const Formulation& f, const Eigen::VectorXd& x, double tolerance);
 bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double tolerance);
+// The largest violation of any row, imposed or not (scaled units; 0 when feasible).
+double violation(const Formulation& f, const Eigen::VectorXd& x);
 
 // The clearance rows to impose: those already imposed and those within
 // SolveOptions::clearance_window of their bound at any of the points.

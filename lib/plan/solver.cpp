@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <optional>
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/log.hpp"
+#include "plan/ipopt_linear_solver.hpp"
 #include "plan/refinement.hpp"
 #include "plan/verify.hpp"
 
@@ -74,6 +76,7 @@ struct Screening {
   std::optional<double> incumbent;  // the best cost (s) of an earlier start
   int iterations = 0;
   double ratio = 0.0, infeasibility = 0.0;
+  int infeasible_iterations = 0;
 };
 
 // The formulation as Ipopt's TNLP. Ipopt's arrays are wrapped, not copied, where Eigen can.
@@ -196,8 +199,12 @@ class PlanningNlp : public Ipopt::TNLP {
                              Number infeasibility, Number, Number, Number, Number, Number, Number,
                              Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
-    if (mode != Ipopt::RegularMode || !screening_.incumbent) return true;
-    if (iteration < screening_.iterations || infeasibility > screening_.infeasibility) return true;
+    if (!screening_.incumbent) return true;
+    if (infeasibility > screening_.infeasibility || mode != Ipopt::RegularMode) {
+      abandoned_ = iteration >= screening_.infeasible_iterations;
+      return !abandoned_;
+    }
+    if (iteration < screening_.iterations) return true;
     abandoned_ = objective * f_.reference_time() > screening_.ratio * *screening_.incumbent;
     return !abandoned_;
   }
@@ -267,8 +274,24 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   set_option(*app, "print_level", options.verbose ? 5 : 0);
   const bool exact = PlanningNlp::uses_exact_hessian(options);
   set_option(*app, "hessian_approximation", exact ? "exact" : "limited-memory");
-  set_option(*app, "linear_solver", "mumps");
+  if (options.linear_solver == LinearSolver::condensed) {
+    register_kkt_solver();
+    set_option(*app, "linear_solver", "ma27");  // the MA27 entry points are kkt.hpp's
+    set_option(*app, "linear_system_scaling", "none");
+  } else {
+    set_option(*app, "linear_solver", "mumps");
+  }
   set_option(*app, "mu_strategy", "adaptive");
+  // Zero initial constraint multipliers, not Ipopt's least-squares estimate: from a guess
+  // that meets the limits, the estimate's multipliers of the speed and acceleration rows
+  // (with their concave t_f^2 and t_f^4 terms) made the Lagrangian so indefinite that
+  // the regularisation reached 1e20 and the restoration phase failed; from zero, rest to
+  // rest converges in 6 to 9 iterations for N = 5 to 40 (measured).
+  set_option(*app, "constr_mult_init_max", 0.0);
+  // No second-order corrections: on the intersection problem with the HMM, Ipopt accepted
+  // corrected steps that cut a 1e-3 violation and multiplied the objective by 60, then
+  // spent a hundred iterations coming back (431 iterations against 112, measured).
+  set_option(*app, "max_soc", 0);
   set_option(*app, "tol", options.tolerance);
   set_option(*app, "constr_viol_tol", options.tolerance);
   set_option(*app, "max_iter", options.max_iterations);
@@ -320,7 +343,11 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
                     int start, const SolveOptions& options, const Screening& screening) {
   Ipopt::SmartPtr<PlanningNlp> nlp = new PlanningNlp(f, x0, options, screening);
   const auto began = std::chrono::steady_clock::now();
-  const Ipopt::ApplicationReturnStatus status = app.OptimizeTNLP(nlp);
+  Ipopt::ApplicationReturnStatus status;
+  {
+    KktSolverScope factorisations;
+    status = app.OptimizeTNLP(nlp);
+  }
   Attempt a;
   a.start = start;
   a.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
@@ -390,13 +417,44 @@ std::string Summary::brief_report() const {
          " iterations, " + io::format_general(solve_time_s * 1e3, 3) + " ms";
 }
 
+namespace {
+
+// The largest speed and acceleration on the control points of the trajectory's derivative
+// curves: by the convex-hull property, bounds on the whole flight.
+std::pair<double, double> hull_speed_and_acceleration(const Trajectory& t) {
+  const int n = static_cast<int>(t.control_points.rows()) - 1;
+  const bernstein::Points velocity =
+      bernstein::derivative_matrix(n) * t.control_points / t.duration_s;
+  const bernstein::Points acceleration =
+      bernstein::derivative_matrix(n - 1) * velocity / t.duration_s;
+  return {std::sqrt(velocity.rowwise().squaredNorm().maxCoeff()),
+          std::sqrt(acceleration.rowwise().squaredNorm().maxCoeff())};
+}
+
+// A smooth curve from start to goal: the cubic Hermite curve with the boundary velocities
+// over `duration_s`, plus `bow` times the bump 16 s^2 (1 - s)^2 along `side` (zero value and
+// slope at both ends, 1 in the middle), elevated to the problem's degree.
+Trajectory smooth_curve(const Problem& p, double duration_s, double bow,
+                        const Eigen::VectorXd& side) {
+  bernstein::Points cubic(4, p.dimension);
+  cubic.row(0) = p.start.position.transpose();
+  cubic.row(1) = (p.start.position + p.start.velocity * duration_s / 3.0).transpose();
+  cubic.row(2) = (p.goal.position - p.goal.velocity * duration_s / 3.0).transpose();
+  cubic.row(3) = p.goal.position.transpose();
+  if (p.degree == 3) return {cubic, duration_s};
+  bernstein::Points quartic = bernstein::elevation_matrix(3, 1) * cubic;
+  quartic.row(2) += (bow * 8.0 / 3.0) * side.transpose();
+  return {bernstein::elevation_matrix(4, p.degree - 4) * quartic, duration_s};
+}
+
+}  // namespace
+
 std::vector<Trajectory> initial_guesses(const Problem& p, int count, const SolveOptions& options) {
   std::vector<Trajectory> guesses;
   if (p.initial_guess) {
     const InitialGuess g = elevated(*p.initial_guess, p.degree);
     guesses.push_back({g.control_points, g.duration_s});
   }
-  const int n = p.degree;
   const Eigen::VectorXd chord = p.goal.position - p.start.position;
   const double length = chord.norm();
   // The side to bow to: perpendicular to the chord, horizontal in 3-D.
@@ -410,20 +468,21 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
   for (int g = 0; static_cast<int>(guesses.size()) < count; ++g) {
     const double bow =
         (g % 2 == 1 ? 1.0 : -1.0) * ((g + 1) / 2) * options.bow_fraction * std::max(length, 1.0);
-    Trajectory t{bernstein::Points(n + 1, p.dimension), 0.0};
-    for (int k = 0; k <= n; ++k) {
-      const double s = static_cast<double>(k) / n;
-      t.control_points.row(k) =
-          (p.start.position + s * chord + bow * std::sin(M_PI * s) * side).transpose();
+    // The duration: the least that keeps the speed and acceleration on the derivative
+    // curves' control points within the limits (a few fixed-point steps: with boundary
+    // velocities the shape changes with the duration), times the slack factor.
+    double duration = straight_line_time(p, length * (1.0 + std::abs(bow) / std::max(length, 1.0)));
+    for (int step = 0; step < 50; ++step) {
+      const auto [speed, acceleration] =
+          hull_speed_and_acceleration(smooth_curve(p, duration, bow, side));
+      double stretch = 1.0;
+      if (p.max_speed_mps) stretch = std::max(stretch, speed / *p.max_speed_mps);
+      if (p.max_acceleration_mps2)
+        stretch = std::max(stretch, std::sqrt(acceleration / *p.max_acceleration_mps2));
+      if (stretch <= 1.0 + 1e-9) break;
+      duration *= stretch;
     }
-    double polygon = 0.0;
-    for (int k = 0; k < n; ++k)
-      polygon += (t.control_points.row(k + 1) - t.control_points.row(k)).norm();
-    t.duration_s = options.guess_time_factor * straight_line_time(p, polygon);
-    t.control_points.row(1) = (p.start.position + p.start.velocity * t.duration_s / n).transpose();
-    t.control_points.row(n - 1) =
-        (p.goal.position - p.goal.velocity * t.duration_s / n).transpose();
-    guesses.push_back(t);
+    guesses.push_back(smooth_curve(p, options.guess_time_factor * duration, bow, side));
   }
   return guesses;
 }
@@ -534,17 +593,35 @@ void first_formulation(Session& session, const std::vector<Trajectory>& guesses)
   }
 }
 
+// The order in which to try the guesses: the problem's own first, then the others from the
+// least violation of any constraint (scaled) to the most, ties by cost. A guess that meets
+// every limit mostly converges in a few iterations and gives the screening its incumbent
+// early; the straight line through an obstacle is tried last.
+std::vector<int> screening_order(const Formulation& f, const std::vector<Trajectory>& guesses,
+                                 bool own_first) {
+  std::vector<std::pair<double, double>> keys;
+  for (const Trajectory& g : guesses) {
+    const Eigen::VectorXd x = f.pack(g);
+    keys.emplace_back(violation(f, x), f.cost(x).total);
+  }
+  std::vector<int> order(guesses.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin() + (own_first ? 1 : 0), order.end(),
+                   [&](int a, int b) { return keys[a] < keys[b]; });
+  return order;
+}
+
 // Every start; the usable one of least cost is the best.
 void run_starts(Session& session, const std::vector<Trajectory>& guesses,
                 const std::optional<Attempt>& kept) {
   const SolveOptions& o = session.options;
   Screening screening{std::nullopt, o.screening_iterations, o.screening_ratio,
-                      o.screening_infeasibility};
+                      o.screening_infeasibility, o.screening_infeasible_iterations};
   if (kept) screening.incumbent = kept->cost.total;
   Summary& s = session.summary;
-  for (std::size_t g = 0; g < guesses.size(); ++g) {
+  for (int g : screening_order(*session.f, guesses, session.problem.initial_guess.has_value())) {
     Attempt a = session.complete_working_set(
-        session.f, session.attempt(*session.f, guesses[g], static_cast<int>(g), screening, false));
+        session.f, session.attempt(*session.f, guesses[g], g, screening, false));
     session.record(a);
     if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
       s.best = a;
@@ -586,8 +663,16 @@ void refine(Session& session) {
     s.hulls_tight = hulls_tight(r);
     if ((s.penalty_agrees && s.hulls_tight) || pass == o.max_refinements) return;
     auto next = session.formulation(refined(*session.f, s.best, r, o));
+    // Split derivative pieces give slack that the next solution spends: it moves, and a
+    // start with Ipopt's usual barrier does better than the warm one (rest to rest, N = 10
+    // to 40: 28 to 32 iterations against 32 to 78, measured). A refined quadrature or cap
+    // moves it little: the warm start keeps it near.
+    const Discretisation& now = session.f->discretisation();
+    const Discretisation& then = next->discretisation();
+    const bool moves = now.speed_breaks != then.speed_breaks ||
+                       now.acceleration_breaks != then.acceleration_breaks;
     Attempt a = session.complete_working_set(
-        next, session.attempt(*next, s.best.trajectory, s.best.start, {}, true));
+        next, session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves));
     session.record(a);
     if (!a.usable()) return;  // the last pass's figures stand, with its disagreement
     s.best = std::move(a);

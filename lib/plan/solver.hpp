@@ -26,11 +26,17 @@ enum class Hessian {
   limited_memory,  // Ipopt's L-BFGS approximation, for comparison
 };
 
+enum class LinearSolver {
+  condensed,  // the planner's own KKT factorisation (plan/kkt.hpp): the default
+  mumps,      // Ipopt's MUMPS, for comparison
+};
+
 struct SolveOptions {
   int starts = 3;             // initial guesses: the straight line, then detours to alternate sides
   int max_iterations = 1000;  // per start and per re-solve
   Derivatives derivatives = Derivatives::exact;
   Hessian hessian = Hessian::exact;
+  LinearSolver linear_solver = LinearSolver::condensed;
   bool verbose = false;  // Ipopt's iteration log and each start's result on stderr
   // A solve that the exact Hessian has not brought to convergence in this many iterations
   // is done again with the limited-memory Hessian (every problem of the tests that the
@@ -47,12 +53,13 @@ struct SolveOptions {
   // A converged point is accepted when every scaled constraint holds to this: a point
   // beyond it is a solver failure, not rounding.
   double feasibility_tolerance = 1e-6;
-  // Initial guesses: each bowed guess swings out by this fraction of the chord more than
-  // the last (0.25: the detours of an intersection's corners), and its duration is this
-  // factor times the straight-line time along its polygon (1.2: slack so the guess's own
-  // limits are nearly met and the first iterations are not spent on feasibility).
+  // Initial guesses: smooth curves (cubic Hermite with the boundary velocities, plus a
+  // bump to the side); each bowed guess swings out by this fraction of the chord more than
+  // the last (0.25: the detours of an intersection's corners). Its duration is the least
+  // that meets the speed and acceleration limits on its derivative curves' control points,
+  // times this factor (slightly above 1: every limit strictly met at the start).
   double bow_fraction = 0.25;
-  double guess_time_factor = 1.2;
+  double guess_time_factor = 1.02;
   // A later start is abandoned once, after `screening_iterations` iterations, it is
   // nearly feasible (scaled violation below `screening_infeasibility`) with a cost above
   // `screening_ratio` times the best found: a nearly feasible interior-point iterate's
@@ -61,6 +68,11 @@ struct SolveOptions {
   int screening_iterations = 10;
   double screening_ratio = 1.25;
   double screening_infeasibility = 1.0;
+  // A later start still infeasible (above screening_infeasibility) after this many
+  // iterations is abandoned too: the straight line through the obstacles of three-trees
+  // at N = 30 ran into the iteration cap (1200 iterations) after the others had converged
+  // in 13 and 22.
+  int screening_infeasible_iterations = 50;
   // The penalty the optimiser sees and the dense rule's must agree to this (relative, or
   // absolute in the penalty's units) or the quadrature is refined and the problem solved
   // again from the last solution, at most `max_refinements` times.
@@ -134,9 +146,9 @@ struct Summary {
   std::string brief_report() const;  // one line: status, t_f, penalty, iterations, time
 };
 
-// The initial guesses: the problem's own (if any) first, then the straight line from start
-// to goal, then curves bowed to alternating sides by growing amounts. Each has the
-// boundary velocities and t_f from straight_line_time scaled by the curve's length.
+// The initial guesses: the problem's own (if any) first, then a smooth curve from start to
+// goal, then curves bowed to alternating sides by growing amounts. Each has the boundary
+// velocities and meets the speed and acceleration limits on its control points.
 std::vector<Trajectory> initial_guesses(const Problem& problem, int count,
                                         const SolveOptions& options = {});
 

@@ -32,7 +32,7 @@ void check(Verification& v, bool ok, const std::string& what) {
 }  // namespace
 
 std::vector<double> hull_gaps(const Trajectory& t, int order, const std::vector<double>& breaks,
-                              double limit) {
+                              double limit, double near) {
   const bernstein::Points points = order == 1 ? t.velocity_points() : t.acceleration_points();
   const int degree = static_cast<int>(points.rows()) - 1;
   const std::size_t pieces = breaks.size() - 1;
@@ -44,7 +44,7 @@ std::vector<double> hull_gaps(const Trajectory& t, int order, const std::vector<
       // The velocity's end points are the boundary velocities, not bounded by the limit.
       const bool boundary = order == 1 && ((s == 0 && r == 0) || (s == pieces - 1 && r == degree));
       const double bound = piece.row(r).norm();
-      if (boundary || bound < limit * (1.0 - 1e-3)) continue;  // inactive: costs nothing
+      if (boundary || bound < limit * (1.0 - near)) continue;  // inactive: costs nothing
       // Control point r stands for the curve near its Greville abscissa r / degree.
       const double curve = bernstein::evaluate(piece, static_cast<double>(r) / degree).norm();
       gaps[s] = std::max(gaps[s], (bound - curve) / limit);

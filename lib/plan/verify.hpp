@@ -42,10 +42,10 @@ Verification verify(const Formulation& formulation, const Trajectory& trajectory
 
 // How much the control points that the speed (order 1) or acceleration (order 2) limit
 // bounds, after splitting that curve at `breaks`, overstate the curve: for each bounded
-// control point at the limit (within 0.1%), its norm minus the curve's at the point's
-// Greville abscissa, over the limit; per piece the largest such gap (0 where none is
-// active).
+// control point at the limit (within `near` of it, as a fraction: 0.1% by default), its
+// norm minus the curve's at the point's Greville abscissa, over the limit; per piece the
+// largest such gap (0 where none is active).
 std::vector<double> hull_gaps(const Trajectory& trajectory, int order,
-                              const std::vector<double>& breaks, double limit);
+                              const std::vector<double>& breaks, double limit, double near = 1e-3);
 
 }  // namespace saferoute::plan

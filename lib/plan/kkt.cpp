@@ -1,0 +1,290 @@
+#include "plan/kkt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <deque>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+extern "C" {
+// LAPACK (Fortran calling convention; the last arguments are the hidden string lengths).
+void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work,
+             const int* lwork, int* info, std::size_t uplo_length);
+void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
+             const int* ipiv, double* b, const int* ldb, int* info, std::size_t uplo_length);
+}
+
+namespace saferoute::plan::kkt {
+
+Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vector<int>& columns)
+    : n_(n),
+      diagonal_of_(rows.size(), -1),
+      edge_of_(rows.size(), -1),
+      adjacent_(n),
+      no_diagonal_(n, 1) {
+  if (rows.size() != columns.size()) throw std::invalid_argument("kkt: rows and columns differ");
+  std::map<std::pair<int, int>, int> edge_index;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const int r = rows[k], c = columns[k];
+    if (r < 0 || r >= n || c < 0 || c >= n)
+      throw std::invalid_argument("kkt: entry " + std::to_string(k) + " outside the matrix");
+    if (r == c) {
+      diagonal_of_[k] = r;
+      no_diagonal_[r] = 0;
+      continue;
+    }
+    const std::pair<int, int> key(std::min(r, c), std::max(r, c));
+    auto [it, added] = edge_index.emplace(key, static_cast<int>(edges_.size()));
+    if (added) {
+      edges_.push_back({key.first, key.second});
+      adjacent_[key.first].emplace_back(key.second, it->second);
+      adjacent_[key.second].emplace_back(key.first, it->second);
+    }
+    edge_of_[k] = it->second;
+  }
+}
+
+Factorisation::Plan Factorisation::make_plan(const std::vector<char>& in_core) const {
+  std::vector<int> degree(n_);
+  for (int v = 0; v < n_; ++v) degree[v] = static_cast<int>(adjacent_[v].size());
+  std::vector<char> removed(n_, 0), queued(n_, 0);
+  auto later_neighbours = [&](int v) {
+    std::vector<std::pair<int, int>> later;
+    for (const auto& [u, e] : adjacent_[v])
+      if (!removed[u]) later.emplace_back(u, e);
+    return later;
+  };
+
+  // Chain nodes: degree at most one, repeatedly (a slack; its fill is a diagonal update).
+  std::vector<Pivot> chain;
+  std::deque<int> queue;
+  for (int v = 0; v < n_; ++v)
+    if (!in_core[v] && degree[v] <= 1) queue.push_back(v), queued[v] = 1;
+  while (!queue.empty()) {
+    Pivot pivot;
+    pivot.node = queue.front();
+    queue.pop_front();
+    removed[pivot.node] = 1;
+    pivot.later = later_neighbours(pivot.node);
+    for (const auto& [u, e] : pivot.later)
+      if (--degree[u] <= 1 && !in_core[u] && !queued[u]) queue.push_back(u), queued[u] = 1;
+    chain.push_back(std::move(pivot));
+  }
+
+  // An independent set of the rest, least degree first: each member's fill lands in the
+  // core only.
+  std::vector<int> order;
+  for (int v = 0; v < n_; ++v)
+    if (!removed[v] && !in_core[v]) order.push_back(v);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return degree[a] < degree[b]; });
+  std::vector<char> blocked(n_, 0);
+  std::vector<int> independent_pivot(n_, -1);
+  std::vector<Pivot> independent;
+  for (int v : order) {
+    if (blocked[v]) continue;
+    for (const auto& [u, e] : adjacent_[v]) blocked[u] = 1;
+    independent_pivot[v] = static_cast<int>(independent.size());
+    Pivot pivot;
+    pivot.node = v;
+    pivot.later = later_neighbours(v);
+    independent.push_back(std::move(pivot));
+  }
+
+  // A chain node that hangs on a member of the independent set alone becomes its 2x2
+  // pivot partner.
+  Plan plan;
+  for (Pivot& pivot : chain) {
+    const int v = pivot.node;
+    if (adjacent_[v].size() == 1) {
+      const auto [u, e] = adjacent_[v].front();
+      const int i = independent_pivot[u];
+      if (i >= 0 && independent[i].leaf < 0) {
+        independent[i].leaf = v;
+        independent[i].leaf_edge = e;
+        continue;
+      }
+    }
+    plan.pivots.push_back(std::move(pivot));
+  }
+  plan.chain_count = static_cast<int>(plan.pivots.size());
+  for (Pivot& pivot : independent) plan.pivots.push_back(std::move(pivot));
+
+  plan.core_position.assign(n_, -1);
+  for (int v = 0; v < n_; ++v)
+    if (!removed[v] && independent_pivot[v] < 0) {
+      plan.core_position[v] = static_cast<int>(plan.core.size());
+      plan.core.push_back(v);
+    }
+  return plan;
+}
+
+bool Factorisation::set_pivot(Pivot& pivot, const std::vector<double>& diagonal,
+                              double pivot_threshold) const {
+  if (pivot.leaf < 0) {
+    double largest = 0.0;
+    for (const auto& [u, e] : pivot.later) largest = std::max(largest, std::abs(off_[e]));
+    pivot.a = diagonal[pivot.node];
+    if (!std::isfinite(pivot.a) || pivot.a == 0.0 || std::abs(pivot.a) <= pivot_threshold * largest)
+      return false;
+    pivot.p = 1.0 / pivot.a;
+    return true;
+  }
+  // The 2x2 block [the leaf's diagonal, the coupling; the coupling, the node's diagonal].
+  pivot.a = diagonal[pivot.leaf];
+  pivot.b = off_[pivot.leaf_edge];
+  pivot.c = diagonal[pivot.node];
+  const double det = pivot.a * pivot.c - pivot.b * pivot.b;
+  const double size = std::abs(pivot.a * pivot.c) + pivot.b * pivot.b;
+  if (!std::isfinite(det) || std::abs(det) <= pivot_threshold * size) return false;
+  pivot.p = pivot.c / det;
+  pivot.q = -pivot.b / det;
+  pivot.r = pivot.a / det;
+  // As for a 1x1 pivot: the node's entry of the inverse (the inverse of its effective
+  // pivot) against its row. An active inequality (D_s large) fails it and stays in the
+  // core: its update D_s J_i' J_i would swamp the Hessian in the condensed matrix.
+  double largest = 0.0;
+  for (const auto& [u, e] : pivot.later) largest = std::max(largest, std::abs(off_[e]));
+  return std::abs(pivot.r) * largest * pivot_threshold < 1.0;
+}
+
+bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_threshold,
+                              std::vector<char>& in_core) {
+  std::vector<double> diagonal(n_, 0.0);
+  off_.assign(edges_.size(), 0.0);
+  for (std::size_t k = 0; k < diagonal_of_.size(); ++k) {
+    if (diagonal_of_[k] >= 0)
+      diagonal[diagonal_of_[k]] += values[k];
+    else
+      off_[edge_of_[k]] += values[k];
+  }
+  // Threshold pivoting: the pivot against the largest entry of its row. A pivot that
+  // fails moves its nodes to the core.
+  auto pivot_ok = [&](Pivot& pivot) {
+    if (set_pivot(pivot, diagonal, pivot_threshold)) return true;
+    in_core[pivot.node] = 1;
+    if (pivot.leaf >= 0) in_core[pivot.leaf] = 1;
+    return false;
+  };
+
+  for (int i = 0; i < plan.chain_count; ++i) {
+    Pivot& pivot = plan.pivots[i];
+    if (!pivot_ok(pivot)) return false;
+    for (const auto& [u, e] : pivot.later) diagonal[u] -= off_[e] * off_[e] * pivot.p;
+  }
+  // The independent set's pivots do not change one another: test them all at once.
+  bool all_ok = true;
+  for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
+    all_ok = pivot_ok(plan.pivots[i]) && all_ok;
+  if (!all_ok) return false;
+
+  const int m = static_cast<int>(plan.core.size());
+  Eigen::MatrixXd core = Eigen::MatrixXd::Zero(m, m);
+  for (int p = 0; p < m; ++p) core(p, p) = diagonal[plan.core[p]];
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    const int p = plan.core_position[edges_[e].a], q = plan.core_position[edges_[e].b];
+    if (p >= 0 && q >= 0) core(p, q) = core(q, p) = off_[e];
+  }
+  // The independent set's update, core -= B' D^-1 B, as one matrix product (D^-1: the
+  // node's entry of each pivot's inverse).
+  const int independent = static_cast<int>(plan.pivots.size()) - plan.chain_count;
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(independent, m);
+  Eigen::VectorXd inverse(independent);
+  for (int i = 0; i < independent; ++i) {
+    const Pivot& pivot = plan.pivots[plan.chain_count + i];
+    for (const auto& [u, e] : pivot.later) rows(i, plan.core_position[u]) = off_[e];
+    inverse(i) = pivot.leaf < 0 ? pivot.p : pivot.r;
+  }
+  if (independent > 0) core.noalias() -= rows.transpose() * (inverse.asDiagonal() * rows);
+  core_factor_ = std::move(core);
+  return true;
+}
+
+namespace {
+
+// Adds the eigenvalue signs of the symmetric block [a b; b c] (b, c unused for a 1x1 block).
+// Only an exact zero counts as zero, as in MA27 (whose zero-pivot tolerance is 0 unless
+// set): with Ipopt's regularisation growing to 1e20, any relative tolerance would call the
+// correctly regularised matrices singular.
+void count_inertia(double a, double b, double c, bool two_by_two, int& negative,
+                   int& rank_deficit) {
+  const double mean = two_by_two ? 0.5 * (a + c) : a;
+  const double radius = two_by_two ? std::hypot(0.5 * (a - c), b) : 0.0;
+  for (double eigenvalue : {mean - radius, mean + radius}) {
+    if (eigenvalue == 0.0 || !std::isfinite(eigenvalue))
+      ++rank_deficit;
+    else if (eigenvalue < 0.0)
+      ++negative;
+    if (!two_by_two) break;
+  }
+}
+
+}  // namespace
+
+Factorisation::Status Factorisation::factorise(const double* values, double pivot_threshold) {
+  std::vector<char> in_core = no_diagonal_;
+  for (;;) {
+    auto found = plans_.find(in_core);
+    if (found == plans_.end()) found = plans_.emplace(in_core, make_plan(in_core)).first;
+    plan_ = &found->second;
+    if (eliminate(found->second, values, pivot_threshold, in_core)) break;
+  }
+
+  negative_ = 0;
+  int deficit = 0;
+  for (const Pivot& pivot : plan_->pivots)
+    count_inertia(pivot.a, pivot.b, pivot.c, pivot.leaf >= 0, negative_, deficit);
+
+  const int m = core_size();
+  core_pivots_.assign(m, 0);
+  if (m > 0) {
+    int info = 0, lwork = -1;
+    double query = 0.0;
+    dsytrf_("L", &m, core_factor_.data(), &m, core_pivots_.data(), &query, &lwork, &info, 1);
+    lwork = std::max(1, static_cast<int>(query));
+    std::vector<double> work(lwork);
+    dsytrf_("L", &m, core_factor_.data(), &m, core_pivots_.data(), work.data(), &lwork, &info, 1);
+    if (info < 0) throw std::logic_error("kkt: dsytrf rejected argument " + std::to_string(-info));
+    // D's blocks: a positive ipiv marks a 1x1 block, two equal negative ones a 2x2 block.
+    for (int k = 0; k < m; ++k) {
+      const bool two = core_pivots_[k] < 0;
+      count_inertia(core_factor_(k, k), two ? core_factor_(k + 1, k) : 0.0,
+                    two ? core_factor_(k + 1, k + 1) : 0.0, two, negative_, deficit);
+      if (two) ++k;
+    }
+  }
+  rank_ = n_ - deficit;
+  return deficit == 0 ? Status::ok : Status::singular;
+}
+
+void Factorisation::solve(double* x) const {
+  // Forward: x_later -= B P^-1 x_pivot (only the node's row of B is nonzero).
+  for (const Pivot& pivot : plan_->pivots) {
+    const double w = pivot.leaf < 0 ? pivot.p * x[pivot.node]
+                                    : pivot.q * x[pivot.leaf] + pivot.r * x[pivot.node];
+    for (const auto& [u, e] : pivot.later) x[u] -= off_[e] * w;
+  }
+  const int m = core_size();
+  if (m > 0) {
+    Eigen::VectorXd core(m);
+    for (int p = 0; p < m; ++p) core(p) = x[plan_->core[p]];
+    int info = 0, one = 1;
+    dsytrs_("L", &m, &one, core_factor_.data(), &m, core_pivots_.data(), core.data(), &m, &info, 1);
+    for (int p = 0; p < m; ++p) x[plan_->core[p]] = core(p);
+  }
+  // Backward: x_pivot = P^-1 (x_pivot - B' x_later).
+  for (auto it = plan_->pivots.rbegin(); it != plan_->pivots.rend(); ++it) {
+    double t = x[it->node];
+    for (const auto& [u, e] : it->later) t -= off_[e] * x[u];
+    if (it->leaf < 0) {
+      x[it->node] = it->p * t;
+    } else {
+      const double s = x[it->leaf];
+      x[it->leaf] = it->p * s + it->q * t;
+      x[it->node] = it->q * s + it->r * t;
+    }
+  }
+}
+
+}  // namespace saferoute::plan::kkt

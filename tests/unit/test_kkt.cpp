@@ -1,0 +1,140 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "plan/kkt.hpp"
+#include "random/random.hpp"
+
+using namespace saferoute;
+using saferoute::plan::kkt::Factorisation;
+
+namespace {
+
+// A symmetric matrix as the triplets Ipopt gives (lower triangle) and as a dense matrix.
+struct Triplets {
+  int n = 0;
+  std::vector<int> rows, columns;
+  std::vector<double> values;
+  void add(int r, int c, double v) {
+    rows.push_back(std::max(r, c));
+    columns.push_back(std::min(r, c));
+    values.push_back(v);
+  }
+  Eigen::MatrixXd dense() const {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      a(rows[k], columns[k]) += values[k];
+      if (rows[k] != columns[k]) a(columns[k], rows[k]) += values[k];
+    }
+    return a;
+  }
+};
+
+// Ipopt's augmented system: n variables (dense Hessian), e equality rows, i inequality
+// rows with slacks; slack_scale sets D_s (small near convergence), delta_c the
+// regularisation of the constraint block (0: none).
+Triplets augmented(int n, int e, int i, double slack_scale, double delta_c, std::uint64_t seed) {
+  Rng rng(seed);
+  Triplets t;
+  t.n = n + i + e + i;
+  const int slack = n, equality = n + i, inequality = n + i + e;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c <= r; ++c) t.add(r, c, rng.normal() + (r == c ? 0.5 : 0.0));
+  for (int k = 0; k < i; ++k) t.add(slack + k, slack + k, slack_scale * rng.uniform(0.1, 10.0));
+  for (int k = 0; k < e; ++k) {
+    t.add(equality + k, equality + k, -delta_c);
+    for (int c = 0; c < n; ++c)
+      if (rng.uniform() < 0.5) t.add(equality + k, c, rng.normal());
+  }
+  for (int k = 0; k < i; ++k) {
+    t.add(inequality + k, inequality + k, -delta_c);
+    t.add(inequality + k, slack + k, -1.0);
+    for (int c = 0; c < n; ++c) t.add(inequality + k, c, rng.normal());
+  }
+  return t;
+}
+
+int negative_eigenvalues(const Eigen::MatrixXd& a) {
+  const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues();
+  return static_cast<int>((ev.array() < 0.0).count());
+}
+
+// Factors and solves with a random right-hand side; checks the inertia and the residual.
+void check(const Triplets& t, double tolerance) {
+  Factorisation f(t.n, t.rows, t.columns);
+  REQUIRE(f.factorise(t.values.data(), 1e-8) == Factorisation::Status::ok);
+  const Eigen::MatrixXd a = t.dense();
+  CHECK(f.negative_eigenvalues() == negative_eigenvalues(a));
+  Rng rng(99);
+  Eigen::VectorXd b(t.n), x(t.n);
+  for (int k = 0; k < t.n; ++k) b(k) = rng.normal();
+  x = b;
+  f.solve(x.data());
+  const Eigen::VectorXd exact = a.fullPivLu().solve(b);
+  CHECK((x - exact).norm() <= tolerance * exact.norm());
+}
+
+}  // namespace
+
+TEST_CASE("kkt: an augmented system is solved exactly, with its inertia") {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    check(augmented(12, 2, 30, 1.0, 0.0, seed), 1e-10);
+    check(augmented(12, 2, 30, 1.0, 1e-8, seed), 1e-10);
+  }
+}
+
+TEST_CASE("kkt: the variables and the equality multipliers form the core") {
+  const Triplets t = augmented(10, 3, 40, 1.0, 0.0, 5);
+  Factorisation f(t.n, t.rows, t.columns);
+  REQUIRE(f.factorise(t.values.data(), 1e-8) == Factorisation::Status::ok);
+  CHECK(f.core_size() == 13);
+}
+
+TEST_CASE("kkt: tiny and huge slack diagonals (near convergence) stay accurate") {
+  // D_s of 1e-12 to 1e-11 (an inactive row): two 1x1 pivots would divide by it; the 2x2
+  // pivot does not. D_s of 1e4 to 1e5 (an active row) leaves a condition number near 1e10.
+  check(augmented(8, 1, 25, 1e-12, 0.0, 7), 1e-9);
+  check(augmented(8, 1, 25, 1e4, 0.0, 8), 1e-6);
+}
+
+TEST_CASE("kkt: any symmetric pattern, duplicates and both triangles") {
+  Rng rng(11);
+  Triplets t;
+  t.n = 40;
+  for (int r = 0; r < t.n; ++r) {
+    t.add(r, r, rng.normal());
+    for (int c = 0; c < r; ++c)
+      if (rng.uniform() < 0.1) {
+        const double v = rng.normal();
+        t.rows.push_back(c);  // the upper triangle, in two halves
+        t.columns.push_back(r);
+        t.values.push_back(0.5 * v);
+        t.add(r, c, 0.5 * v);
+      }
+  }
+  check(t, 1e-8);
+}
+
+TEST_CASE("kkt: a zero pivot moves its node to the core; a singular matrix is reported") {
+  Triplets t;
+  t.n = 3;  // [0 1 0; 1 0 1; 0 1 2]: node 0 has a zero diagonal
+  t.add(0, 0, 0.0);
+  t.add(1, 0, 1.0);
+  t.add(1, 1, 0.0);
+  t.add(2, 1, 1.0);
+  t.add(2, 2, 2.0);
+  check(t, 1e-12);
+
+  Triplets s;
+  s.n = 2;  // [1 1; 1 1]
+  s.add(0, 0, 1.0);
+  s.add(1, 0, 1.0);
+  s.add(1, 1, 1.0);
+  Factorisation f(s.n, s.rows, s.columns);
+  CHECK(f.factorise(s.values.data(), 1e-8) == Factorisation::Status::singular);
+  CHECK(f.rank() == 1);
+}
+
+TEST_CASE("kkt: an index outside the matrix is refused") {
+  CHECK_THROWS_AS(Factorisation(2, {0, 2}, {0, 0}), std::invalid_argument);
+}
