@@ -50,7 +50,6 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt>=3.11)
-find_package(LAPACK REQUIRED)
 
 # GCC 12 false positives on idiomatic code, fixed in GCC 13: -Wrestrict on std::string
 # concatenation at -O2 and above (GCC bug 105329).

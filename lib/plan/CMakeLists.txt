@@ -1,7 +1,7 @@
 # Ipopt is used by solver.cpp and ipopt_linear_solver.cpp only; everything else is
-# solver-independent. LAPACK factors the dense core of the KKT systems (kkt.cpp).
+# solver-independent.
 add_library(saferoute_plan STATIC problem.cpp arousal.cpp trajectory.cpp formulation.cpp
                                   solver.cpp verify.cpp output.cpp quadrature.cpp refinement.cpp
-                                  kkt.cpp ipopt_linear_solver.cpp)
+                                  kkt.cpp dense_ldlt.cpp ipopt_linear_solver.cpp)
 target_link_libraries(saferoute_plan PUBLIC saferoute_bernstein saferoute_model saferoute_io
-                      Eigen3::Eigen PRIVATE PkgConfig::IPOPT LAPACK::LAPACK saferoute_warnings)
+                      Eigen3::Eigen PRIVATE PkgConfig::IPOPT saferoute_warnings)

@@ -14,11 +14,10 @@ int column(int control_point, int axis, int dimension) {
   return control_point * dimension + axis;
 }
 
-// The first and second derivatives of a function phi(p, v) at the nodes of a rule, with
+// The second derivatives of a function phi(p, v) summed over the nodes of a rule, with
 // p = B P and v = D P / t_f (B, D: M x (N + 1)), mapped to the physical unknowns (P, t_f).
 // g: M x 2d (d phi / dp, d phi / dv per node, already weighted); h: the M weighted
 // 2d x 2d Hessians. With dv/dt_f = -v / t_f:
-//   d/dP_k      = B_k g_p + D_k g_v / t_f          d/dt_f = -sum g_v . v / t_f
 //   d2/dP_k dP_l = B_k B_l H_pp + (B_k D_l H_pv + D_k B_l H_vp) / t_f + D_k D_l H_vv / t_f^2
 //   d2/dP_k dt_f = -B_k H_pv v / t_f - D_k (g_v + H_vv v) / t_f^2
 //   d2/dt_f^2    = sum (v' H_vv v + 2 g_v . v) / t_f^2
@@ -29,19 +28,11 @@ struct NodeMaps {
 
 void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velocities,
                     const Eigen::MatrixXd& g, const std::vector<Eigen::MatrixXd>& h,
-                    Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian) {
+                    Eigen::MatrixXd& hessian) {
   const int d = static_cast<int>(velocities.cols());
   const Eigen::Index points = maps.values.cols(), tf_col = points * d;
   const Eigen::MatrixXd& b = maps.values;
   const Eigen::MatrixXd& dd = maps.derivatives;
-  if (gradient != nullptr) {
-    const Eigen::MatrixXd by_point =
-        b.transpose() * g.leftCols(d) + dd.transpose() * g.rightCols(d) / tf;  // (N + 1) x d
-    for (Eigen::Index k = 0; k < points; ++k)
-      for (int a = 0; a < d; ++a) (*gradient)(k * d + a) += by_point(k, a);
-    (*gradient)(tf_col) -= (g.rightCols(d).array() * velocities.array()).sum() / tf;
-  }
-  if (hessian == nullptr) return;
   const Eigen::Index m = b.rows();
   Eigen::MatrixXd r1(m, d), r2(m, d);  // rows: (H_pv v)', (g_v + H_vv v)'
   double tt = 0.0;
@@ -65,14 +56,14 @@ void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velo
       block += b.transpose() * (entry(a, d + c) * dd) / tf;
       block += dd.transpose() * (entry(d + a, c) * b) / tf;
       block += dd.transpose() * (entry(d + a, d + c) * dd) / (tf * tf);
-      (*hessian)(Eigen::seqN(a, points, d), Eigen::seqN(c, points, d)) += block;
+      hessian(Eigen::seqN(a, points, d), Eigen::seqN(c, points, d)) += block;
     }
     for (Eigen::Index k = 0; k < points; ++k) {  // the t_f row and column
-      (*hessian)(a + k * d, tf_col) += pt(k, a);
-      (*hessian)(tf_col, a + k * d) += pt(k, a);
+      hessian(a + k * d, tf_col) += pt(k, a);
+      hessian(tf_col, a + k * d) += pt(k, a);
     }
   }
-  (*hessian)(tf_col, tf_col) += tt / (tf * tf);
+  hessian(tf_col, tf_col) += tt / (tf * tf);
 }
 
 // The robot's state at the nodes: positions B P and velocities D P / t_f (M x d).
@@ -305,18 +296,22 @@ class ClearanceBlock : public ConstraintBlock {
   Eigen::MatrixXd weights_;  // W(a, b)
 };
 
-// f_beta(x(t_j)) - A <= 0 at each cap node t_j, for one human.
-class ArousalCapBlock : public ConstraintBlock {
+// f_beta(x(t_j)) - e_j - bound <= 0 at nodes t_j, for one human: the arousal cap (bound A,
+// no excess variables) or the penalty's excess rows (bound b_a, e_j the excess variables
+// from physical column `excess_column` on).
+class ArousalNodesBlock : public ConstraintBlock {
  public:
-  ArousalCapBlock(const Human& human, int number, const Problem& p, const ArousalField& field,
-                  const std::vector<double>& nodes, double margin)
+  ArousalNodesBlock(const std::string& name, const Human& human, const Problem& p,
+                    const ArousalField& field, const std::vector<double>& nodes, double bound,
+                    double margin, int excess_column = -1)
       : ConstraintBlock(
-            "arousal cap human " + std::to_string(number),
-            Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -kInfinity),
+            name, Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -kInfinity),
             Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -margin)),
         human_(human),
         problem_(p),
-        field_(field) {
+        field_(field),
+        bound_(bound),
+        excess_column_(excess_column) {
     const Eigen::Map<const Eigen::VectorXd> s(nodes.data(),
                                               static_cast<Eigen::Index>(nodes.size()));
     values_ = bernstein::value_matrix(p.degree, s);
@@ -327,47 +322,81 @@ class ArousalCapBlock : public ConstraintBlock {
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
     for (Eigen::Index j = 0; j < out.size(); ++j)
-      out(j) = at(states, j).value - *problem_.max_arousal;
+      out(j) = field_.value(human_.head_m, world_position(states, j), world_velocity(states, j)) -
+               bound_ - excess(x, j);
   }
   void jacobian(const Point& x, const JacobianSink& sink) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
+    const std::vector<ArousalDerivatives>& f = node_derivatives(x, states);
     const int d = problem_.dimension, points = problem_.degree + 1;
     for (Eigen::Index j = 0; j < values_.rows(); ++j) {
-      const Eigen::VectorXd g = planar(at(states, j).gradient, d);
+      const Eigen::VectorXd g = planar(f[static_cast<std::size_t>(j)].gradient, d);
       for (int k = 0; k < points; ++k)
         for (int a = 0; a < d; ++a)
           sink(static_cast<int>(j), column(k, a, d),
                values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
       sink(static_cast<int>(j), points * d,
            -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s);
+      if (excess_column_ >= 0)
+        sink(static_cast<int>(j), excess_column_ + static_cast<int>(j), -1.0);
     }
   }
+  // The excess variables enter linearly: the Hessian is f's alone.
   void add_hessian(const Point& x, const Eigen::Ref<const Eigen::VectorXd>& weights,
                    Eigen::MatrixXd& hessian) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
+    const std::vector<ArousalDerivatives>& f = node_derivatives(x, states);
     const int d = problem_.dimension;
     Eigen::MatrixXd g(values_.rows(), 2 * d);
     std::vector<Eigen::MatrixXd> h;
     for (Eigen::Index j = 0; j < values_.rows(); ++j) {
-      const ArousalDerivatives f = at(states, j);
-      g.row(j) = weights(j) * planar(f.gradient, d).transpose();
-      h.push_back(weights(j) * planar(f.hessian, d));
+      const ArousalDerivatives& fj = f[static_cast<std::size_t>(j)];
+      g.row(j) = weights(j) * planar(fj.gradient, d).transpose();
+      h.push_back(weights(j) * planar(fj.hessian, d));
     }
-    add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, nullptr,
-                   &hessian);
+    add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, hessian);
   }
 
  private:
-  ArousalDerivatives at(const NodeStates& states, Eigen::Index j) const {
-    return field_.derivatives(human_.head_m,
-                              to_world(problem_, states.positions.row(j).transpose(), false),
-                              to_world(problem_, states.velocities.row(j).transpose(), true));
+  Eigen::Vector3d world_position(const NodeStates& states, Eigen::Index j) const {
+    return to_world(problem_, states.positions.row(j).transpose(), false);
+  }
+  Eigen::Vector3d world_velocity(const NodeStates& states, Eigen::Index j) const {
+    return to_world(problem_, states.velocities.row(j).transpose(), true);
+  }
+  // f's derivatives at the nodes, kept for the last point: Ipopt asks for the Jacobian and
+  // then the Hessian at the same point, and the derivatives are most of the cost of either.
+  const std::vector<ArousalDerivatives>& node_derivatives(const Point& x,
+                                                          const NodeStates& states) const {
+    if (cache_.derivatives.empty() || cache_.duration_s != x.duration_s ||
+        cache_.control_points != x.control_points) {
+      cache_.control_points = x.control_points;
+      cache_.duration_s = x.duration_s;
+      cache_.derivatives.clear();
+      for (Eigen::Index j = 0; j < values_.rows(); ++j)
+        cache_.derivatives.push_back(field_.derivatives(human_.head_m, world_position(states, j),
+                                                        world_velocity(states, j)));
+    }
+    return cache_.derivatives;
+  }
+  double excess(const Point& x, Eigen::Index j) const {
+    if (excess_column_ < 0) return 0.0;
+    const int first = excess_column_ - static_cast<int>(x.control_points.size()) - 1;
+    return (*x.excess)(first + j);
   }
 
   Human human_;
   const Problem& problem_;
   const ArousalField& field_;
+  double bound_;
+  int excess_column_;
   Eigen::MatrixXd values_, derivatives_;
+  struct Cache {
+    Eigen::MatrixXd control_points;
+    double duration_s = 0.0;
+    std::vector<ArousalDerivatives> derivatives;
+  };
+  mutable Cache cache_;  // a solve runs on one thread (see node_derivatives)
 };
 
 }  // namespace
@@ -412,6 +441,9 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
   node_values_ = bernstein::value_matrix(n, d.penalty_rule.nodes);
   node_derivatives_ =
       bernstein::value_matrix(n - 1, d.penalty_rule.nodes) * bernstein::derivative_matrix(n);
+  if (arousal_ && problem.gamma > 0.0 && !problem.humans.empty())
+    excess_per_human_ = static_cast<int>(d.penalty_rule.nodes.size());
+  variables_ += excess_count();
 
   blocks_.push_back(std::make_unique<BoundaryVelocityBlock>(problem_));
   if (problem.max_speed_mps) {
@@ -429,10 +461,19 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
     if (k.radius_m * k.radius_m > k.offset_m2)
       blocks_.push_back(std::make_unique<ClearanceBlock>(k, problem_, d.margin));
   }
+  const Eigen::VectorXd& rule = d.penalty_rule.nodes;
+  const int excess_column = (n + 1) * dimension_ + 1;
+  for (int h = 0; h < static_cast<int>(problem.humans.size()) && excess_per_human_ > 0; ++h) {
+    blocks_.push_back(std::make_unique<ArousalNodesBlock>(
+        "arousal excess human " + std::to_string(h + 1), problem.humans[h], problem_, *arousal_,
+        std::vector<double>(rule.data(), rule.data() + rule.size()), problem.threshold, 0.0,
+        excess_column + h * excess_per_human_));
+  }
   if (problem.max_arousal) {
     for (std::size_t h = 0; h < problem.humans.size(); ++h) {
-      blocks_.push_back(std::make_unique<ArousalCapBlock>(
-          problem.humans[h], static_cast<int>(h) + 1, problem_, *arousal_, cap_nodes(), d.margin));
+      blocks_.push_back(std::make_unique<ArousalNodesBlock>(
+          "arousal cap human " + std::to_string(h + 1), problem.humans[h], problem_, *arousal_,
+          cap_nodes(), *problem.max_arousal, d.margin));
     }
   }
   for (const auto& block : blocks_) {
@@ -447,19 +488,18 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
     all_rows_ += block->rows();
   }
   constraints_ = static_cast<int>(imposed_.size());
-  const Trajectory t = unpack(Eigen::VectorXd::Ones(variables_));
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    const int offset = block_offsets_[b];
-    blocks_[b]->jacobian({t.control_points, t.duration_s}, [&](int row, int col, double) {
-      const int at = position_[static_cast<std::size_t>(offset + row)];
-      const int variable = index(col / dimension_, col % dimension_);
-      if (at < 0) return;
-      if (col == (n + 1) * dimension_) {
-        structure_.push_back({at, duration_index()});
-      } else if (variable >= 0) {
-        structure_.push_back({at, variable});
-      }
-    });
+  each_jacobian(Eigen::VectorXd::Ones(variables_), [&](std::size_t, int row, int col, double) {
+    const int variable = variable_of(col).first;
+    if (variable >= 0) structure_.push_back({row, variable});
+  });
+  // The Hessian: every pair of the trajectory's variables (the cost and the constraints
+  // couple them all), and each excess variable with itself and with t_f (the cost's
+  // gamma t_f w_j e_j^2).
+  for (int i = 0; i <= duration_index(); ++i)
+    for (int j = 0; j <= i; ++j) hessian_structure_.push_back({i, j});
+  for (int e = duration_index() + 1; e < variables_; ++e) {
+    hessian_structure_.push_back({e, duration_index()});
+    hessian_structure_.push_back({e, e});
   }
 }
 
@@ -495,6 +535,7 @@ Eigen::VectorXd Formulation::pack(const Trajectory& t) const {
     for (int a = 0; a < dimension_; ++a)
       x(index(k, a)) = (t.control_points(k, a) - origin_(a)) / length_scale_;
   x(duration_index()) = t.duration_s / reference_time_;
+  x.tail(excess_count()) = node_excess(t);
   return x;
 }
 
@@ -509,8 +550,9 @@ Trajectory Formulation::unpack(const Eigen::VectorXd& x) const {
 }
 
 void Formulation::variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
-  lower.resize(variables_);
-  upper.resize(variables_);
+  // The excess variables are free: e >= f - b_a and the cost keep them at max(0, f - b_a).
+  lower = Eigen::VectorXd::Constant(variables_, -kInfinity);
+  upper = Eigen::VectorXd::Constant(variables_, kInfinity);
   for (int k = 1; k < degree_; ++k) {
     for (int a = 0; a < dimension_; ++a) {
       lower(index(k, a)) = (problem_.region.min(a) - origin_(a)) / length_scale_;
@@ -520,6 +562,28 @@ void Formulation::variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper
   // t_f > 0; the bounds are far from any optimum and keep the scaled constraints finite.
   lower(duration_index()) = 1e-3;
   upper(duration_index()) = 1e3;
+}
+
+std::pair<int, double> Formulation::variable_of(int column) const {
+  const int tf_column = (degree_ + 1) * dimension_;
+  if (column < tf_column) return {index(column / dimension_, column % dimension_), length_scale_};
+  if (column == tf_column) return {duration_index(), reference_time_};
+  return {duration_index() + column - tf_column, 1.0};
+}
+
+void Formulation::each_jacobian(
+    const Eigen::VectorXd& x,
+    const std::function<void(std::size_t, int, int, double)>& sink) const {
+  const Trajectory t = unpack(x);
+  const Eigen::VectorXd excess = x.tail(excess_count());
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    const int offset = block_offsets_[b];
+    blocks_[b]->jacobian({t.control_points, t.duration_s, &excess},
+                         [&](int row, int col, double v) {
+                           const int at = position_[static_cast<std::size_t>(offset + row)];
+                           if (at >= 0) sink(b, at, col, v);
+                         });
+  }
 }
 
 void Formulation::all_constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
@@ -538,21 +602,13 @@ void Formulation::constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upp
   upper = all_upper(imposed_);
 }
 
-Eigen::VectorXd Formulation::scaled_gradient(const Eigen::VectorXd& physical) const {
-  Eigen::VectorXd g(variables_);
-  for (int k = 1; k < degree_; ++k)
-    for (int a = 0; a < dimension_; ++a)
-      g(index(k, a)) = physical(column(k, a, dimension_)) * length_scale_;
-  g(duration_index()) = physical(physical.size() - 1) * reference_time_;
-  return g;
-}
-
 Eigen::MatrixXd Formulation::scaled_hessian(const Eigen::MatrixXd& physical) const {
   // Variable i is physical unknown dimension + i (the interior control points follow P_0),
-  // scaled by L; t_f is the last of both, scaled by T.
-  const int interior = variables_ - 1;
-  Eigen::MatrixXd h(variables_, variables_);
-  const Eigen::Index tf = physical.rows() - 1;
+  // scaled by L; t_f follows them, scaled by T; the excess variables never enter a block's
+  // Hessian.
+  const int interior = duration_index();
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(variables_, variables_);
+  const Eigen::Index tf = (degree_ + 1) * dimension_;
   h.topLeftCorner(interior, interior) =
       physical.block(dimension_, dimension_, interior, interior) * (length_scale_ * length_scale_);
   h.col(interior).head(interior) =
@@ -562,71 +618,54 @@ Eigen::MatrixXd Formulation::scaled_hessian(const Eigen::MatrixXd& physical) con
   return h;
 }
 
-// sum = sum_j w_j sum_h max(0, f_h(x_j) - b_a)^2, and its physical derivatives.
-void Formulation::add_penalty_derivatives(const Trajectory& t, double& sum,
-                                          Eigen::VectorXd* gradient,
-                                          Eigen::MatrixXd* hessian) const {
-  const int d = dimension_;
-  const NodeMaps maps{node_values_, node_derivatives_};
-  const NodeStates states = node_states(maps, {t.control_points, t.duration_s});
-  const Eigen::Index m = node_values_.rows();
-  const Eigen::VectorXd& w = discretisation_.penalty_rule.weights;
-  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m, 2 * d);
-  std::vector<Eigen::MatrixXd> h(static_cast<std::size_t>(m), Eigen::MatrixXd::Zero(2 * d, 2 * d));
-  for (const Human& human : problem_.humans) {
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const ArousalDerivatives f = arousal_->derivatives(
-          human.head_m, to_world(problem_, states.positions.row(j).transpose(), false),
-          to_world(problem_, states.velocities.row(j).transpose(), true));
-      const double excess = f.value - problem_.threshold;
-      if (excess <= 0.0) continue;
-      sum += w(j) * excess * excess;
-      // phi = e^2: grad 2 e grad f, Hessian 2 (grad f grad f' + e Hess f).
-      const Eigen::VectorXd gf = planar(f.gradient, d);
-      g.row(j) += 2.0 * w(j) * excess * gf.transpose();
-      if (hessian != nullptr)
-        h[static_cast<std::size_t>(j)] +=
-            2.0 * w(j) * (gf * gf.transpose() + excess * planar(f.hessian, d));
-    }
-  }
-  add_chain_rule(maps, t.duration_s, states.velocities, g, h, gradient, hessian);
+Eigen::VectorXd Formulation::node_excess(const Trajectory& t) const {
+  Eigen::VectorXd excess(excess_count());
+  if (excess_count() == 0) return excess;
+  const NodeStates states =
+      node_states({node_values_, node_derivatives_}, {t.control_points, t.duration_s});
+  const Eigen::Index m = excess_per_human_;
+  for (std::size_t h = 0; h < problem_.humans.size(); ++h)
+    for (Eigen::Index j = 0; j < m; ++j)
+      excess(static_cast<Eigen::Index>(h) * m + j) =
+          std::max(0.0, predicted_arousal(problem_.humans[h], states.positions.row(j).transpose(),
+                                          states.velocities.row(j).transpose()) -
+                            problem_.threshold);
+  return excess;
 }
 
+// J = t_f + gamma t_f S, S = sum_h sum_j w_j e_hj^2; in the scaled variables tau = t_f / T
+// and e: dJ/dtau = T (1 + gamma S), dJ/de_hj = 2 gamma t_f w_j e_hj.
 Cost Formulation::cost(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) const {
-  const Trajectory t = unpack(x);
-  const double tf = t.duration_s, gamma = problem_.gamma;
-  const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
-  Cost c{tf, tf, 0.0};
-  // penalty = gamma t_f S: d = gamma S e_tf + gamma t_f dS.
-  Eigen::VectorXd physical = Eigen::VectorXd::Zero(unknowns);
-  if (arousal_ && gamma > 0.0) {
-    double sum = 0.0;
-    add_penalty_derivatives(t, sum, gradient != nullptr ? &physical : nullptr, nullptr);
-    physical *= gamma * tf;
-    physical(unknowns - 1) += gamma * sum;
-    c.penalty = gamma * tf * sum;
-    c.total += c.penalty;
+  const double tf = x(duration_index()) * reference_time_, gamma = problem_.gamma;
+  const Eigen::VectorXd excess = x.tail(excess_count());
+  const Eigen::VectorXd& w = discretisation_.penalty_rule.weights;
+  double sum = 0.0;
+  for (Eigen::Index k = 0; k < excess.size(); ++k)
+    sum += w(k % excess_per_human_) * excess(k) * excess(k);
+  Cost c{tf, tf, gamma * tf * sum};
+  c.total += c.penalty;
+  if (gradient != nullptr) {
+    *gradient = Eigen::VectorXd::Zero(variables_);
+    (*gradient)(duration_index()) = reference_time_ * (1.0 + gamma * sum);
+    for (Eigen::Index k = 0; k < excess.size(); ++k)
+      (*gradient)(duration_index() + 1 + k) =
+          2.0 * gamma * tf * w(k % excess_per_human_) * excess(k);
   }
-  physical(unknowns - 1) += 1.0;
-  if (gradient != nullptr) *gradient = scaled_gradient(physical);
   return c;
 }
 
+// d2J/de_hj^2 = 2 gamma t_f w_j, d2J/dtau de_hj = 2 gamma T w_j e_hj, d2J/dtau^2 = 0.
 Eigen::MatrixXd Formulation::cost_hessian(const Eigen::VectorXd& x) const {
-  const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
-  Eigen::MatrixXd physical = Eigen::MatrixXd::Zero(unknowns, unknowns);
-  if (arousal_ && problem_.gamma > 0.0) {
-    const Trajectory t = unpack(x);
-    const double gamma = problem_.gamma, tf = t.duration_s;
-    double sum = 0.0;
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(unknowns);
-    add_penalty_derivatives(t, sum, &g, &physical);
-    // d2 (gamma t_f S) = gamma (e_tf dS' + dS e_tf') + gamma t_f d2S.
-    physical *= gamma * tf;
-    physical.col(unknowns - 1) += gamma * g;
-    physical.row(unknowns - 1) += gamma * g.transpose();
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(variables_, variables_);
+  const double tf = x(duration_index()) * reference_time_, gamma = problem_.gamma;
+  const Eigen::VectorXd& w = discretisation_.penalty_rule.weights;
+  for (int k = 0; k < excess_count(); ++k) {
+    const int e = duration_index() + 1 + k;
+    const double wk = w(k % excess_per_human_);
+    h(e, e) = 2.0 * gamma * tf * wk;
+    h(e, duration_index()) = h(duration_index(), e) = 2.0 * gamma * reference_time_ * wk * x(e);
   }
-  return scaled_hessian(physical);
+  return h;
 }
 
 double Formulation::predicted_arousal(const Human& h, const Eigen::VectorXd& position,
@@ -658,9 +697,10 @@ double Formulation::dense_penalty(const Trajectory& t) const {
 
 Eigen::VectorXd Formulation::all_constraint_values(const Eigen::VectorXd& x) const {
   const Trajectory t = unpack(x);
+  const Eigen::VectorXd excess = x.tail(excess_count());
   Eigen::VectorXd values(all_rows_);
   for (std::size_t b = 0; b < blocks_.size(); ++b)
-    blocks_[b]->values({t.control_points, t.duration_s},
+    blocks_[b]->values({t.control_points, t.duration_s, &excess},
                        values.segment(block_offsets_[b], blocks_[b]->rows()));
   return values;
 }
@@ -670,37 +710,39 @@ Eigen::VectorXd Formulation::constraint_values(const Eigen::VectorXd& x) const {
 }
 
 Eigen::VectorXd Formulation::jacobian_values(const Eigen::VectorXd& x) const {
-  const Trajectory t = unpack(x);
   Eigen::VectorXd values(static_cast<Eigen::Index>(structure_.size()));
   Eigen::Index next = 0;
-  const int tf_column = (degree_ + 1) * dimension_;
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    const int offset = block_offsets_[b];
-    blocks_[b]->jacobian({t.control_points, t.duration_s}, [&](int row, int col, double v) {
-      if (position_[static_cast<std::size_t>(offset + row)] < 0) return;
-      if (col == tf_column) {
-        values(next++) = v * reference_time_;
-      } else if (index(col / dimension_, col % dimension_) >= 0) {
-        values(next++) = v * length_scale_;
-      }
-    });
-  }
+  each_jacobian(x, [&](std::size_t, int, int col, double v) {
+    const auto [variable, scale] = variable_of(col);
+    if (variable >= 0) values(next++) = v * scale;
+  });
   return values;
 }
 
 Eigen::MatrixXd Formulation::lagrangian_hessian(const Eigen::VectorXd& x, double sigma,
                                                 const Eigen::VectorXd& lambda) const {
   const Trajectory t = unpack(x);
+  const Eigen::VectorXd excess = x.tail(excess_count());
   const Eigen::Index unknowns = (degree_ + 1) * dimension_ + 1;
   Eigen::MatrixXd physical = Eigen::MatrixXd::Zero(unknowns, unknowns);
   Eigen::VectorXd all_lambda = Eigen::VectorXd::Zero(all_rows_);
   all_lambda(imposed_) = lambda;
   for (std::size_t b = 0; b < blocks_.size(); ++b)
-    blocks_[b]->add_hessian({t.control_points, t.duration_s},
+    blocks_[b]->add_hessian({t.control_points, t.duration_s, &excess},
                             all_lambda.segment(block_offsets_[b], blocks_[b]->rows()), physical);
   Eigen::MatrixXd h = scaled_hessian(physical);
   if (sigma != 0.0) h += sigma * cost_hessian(x);
   return h;
+}
+
+Eigen::VectorXd Formulation::hessian_values(const Eigen::VectorXd& x, double sigma,
+                                            const Eigen::VectorXd& lambda) const {
+  const Eigen::MatrixXd h = lagrangian_hessian(x, sigma, lambda);
+  Eigen::VectorXd values(static_cast<Eigen::Index>(hessian_structure_.size()));
+  for (std::size_t k = 0; k < hessian_structure_.size(); ++k)
+    values(static_cast<Eigen::Index>(k)) =
+        h(hessian_structure_[k].row, hessian_structure_[k].column);
+  return values;
 }
 
 }  // namespace saferoute::plan

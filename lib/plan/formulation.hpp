@@ -9,7 +9,13 @@
 // formulation maps their derivatives to the scaled variables.
 //
 // Cost: J = t_f + gamma * sum over humans of int_0^t_f max(0, f_beta(x(t)) - b_a)^2 dt, by a
-// composite LGL rule (Discretisation::penalty_rule). Constraints: a list of named blocks,
+// composite LGL rule (Discretisation::penalty_rule): J = t_f + gamma t_f sum_j w_j sum_h
+// e_hj^2 with one excess variable e_hj per human and node and the rows e_hj >= f_h(x(s_j))
+// - b_a (the block "arousal excess"). Minimising e^2 subject to e >= f - b_a gives e =
+// max(0, f - b_a): the same cost, but smooth. The hinge's jump in second derivative, where
+// a node's arousal crosses b_a, made Newton's method cycle (the intersection problem with
+// the HMM: 200 iterations without converging at N = 15 to 25; with the excess variables
+// it converges in tens). Constraints: a list of named blocks,
 // each with its rows, bounds, values, Jacobian and Hessian, all on control points so that
 // by the convex-hull property they hold on the whole continuous curve:
 //   boundary velocity   N (P_1 - P_0) = v_0 t_f and N (P_N - P_{N-1}) = v_f t_f (m);
@@ -20,6 +26,7 @@
 //                       (t_f / T)^4;
 //   clearance <name>    every Bernstein coefficient of |p(t) - q|^2 (+ the height offset),
 //                       on each of `clearance_pieces` pieces, >= r^2 (scaled by 1 / r^2);
+//   arousal excess <h>  f_beta(x(s_j)) - e_hj <= b_a at the penalty rule's nodes;
 //   arousal cap <name>  f_beta(x(t_j)) <= A at the cap nodes t_j (with --max-arousal).
 // The region box is a bound on the variables, not a block: Ipopt keeps bounds exactly.
 #pragma once
@@ -76,11 +83,13 @@ struct Discretisation {
   double margin = 1e-7;
 };
 
-// The physical unknowns: all control points (row-major, (N + 1) x dimension) and t_f last.
-// Blocks write their derivatives in these; the formulation maps them to the variables.
+// The physical unknowns: all control points (row-major, (N + 1) x dimension), t_f, then
+// the excess variables (human by human, node by node). Blocks write their derivatives in
+// these; the formulation maps them to the variables.
 struct Point {
   const bernstein::Points& control_points;
   double duration_s;
+  const Eigen::VectorXd* excess = nullptr;  // empty without a penalty
 };
 
 // n equal pieces of [0, 1] as break points.
@@ -125,6 +134,8 @@ class Formulation {
   Formulation& operator=(const Formulation&) = delete;
 
   int variables() const { return variables_; }
+  // The excess variables per human: the penalty rule's node count, 0 without a penalty.
+  int excess_per_human() const { return excess_per_human_; }
   int constraints() const { return constraints_; }   // the imposed rows
   int all_constraints() const { return all_rows_; }  // also those left out of the working set
   double reference_time() const { return reference_time_; }
@@ -141,9 +152,14 @@ class Formulation {
   void variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
   void constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 
+  // The cost of the variables (with their excess variables: after pack(), the paper's
+  // cost of the trajectory by the rule).
   Cost cost(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
   // The Hessian of the cost in the scaled variables (dense, symmetric).
   Eigen::MatrixXd cost_hessian(const Eigen::VectorXd& x) const;
+  // max(0, f_h(x(s_j)) - b_a) at the penalty rule's nodes, human by human (empty without a
+  // penalty): the excess variables that pack() sets.
+  Eigen::VectorXd node_excess(const Trajectory& trajectory) const;
   Eigen::VectorXd constraint_values(const Eigen::VectorXd& x) const;
   // Every row of every block, imposed or not, and their bounds.
   Eigen::VectorXd all_constraint_values(const Eigen::VectorXd& x) const;
@@ -160,6 +176,11 @@ class Formulation {
   // sigma * the cost's Hessian + sum_i lambda_i * constraint i's Hessian, scaled variables.
   Eigen::MatrixXd lagrangian_hessian(const Eigen::VectorXd& x, double sigma,
                                      const Eigen::VectorXd& lambda) const;
+  // Its nonzeros: the lower triangle of the trajectory's variables (dense), and of each
+  // excess variable its diagonal and its entry with t_f; values in the structure's order.
+  const std::vector<Entry>& hessian_structure() const { return hessian_structure_; }
+  Eigen::VectorXd hessian_values(const Eigen::VectorXd& x, double sigma,
+                                 const Eigen::VectorXd& lambda) const;
 
   // The integrand max(0, f - b_a)^2 summed over humans at normalised time s.
   double penalty_integrand(const Trajectory& trajectory, double s) const;
@@ -174,16 +195,20 @@ class Formulation {
 
  private:
   int index(int control_point, int axis) const;
-  int duration_index() const { return variables_ - 1; }
-  Eigen::VectorXd scaled_gradient(const Eigen::VectorXd& physical) const;
+  int duration_index() const { return (degree_ - 1) * dimension_; }
+  int excess_count() const { return excess_per_human_ * static_cast<int>(problem_.humans.size()); }
+  // The variable of a physical column (-1: a fixed control point) and its scale.
+  std::pair<int, double> variable_of(int column) const;
   Eigen::MatrixXd scaled_hessian(const Eigen::MatrixXd& physical) const;
-  void add_penalty_derivatives(const Trajectory& t, double& sum, Eigen::VectorXd* gradient,
-                               Eigen::MatrixXd* hessian) const;
+  // Calls blocks_[b]->jacobian at the point of x.
+  void each_jacobian(const Eigen::VectorXd& x,
+                     const std::function<void(std::size_t, int, int, double)>& sink) const;
 
   Problem problem_;
   Discretisation discretisation_;
   std::optional<ArousalField> arousal_;
   int degree_, dimension_, variables_, constraints_ = 0;
+  int excess_per_human_ = 0;
   double reference_time_;             // T (s)
   double length_scale_;               // L (m)
   Eigen::VectorXd origin_;            // c (m)
@@ -194,7 +219,7 @@ class Formulation {
   int all_rows_ = 0;
   std::vector<int> imposed_;   // all-row index of each imposed row
   std::vector<int> position_;  // imposed index of each row, -1 where it is left out
-  std::vector<Entry> structure_;
+  std::vector<Entry> structure_, hessian_structure_;
 };
 
 }  // namespace saferoute::plan

@@ -8,13 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-extern "C" {
-// LAPACK (Fortran calling convention; the last arguments are the hidden string lengths).
-void dsytrf_(const char* uplo, const int* n, double* a, const int* lda, int* ipiv, double* work,
-             const int* lwork, int* info, std::size_t uplo_length);
-void dsytrs_(const char* uplo, const int* n, const int* nrhs, const double* a, const int* lda,
-             const int* ipiv, double* b, const int* ldb, int* info, std::size_t uplo_length);
-}
+#include "plan/dense_ldlt.hpp"
 
 namespace saferoute::plan::kkt {
 
@@ -25,7 +19,6 @@ Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vec
       adjacent_(n),
       no_diagonal_(n, 1) {
   if (rows.size() != columns.size()) throw std::invalid_argument("kkt: rows and columns differ");
-  std::map<std::pair<int, int>, int> edge_index;
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const int r = rows[k], c = columns[k];
     if (r < 0 || r >= n || c < 0 || c >= n)
@@ -36,7 +29,7 @@ Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vec
       continue;
     }
     const std::pair<int, int> key(std::min(r, c), std::max(r, c));
-    auto [it, added] = edge_index.emplace(key, static_cast<int>(edges_.size()));
+    auto [it, added] = edge_index_.emplace(key, static_cast<int>(edges_.size()));
     if (added) {
       edges_.push_back({key.first, key.second});
       adjacent_[key.first].emplace_back(key.second, it->second);
@@ -44,6 +37,11 @@ Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vec
     }
     edge_of_[k] = it->second;
   }
+}
+
+int Factorisation::edge_between(int a, int b) const {
+  const auto it = edge_index_.find({std::min(a, b), std::max(a, b)});
+  return it == edge_index_.end() ? -1 : it->second;
 }
 
 Factorisation::Plan Factorisation::make_plan(const std::vector<char>& in_core) const {
@@ -57,19 +55,33 @@ Factorisation::Plan Factorisation::make_plan(const std::vector<char>& in_core) c
     return later;
   };
 
-  // Chain nodes: degree at most one, repeatedly (a slack; its fill is a diagonal update).
+  // Chain nodes: those whose elimination makes no new entry, repeatedly: degree at most one
+  // (a slack: a diagonal update), or two neighbours that are already adjacent (the
+  // penalty's excess variable, next to its row's multiplier and t_f).
   std::vector<Pivot> chain;
   std::deque<int> queue;
-  for (int v = 0; v < n_; ++v)
-    if (!in_core[v] && degree[v] <= 1) queue.push_back(v), queued[v] = 1;
+  auto consider = [&](int v) {
+    if (in_core[v] || queued[v] || degree[v] > 2) return;
+    if (degree[v] == 2) {
+      const auto later = later_neighbours(v);
+      if (edge_between(later[0].first, later[1].first) < 0) return;
+    }
+    queue.push_back(v);
+    queued[v] = 1;
+  };
+  for (int v = 0; v < n_; ++v) consider(v);
   while (!queue.empty()) {
     Pivot pivot;
     pivot.node = queue.front();
     queue.pop_front();
     removed[pivot.node] = 1;
     pivot.later = later_neighbours(pivot.node);
-    for (const auto& [u, e] : pivot.later)
-      if (--degree[u] <= 1 && !in_core[u] && !queued[u]) queue.push_back(u), queued[u] = 1;
+    if (pivot.later.size() == 2)
+      pivot.fill_edge = edge_between(pivot.later[0].first, pivot.later[1].first);
+    for (const auto& [u, e] : pivot.later) {
+      --degree[u];
+      consider(u);
+    }
     chain.push_back(std::move(pivot));
   }
 
@@ -117,8 +129,22 @@ Factorisation::Plan Factorisation::make_plan(const std::vector<char>& in_core) c
       plan.core_position[v] = static_cast<int>(plan.core.size());
       plan.core.push_back(v);
     }
+  std::vector<char> touches(plan.core.size(), 0);
+  for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
+    for (const auto& [u, e] : plan.pivots[i].later) touches[plan.core_position[u]] = 1;
+  for (std::size_t p = 0; p < touches.size(); ++p)
+    if (touches[p]) plan.touched.push_back(static_cast<int>(p));
   return plan;
 }
+
+namespace {
+
+// The entry of a pivot's inverse that scales its node's row in the core's update.
+double inverse_entry(const Factorisation::Pivot& pivot) {
+  return pivot.leaf < 0 ? pivot.p : pivot.r;
+}
+
+}  // namespace
 
 bool Factorisation::set_pivot(Pivot& pivot, const std::vector<double>& diagonal,
                               double pivot_threshold) const {
@@ -172,6 +198,8 @@ bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_thr
     Pivot& pivot = plan.pivots[i];
     if (!pivot_ok(pivot)) return false;
     for (const auto& [u, e] : pivot.later) diagonal[u] -= off_[e] * off_[e] * pivot.p;
+    if (pivot.fill_edge >= 0)
+      off_[pivot.fill_edge] -= off_[pivot.later[0].second] * off_[pivot.later[1].second] * pivot.p;
   }
   // The independent set's pivots do not change one another: test them all at once.
   bool all_ok = true;
@@ -180,24 +208,43 @@ bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_thr
   if (!all_ok) return false;
 
   const int m = static_cast<int>(plan.core.size());
-  Eigen::MatrixXd core = Eigen::MatrixXd::Zero(m, m);
+  Eigen::MatrixXd core = Eigen::MatrixXd::Zero(m, m);  // the lower triangle
   for (int p = 0; p < m; ++p) core(p, p) = diagonal[plan.core[p]];
   for (std::size_t e = 0; e < edges_.size(); ++e) {
     const int p = plan.core_position[edges_[e].a], q = plan.core_position[edges_[e].b];
-    if (p >= 0 && q >= 0) core(p, q) = core(q, p) = off_[e];
+    if (p >= 0 && q >= 0) core(std::max(p, q), std::min(p, q)) = off_[e];
   }
-  // The independent set's update, core -= B' D^-1 B, as one matrix product (D^-1: the
-  // node's entry of each pivot's inverse).
+  // The independent set's update, core -= B' D^-1 B (D^-1: the node's entry of each
+  // pivot's inverse), as two symmetric rank updates (positive and negative entries of
+  // D^-1) on the core nodes that the set touches.
+  const int touched = static_cast<int>(plan.touched.size());
+  std::vector<int> local(m, -1);
+  for (int t = 0; t < touched; ++t) local[plan.touched[t]] = t;
+  int positives = 0;
+  for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
+    positives += inverse_entry(plan.pivots[i]) > 0.0;
   const int independent = static_cast<int>(plan.pivots.size()) - plan.chain_count;
-  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(independent, m);
-  Eigen::VectorXd inverse(independent);
-  for (int i = 0; i < independent; ++i) {
-    const Pivot& pivot = plan.pivots[plan.chain_count + i];
-    for (const auto& [u, e] : pivot.later) rows(i, plan.core_position[u]) = off_[e];
-    inverse(i) = pivot.leaf < 0 ? pivot.p : pivot.r;
+  Eigen::MatrixXd up = Eigen::MatrixXd::Zero(touched, positives);
+  Eigen::MatrixXd down = Eigen::MatrixXd::Zero(touched, independent - positives);
+  int next_up = 0, next_down = 0;
+  for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i) {
+    const Pivot& pivot = plan.pivots[i];
+    const double v = inverse_entry(pivot), root = std::sqrt(std::abs(v));
+    Eigen::MatrixXd& side = v > 0.0 ? up : down;
+    const int column = v > 0.0 ? next_up++ : next_down++;
+    for (const auto& [u, e] : pivot.later)
+      side(local[plan.core_position[u]], column) = root * off_[e];
   }
-  if (independent > 0) core.noalias() -= rows.transpose() * (inverse.asDiagonal() * rows);
-  core_factor_ = std::move(core);
+  Eigen::MatrixXd update = Eigen::MatrixXd::Zero(touched, touched);
+  // (Eigen's product heuristics divide by the sizes: empty factors are skipped.)
+  if (touched > 0 && up.cols() > 0) update.selfadjointView<Eigen::Lower>().rankUpdate(up, 1.0);
+  if (touched > 0 && down.cols() > 0) update.selfadjointView<Eigen::Lower>().rankUpdate(down, -1.0);
+  for (int b = 0; b < touched; ++b)
+    for (int a = b; a < touched; ++a) {
+      const int p = plan.touched[a], q = plan.touched[b];
+      core(std::max(p, q), std::min(p, q)) -= update(a, b);
+    }
+  core_.factor(std::move(core));
   return true;
 }
 
@@ -236,24 +283,8 @@ Factorisation::Status Factorisation::factorise(const double* values, double pivo
   for (const Pivot& pivot : plan_->pivots)
     count_inertia(pivot.a, pivot.b, pivot.c, pivot.leaf >= 0, negative_, deficit);
 
-  const int m = core_size();
-  core_pivots_.assign(m, 0);
-  if (m > 0) {
-    int info = 0, lwork = -1;
-    double query = 0.0;
-    dsytrf_("L", &m, core_factor_.data(), &m, core_pivots_.data(), &query, &lwork, &info, 1);
-    lwork = std::max(1, static_cast<int>(query));
-    std::vector<double> work(lwork);
-    dsytrf_("L", &m, core_factor_.data(), &m, core_pivots_.data(), work.data(), &lwork, &info, 1);
-    if (info < 0) throw std::logic_error("kkt: dsytrf rejected argument " + std::to_string(-info));
-    // D's blocks: a positive ipiv marks a 1x1 block, two equal negative ones a 2x2 block.
-    for (int k = 0; k < m; ++k) {
-      const bool two = core_pivots_[k] < 0;
-      count_inertia(core_factor_(k, k), two ? core_factor_(k + 1, k) : 0.0,
-                    two ? core_factor_(k + 1, k + 1) : 0.0, two, negative_, deficit);
-      if (two) ++k;
-    }
-  }
+  for (const DenseLdlt::Block& block : core_.blocks())
+    count_inertia(block.a, block.b, block.c, block.two_by_two, negative_, deficit);
   rank_ = n_ - deficit;
   return deficit == 0 ? Status::ok : Status::singular;
 }
@@ -269,8 +300,7 @@ void Factorisation::solve(double* x) const {
   if (m > 0) {
     Eigen::VectorXd core(m);
     for (int p = 0; p < m; ++p) core(p) = x[plan_->core[p]];
-    int info = 0, one = 1;
-    dsytrs_("L", &m, &one, core_factor_.data(), &m, core_pivots_.data(), core.data(), &m, &info, 1);
+    core_.solve(core);
     for (int p = 0; p < m; ++p) x[plan_->core[p]] = core(p);
   }
   // Backward: x_pivot = P^-1 (x_pivot - B' x_later).

@@ -13,10 +13,11 @@
 //     [ J_c       0     -d_c   0    ]
 //     [ J_d       -I    0      -d_c ]
 // has slack nodes of degree one, and inequality multipliers adjacent only to variables.
-// Eliminating the chain nodes (degree <= 1, repeatedly), then an independent set of the
-// rest, in ascending degree, leaves a small dense core (the variables and the equality
-// multipliers) that takes every update; the core is factored by LAPACK's Bunch-Kaufman
-// routine (dsytrf). This is the condensed system W + J' S J of interior-point methods,
+// Eliminating the chain nodes (degree <= 1, or two neighbours already adjacent,
+// repeatedly: no new entries), then an independent set of the rest, in ascending degree,
+// leaves a small dense core (the variables and the equality multipliers) that takes every
+// update; the core is factored by Bunch and Kaufman's method (plan/dense_ldlt.hpp). This is
+// the condensed system W + J' S J of interior-point methods,
 // written as an exact LDL' so that the inertia comes with it.
 //
 // Pivoting: a 1x1 pivot d of an eliminated node is accepted when |d| > u * max |a_jv| over
@@ -30,8 +31,10 @@
 #pragma once
 
 #include <Eigen/Dense>
+
 #include <map>
 #include <vector>
+#include "plan/dense_ldlt.hpp"
 
 namespace saferoute::plan::kkt {
 
@@ -53,20 +56,24 @@ class Factorisation {
   int dimension() const { return n_; }
   int core_size() const { return plan_ ? static_cast<int>(plan_->core.size()) : 0; }
 
- private:
-  struct Edge {
-    int a, b;  // the two nodes, a < b
-  };
+ public:
   // One pivot of the elimination: a node, or a chain node and the node it hangs on.
   struct Pivot {
     int node = -1;
     int leaf = -1, leaf_edge = -1;  // a 2x2 pivot's chain node and the edge to `node`
+    int fill_edge = -1;             // a chain node's: the edge between its two neighbours
     // The neighbours of `node` eliminated later or in the core, and the edges to them (a
-    // chain node has at most one; the independent set's are all in the core).
+    // chain node has at most two; the independent set's are all in the core).
     std::vector<std::pair<int, int>> later;
     // The pivot block [a b; b c] (a 1x1 pivot: a only) and its inverse [p q; q r].
     double a = 0.0, b = 0.0, c = 0.0, p = 0.0, q = 0.0, r = 0.0;
   };
+
+ private:
+  struct Edge {
+    int a, b;  // the two nodes, a < b
+  };
+
   // The order of elimination for a set of nodes kept in the core: chain pivots, then the
   // independent set's, then the dense core.
   struct Plan {
@@ -74,8 +81,10 @@ class Factorisation {
     int chain_count = 0;             // how many of the pivots are chain nodes
     std::vector<int> core;           // nodes of the core
     std::vector<int> core_position;  // per node: its index in the core, or -1
+    std::vector<int> touched;        // core indices in the independent set's rows
   };
   Plan make_plan(const std::vector<char>& in_core) const;
+  int edge_between(int a, int b) const;  // -1 where none
   // Sets the pivot's block and inverse from the current diagonal; false if it fails.
   bool set_pivot(Pivot& pivot, const std::vector<double>& diagonal, double pivot_threshold) const;
   // One attempt at the numbers by `plan`; false when pivots failed (added to `in_core`).
@@ -87,6 +96,7 @@ class Factorisation {
   std::vector<int> edge_of_;      // per value: its edge if off the diagonal, else -1
   std::vector<Edge> edges_;
   std::vector<std::vector<std::pair<int, int>>> adjacent_;  // per node: (neighbour, edge)
+  std::map<std::pair<int, int>, int> edge_index_;           // (a, b), a < b: the edge
   std::vector<char> no_diagonal_;                           // nodes that can never be a 1x1 pivot
   // Plans by the nodes they keep in the core (the equality multipliers' zero pivots fail
   // on every factorisation: their plan is made once).
@@ -94,9 +104,8 @@ class Factorisation {
   const Plan* plan_ = nullptr;  // of the last factorisation
 
   // The numbers.
-  std::vector<double> off_;       // per edge: the value
-  Eigen::MatrixXd core_factor_;   // dsytrf's L and D (lower triangle)
-  std::vector<int> core_pivots_;  // dsytrf's ipiv
+  std::vector<double> off_;  // per edge: the value
+  DenseLdlt core_;           // the core's Bunch-Kaufman factorisation
   int negative_ = 0, rank_ = 0;
 };
 

@@ -104,7 +104,7 @@ class PlanningNlp : public Ipopt::TNLP {
     nnz_jac = static_cast<Index>(f_.jacobian_structure().size());
     // The cost couples every control point through the penalty and the subdivided hulls
     // couple every control point of a curve: the lower triangle is dense.
-    nnz_hess = exact_hessian_ ? n * (n + 1) / 2 : 0;
+    nnz_hess = exact_hessian_ ? static_cast<Index>(f_.hessian_structure().size()) : 0;
     style = C_STYLE;
     return true;
   }
@@ -174,25 +174,19 @@ class PlanningNlp : public Ipopt::TNLP {
 
   // The structure (row >= column) and the values come from the same loop.
   bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index m, const Number* lambda,
-              bool, Index, Index* rows, Index* cols, Number* values) override {
-    Eigen::MatrixXd h;
-    if (values != nullptr) {
-      h = f_.lagrangian_hessian(vector(x, n), obj_factor / f_.reference_time(),
-                                Eigen::Map<const Eigen::VectorXd>(lambda, m));
-      if (!h.allFinite()) return false;
-    }
-    Index e = 0;
-    for (Index i = 0; i < n; ++i) {
-      for (Index j = 0; j <= i; ++j, ++e) {
-        if (values == nullptr) {
-          rows[e] = i;
-          cols[e] = j;
-        } else {
-          values[e] = h(i, j);
-        }
+              bool, Index nele, Index* rows, Index* cols, Number* values) override {
+    if (values == nullptr) {
+      const auto& structure = f_.hessian_structure();
+      for (Index e = 0; e < nele; ++e) {
+        rows[e] = structure[static_cast<std::size_t>(e)].row;
+        cols[e] = structure[static_cast<std::size_t>(e)].column;
       }
+      return true;
     }
-    return true;
+    const Eigen::VectorXd h = f_.hessian_values(vector(x, n), obj_factor / f_.reference_time(),
+                                                Eigen::Map<const Eigen::VectorXd>(lambda, m));
+    Eigen::Map<Eigen::VectorXd>(values, nele) = h;
+    return h.allFinite();
   }
 
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iteration, Number objective,
@@ -353,7 +347,7 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   a.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   if (Ipopt::IsValid(app.Statistics())) a.iterations = app.Statistics()->IterationCount();
   a.trajectory = f.unpack(nlp->solution());
-  a.cost = f.cost(nlp->solution());
+  a.cost = f.cost(f.pack(a.trajectory));  // the trajectory's own cost by the rule
   const bool meets = feasible(f, nlp->solution(), options.feasibility_tolerance);
   a.termination = termination_of(status, meets);
   a.message = std::string(termination_name(a.termination)) + " (Ipopt " + ipopt_status_name(status);
@@ -671,8 +665,16 @@ void refine(Session& session) {
     const Discretisation& then = next->discretisation();
     const bool moves = now.speed_breaks != then.speed_breaks ||
                        now.acceleration_breaks != then.acceleration_breaks;
-    Attempt a = session.complete_working_set(
-        next, session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves));
+    Attempt a = session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves);
+    // The last solution meets the refined rows too: a re-solve that ends worse than it
+    // has left its basin (measured on a test problem: 7.97 to 9.10) and is done again warm.
+    const double from = next->cost(next->pack(s.best.trajectory)).total;
+    if (moves && (!a.usable() || a.cost.total > from)) {
+      Attempt warm = session.attempt(*next, s.best.trajectory, s.best.start, {}, true);
+      add_effort(warm, a);
+      if (warm.usable() && (!a.usable() || warm.cost.total < a.cost.total)) a = std::move(warm);
+    }
+    a = session.complete_working_set(next, std::move(a));
     session.record(a);
     if (!a.usable()) return;  // the last pass's figures stand, with its disagreement
     s.best = std::move(a);

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <vector>
 
+#include "plan/dense_ldlt.hpp"
 #include "plan/kkt.hpp"
 #include "random/random.hpp"
 
@@ -137,4 +138,32 @@ TEST_CASE("kkt: a zero pivot moves its node to the core; a singular matrix is re
 
 TEST_CASE("kkt: an index outside the matrix is refused") {
   CHECK_THROWS_AS(Factorisation(2, {0, 2}, {0, 0}), std::invalid_argument);
+}
+
+TEST_CASE("dense LDL': Bunch-Kaufman pivoting solves indefinite matrices with their inertia") {
+  Rng rng(21);
+  for (int n : {1, 2, 3, 7, 40, 120}) {
+    Eigen::MatrixXd a(n, n);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c <= r; ++c) a(r, c) = a(c, r) = rng.normal();
+    // A zero diagonal block, as the equality multipliers give: 2x2 pivots are needed.
+    a.bottomRightCorner(n / 3, n / 3).setZero();
+    plan::DenseLdlt f;
+    f.factor(a);
+    int negative = 0;
+    for (const auto& b : f.blocks()) {
+      if (!b.two_by_two) {
+        negative += b.a < 0.0;
+      } else {
+        const double det = b.a * b.c - b.b * b.b;
+        negative += det < 0.0 ? 1 : (b.a + b.c < 0.0 ? 2 : 0);
+      }
+    }
+    CHECK(negative == negative_eigenvalues(a));
+    Eigen::VectorXd b(n);
+    for (int k = 0; k < n; ++k) b(k) = rng.normal();
+    Eigen::VectorXd x = b;
+    f.solve(x);
+    CHECK((a * x - b).norm() <= 1e-10 * (a.norm() * x.norm() + b.norm()));
+  }
 }

@@ -223,10 +223,12 @@ TEST_CASE("constraint rows are named by their block", "[plan]") {
   std::vector<std::string> names;
   for (const auto& b : f.blocks()) names.push_back(b->name());
   CHECK(names == std::vector<std::string>{"boundary velocity", "speed", "acceleration",
-                                          "clearance human 1", "clearance obstacle 1"});
+                                          "clearance human 1", "clearance obstacle 1",
+                                          "arousal excess human 1"});
   CHECK(f.row_name(0) == "boundary velocity 0");
   CHECK(f.row_name(4) == "speed 0");
-  CHECK(f.row_name(f.constraints() - 1) == "clearance obstacle 1 44");
+  CHECK(f.row_name(f.constraints() - 31) == "clearance obstacle 1 44");
+  CHECK(f.row_name(f.constraints() - 1) == "arousal excess human 1 29");
 }
 
 TEST_CASE("quadrature rules: composite LGL and adaptive Gauss-Kronrod", "[plan][quadrature]") {
