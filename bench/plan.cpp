@@ -26,6 +26,7 @@ struct Timing {
   int iterations;
   bool solved;
   double duration_s;
+  double evaluation_share;  // of the solve time, in the formulation's evaluations
 };
 
 Timing time_solve(const Problem& p, const model::ArousalModel* m, SolveOptions options) {
@@ -40,18 +41,25 @@ Timing time_solve(const Problem& p, const model::ArousalModel* m, SolveOptions o
   std::sort(ms.begin(), ms.end());
   int iterations = 0;
   for (const Attempt& a : r.attempts) iterations += a.iterations;
-  return {ms[kRuns / 2], ms.front(), ms.back(),
-          iterations,    r.usable(), r.best.trajectory.duration_s};
+  return {ms[kRuns / 2],
+          ms.front(),
+          ms.back(),
+          iterations,
+          r.usable(),
+          r.best.trajectory.duration_s,
+          r.solve_time_s > 0.0 ? r.evaluation_time_s / r.solve_time_s : 0.0};
 }
 
 void row(const std::string& name, const Timing& t) {
-  std::printf("| %s | %.1f | %.1f | %.1f | %d | %s | %.3f |\n", name.c_str(), t.median_ms, t.min_ms,
-              t.max_ms, t.iterations, t.solved ? "yes" : "no", t.duration_s);
+  std::printf("| %s | %.1f | %.1f | %.1f | %d | %s | %.3f | %.0f%% |\n", name.c_str(), t.median_ms,
+              t.min_ms, t.max_ms, t.iterations, t.solved ? "yes" : "no", t.duration_s,
+              100.0 * t.evaluation_share);
 }
 
 void header(const std::string& first) {
-  std::printf("| %s | median ms | min | max | iterations | solved | t_f (s) |\n", first.c_str());
-  std::printf("|---|---:|---:|---:|---:|---|---:|\n");
+  std::printf("| %s | median ms | min | max | iterations | solved | t_f (s) | evaluations |\n",
+              first.c_str());
+  std::printf("|---|---:|---:|---:|---:|---|---:|---:|\n");
 }
 
 Problem line(const std::string& limits, double length) {
@@ -85,9 +93,12 @@ int main(int argc, char** argv) {
   SolveOptions limited = one;
   limited.hessian = Hessian::limited_memory;
   row("limited-memory Hessian, 1 start", time_solve(base, &m, limited));
+  SolveOptions mumps = one;
+  mumps.linear_solver = LinearSolver::mumps;
+  row("exact Hessian, 1 start, MUMPS", time_solve(base, &m, mumps));
   SolveOptions unrefined = one;
   unrefined.max_refinements = 0;
-  row("exact Hessian, 1 start, no quadrature refinement", time_solve(base, &m, unrefined));
+  row("exact Hessian, 1 start, no refinement", time_solve(base, &m, unrefined));
   SolveOptions fd = one;
   fd.derivatives = Derivatives::finite_differences;
   row("forward differences (as BeBOT), 1 start", time_solve(base, &m, fd));
@@ -134,6 +145,9 @@ int main(int argc, char** argv) {
     Problem p = line(R"({"max_speed_mps": 3, "max_acceleration_mps2": 1})", 30.0);
     p.degree = n;
     row(std::to_string(n) + ", exact", time_solve(p, nullptr, one));
+    row(std::to_string(n) + ", exact, hulls of the whole curves (as BeBOT)",
+        time_solve(p, nullptr, unrefined));
+    row(std::to_string(n) + ", exact, MUMPS", time_solve(p, nullptr, mumps));
     row(std::to_string(n) + ", limited-memory", time_solve(p, nullptr, limited));
   }
 

@@ -735,6 +735,48 @@ Eigen::MatrixXd Formulation::lagrangian_hessian(const Eigen::VectorXd& x, double
   return h;
 }
 
+Duals Formulation::duals(const Eigen::VectorXd& lambda, const Eigen::VectorXd& lower,
+                         const Eigen::VectorXd& upper) const {
+  Duals d;
+  Eigen::VectorXd all = Eigen::VectorXd::Zero(all_rows_);
+  all(imposed_) = lambda;
+  for (std::size_t b = 0; b < blocks_.size(); ++b)
+    d.rows[blocks_[b]->name()] = all.segment(block_offsets_[b], blocks_[b]->rows());
+  d.lower = lower.head(duration_index() + 1);
+  d.upper = upper.head(duration_index() + 1);
+  return d;
+}
+
+void Formulation::multipliers(const Duals& duals, const Eigen::VectorXd& x, Eigen::VectorXd& lambda,
+                              Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  Eigen::VectorXd all = Eigen::VectorXd::Zero(all_rows_);
+  const double tf = x(duration_index()) * reference_time_;
+  const Eigen::VectorXd& w = discretisation_.penalty_rule.weights;
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    auto segment = all.segment(block_offsets_[b], blocks_[b]->rows());
+    const auto known = duals.rows.find(blocks_[b]->name());
+    if (known != duals.rows.end() && known->second.size() == segment.size())
+      segment = known->second;
+  }
+  // The excess rows, human by human, in the order of the excess variables.
+  int human = 0;
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    if (blocks_[b]->name().rfind("arousal excess", 0) != 0) continue;
+    for (int j = 0; j < excess_per_human_; ++j) {
+      const double e = x(duration_index() + 1 + human * excess_per_human_ + j);
+      all(block_offsets_[b] + j) = 2.0 * problem_.gamma * tf * w(j) * e / reference_time_;
+    }
+    ++human;
+  }
+  lambda = all(imposed_);
+  lower = Eigen::VectorXd::Zero(variables_);
+  upper = Eigen::VectorXd::Zero(variables_);
+  if (duals.lower.size() == duration_index() + 1) {
+    lower.head(duration_index() + 1) = duals.lower;
+    upper.head(duration_index() + 1) = duals.upper;
+  }
+}
+
 Eigen::VectorXd Formulation::hessian_values(const Eigen::VectorXd& x, double sigma,
                                             const Eigen::VectorXd& lambda) const {
   const Eigen::MatrixXd h = lagrangian_hessian(x, sigma, lambda);

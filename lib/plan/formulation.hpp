@@ -83,6 +83,14 @@ struct Discretisation {
   double margin = 1e-7;
 };
 
+// A solve's multipliers in the formulation's own terms, to start a refined problem from:
+// the rows' by block name (every row of the block; 0 where it was not imposed), and the
+// bounds' on the trajectory's variables (the excess variables have none).
+struct Duals {
+  std::map<std::string, Eigen::VectorXd> rows;
+  Eigen::VectorXd lower, upper;
+};
+
 // The physical unknowns: all control points (row-major, (N + 1) x dimension), t_f, then
 // the excess variables (human by human, node by node). Blocks write their derivatives in
 // these; the formulation maps them to the variables.
@@ -181,6 +189,15 @@ class Formulation {
   const std::vector<Entry>& hessian_structure() const { return hessian_structure_; }
   Eigen::VectorXd hessian_values(const Eigen::VectorXd& x, double sigma,
                                  const Eigen::VectorXd& lambda) const;
+
+  // The multipliers of Ipopt's solution (imposed rows; bounds on all variables) by block,
+  // and back for this formulation at x: a block of the same size takes its own, the
+  // excess rows take 2 gamma t_f w_j e_j / T (stationarity in e_j of Ipopt's objective
+  // J / T), every other row 0.
+  Duals duals(const Eigen::VectorXd& lambda, const Eigen::VectorXd& lower,
+              const Eigen::VectorXd& upper) const;
+  void multipliers(const Duals& duals, const Eigen::VectorXd& x, Eigen::VectorXd& lambda,
+                   Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 
   // The integrand max(0, f - b_a)^2 summed over humans at normalised time s.
   double penalty_integrand(const Trajectory& trajectory, double s) const;

@@ -273,7 +273,10 @@ Factorisation::Status Factorisation::factorise(const double* values, double pivo
   std::vector<char> in_core = no_diagonal_;
   for (;;) {
     auto found = plans_.find(in_core);
-    if (found == plans_.end()) found = plans_.emplace(in_core, make_plan(in_core)).first;
+    if (found == plans_.end()) {
+      if (plans_.size() >= kMaxPlans) plans_.clear();
+      found = plans_.emplace(in_core, make_plan(in_core)).first;
+    }
     plan_ = &found->second;
     if (eliminate(found->second, values, pivot_threshold, in_core)) break;
   }

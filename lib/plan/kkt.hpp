@@ -31,9 +31,9 @@
 #pragma once
 
 #include <Eigen/Dense>
-
 #include <map>
 #include <vector>
+
 #include "plan/dense_ldlt.hpp"
 
 namespace saferoute::plan::kkt {
@@ -56,7 +56,6 @@ class Factorisation {
   int dimension() const { return n_; }
   int core_size() const { return plan_ ? static_cast<int>(plan_->core.size()) : 0; }
 
- public:
   // One pivot of the elimination: a node, or a chain node and the node it hangs on.
   struct Pivot {
     int node = -1;
@@ -99,7 +98,8 @@ class Factorisation {
   std::map<std::pair<int, int>, int> edge_index_;           // (a, b), a < b: the edge
   std::vector<char> no_diagonal_;                           // nodes that can never be a 1x1 pivot
   // Plans by the nodes they keep in the core (the equality multipliers' zero pivots fail
-  // on every factorisation: their plan is made once).
+  // on every factorisation: their plan is made once); at most kMaxPlans are kept.
+  static constexpr std::size_t kMaxPlans = 32;
   std::map<std::vector<char>, Plan> plans_;
   const Plan* plan_ = nullptr;  // of the last factorisation
 

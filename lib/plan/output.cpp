@@ -15,9 +15,13 @@ io::Json optional_number(const std::optional<double>& v) {
 }
 
 io::Json attempt_json(const Attempt& a) {
-  return {{"start", a.start},           {"status", termination_name(a.termination)},
-          {"message", a.message},       {"usable", a.usable()},
-          {"iterations", a.iterations}, {"solve_time_s", a.solve_time_s},
+  return {{"start", a.start},
+          {"status", termination_name(a.termination)},
+          {"message", a.message},
+          {"usable", a.usable()},
+          {"iterations", a.iterations},
+          {"solve_time_s", a.solve_time_s},
+          {"evaluation_time_s", a.evaluation_time_s},
           {"cost", a.cost.total}};
 }
 
@@ -112,10 +116,12 @@ io::Json path_to_json(const SolveOptions& options, const Summary& r, const Verif
        {{"name", "Ipopt"},
         {"derivatives", options.derivatives == Derivatives::exact ? "exact" : "finite-differences"},
         {"hessian", exact_hessian ? "exact" : "limited-memory"},
+        {"linear_solver", options.linear_solver == LinearSolver::condensed ? "condensed" : "mumps"},
         {"status", termination_name(r.termination)},
         {"message", r.message},
         {"iterations", r.best.iterations},
         {"solve_time_s", r.solve_time_s},
+        {"evaluation_time_s", r.evaluation_time_s},
         {"start", r.best.start},
         {"attempts", io::Json::array()}}},
       {"verification", verification_json(p, v)}};

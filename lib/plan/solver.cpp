@@ -71,6 +71,22 @@ double difference_step(double x) {
   return 1.49e-8 * std::max(1.0, std::abs(x));
 }
 
+// Adds the time of its scope to a total (s): the share of a solve spent in the
+// formulation's evaluations, against Ipopt's own work.
+class ScopedTimer {
+ public:
+  explicit ScopedTimer(double& total) : total_(total), began_(std::chrono::steady_clock::now()) {}
+  ~ScopedTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - began_).count();
+  }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point began_;
+};
+
 // Stop a start once it is feasible and clearly worse than the best cost found so far.
 struct Screening {
   std::optional<double> incumbent;  // the best cost (s) of an earlier start
@@ -82,20 +98,28 @@ struct Screening {
 // The formulation as Ipopt's TNLP. Ipopt's arrays are wrapped, not copied, where Eigen can.
 class PlanningNlp : public Ipopt::TNLP {
  public:
+  // With `duals`, Ipopt starts from their multipliers too (warm_start_init_point).
   PlanningNlp(const Formulation& f, const Eigen::VectorXd& start, const SolveOptions& options,
-              Screening screening)
+              Screening screening, const Duals* duals = nullptr)
       : f_(f),
         start_(start),
         derivatives_(options.derivatives),
         exact_hessian_(uses_exact_hessian(options)),
         screening_(screening),
-        solution_(start) {}
+        solution_(start) {
+    if (duals != nullptr) {
+      f_.multipliers(*duals, start, start_lambda_, start_lower_, start_upper_);
+      has_duals_ = true;
+    }
+  }
 
   static bool uses_exact_hessian(const SolveOptions& o) {
     return o.hessian == Hessian::exact && o.derivatives == Derivatives::exact;
   }
   const Eigen::VectorXd& solution() const { return solution_; }
   bool abandoned() const { return abandoned_; }
+  bool abandoned_infeasible() const { return abandoned_infeasible_; }
+  double evaluation_time_s() const { return evaluation_s_; }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_hess,
                     IndexStyleEnum& style) override {
@@ -119,20 +143,27 @@ class PlanningNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
-                          bool init_lambda, Number*) override {
-    if (!init_x || init_z || init_lambda) return false;
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u,
+                          Index m, bool init_lambda, Number* lambda) override {
+    if (!init_x || ((init_z || init_lambda) && !has_duals_)) return false;
     Eigen::Map<Eigen::VectorXd>(x, n) = start_;
+    if (init_z) {
+      Eigen::Map<Eigen::VectorXd>(z_l, n) = start_lower_;
+      Eigen::Map<Eigen::VectorXd>(z_u, n) = start_upper_;
+    }
+    if (init_lambda) Eigen::Map<Eigen::VectorXd>(lambda, m) = start_lambda_;
     return true;
   }
 
   // The objective Ipopt sees is J / T, O(1) like the variables and constraints.
   bool eval_f(Index n, const Number* x, bool, Number& value) override {
+    ScopedTimer timer(evaluation_s_);
     value = f_.cost(vector(x, n)).total / f_.reference_time();
     return std::isfinite(value);
   }
 
   bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    ScopedTimer timer(evaluation_s_);
     Eigen::VectorXd g;
     const Eigen::VectorXd at = vector(x, n);
     if (derivatives_ == Derivatives::exact) {
@@ -151,12 +182,14 @@ class PlanningNlp : public Ipopt::TNLP {
   }
 
   bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
+    ScopedTimer timer(evaluation_s_);
     Eigen::Map<Eigen::VectorXd>(g, m) = f_.constraint_values(vector(x, n));
     return Eigen::Map<Eigen::VectorXd>(g, m).allFinite();
   }
 
   bool eval_jac_g(Index n, const Number* x, bool, Index, Index nele, Index* rows, Index* cols,
                   Number* values) override {
+    ScopedTimer timer(evaluation_s_);
     const auto& structure = f_.jacobian_structure();
     if (values == nullptr) {
       for (Index e = 0; e < nele; ++e) {
@@ -175,6 +208,7 @@ class PlanningNlp : public Ipopt::TNLP {
   // The structure (row >= column) and the values come from the same loop.
   bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index m, const Number* lambda,
               bool, Index nele, Index* rows, Index* cols, Number* values) override {
+    ScopedTimer timer(evaluation_s_);
     if (values == nullptr) {
       const auto& structure = f_.hessian_structure();
       for (Index e = 0; e < nele; ++e) {
@@ -195,7 +229,7 @@ class PlanningNlp : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities*) override {
     if (!screening_.incumbent) return true;
     if (infeasibility > screening_.infeasibility || mode != Ipopt::RegularMode) {
-      abandoned_ = iteration >= screening_.infeasible_iterations;
+      abandoned_ = abandoned_infeasible_ = iteration >= screening_.infeasible_iterations;
       return !abandoned_;
     }
     if (iteration < screening_.iterations) return true;
@@ -203,11 +237,13 @@ class PlanningNlp : public Ipopt::TNLP {
     return !abandoned_;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_l,
+                         const Number* z_u, Index m, const Number*, const Number* lambda, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     solution_ = vector(x, n);
+    duals_ = f_.duals(vector(lambda, m), vector(z_l, n), vector(z_u, n));
   }
+  const Duals& duals() const { return duals_; }
 
  private:
   static Eigen::VectorXd vector(const Number* x, Index n) {
@@ -241,8 +277,12 @@ class PlanningNlp : public Ipopt::TNLP {
   Derivatives derivatives_;
   bool exact_hessian_;
   Screening screening_;
-  bool abandoned_ = false;
+  bool abandoned_ = false, abandoned_infeasible_ = false;
   Eigen::VectorXd solution_;
+  double evaluation_s_ = 0.0;
+  bool has_duals_ = false;
+  Eigen::VectorXd start_lambda_, start_lower_, start_upper_;
+  Duals duals_;
 };
 
 // Options are checked: Ipopt returns false for one that does not exist in this version.
@@ -314,6 +354,13 @@ void set_warm_start(Ipopt::IpoptApplication& app) {
   set_option(app, "mu_init", 1e-6);
   set_option(app, "bound_push", 1e-6);
   set_option(app, "bound_frac", 1e-6);
+  // From the last solution's multipliers (warm_start_init_point, set per solve): kept as
+  // they are, not pushed into the interior.
+  set_option(app, "warm_start_bound_push", 1e-9);
+  set_option(app, "warm_start_bound_frac", 1e-9);
+  set_option(app, "warm_start_slack_bound_push", 1e-9);
+  set_option(app, "warm_start_slack_bound_frac", 1e-9);
+  set_option(app, "warm_start_mult_bound_push", 1e-9);
 }
 
 Termination termination_of(Ipopt::ApplicationReturnStatus status, bool meets_constraints) {
@@ -334,8 +381,10 @@ Termination termination_of(Ipopt::ApplicationReturnStatus status, bool meets_con
 }
 
 Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Eigen::VectorXd& x0,
-                    int start, const SolveOptions& options, const Screening& screening) {
-  Ipopt::SmartPtr<PlanningNlp> nlp = new PlanningNlp(f, x0, options, screening);
+                    int start, const SolveOptions& options, const Screening& screening,
+                    const Duals* duals = nullptr) {
+  Ipopt::SmartPtr<PlanningNlp> nlp = new PlanningNlp(f, x0, options, screening, duals);
+  set_option(app, "warm_start_init_point", duals != nullptr ? "yes" : "no");
   const auto began = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus status;
   {
@@ -345,6 +394,8 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   Attempt a;
   a.start = start;
   a.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  a.evaluation_time_s = nlp->evaluation_time_s();
+  a.duals = nlp->duals();
   if (Ipopt::IsValid(app.Statistics())) a.iterations = app.Statistics()->IterationCount();
   a.trajectory = f.unpack(nlp->solution());
   a.cost = f.cost(f.pack(a.trajectory));  // the trajectory's own cost by the rule
@@ -353,7 +404,11 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   a.message = std::string(termination_name(a.termination)) + " (Ipopt " + ipopt_status_name(status);
   if ((status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level) && !meets)
     a.message += ", constraints not met";
-  if (nlp->abandoned())
+  if (nlp->abandoned_infeasible())
+    a.message += ", still infeasible after " +
+                 std::to_string(options.screening_infeasible_iterations) +
+                 " iterations with a solution found";
+  else if (nlp->abandoned())
     a.message += ", above " + io::format_general(options.screening_ratio, 3) +
                  " times the best cost after " + std::to_string(options.screening_iterations) +
                  " iterations";
@@ -501,11 +556,13 @@ struct Session {
   }
   void record(const Attempt& a) {
     summary.solve_time_s += a.solve_time_s;
+    summary.evaluation_time_s += a.evaluation_time_s;
     if (options.verbose) log_attempt(a);
     summary.attempts.push_back(a);
   }
+  // from_solution: the warm application, and with `duals` Ipopt's warm start from them.
   Attempt attempt(const Formulation& on, const Trajectory& from, int start,
-                  const Screening& screening, bool from_solution);
+                  const Screening& screening, bool from_solution, const Duals* duals = nullptr);
   Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a);
 };
 
@@ -513,6 +570,7 @@ struct Session {
 void add_effort(Attempt& later, const Attempt& earlier) {
   later.iterations += earlier.iterations;
   later.solve_time_s += earlier.solve_time_s;
+  later.evaluation_time_s += earlier.evaluation_time_s;
 }
 
 // A solve that the exact Hessian does not bring to convergence within
@@ -522,9 +580,9 @@ void add_effort(Attempt& later, const Attempt& earlier) {
 // rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40; the intersection problem with the HMM
 // of `make bench`).
 Attempt Session::attempt(const Formulation& on, const Trajectory& from, int start,
-                         const Screening& screening, bool from_solution) {
-  Attempt a =
-      run_attempt(from_solution ? *warm : *cold, on, on.pack(from), start, options, screening);
+                         const Screening& screening, bool from_solution, const Duals* duals) {
+  Attempt a = run_attempt(from_solution ? *warm : *cold, on, on.pack(from), start, options,
+                          screening, from_solution ? duals : nullptr);
   if (a.usable() || a.termination == Termination::abandoned ||
       !PlanningNlp::uses_exact_hessian(options))
     return a;
@@ -547,7 +605,7 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
     Discretisation d = on->discretisation();
     d.working_rows = std::move(rows);
     auto larger = formulation(d);
-    Attempt again = attempt(*larger, a.trajectory, a.start, {}, true);
+    Attempt again = attempt(*larger, a.trajectory, a.start, {}, true, &a.duals);
     if (!again.usable()) {
       d.working_rows.clear();
       larger = formulation(d);
@@ -665,12 +723,13 @@ void refine(Session& session) {
     const Discretisation& then = next->discretisation();
     const bool moves = now.speed_breaks != then.speed_breaks ||
                        now.acceleration_breaks != then.acceleration_breaks;
-    Attempt a = session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves);
+    Attempt a = session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves, &s.best.duals);
     // The last solution meets the refined rows too: a re-solve that ends worse than it
     // has left its basin (measured on a test problem: 7.97 to 9.10) and is done again warm.
     const double from = next->cost(next->pack(s.best.trajectory)).total;
     if (moves && (!a.usable() || a.cost.total > from)) {
-      Attempt warm = session.attempt(*next, s.best.trajectory, s.best.start, {}, true);
+      Attempt warm =
+          session.attempt(*next, s.best.trajectory, s.best.start, {}, true, &s.best.duals);
       add_effort(warm, a);
       if (warm.usable() && (!a.usable() || warm.cost.total < a.cost.total)) a = std::move(warm);
     }
@@ -714,8 +773,10 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
                    "the feasible initial guess",
                    0,
                    0.0,
+                   0.0,
                    session.f->cost(guess),
-                   guesses.front()};
+                   guesses.front(),
+                   {}};
   }
   set_warm_start(*session.warm);
   run_starts(session, guesses, kept);

@@ -111,8 +111,10 @@ struct Attempt {
   std::string message;  // what happened, in words (includes Ipopt's status)
   int iterations = 0;
   double solve_time_s = 0.0;
+  double evaluation_time_s = 0.0;  // of it, in the formulation's cost and constraints
   Cost cost;
   Trajectory trajectory;
+  Duals duals;  // the solution's multipliers (empty for the initial guess itself)
   bool usable() const;
 };
 
@@ -136,9 +138,10 @@ struct Summary {
   Attempt best;                   // the usable attempt of least cost, else the last one
   std::vector<Attempt> attempts;  // every start, then every re-solve of the refinement
   std::vector<Refinement> refinements;
-  bool penalty_agrees = true;  // the last pass's penalties agree (and the cap holds)
-  bool hulls_tight = true;     // the last pass's hull gaps are within hull_agreement
-  double solve_time_s = 0.0;   // all of Ipopt's solves
+  bool penalty_agrees = true;      // the last pass's penalties agree (and the cap holds)
+  bool hulls_tight = true;         // the last pass's hull gaps are within hull_agreement
+  double solve_time_s = 0.0;       // all of Ipopt's solves
+  double evaluation_time_s = 0.0;  // of it, in the formulation's cost and constraints
   // The formulation of the final discretisation, for verification and output.
   std::shared_ptr<const Formulation> formulation;
 

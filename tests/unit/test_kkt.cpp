@@ -91,6 +91,32 @@ TEST_CASE("kkt: the variables and the equality multipliers form the core") {
   CHECK(f.core_size() == 13);
 }
 
+TEST_CASE("kkt: the penalty's excess variables are eliminated without fill") {
+  // Variables x (n, the last is t_f) and e (one per excess row), the excess rows
+  // f(x) - e <= b with slacks: e is adjacent to its row's multiplier and to t_f only, and
+  // those two are adjacent, so e is a chain node of degree 2.
+  Rng rng(13);
+  const int n = 9, rows = 20;
+  Triplets t;
+  t.n = n + rows + rows + rows;  // x, e, slacks, multipliers
+  const int excess = n, slack = n + rows, multiplier = n + 2 * rows;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c <= r; ++c) t.add(r, c, rng.normal() + (r == c ? 2.0 : 0.0));
+  for (int k = 0; k < rows; ++k) {
+    t.add(excess + k, excess + k, rng.uniform(0.5, 2.0));
+    t.add(excess + k, n - 1, rng.normal());
+    t.add(slack + k, slack + k, rng.uniform(0.1, 10.0));
+    t.add(multiplier + k, multiplier + k, 0.0);
+    t.add(multiplier + k, slack + k, -1.0);
+    t.add(multiplier + k, excess + k, -1.0);
+    for (int c = 0; c < n; ++c) t.add(multiplier + k, c, rng.normal());
+  }
+  check(t, 1e-10);
+  Factorisation f(t.n, t.rows, t.columns);
+  REQUIRE(f.factorise(t.values.data(), 1e-8) == Factorisation::Status::ok);
+  CHECK(f.core_size() == n);
+}
+
 TEST_CASE("kkt: tiny and huge slack diagonals (near convergence) stay accurate") {
   // D_s of 1e-12 to 1e-11 (an inactive row): two 1x1 pivots would divide by it; the 2x2
   // pivot does not. D_s of 1e4 to 1e5 (an active row) leaves a condition number near 1e10.
