@@ -674,13 +674,13 @@ double Formulation::predicted_arousal(const Human& h, const Eigen::VectorXd& pos
                          to_world(problem_, velocity, true));
 }
 
-double Formulation::predicted_arousal(const Human& h, const Trajectory& t, double s) const {
-  const State state = state_at(t, s * t.duration_s);
+double Formulation::predicted_arousal(const Human& h, const StateEvaluator& t, double s) const {
+  const State state = t.at(s);
   return predicted_arousal(h, state.position, state.velocity);
 }
 
-double Formulation::penalty_integrand(const Trajectory& t, double s) const {
-  const State state = state_at(t, s * t.duration_s);
+double Formulation::penalty_integrand(const StateEvaluator& t, double s) const {
+  const State state = t.at(s);
   double sum = 0.0;
   for (const Human& h : problem_.humans) {
     const double excess = predicted_arousal(h, state.position, state.velocity) - problem_.threshold;
@@ -690,7 +690,8 @@ double Formulation::penalty_integrand(const Trajectory& t, double s) const {
 }
 
 double Formulation::dense_penalty(const Trajectory& t) const {
-  const auto integrand = [&](double s) { return penalty_integrand(t, s); };
+  const StateEvaluator states(t);
+  const auto integrand = [&](double s) { return penalty_integrand(states, s); };
   return problem_.gamma * t.duration_s *
          gauss_kronrod(integrand, 0.0, 1.0, kDensePenaltyRule).value;
 }

@@ -200,14 +200,14 @@ class Formulation {
                    Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 
   // The integrand max(0, f - b_a)^2 summed over humans at normalised time s.
-  double penalty_integrand(const Trajectory& trajectory, double s) const;
+  double penalty_integrand(const StateEvaluator& trajectory, double s) const;
   // gamma * the penalty integral by the dense rule (kDensePenaltyRule).
   double dense_penalty(const Trajectory& trajectory) const;
   // f_beta of a human for the robot at a point and velocity of the planning space, and
   // at normalised time s of a trajectory (needs the model).
   double predicted_arousal(const Human& human, const Eigen::VectorXd& position,
                            const Eigen::VectorXd& velocity) const;
-  double predicted_arousal(const Human& human, const Trajectory& trajectory, double s) const;
+  double predicted_arousal(const Human& human, const StateEvaluator& trajectory, double s) const;
   const std::optional<ArousalField>& arousal() const { return arousal_; }
 
  private:

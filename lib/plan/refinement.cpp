@@ -19,8 +19,9 @@ std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, doubl
   const Problem& p = f.problem();
   std::vector<Peak> peaks;
   const int count = kVerificationSamples;
+  const StateEvaluator states(t);
   for (const Human& h : p.humans) {
-    const auto at = [&](double s) { return f.predicted_arousal(h, t, s); };
+    const auto at = [&](double s) { return f.predicted_arousal(h, states, s); };
     std::vector<double> values(static_cast<std::size_t>(count));
     for (int i = 0; i < count; ++i)
       values[static_cast<std::size_t>(i)] = at(static_cast<double>(i) / (count - 1));
@@ -53,8 +54,9 @@ std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, doubl
 // these kinks integrates a smooth function on each, instead of one with a kink inside.
 std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
   const Problem& p = f.problem();
+  const StateEvaluator states(t);
   const auto excess = [&](double s) {
-    const State state = state_at(t, s * t.duration_s);
+    const State state = states.at(s);
     double most = -INFINITY;
     for (const Human& h : p.humans) {
       most = std::max(most, f.predicted_arousal(h, state.position, state.velocity) - p.threshold);

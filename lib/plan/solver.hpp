@@ -71,8 +71,9 @@ struct SolveOptions {
   // A later start still infeasible (above screening_infeasibility) after this many
   // iterations is abandoned too: the straight line through the obstacles of three-trees
   // at N = 30 ran into the iteration cap (1200 iterations) after the others had converged
-  // in 13 and 22.
-  int screening_infeasible_iterations = 50;
+  // in 13 and 22; on the intersection, a bowed start that crosses a tree took 50
+  // iterations before it was dropped at 50, 20 at 20, with the same results everywhere.
+  int screening_infeasible_iterations = 20;
   // The penalty the optimiser sees and the dense rule's must agree to this (relative, or
   // absolute in the penalty's units) or the quadrature is refined and the problem solved
   // again from the last solution, at most `max_refinements` times.

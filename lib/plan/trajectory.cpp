@@ -23,16 +23,18 @@ State evaluate_at(const Trajectory& t, const bernstein::Points& velocity,
 
 }  // namespace
 
-State state_at(const Trajectory& t, double t_s) {
-  return evaluate_at(t, t.velocity_points(), t.acceleration_points(),
-                     std::clamp(t_s / t.duration_s, 0.0, 1.0));
+StateEvaluator::StateEvaluator(const Trajectory& t)
+    : trajectory_(t), velocity_(t.velocity_points()), acceleration_(t.acceleration_points()) {}
+
+State StateEvaluator::at(double s) const {
+  return evaluate_at(trajectory_, velocity_, acceleration_, std::clamp(s, 0.0, 1.0));
 }
 
 std::vector<State> sample_uniformly(const Trajectory& t, int count) {
-  const bernstein::Points velocity = t.velocity_points(), acceleration = t.acceleration_points();
+  const StateEvaluator states_of(t);
   std::vector<State> states;
   for (int i = 0; i < count; ++i)
-    states.push_back(evaluate_at(t, velocity, acceleration, static_cast<double>(i) / (count - 1)));
+    states.push_back(states_of.at(static_cast<double>(i) / (count - 1)));
   return states;
 }
 

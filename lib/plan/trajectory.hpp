@@ -22,7 +22,17 @@ struct Trajectory {
 struct State {
   Eigen::VectorXd position, velocity, acceleration;  // m, m/s, m/s^2
 };
-State state_at(const Trajectory& trajectory, double t_s);
+// The states of one trajectory at normalised times s in [0, 1]: the derivative control
+// points are built once, not per state (the dense checks evaluate thousands of states).
+class StateEvaluator {
+ public:
+  explicit StateEvaluator(const Trajectory& trajectory);
+  State at(double s) const;
+
+ private:
+  const Trajectory& trajectory_;
+  bernstein::Points velocity_, acceleration_;
+};
 // The states at `count` >= 2 uniform times from 0 to t_f (the derivative control points
 // are built once, not per sample).
 std::vector<State> sample_uniformly(const Trajectory& trajectory, int count);
