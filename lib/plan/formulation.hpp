@@ -4,9 +4,10 @@
 //
 // Variables: the interior control points P_1 .. P_{N-1} (P_0 and P_N are the start and the
 // goal) and t_f, scaled to O(1): (P_k - c) / L with c the middle of start and goal and L
-// their distance (at least 1 m), and t_f / T, T the straight-line time. The cost and the
-// constraints are written in physical units over all control points and t_f; the
-// formulation maps their derivatives to the scaled variables.
+// their distance (at least 1 m), and t_f / T, T the straight-line time; then the penalty's
+// excess variables (arousal units, unscaled). The constraints are written in physical
+// units over all control points and t_f; the formulation maps their derivatives to the
+// scaled variables.
 //
 // Cost: J = t_f + gamma * sum over humans of int_0^t_f max(0, f_beta(x(t)) - b_a)^2 dt, by a
 // composite LGL rule (Discretisation::penalty_rule): J = t_f + gamma t_f sum_j w_j sum_h
@@ -15,9 +16,9 @@
 // max(0, f - b_a): the same cost, but smooth. The hinge's jump in second derivative, where
 // a node's arousal crosses b_a, made Newton's method cycle (the intersection problem with
 // the HMM: 200 iterations without converging at N = 15 to 25; with the excess variables
-// it converges in tens). Constraints: a list of named blocks,
-// each with its rows, bounds, values, Jacobian and Hessian, all on control points so that
-// by the convex-hull property they hold on the whole continuous curve:
+// it converges in tens). Constraints: a list of named blocks, each with its rows, bounds,
+// values, Jacobian and Hessian, all on control points so that by the convex-hull property
+// they hold on the whole continuous curve:
 //   boundary velocity   N (P_1 - P_0) = v_0 t_f and N (P_N - P_{N-1}) = v_f t_f (m);
 //   speed               |V_j|^2 <= v_max^2 for every control point V_j of the velocity
 //                       curve after subdivision at Discretisation::speed_breaks
