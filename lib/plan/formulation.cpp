@@ -655,16 +655,23 @@ Cost Formulation::cost(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) cons
 }
 
 // d2J/de_hj^2 = 2 gamma t_f w_j, d2J/dtau de_hj = 2 gamma T w_j e_hj, d2J/dtau^2 = 0.
-Eigen::MatrixXd Formulation::cost_hessian(const Eigen::VectorXd& x) const {
-  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(variables_, variables_);
+void Formulation::add_cost_hessian(const Eigen::VectorXd& x, double sigma,
+                                   Eigen::MatrixXd& h) const {
   const double tf = x(duration_index()) * reference_time_, gamma = problem_.gamma;
   const Eigen::VectorXd& w = discretisation_.penalty_rule.weights;
   for (int k = 0; k < excess_count(); ++k) {
     const int e = duration_index() + 1 + k;
     const double wk = w(k % excess_per_human_);
-    h(e, e) = 2.0 * gamma * tf * wk;
-    h(e, duration_index()) = h(duration_index(), e) = 2.0 * gamma * reference_time_ * wk * x(e);
+    h(e, e) += sigma * 2.0 * gamma * tf * wk;
+    const double mixed = sigma * 2.0 * gamma * reference_time_ * wk * x(e);
+    h(e, duration_index()) += mixed;
+    h(duration_index(), e) += mixed;
   }
+}
+
+Eigen::MatrixXd Formulation::cost_hessian(const Eigen::VectorXd& x) const {
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(variables_, variables_);
+  add_cost_hessian(x, 1.0, h);
   return h;
 }
 
@@ -732,7 +739,7 @@ Eigen::MatrixXd Formulation::lagrangian_hessian(const Eigen::VectorXd& x, double
     blocks_[b]->add_hessian({t.control_points, t.duration_s, &excess},
                             all_lambda.segment(block_offsets_[b], blocks_[b]->rows()), physical);
   Eigen::MatrixXd h = scaled_hessian(physical);
-  if (sigma != 0.0) h += sigma * cost_hessian(x);
+  if (sigma != 0.0) add_cost_hessian(x, sigma, h);
   return h;
 }
 

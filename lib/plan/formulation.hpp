@@ -218,6 +218,8 @@ class Formulation {
   // The variable of a physical column (-1: a fixed control point) and its scale.
   std::pair<int, double> variable_of(int column) const;
   Eigen::MatrixXd scaled_hessian(const Eigen::MatrixXd& physical) const;
+  // h += sigma * the cost's Hessian (scaled variables).
+  void add_cost_hessian(const Eigen::VectorXd& x, double sigma, Eigen::MatrixXd& h) const;
   // Calls blocks_[b]->jacobian at the point of x.
   void each_jacobian(const Eigen::VectorXd& x,
                      const std::function<void(std::size_t, int, int, double)>& sink) const;

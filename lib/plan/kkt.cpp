@@ -129,6 +129,9 @@ Factorisation::Plan Factorisation::make_plan(const std::vector<char>& in_core) c
       plan.core_position[v] = static_cast<int>(plan.core.size());
       plan.core.push_back(v);
     }
+  for (std::size_t e = 0; e < edges_.size(); ++e)
+    if (plan.core_position[edges_[e].a] >= 0 && plan.core_position[edges_[e].b] >= 0)
+      plan.core_edges.push_back(static_cast<int>(e));
   std::vector<char> touches(plan.core.size(), 0);
   for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
     for (const auto& [u, e] : plan.pivots[i].later) touches[plan.core_position[u]] = 1;
@@ -210,9 +213,9 @@ bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_thr
   const int m = static_cast<int>(plan.core.size());
   Eigen::MatrixXd core = Eigen::MatrixXd::Zero(m, m);  // the lower triangle
   for (int p = 0; p < m; ++p) core(p, p) = diagonal[plan.core[p]];
-  for (std::size_t e = 0; e < edges_.size(); ++e) {
+  for (int e : plan.core_edges) {
     const int p = plan.core_position[edges_[e].a], q = plan.core_position[edges_[e].b];
-    if (p >= 0 && q >= 0) core(std::max(p, q), std::min(p, q)) = off_[e];
+    core(std::max(p, q), std::min(p, q)) = off_[e];
   }
   // The independent set's update, core -= B' D^-1 B (D^-1: the node's entry of each
   // pivot's inverse), as two symmetric rank updates (positive and negative entries of
