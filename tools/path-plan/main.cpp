@@ -107,9 +107,9 @@ int main(int argc, char** argv) {
       ->type_name("M")
       ->check(cli::integer(2, 1000));
   app.add_option("--starts", options.starts,
-                 "Initial guesses: --initial or the problem's own, the straight line, then curves "
-                 "bowed to "
-                 "alternate sides; the least-cost solution wins; 1 to 50")
+                 "Initial guesses: --initial or the problem's own, a smooth curve from start to "
+                 "goal, then curves bowed to alternate sides, each within the speed and "
+                 "acceleration limits; the least-cost solution wins; 1 to 50")
       ->type_name("K")
       ->check(cli::integer(1, 50))
       ->capture_default_str();
