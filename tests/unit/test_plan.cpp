@@ -476,6 +476,31 @@ TEST_CASE("the reported penalty is the dense rule's, to 1%", "[plan][quadrature]
   }
 }
 
+TEST_CASE("warm starts: the excess rows' multipliers follow from stationarity", "[plan][warm]") {
+  // At a solution, Ipopt's multiplier of an excess row is d(J / T) / de_j = 2 gamma t_f w_j
+  // e_j / T: the formula the warm start uses to start a refined problem.
+  const model::ArousalModel m = hand_model(5);
+  Problem p = parse(kMixedProblem2d);
+  p.threshold = 0.5;
+  SolveOptions one;
+  one.starts = 1;
+  one.max_refinements = 0;
+  const Summary r = solve(p, &m, one);
+  REQUIRE(r.usable());
+  const Formulation& f = *r.formulation;
+  const Eigen::VectorXd x = f.pack(r.best.trajectory);
+  Eigen::VectorXd lambda, lower, upper;
+  f.multipliers(r.best.duals, x, lambda, lower, upper);
+  const Eigen::VectorXd& ipopt = r.best.duals.rows.at("arousal excess human 1");
+  const Duals mapped = f.duals(lambda, lower, upper);
+  const Eigen::VectorXd& formula = mapped.rows.at("arousal excess human 1");
+  REQUIRE(ipopt.maxCoeff() > 0.0);  // the penalty is active
+  CHECK((formula - ipopt).cwiseAbs().maxCoeff() <= 1e-5 * ipopt.cwiseAbs().maxCoeff());
+  // Every other block keeps Ipopt's own multipliers.
+  for (const auto& [name, values] : r.best.duals.rows)
+    if (name != "arousal excess human 1") CHECK(mapped.rows.at(name) == values);
+}
+
 TEST_CASE("problem documents: bad values are rejected with the member named", "[plan][input]") {
   using testing::error_message;
   const auto bad = [](const std::string& text) { return error_message([&] { parse(text); }); };
