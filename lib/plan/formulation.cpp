@@ -327,19 +327,11 @@ class ArousalNodesBlock : public ConstraintBlock {
   }
   void jacobian(const Point& x, const JacobianSink& sink) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
-    const std::vector<ArousalDerivatives>& f = node_derivatives(x, states);
-    const int d = problem_.dimension, points = problem_.degree + 1;
-    for (Eigen::Index j = 0; j < values_.rows(); ++j) {
-      const Eigen::VectorXd g = planar(f[static_cast<std::size_t>(j)].gradient, d);
-      for (int k = 0; k < points; ++k)
-        for (int a = 0; a < d; ++a)
-          sink(static_cast<int>(j), column(k, a, d),
-               values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
-      sink(static_cast<int>(j), points * d,
-           -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s);
-      if (excess_column_ >= 0)
-        sink(static_cast<int>(j), excess_column_ + static_cast<int>(j), -1.0);
-    }
+    emit(x, states, &node_derivatives(x, states), sink);
+  }
+  // The same entries without the model's derivatives (the formulation's structure).
+  void structure(const Point& x, const JacobianSink& sink) const override {
+    emit(x, node_states({values_, derivatives_}, x), nullptr, sink);
   }
   // The excess variables enter linearly: the Hessian is f's alone.
   void add_hessian(const Point& x, const Eigen::Ref<const Eigen::VectorXd>& weights,
@@ -358,6 +350,23 @@ class ArousalNodesBlock : public ConstraintBlock {
   }
 
  private:
+  // The Jacobian's entries: by f's derivatives at the nodes, or zeros without them.
+  void emit(const Point& x, const NodeStates& states, const std::vector<ArousalDerivatives>* f,
+            const JacobianSink& sink) const {
+    const int d = problem_.dimension, points = problem_.degree + 1;
+    for (Eigen::Index j = 0; j < values_.rows(); ++j) {
+      const Eigen::VectorXd g = f != nullptr ? planar((*f)[static_cast<std::size_t>(j)].gradient, d)
+                                             : Eigen::VectorXd::Zero(2 * d);
+      for (int k = 0; k < points; ++k)
+        for (int a = 0; a < d; ++a)
+          sink(static_cast<int>(j), column(k, a, d),
+               values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
+      sink(static_cast<int>(j), points * d,
+           -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s);
+      if (excess_column_ >= 0)
+        sink(static_cast<int>(j), excess_column_ + static_cast<int>(j), -1.0);
+    }
+  }
   Eigen::Vector3d world_position(const NodeStates& states, Eigen::Index j) const {
     return to_world(problem_, states.positions.row(j).transpose(), false);
   }
@@ -488,10 +497,13 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
     all_rows_ += block->rows();
   }
   constraints_ = static_cast<int>(imposed_.size());
-  each_jacobian(Eigen::VectorXd::Ones(variables_), [&](std::size_t, int row, int col, double) {
-    const int variable = variable_of(col).first;
-    if (variable >= 0) structure_.push_back({row, variable});
-  });
+  each_jacobian(
+      Eigen::VectorXd::Ones(variables_),
+      [&](std::size_t, int row, int col, double) {
+        const int variable = variable_of(col).first;
+        if (variable >= 0) structure_.push_back({row, variable});
+      },
+      true);
   // The Hessian: every pair of the trajectory's variables (the cost and the constraints
   // couple them all), and each excess variable with itself and with t_f (the cost's
   // gamma t_f w_j e_j^2).
@@ -571,18 +583,22 @@ std::pair<int, double> Formulation::variable_of(int column) const {
   return {duration_index() + column - tf_column, 1.0};
 }
 
-void Formulation::each_jacobian(
-    const Eigen::VectorXd& x,
-    const std::function<void(std::size_t, int, int, double)>& sink) const {
+void Formulation::each_jacobian(const Eigen::VectorXd& x,
+                                const std::function<void(std::size_t, int, int, double)>& sink,
+                                bool structure_only) const {
   const Trajectory t = unpack(x);
   const Eigen::VectorXd excess = x.tail(excess_count());
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     const int offset = block_offsets_[b];
-    blocks_[b]->jacobian({t.control_points, t.duration_s, &excess},
-                         [&](int row, int col, double v) {
-                           const int at = position_[static_cast<std::size_t>(offset + row)];
-                           if (at >= 0) sink(b, at, col, v);
-                         });
+    const JacobianSink imposed = [&](int row, int col, double v) {
+      const int at = position_[static_cast<std::size_t>(offset + row)];
+      if (at >= 0) sink(b, at, col, v);
+    };
+    const Point point{t.control_points, t.duration_s, &excess};
+    if (structure_only)
+      blocks_[b]->structure(point, imposed);
+    else
+      blocks_[b]->jacobian(point, imposed);
   }
 }
 

@@ -118,6 +118,10 @@ class ConstraintBlock {
   virtual void values(const Point& point, Eigen::Ref<Eigen::VectorXd> out) const = 0;
   // Emits every structural nonzero, whatever its value, in the same order on every call.
   virtual void jacobian(const Point& point, const JacobianSink& sink) const = 0;
+  // The same entries with any values: the Jacobian itself unless a block can do it cheaper.
+  virtual void structure(const Point& point, const JacobianSink& sink) const {
+    jacobian(point, sink);
+  }
   // hessian += sum_i weights(i) * the Hessian of row i (physical unknowns, full matrix).
   virtual void add_hessian(const Point& point, const Eigen::Ref<const Eigen::VectorXd>& weights,
                            Eigen::MatrixXd& hessian) const = 0;
@@ -220,9 +224,10 @@ class Formulation {
   Eigen::MatrixXd scaled_hessian(const Eigen::MatrixXd& physical) const;
   // h += sigma * the cost's Hessian (scaled variables).
   void add_cost_hessian(const Eigen::VectorXd& x, double sigma, Eigen::MatrixXd& h) const;
-  // Calls blocks_[b]->jacobian at the point of x.
+  // Calls blocks_[b]->jacobian (or structure) at the point of x.
   void each_jacobian(const Eigen::VectorXd& x,
-                     const std::function<void(std::size_t, int, int, double)>& sink) const;
+                     const std::function<void(std::size_t, int, int, double)>& sink,
+                     bool structure_only = false) const;
 
   Problem problem_;
   Discretisation discretisation_;
