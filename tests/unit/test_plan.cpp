@@ -52,8 +52,12 @@ Eigen::MatrixXd central_differences(const F& f, const Eigen::VectorXd& x, double
 Eigen::VectorXd perturbed_guess(const Formulation& f, std::uint64_t seed) {
   Eigen::VectorXd x = f.pack(initial_guesses(f.problem(), 1).front());
   Rng rng(seed);
-  for (Eigen::Index i = 0; i + 1 < x.size(); ++i) x(i) += rng.uniform(-0.1, 0.1);
-  x(x.size() - 1) *= 1.1;
+  // t_f follows the control points; the excess variables follow it.
+  const Eigen::Index duration =
+      x.size() - 1 - static_cast<Eigen::Index>(f.excess_per_human() * f.problem().humans.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    if (i != duration) x(i) += rng.uniform(-0.1, 0.1);
+  x(duration) *= 1.1;
   return x;
 }
 
