@@ -298,12 +298,12 @@ class ClearanceBlock : public ConstraintBlock {
 
 // f_beta(x(t_j)) - e_j - bound <= 0 at nodes t_j, for one human: the arousal cap (bound A,
 // no excess variables) or the penalty's excess rows (bound b_a, e_j the excess variables
-// from physical column `excess_column` on).
+// from `first_excess` on in Point::excess).
 class ArousalNodesBlock : public ConstraintBlock {
  public:
   ArousalNodesBlock(const std::string& name, const Human& human, const Problem& p,
                     const ArousalField& field, const std::vector<double>& nodes, double bound,
-                    double margin, int excess_column = -1)
+                    double margin, int first_excess = -1)
       : ConstraintBlock(
             name, Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -kInfinity),
             Eigen::VectorXd::Constant(static_cast<Eigen::Index>(nodes.size()), -margin)),
@@ -311,7 +311,7 @@ class ArousalNodesBlock : public ConstraintBlock {
         problem_(p),
         field_(field),
         bound_(bound),
-        excess_column_(excess_column) {
+        first_excess_(first_excess) {
     const Eigen::Map<const Eigen::VectorXd> s(nodes.data(),
                                               static_cast<Eigen::Index>(nodes.size()));
     values_ = bernstein::value_matrix(p.degree, s);
@@ -363,8 +363,8 @@ class ArousalNodesBlock : public ConstraintBlock {
                values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
       sink(static_cast<int>(j), points * d,
            -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s);
-      if (excess_column_ >= 0)
-        sink(static_cast<int>(j), excess_column_ + static_cast<int>(j), -1.0);
+      if (first_excess_ >= 0)  // the excess variables' columns follow t_f's
+        sink(static_cast<int>(j), points * d + 1 + first_excess_ + static_cast<int>(j), -1.0);
     }
   }
   Eigen::Vector3d world_position(const NodeStates& states, Eigen::Index j) const {
@@ -389,16 +389,14 @@ class ArousalNodesBlock : public ConstraintBlock {
     return cache_.derivatives;
   }
   double excess(const Point& x, Eigen::Index j) const {
-    if (excess_column_ < 0) return 0.0;
-    const int first = excess_column_ - static_cast<int>(x.control_points.size()) - 1;
-    return (*x.excess)(first + j);
+    return first_excess_ < 0 ? 0.0 : (*x.excess)(first_excess_ + j);
   }
 
   Human human_;
   const Problem& problem_;
   const ArousalField& field_;
   double bound_;
-  int excess_column_;
+  int first_excess_;
   Eigen::MatrixXd values_, derivatives_;
   struct Cache {
     Eigen::MatrixXd control_points;
@@ -471,12 +469,12 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
       blocks_.push_back(std::make_unique<ClearanceBlock>(k, problem_, d.margin));
   }
   const Eigen::VectorXd& rule = d.penalty_rule.nodes;
-  const int excess_column = (n + 1) * dimension_ + 1;
+  first_excess_block_ = static_cast<int>(blocks_.size());
   for (int h = 0; h < static_cast<int>(problem.humans.size()) && excess_per_human_ > 0; ++h) {
     blocks_.push_back(std::make_unique<ArousalNodesBlock>(
         "arousal excess human " + std::to_string(h + 1), problem.humans[h], problem_, *arousal_,
         std::vector<double>(rule.data(), rule.data() + rule.size()), problem.threshold, 0.0,
-        excess_column + h * excess_per_human_));
+        h * excess_per_human_));
   }
   if (problem.max_arousal) {
     for (std::size_t h = 0; h < problem.humans.size(); ++h) {
@@ -782,15 +780,11 @@ void Formulation::multipliers(const Duals& duals, const Eigen::VectorXd& x, Eige
     if (known != duals.rows.end() && known->second.size() == segment.size())
       segment = known->second;
   }
-  // The excess rows, human by human, in the order of the excess variables.
-  int human = 0;
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    if (blocks_[b]->name().rfind("arousal excess", 0) != 0) continue;
-    for (int j = 0; j < excess_per_human_; ++j) {
-      const double e = x(duration_index() + 1 + human * excess_per_human_ + j);
-      all(block_offsets_[b] + j) = 2.0 * problem_.gamma * tf * w(j) * e / reference_time_;
-    }
-    ++human;
+  // The excess rows, one block per human, in the order of the excess variables.
+  for (int k = 0; k < excess_count(); ++k) {
+    const int b = first_excess_block_ + k / excess_per_human_, j = k % excess_per_human_;
+    all(block_offsets_[b] + j) =
+        2.0 * problem_.gamma * tf * w(j) * x(duration_index() + 1 + k) / reference_time_;
   }
   lambda = all(imposed_);
   lower = Eigen::VectorXd::Zero(variables_);

@@ -234,6 +234,7 @@ class Formulation {
   std::optional<ArousalField> arousal_;
   int degree_, dimension_, variables_, constraints_ = 0;
   int excess_per_human_ = 0;
+  int first_excess_block_ = 0;        // blocks_ index of human 1's excess rows
   double reference_time_;             // T (s)
   double length_scale_;               // L (m)
   Eigen::VectorXd origin_;            // c (m)

@@ -135,8 +135,12 @@ Factorisation::Plan Factorisation::make_plan(const std::vector<char>& in_core) c
   std::vector<char> touches(plan.core.size(), 0);
   for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
     for (const auto& [u, e] : plan.pivots[i].later) touches[plan.core_position[u]] = 1;
+  plan.touched_index.assign(plan.core.size(), -1);
   for (std::size_t p = 0; p < touches.size(); ++p)
-    if (touches[p]) plan.touched.push_back(static_cast<int>(p));
+    if (touches[p]) {
+      plan.touched_index[p] = static_cast<int>(plan.touched.size());
+      plan.touched.push_back(static_cast<int>(p));
+    }
   return plan;
 }
 
@@ -151,9 +155,9 @@ double inverse_entry(const Factorisation::Pivot& pivot) {
 
 bool Factorisation::set_pivot(Pivot& pivot, const std::vector<double>& diagonal,
                               double pivot_threshold) const {
+  double largest = 0.0;  // of the node's row
+  for (const auto& [u, e] : pivot.later) largest = std::max(largest, std::abs(off_[e]));
   if (pivot.leaf < 0) {
-    double largest = 0.0;
-    for (const auto& [u, e] : pivot.later) largest = std::max(largest, std::abs(off_[e]));
     pivot.a = diagonal[pivot.node];
     if (!std::isfinite(pivot.a) || pivot.a == 0.0 || std::abs(pivot.a) <= pivot_threshold * largest)
       return false;
@@ -173,8 +177,6 @@ bool Factorisation::set_pivot(Pivot& pivot, const std::vector<double>& diagonal,
   // As for a 1x1 pivot: the node's entry of the inverse (the inverse of its effective
   // pivot) against its row. An active inequality (D_s large) fails it and stays in the
   // core: its update D_s J_i' J_i would swamp the Hessian in the condensed matrix.
-  double largest = 0.0;
-  for (const auto& [u, e] : pivot.later) largest = std::max(largest, std::abs(off_[e]));
   return std::abs(pivot.r) * largest * pivot_threshold < 1.0;
 }
 
@@ -221,8 +223,6 @@ bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_thr
   // pivot's inverse), as two symmetric rank updates (positive and negative entries of
   // D^-1) on the core nodes that the set touches.
   const int touched = static_cast<int>(plan.touched.size());
-  std::vector<int> local(m, -1);
-  for (int t = 0; t < touched; ++t) local[plan.touched[t]] = t;
   int positives = 0;
   for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
     positives += inverse_entry(plan.pivots[i]) > 0.0;
@@ -236,7 +236,7 @@ bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_thr
     Eigen::MatrixXd& side = v > 0.0 ? up : down;
     const int column = v > 0.0 ? next_up++ : next_down++;
     for (const auto& [u, e] : pivot.later)
-      side(local[plan.core_position[u]], column) = root * off_[e];
+      side(plan.touched_index[plan.core_position[u]], column) = root * off_[e];
   }
   Eigen::MatrixXd update = Eigen::MatrixXd::Zero(touched, touched);
   // (Eigen's product heuristics divide by the sizes: empty factors are skipped.)

@@ -81,6 +81,7 @@ class Factorisation {
     std::vector<int> core;           // nodes of the core
     std::vector<int> core_position;  // per node: its index in the core, or -1
     std::vector<int> touched;        // core indices in the independent set's rows
+    std::vector<int> touched_index;  // per core index: its place in `touched`, or -1
     std::vector<int> core_edges;     // the edges between two core nodes
   };
   Plan make_plan(const std::vector<char>& in_core) const;

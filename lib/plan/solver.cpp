@@ -126,8 +126,6 @@ class PlanningNlp : public Ipopt::TNLP {
     n = f_.variables();
     m = f_.constraints();
     nnz_jac = static_cast<Index>(f_.jacobian_structure().size());
-    // The cost couples every control point through the penalty and the subdivided hulls
-    // couple every control point of a curve: the lower triangle is dense.
     nnz_hess = exact_hessian_ ? static_cast<Index>(f_.hessian_structure().size()) : 0;
     style = C_STYLE;
     return true;
@@ -471,13 +469,8 @@ namespace {
 // The largest speed and acceleration on the control points of the trajectory's derivative
 // curves: by the convex-hull property, bounds on the whole flight.
 std::pair<double, double> hull_speed_and_acceleration(const Trajectory& t) {
-  const int n = static_cast<int>(t.control_points.rows()) - 1;
-  const bernstein::Points velocity =
-      bernstein::derivative_matrix(n) * t.control_points / t.duration_s;
-  const bernstein::Points acceleration =
-      bernstein::derivative_matrix(n - 1) * velocity / t.duration_s;
-  return {std::sqrt(velocity.rowwise().squaredNorm().maxCoeff()),
-          std::sqrt(acceleration.rowwise().squaredNorm().maxCoeff())};
+  return {std::sqrt(t.velocity_points().rowwise().squaredNorm().maxCoeff()),
+          std::sqrt(t.acceleration_points().rowwise().squaredNorm().maxCoeff())};
 }
 
 // A smooth curve from start to goal: the cubic Hermite curve with the boundary velocities
