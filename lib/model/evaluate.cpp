@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
+#include <limits>
 
 #include "io/csv.hpp"
 #include "model/parallel.hpp"
@@ -10,7 +11,68 @@
 
 namespace saferoute::model {
 
+namespace {
+
+// Where a subject's samples put the robot at time t: the features interpolated linearly
+// between the two samples around t, or nothing when t is before the first sample, after
+// the last or inside a gap (a step of more than 1.5 times the subject's median step):
+// feature-extract keeps samples only while a robot flies, unless told to park it.
+std::optional<features::FeatureVector<double>> features_at(const Dataset& data, std::size_t s,
+                                                           double t, double median_step) {
+  constexpr double kTimeTolerance_s = 1e-6;  // below the 6 decimals of samples.csv's t_s
+  const auto first = data.t_s.begin() + static_cast<std::ptrdiff_t>(data.begin(s));
+  const auto last = data.t_s.begin() + static_cast<std::ptrdiff_t>(data.end(s));
+  if (t < *first - kTimeTolerance_s || t > *(last - 1) + kTimeTolerance_s) return std::nullopt;
+  auto upper = std::lower_bound(first, last, t);
+  if (upper == last) --upper;
+  if (upper == first) ++upper;
+  const double t0 = *(upper - 1), t1 = *upper;
+  if (t1 - t0 > 1.5 * median_step && t - t0 > kTimeTolerance_s && t1 - t > kTimeTolerance_s)
+    return std::nullopt;
+  const double w = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
+  const auto i = upper - data.t_s.begin();
+  features::FeatureVector<double> x{};
+  for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
+    const auto row = static_cast<Eigen::Index>(f);
+    x[f] = (1.0 - w) * data.x(row, i - 1) + w * data.x(row, i);
+  }
+  return x;
+}
+
+double median_step(const Dataset& data, std::size_t s) {
+  std::vector<double> steps;
+  for (std::size_t i = data.begin(s) + 1; i < data.end(s); ++i)
+    steps.push_back(data.t_s[i] - data.t_s[i - 1]);
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                   steps.end());
+  return steps[steps.size() / 2];
+}
+
+// The simulator's response: each subject's own (if the study lists them) to the robot's
+// state latency_s before each sample; the offset alone while no robot was in the scene.
+Evaluation evaluate_response(const SimulatorResponse& response, const Dataset& data) {
+  Evaluation ev;
+  const std::size_t n = data.size();
+  ev.yhat.resize(static_cast<Eigen::Index>(n));
+  ev.p_attentive = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(n));
+  ev.attentive.assign(n, 1);
+  ev.log_likelihood = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t s = 0; s < data.subject_count(); ++s) {
+    const SimulatorResponse own = response.for_participant(data.subjects[s]);
+    const double step = median_step(data, s);
+    for (std::size_t i = data.begin(s); i < data.end(s); ++i) {
+      const auto x = features_at(data, s, data.t_s[i] - own.latency_s, step);
+      ev.yhat(static_cast<Eigen::Index>(i)) =
+          x ? own.at((*x)[features::kD], (*x)[features::kDdot]) : own.offset;
+    }
+  }
+  return ev;
+}
+
+}  // namespace
+
 Evaluation evaluate(const ArousalModel& model, const Dataset& data, int threads) {
+  if (model.kind == ModelKind::simulator_response) return evaluate_response(model.response, data);
   const EmissionTable table = emission_table(model, data, threads);
   Evaluation ev;
   ev.yhat = table.f;
@@ -187,16 +249,21 @@ std::string comparison_csv(const std::vector<NamedModel>& models,
                    {"df", 0},
                    {"p_value", 0, 6}});
   const auto n = static_cast<double>(data.size());
+  const bool reference_has_likelihood = models[0].model.has_likelihood();
   const std::size_t free0 = free_parameters(models[0].model.kind, models[0].model.basis().size(),
                                             models[0].model.components());
   for (std::size_t m = 0; m < models.size(); ++m) {
     const ArousalModel& model = models[m].model;
     const std::size_t free = free_parameters(model.kind, model.basis().size(), model.components());
-    w.add(models[m].name)
-        .add(kind_name(model.kind))
-        .add(static_cast<long long>(model.components()));
-    w.add(static_cast<long long>(free)).add(model.fit.log_likelihood).add(evals[m].log_likelihood);
-    w.add(static_cast<long long>(data.size())).add(evals[m].log_likelihood / n);
+    w.add(models[m].name).add(kind_name(model.kind));
+    if (model.has_likelihood()) {
+      w.add(static_cast<long long>(model.components())).add(static_cast<long long>(free));
+      w.add(model.fit.log_likelihood).add(evals[m].log_likelihood);
+      w.add(static_cast<long long>(data.size())).add(evals[m].log_likelihood / n);
+    } else {  // the simulator's response has no noise model, so no likelihood
+      w.add_empty().add(0LL).add_empty().add_empty();
+      w.add(static_cast<long long>(data.size())).add_empty();
+    }
     const RegressionQuality all = regression_quality(data.y, evals[m].yhat);
     w.add(all.mse).add(all.r2);
     const std::vector<std::uint8_t>* mask = attentive_mask(models, evals, m);
@@ -207,7 +274,7 @@ std::string comparison_csv(const std::vector<NamedModel>& models,
     } else {
       w.add_empty().add_empty();
     }
-    if (m > 0 && free > free0) {
+    if (m > 0 && reference_has_likelihood && model.has_likelihood() && free > free0) {
       const double lambda = 2.0 * (evals[m].log_likelihood - evals[0].log_likelihood);
       const double dof = static_cast<double>(free - free0);
       w.add(lambda).add(static_cast<long long>(free - free0)).add(chi_square_survival(lambda, dof));

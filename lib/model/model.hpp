@@ -1,19 +1,21 @@
 // An arousal model as hmm-fit writes it and arousal-eval and path-plan read it: the
 // paper's HMM, or its baseline, the i.i.d. Gaussian noise model (the HMM's special case
-// p(z_n = attentive) = 1, i.e. least squares).
+// p(z_n = attentive) = 1, i.e. least squares); or the truth of a simulated study, which
+// vr-simulate writes: its people's noise-free attentive response.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "features/response.hpp"
 #include "io/json.hpp"
 #include "model/basis.hpp"
 #include "model/hmm.hpp"
 
 namespace saferoute::model {
 
-enum class ModelKind { hmm, gaussian };
+enum class ModelKind { hmm, gaussian, simulator_response };
 
 struct FitReport {
   double log_likelihood = 0.0;  // training log-likelihood of the final parameters
@@ -26,6 +28,35 @@ struct FitReport {
   std::vector<std::string> notes;  // variance floors that bound, dropped directions, ...
 };
 
+// One simulated participant's response in uS/s, and the scale s of feature-extract's
+// normalisation of their y (the standard deviation of the true driver over the samples
+// feature-extract keeps by default).
+struct ParticipantResponse {
+  std::string id;
+  double offset_uS_per_s = 0.0;
+  double gain_uS_per_s = 1.0;
+  double y_scale_uS_per_s = 1.0;
+};
+
+// The simulator's attentive response in units of y: f(x) = offset + gain * r(d, ddot)
+// (features/response.hpp) to the robot's state latency_s earlier. offset and gain are the
+// means over the participants of offset_i / s_i and gain_i / s_i: the response of the
+// study's average participant, in the units the learned models are fitted in.
+struct SimulatorResponse {
+  features::ResponseShape shape;
+  double latency_s = 0.0;
+  double offset = 0.0;
+  double gain = 1.0;
+  std::vector<ParticipantResponse> participants;
+
+  double at(double distance_m, double distance_rate_mps) const {
+    return offset + gain * features::robot_response(distance_m, distance_rate_mps, shape).value;
+  }
+  // Participant `id`'s own response in units of their y, or the average one's if the study
+  // has no such participant.
+  SimulatorResponse for_participant(const std::string& id) const;
+};
+
 struct ArousalModel {
   ModelKind kind = ModelKind::hmm;
   int degree = 3;
@@ -34,6 +65,9 @@ struct ArousalModel {
   FitReport fit;
   std::uint64_t seed = 1;
   io::Json options = io::Json::object();
+  SimulatorResponse response;  // simulator_response only
+
+  bool has_likelihood() const { return kind != ModelKind::simulator_response; }
 
   PolynomialBasis basis() const { return PolynomialBasis(features::kFeatureCount, degree); }
   std::size_t components() const { return parameters.mixture.size(); }
@@ -43,7 +77,8 @@ struct ArousalModel {
 
 // Free parameters after the constraints: beta (terms) + sigma, and for the HMM also pi (1),
 // A (2: each row sums to 1), the mixture weights (K - 1), means (K) and s.d.s (K). The
-// HMM has 3K + 2 more than the baseline: 8 for K = 2 (the paper states r = 10).
+// HMM has 3K + 2 more than the baseline: 8 for K = 2 (the paper states r = 10). The
+// simulator's response was not fitted: 0.
 std::size_t free_parameters(ModelKind kind, std::size_t terms, std::size_t components);
 
 const char* kind_name(ModelKind kind);

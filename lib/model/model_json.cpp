@@ -27,10 +27,88 @@ constexpr io::Range kFeatureMean{"feature mean", "m or m/s", -4e5, 4e5};
 constexpr io::Range kFeatureSd{"feature standard deviation", "m or m/s", 1e-9, 4e5};
 constexpr io::Range kCoefficient{"coefficient", "arousal units", -1e30, 1e30};
 constexpr io::Range kSpread{"standard deviation", "arousal units", 1e-12, 1e6};
+// The simulator's response: as vr-simulate's own parameter checks allow.
+constexpr io::Range kDistanceScale{"distance scale", "m", 0.01, 1e4};
+constexpr io::Range kApproachGain{"approach gain", "", 0.0, 1e3};
+constexpr io::Range kSpeedScale{"approach speed scale", "m/s", 0.01, 1e3};
+constexpr io::Range kSmoothing{"approach smoothing", "m/s", 0.0, 100.0};
+constexpr io::Range kLatency{"latency", "s", 0.0, 60.0};
+constexpr io::Range kDriver{"response", "uS/s", 0.0, 1e3};
+constexpr io::Range kScale{"y scale", "uS/s", 1e-12, 1e6};
+
+io::Json response_to_json(const ArousalModel& m) {
+  const SimulatorResponse& r = m.response;
+  io::Json doc;
+  doc["format"] = kModelFormat;
+  doc["format_version"] = kModelFormatVersion;
+  doc["kind"] = kind_name(m.kind);
+  doc["description"] =
+      "The simulated study's noise-free attentive response in units of y: f(x) = offset + "
+      "gain * exp(-d / distance_scale_m) * (1 + approach_gain * s_w(-ddot) / "
+      "approach_speed_scale_mps), s_w(u) = w log(1 + exp(u / w)), w = approach_smoothing_mps, "
+      "to the robot's state latency_s earlier; per participant offset_uS_per_s / "
+      "y_scale_uS_per_s and gain_uS_per_s / y_scale_uS_per_s, offset and gain their means.";
+  doc["response"] = {{"distance_scale_m", r.shape.distance_scale_m},
+                     {"approach_gain", r.shape.approach_gain},
+                     {"approach_speed_scale_mps", r.shape.approach_speed_scale_mps},
+                     {"approach_smoothing_mps", r.shape.approach_smoothing_mps},
+                     {"latency_s", r.latency_s}};
+  doc["offset"] = r.offset;
+  doc["gain"] = r.gain;
+  doc["participants"] = io::Json::array();
+  for (const ParticipantResponse& p : r.participants) {
+    doc["participants"].push_back({{"id", p.id},
+                                   {"offset_uS_per_s", p.offset_uS_per_s},
+                                   {"gain_uS_per_s", p.gain_uS_per_s},
+                                   {"y_scale_uS_per_s", p.y_scale_uS_per_s}});
+  }
+  doc["seed"] = m.seed;
+  return doc;
+}
+
+void read_response(const Reader& r, const io::Json& doc, ArousalModel& m) {
+  r.only_members(doc,
+                 {"format", "format_version", "kind", "description", "response", "offset", "gain",
+                  "participants", "seed"},
+                 "");
+  const io::Json& shape = r.member(doc, "response", "");
+  r.only_members(shape,
+                 {"distance_scale_m", "approach_gain", "approach_speed_scale_mps",
+                  "approach_smoothing_mps", "latency_s"},
+                 "/response");
+  auto field = [&](const char* name, const io::Range& range) {
+    return r.number(r.member(shape, name, "/response"), std::string("/response/") + name, range);
+  };
+  SimulatorResponse& s = m.response;
+  s.shape.distance_scale_m = field("distance_scale_m", kDistanceScale);
+  s.shape.approach_gain = field("approach_gain", kApproachGain);
+  s.shape.approach_speed_scale_mps = field("approach_speed_scale_mps", kSpeedScale);
+  s.shape.approach_smoothing_mps = field("approach_smoothing_mps", kSmoothing);
+  s.latency_s = field("latency_s", kLatency);
+  s.offset = r.number(r.member(doc, "offset", ""), "/offset", kCoefficient);
+  s.gain = r.number(r.member(doc, "gain", ""), "/gain", kCoefficient);
+  const io::Json& people = r.member(doc, "participants", "");
+  if (!people.is_array()) r.fail("/participants", "must be an array");
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const std::string pointer = "/participants/" + std::to_string(i);
+    const io::Json& p = people[i];
+    const io::Json& id = r.member(p, "id", pointer);
+    if (!id.is_string() || id.get<std::string>().empty())
+      r.fail(pointer + "/id", "must be a non-empty string");
+    s.participants.push_back(
+        {id.get<std::string>(),
+         r.number(r.member(p, "offset_uS_per_s", pointer), pointer + "/offset_uS_per_s", kDriver),
+         r.number(r.member(p, "gain_uS_per_s", pointer), pointer + "/gain_uS_per_s", kDriver),
+         r.positive(r.member(p, "y_scale_uS_per_s", pointer), pointer + "/y_scale_uS_per_s",
+                    kScale)});
+  }
+  if (doc.contains("seed")) m.seed = doc["seed"].get<std::uint64_t>();
+}
 
 }  // namespace
 
 io::Json model_to_json(const ArousalModel& m) {
+  if (m.kind == ModelKind::simulator_response) return response_to_json(m);
   const PolynomialBasis basis = m.basis();
   io::Json doc;
   doc["format"] = kModelFormat;
@@ -94,8 +172,13 @@ ArousalModel read_document(const io::Json& doc, const std::string& source) {
     m.kind = ModelKind::hmm;
   } else if (kind == "gaussian") {
     m.kind = ModelKind::gaussian;
+  } else if (kind == "simulator-response") {
+    m.kind = ModelKind::simulator_response;
+    m.degree = 0;
+    read_response(r, doc, m);
+    return m;
   } else {
-    r.fail("/kind", "must be \"hmm\" or \"gaussian\"");
+    r.fail("/kind", "must be \"hmm\", \"gaussian\" or \"simulator-response\"");
   }
   const io::Json& feats = r.member(doc, "features", "");
   const io::Json& names = r.member(feats, "names", "/features");

@@ -71,6 +71,21 @@ std::map<std::vector<int>, Eigen::Index> term_index(const model::PolynomialBasis
 
 constexpr int kFeatures = static_cast<int>(features::kFeatureCount);
 
+// The simulator's response f = offset + gain r(d, ddot): the chain rule through the two
+// features' own jets.
+ArousalDerivatives response_derivatives(const model::SimulatorResponse& s, const Jet& d,
+                                        const Jet& ddot) {
+  const features::ResponseValue r = features::robot_response(d.v, ddot.v, s.shape);
+  ArousalDerivatives out;
+  out.value = s.offset + s.gain * r.value;
+  out.gradient = s.gain * (r.d * d.g + r.ddot * ddot.g);
+  const StateMatrix cross = d.g * ddot.g.transpose();
+  out.hessian =
+      s.gain * (r.d * d.h + r.ddot * ddot.h + r.d_d * d.g * d.g.transpose() +
+                r.d_ddot * (cross + cross.transpose()) + r.ddot_ddot * ddot.g * ddot.g.transpose());
+  return out;
+}
+
 }  // namespace
 
 ArousalField::ArousalField(const model::ArousalModel& model)
@@ -80,6 +95,7 @@ ArousalField::ArousalField(const model::ArousalModel& model)
           model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 1)), {}},
       hessian_table_{model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 2)),
                      {}} {
+  if (model.kind == model::ModelKind::simulator_response) return;  // no polynomial
   const auto once = term_index(gradient_table_.basis), twice = term_index(hessian_table_.basis);
   gradient_table_.coefficients.setZero(kFeatures, static_cast<Eigen::Index>(once.size()));
   hessian_table_.coefficients.setZero(kFeatures * kFeatures,
@@ -113,6 +129,8 @@ double ArousalField::value(const Eigen::Vector3d& head, const Eigen::Vector3d& p
   const features::FeatureVector<double> x = features::compute_features<double>(
       {position.x(), position.y(), position.z()}, {velocity.x(), velocity.y(), velocity.z()},
       {head.x(), head.y(), head.z()});
+  if (model_.kind == model::ModelKind::simulator_response)
+    return model_.response.at(x[features::kD], x[features::kDdot]);
   const auto z = model_.standardisation.apply(x.data());
   Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
   basis_.evaluate(z.data(), phi.data());
@@ -129,6 +147,8 @@ ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
   }
   const features::FeatureVector<Jet> x =
       features::compute_features<Jet>(p, v, {head.x(), head.y(), head.z()});
+  if (model_.kind == model::ModelKind::simulator_response)
+    return response_derivatives(model_.response, x[features::kD], x[features::kDdot]);
   // z = (x - mean) / sd; J: dx/dq, scaled to dz/dq.
   std::array<double, features::kFeatureCount> z{};
   Eigen::Matrix<double, kFeatures, 6> dz;

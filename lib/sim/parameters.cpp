@@ -22,8 +22,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EdaParameters, rate_hz, tau_rise
                                                 tonic_drift_sd_uS, tonic_drift_time_constant_s,
                                                 tonic_drift_smoothing_s, tonic_trend_sd_uS_per_min)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ResponseParameters, distance_scale_m, approach_gain,
-                                                approach_speed_scale_mps, latency_s,
-                                                gain_median_uS_per_s, gain_log_sd,
+                                                approach_speed_scale_mps, approach_smoothing_mps,
+                                                latency_s, gain_median_uS_per_s, gain_log_sd,
                                                 offset_max_uS_per_s, noise_sd_uS_per_s,
                                                 noise_time_constant_s)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AttentionParameters, mean_attentive_s,
@@ -146,6 +146,7 @@ void validate(const SimulationParameters& p, const std::string& source) {
   in(p.response.distance_scale_m, "response.distance_scale_m", 0.01, 1e4);
   in(p.response.approach_gain, "response.approach_gain", 0.0, 1e3);
   in(p.response.approach_speed_scale_mps, "response.approach_speed_scale_mps", 0.01, 1e3);
+  in(p.response.approach_smoothing_mps, "response.approach_smoothing_mps", 0.0, 100.0);
   in(p.response.latency_s, "response.latency_s", 0.0, 60.0);
   in(p.response.gain_median_uS_per_s, "response.gain_median_uS_per_s", 1e-6, 1e3);
   in(p.response.gain_log_sd, "response.gain_log_sd", 0.0, 10.0);

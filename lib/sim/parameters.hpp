@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "features/response.hpp"
 #include "io/json.hpp"
 
 namespace saferoute::sim {
@@ -65,19 +66,26 @@ struct EdaParameters {
 };
 
 // The ground-truth arousal response while the participant attends to the robot:
-//   arousal(t) = offset + gain * exp(-d / distance_scale) * (1 + approach_gain * max(0, -ddot) /
+//   arousal(t) = offset + gain * exp(-d / distance_scale) * (1 + approach_gain * s_w(-ddot) /
 //   approach_speed_scale)
-// evaluated on the robot's state at t - latency (0 while no robot is in the scene).
+// evaluated on the robot's state at t - latency (0 while no robot is in the scene); s_w is
+// the softplus of width w = approach_smoothing_mps, a smooth max(0, -ddot)
+// (features/response.hpp).
 struct ResponseParameters {
   double distance_scale_m = 8.0;
   double approach_gain = 0.6;
   double approach_speed_scale_mps = 4.0;
+  double approach_smoothing_mps = 0.25;
   double latency_s = 1.0;
   double gain_median_uS_per_s = 0.5;  // per participant ~ log-normal(median, log_sd)
   double gain_log_sd = 0.35;
   double offset_max_uS_per_s = 0.02;  // per participant ~ U(0, max)
   double noise_sd_uS_per_s = 0.01;    // Ornstein-Uhlenbeck noise on the attentive driver
   double noise_time_constant_s = 0.5;
+
+  features::ResponseShape shape() const {
+    return {distance_scale_m, approach_gain, approach_speed_scale_mps, approach_smoothing_mps};
+  }
 };
 
 // Attention: a continuous-time two-state Markov chain (exponential dwell times).

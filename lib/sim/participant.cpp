@@ -128,7 +128,8 @@ Physiology simulate_physiology(const SimulationParameters& p, const Session& ses
       const RobotState s = f->path.state_at(t_in);
       const auto x =
           features::compute_features<double>(s.position_m, s.velocity_mps, p.scene.head_position_m);
-      response = robot_response(x[features::kD], x[features::kDdot], p.response);
+      response =
+          features::robot_response(x[features::kD], x[features::kDdot], p.response.shape()).value;
     }
     b.arousal[i] = d.response_offset_uS_per_s + d.response_gain_uS_per_s * response;
     b.driver[i] = b.attentive[i] ? std::max(0.0, b.arousal[i] + response_noise[i]) : distraction[i];

@@ -84,9 +84,4 @@ std::vector<double> distraction_source(const std::vector<std::uint8_t>& attentiv
   return x;
 }
 
-double robot_response(double distance_m, double distance_rate_mps, const ResponseParameters& p) {
-  const double approach = std::max(0.0, -distance_rate_mps) / p.approach_speed_scale_mps;
-  return std::exp(-distance_m / p.distance_scale_m) * (1.0 + p.approach_gain * approach);
-}
-
 }  // namespace saferoute::sim

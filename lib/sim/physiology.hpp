@@ -27,9 +27,6 @@ std::vector<double> ornstein_uhlenbeck(std::size_t n, double dt_s, double sd, do
 std::vector<double> distraction_source(const std::vector<std::uint8_t>& attentive, double dt_s,
                                        const DistractionParameters& p, Rng& rng);
 
-// The response to the robot: exp(-d/scale) * (1 + gain * max(0, -ddot) / speed_scale).
-double robot_response(double distance_m, double distance_rate_mps, const ResponseParameters& p);
-
 // x through two cascaded first-order low-passes of time constant tau_s (exact discrete
 // exponential smoothing, each starting at x[0]).
 std::vector<double> smooth_twice(std::vector<double> x, double dt_s, double tau_s);

@@ -8,6 +8,8 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/version.hpp"
+#include "model/model_json.hpp"
+#include "sim/truth.hpp"
 
 namespace saferoute::sim {
 namespace fs = std::filesystem;
@@ -124,6 +126,7 @@ void write_simulated_study(const std::string& folder, const StudyOptions& o, boo
 
   const std::vector<Flight> flights = make_flights(o.parameters);
   std::vector<ParticipantDraws> draws;
+  std::vector<model::ParticipantResponse> responses;
   for (std::size_t i = 0; i < o.subjects; ++i) {
     const std::string id = participant_id(i, o.subjects);
     const ParticipantRecording r = simulate_participant(o.parameters, flights, o.seed, i, id);
@@ -133,10 +136,13 @@ void write_simulated_study(const std::string& folder, const StudyOptions& o, boo
     io::write_text((dir / "robot.csv").string(), robot_csv(r));
     io::write_text((dir / "events.csv").string(), events_csv(r));
     io::write_text((dir / "truth.csv").string(), truth_csv(r));
+    responses.push_back(participant_response(o.parameters, r, dir.string()));
     draws.push_back(r.draws);
     if (progress) progress(i + 1, o.subjects);
   }
   io::write_json((tmp.path / "study.json").string(), simulated_study_json(o, flights, draws));
+  io::write_json((tmp.path / "truth-model.json").string(),
+                 model::model_to_json(truth_model(o.parameters, o.seed, std::move(responses))));
 
   if (fs::exists(target, ec)) fs::remove_all(target, ec);
   if (ec) throw io::Error(io::ExitCode::io, "cannot replace folder: " + ec.message(), {folder});

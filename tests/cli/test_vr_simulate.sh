@@ -15,6 +15,43 @@ check "headers of events.csv" grep -qx 'flight,start_s,end_s' <(head -1 "$TMP/a/
 check "headers of truth.csv" grep -qx 't_s,attentive,driver_true,tonic_true,arousal_true' <(head -1 "$TMP/a/P01/truth.csv")
 check "six flights" test "$(tail -n +2 "$TMP/a/P02/events.csv" | wc -l)" -eq 6
 validate study.schema.json "$TMP/a/study.json"
+validate model.schema.json "$TMP/a/truth-model.json"
+
+# The truth model's scale of y is feature-extract's on the true driver; its response,
+# evaluated by arousal-eval on those samples, is arousal_true / s to within the features'
+# estimation error from the 2 mm tracker noise and the 0.25 s smoothing: measured 0.014
+# at most, 5e-4 RMS, against a peak of 5.4 (seed 2024); checked where the 10 Hz samples
+# meet the 32 Hz truth, every 0.5 s.
+"$BIN/feature-extract" "$TMP/a/P02" --phasic "$TMP/a/P02/truth.csv" --phasic-column driver_true \
+  --quiet -o "$TMP/p02.csv"
+"$PY" - "$TMP/a/truth-model.json" "$TMP/p02.csv" <<'PYEOF' || fail "y_scale is feature-extract's"
+import json, sys
+model = json.load(open(sys.argv[1]))
+scale = float(open(sys.argv[2]).readline().split("/")[1].split()[0])
+own = [p for p in model["participants"] if p["id"] == "P02"][0]
+assert abs(own["y_scale_uS_per_s"] - scale) < 1e-8 * scale, (own, scale)
+PYEOF
+expect 0 '' "$BIN/arousal-eval" --model "$TMP/a/truth-model.json" "$TMP/p02.csv" --predictions "$TMP/pred.csv"
+check "the truth's row: no likelihood, no parameters" grep -q '^truth-model,simulator-response,,0,,,[0-9]*,,' "$TMP/out"
+"$PY" - "$TMP/a" "$TMP/pred.csv" <<'PYEOF' || fail "truth model against arousal_true"
+import bisect, csv, json, sys
+folder, predictions = sys.argv[1], sys.argv[2]
+scale = [p for p in json.load(open(folder + "/truth-model.json"))["participants"] if p["id"] == "P02"][0]["y_scale_uS_per_s"]
+truth = list(csv.DictReader(open(folder + "/P02/truth.csv")))
+t = [float(r["t_s"]) for r in truth]
+errors, peak = [], 0.0
+for row in csv.DictReader(line for line in open(predictions) if not line.startswith("#")):
+    s = float(row["t_s"])
+    i = bisect.bisect_left(t, s - 1e-9)
+    if abs(t[i] - s) > 1e-9:
+        continue
+    expected = float(truth[i]["arousal_true"]) / scale
+    errors.append(float(row["yhat_truth-model"]) - expected)
+    peak = max(peak, expected)
+rms = (sum(e * e for e in errors) / len(errors)) ** 0.5
+assert len(errors) > 500 and peak > 2.0, (len(errors), peak)
+assert max(abs(e) for e in errors) < 0.01 * peak and rms < 1e-3 * peak, (max(map(abs, errors)), rms, peak)
+PYEOF
 
 # Determinism: the same seed gives byte-identical files; another seed does not.
 expect 0 '' "$sim" --subjects 3 --seed 5 -o "$TMP/b" --quiet

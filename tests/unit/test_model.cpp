@@ -357,7 +357,7 @@ TEST_CASE("model files round-trip and are checked", "[model][json]") {
   io::Json bad = model_to_json(m);
   bad["kind"] = "neural";
   CHECK(testing::error_message([&] { model_from_json(bad, "m.json"); }) ==
-        "m.json: '/kind' must be \"hmm\" or \"gaussian\"");
+        "m.json: '/kind' must be \"hmm\", \"gaussian\" or \"simulator-response\"");
   bad = model_to_json(m);
   bad["features"]["names"][0] = "distance";
   CHECK_THROWS_AS(model_from_json(bad, "m.json"), io::Error);

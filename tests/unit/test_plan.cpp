@@ -143,9 +143,22 @@ model::ArousalModel cubic_model(std::uint64_t seed) {
   return m;
 }
 
+// The simulator's response with a study's typical offset and gain (units of y).
+model::ArousalModel response_model() {
+  model::ArousalModel m;
+  m.kind = model::ModelKind::simulator_response;
+  m.degree = 0;
+  m.response.offset = 0.07;
+  m.response.gain = 4.5;
+  m.response.latency_s = 1.0;
+  return m;
+}
+
 TEST_CASE("the model's second derivatives equal central differences of its gradient",
           "[plan][hessian]") {
-  const model::ArousalModel m = cubic_model(4);
+  // The cubic model, and the simulator's response (through its softplus' curvature: the
+  // states below have distance rates of either sign, most within a few widths of 0).
+  const model::ArousalModel m = GENERATE(cubic_model(4), response_model());
   const ArousalField field(m);
   Rng rng(9);
   for (int trial = 0; trial < 5; ++trial) {

@@ -6,6 +6,7 @@
 
 #include "features/features.hpp"
 #include "io/error.hpp"
+#include "model/evaluate.hpp"
 #include "random/random.hpp"
 #include "signal/bateman.hpp"
 #include "sim/flight_path.hpp"
@@ -13,8 +14,11 @@
 #include "sim/participant.hpp"
 #include "sim/physiology.hpp"
 #include "sim/study.hpp"
+#include "sim/truth.hpp"
 
 using namespace saferoute::sim;
+namespace model = saferoute::model;
+namespace features = saferoute::features;
 using saferoute::derive_seed;
 using saferoute::Rng;
 
@@ -276,4 +280,56 @@ TEST_CASE("the tonic wander is smoothed by a second-order low-pass", "[sim][phys
     CHECK(y[i] == Approx(1.0 - (1.0 + t / tau) * std::exp(-t / tau)).margin(2e-3));
   }
   CHECK(smooth_twice(std::vector<double>(50, 3.0), dt, tau).back() == Approx(3.0));
+}
+
+TEST_CASE("the truth model is the simulator's attentive arousal, in units of y", "[sim][truth]") {
+  // Samples at the robot's exact states, every 0.5 s of each flight (on the EDA grid of
+  // 32 Hz, and a whole number of steps from the 1 s latency), evaluated by arousal-eval's
+  // code: the truth model must give arousal_true / s. What is left is rounding, and the
+  // response to the robot's first 0.5 s 150 m out (under 1e-8), which the samples do not
+  // reach: 1e-6.
+  const SimulationParameters p;
+  const auto flights = make_flights(p);
+  const ParticipantRecording r = simulate(1, 31).front();
+  const double y_scale = 0.37;  // any scale: participant_response measures the real one
+  const model::ArousalModel truth = truth_model(
+      p, 31,
+      {{r.draws.id, r.draws.response_offset_uS_per_s, r.draws.response_gain_uS_per_s, y_scale}});
+  model::Dataset data;
+  data.subjects = {r.draws.id};
+  std::vector<features::FeatureVector<double>> x;
+  for (const FlightEvent& e : r.events) {
+    const Flight& f = *std::find_if(flights.begin(), flights.end(),
+                                    [&](const Flight& g) { return g.id == e.flight; });
+    for (double t = std::ceil(2.0 * e.start_s) / 2.0; t <= e.end_s; t += 0.5) {
+      const RobotState s = f.path.state_at(t - e.start_s);
+      data.t_s.push_back(t);
+      x.push_back(features::compute_features<double>(s.position_m, s.velocity_mps,
+                                                     p.scene.head_position_m));
+    }
+  }
+  data.offsets = {0, data.t_s.size()};
+  data.x.resize(features::kFeatureCount, static_cast<Eigen::Index>(x.size()));
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (std::size_t f = 0; f < features::kFeatureCount; ++f)
+      data.x(static_cast<Eigen::Index>(f), static_cast<Eigen::Index>(i)) = x[i][f];
+  data.y = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(x.size()));
+  const model::Evaluation ev = model::evaluate(truth, data);
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const auto k = static_cast<std::size_t>(std::lround(data.t_s[i] * p.eda.rate_hz));
+    REQUIRE(r.t_s[k] == Approx(data.t_s[i]).margin(1e-12));
+    const double expected = r.arousal_true[k] / y_scale;
+    worst = std::max(worst, std::abs(ev.yhat(static_cast<Eigen::Index>(i)) - expected));
+    peak = std::max(peak, expected);
+  }
+  CHECK(worst < 1e-6);
+  CHECK(peak > 1.0);  // the flights do come close: the check is not of the offset alone
+  // The study's average participant: offset and gain are the means of the participants'.
+  const model::ArousalModel two =
+      truth_model(p, 31, {{"A", 0.01, 0.4, 0.1}, {"B", 0.03, 0.8, 0.2}});
+  CHECK(two.response.offset == Approx((0.1 + 0.15) / 2));
+  CHECK(two.response.gain == Approx((4.0 + 4.0) / 2));
+  CHECK(two.response.for_participant("B").offset == Approx(0.15));
+  CHECK(two.response.for_participant("nobody").gain == Approx(4.0));
 }

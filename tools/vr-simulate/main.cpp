@@ -52,7 +52,10 @@ int main(int argc, char** argv) {
   cli::add_common_options(
       app,
       "Output folder: study.json (scene, participants, every simulation parameter and each\n"
-      "participant's hidden draws) and per participant P01/ ...:\n"
+      "participant's hidden draws), truth-model.json (the noise-free attentive response as a\n"
+      "model for arousal-eval, path-plan and path-eval, in units of y: the true driver divided by\n"
+      "the scale feature-extract --phasic-column driver_true gives each participant) and per\n"
+      "participant P01/ ...:\n"
       "  eda.csv     t_s, sc_uS                      skin conductance at --rate\n"
       "  robot.csv   t_s, x_m, y_m, z_m              robot position while it flies, --robot-rate\n"
       "  events.csv  flight, start_s, end_s          the six flights in the order flown\n"
