@@ -3,9 +3,11 @@
 #include <charconv>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <new>
+#include <set>
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
@@ -133,6 +135,19 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
     io::error(std::string("internal error: ") + e.what());
     return code(io::ExitCode::software);
   }
+}
+
+std::vector<std::string> stem_names(const std::vector<std::string>& files,
+                                    const std::string& what) {
+  std::vector<std::string> names;
+  std::set<std::string> seen;
+  for (const std::string& file : files) {
+    std::string name = file == "-" ? "stdin" : std::filesystem::path(file).stem().string();
+    if (!seen.insert(name).second)
+      io::fail_usage("two " + what + " named '" + name + "': give the files different names");
+    names.push_back(std::move(name));
+  }
+  return names;
 }
 
 }  // namespace saferoute::cli

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "io/ranges.hpp"
 
@@ -38,5 +39,9 @@ CLI::Validator seed();
 // A position "X,Y,Z" in metres as an option, each coordinate in io::range::position.
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description);
+
+// The names of input files in output tables: each file's stem ("-": "stdin"). Error(usage)
+// when two files would share a name (`what`: "models", "paths").
+std::vector<std::string> stem_names(const std::vector<std::string>& files, const std::string& what);
 
 }  // namespace saferoute::cli

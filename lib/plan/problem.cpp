@@ -6,6 +6,7 @@
 #include "bernstein/bernstein.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
 namespace {
@@ -119,7 +120,7 @@ struct ProblemReader : io::JsonReader {
                  "/polynomial");
     // Degree 3 is the least with the four boundary conditions on separate control points.
     if (object.contains("degree"))
-      p.degree = integer(object["degree"], "/polynomial/degree", 3, 60);
+      p.degree = integer(object["degree"], "/polynomial/degree", 3, kMaxDegree);
     if (object.contains("quadrature_nodes"))
       p.quadrature_nodes =
           integer(object["quadrature_nodes"], "/polynomial/quadrature_nodes", 2, 1000);
@@ -272,15 +273,44 @@ Problem problem_from_json(const Json& doc, const std::string& source) {
   return io::guard_document(source, [&] { return read_document(doc, source); });
 }
 
+namespace {
+void check_path_format(const ProblemReader& r, const io::Json& path) {
+  if (!path.is_object() || !path.contains("format") || path["format"] != kPathFormat)
+    r.fail("/format", "must be \"" + std::string(kPathFormat) + "\" (is this path-plan's output?)");
+}
+}  // namespace
+
 InitialGuess guess_from_path(const io::Json& path, const std::string& source, int degree,
                              int dimension) {
   return io::guard_document(source, [&] {
     const ProblemReader r{{source}};
-    if (!path.is_object() || !path.contains("format") || path["format"] != kPathFormat) {
-      r.fail("/format",
-             "must be \"" + std::string(kPathFormat) + "\" (is this path-plan's output?)");
-    }
+    check_path_format(r, path);
     return elevated(r.guess(path, "", degree, dimension), degree);
+  });
+}
+
+InitialGuess path_trajectory(const io::Json& path, const std::string& source, int dimension) {
+  return io::guard_document(source, [&] {
+    const ProblemReader r{{source}};
+    check_path_format(r, path);
+    if (path.contains("dimension") && path["dimension"] != dimension) {
+      r.fail("/dimension",
+             "is " + path["dimension"].dump() + ", the problem's is " + std::to_string(dimension));
+    }
+    const InitialGuess g = r.guess(path, "", kMaxDegree, dimension);
+    // The features of a state need velocities in their range: a duration far too short for
+    // its control points gives speeds that no model can be evaluated at.
+    const Trajectory t{g.control_points, g.duration_s};
+    const bernstein::Points velocity = t.velocity_points();
+    double fastest = 0.0;
+    for (Eigen::Index k = 0; k < velocity.rows(); ++k)
+      fastest = std::max(fastest, velocity.row(k).norm());
+    if (!(fastest <= io::range::velocity.highest)) {
+      r.fail("/duration_s", "is too short for the control points: speeds up to " +
+                                io::format_general(fastest, 3) + " m/s (the " +
+                                io::range::velocity.describe() + ")");
+    }
+    return g;
   });
 }
 

@@ -14,6 +14,7 @@ namespace saferoute::plan {
 
 inline constexpr const char* kProblemFormat = "saferoute-path-problem";
 inline constexpr const char* kPathFormat = "saferoute-path";  // path-plan's output
+inline constexpr int kMaxDegree = 60;
 
 // Circles (2-D) and spheres (3-D) keep out a ball around `center`; a cylinder (3-D) is
 // vertical and unbounded in height: it keeps out a disc in the horizontal plane.
@@ -105,6 +106,10 @@ InitialGuess elevated(const InitialGuess& guess, int degree);
 // a previous solution, e.g. along a sweep of b_a or of N.
 InitialGuess guess_from_path(const io::Json& path, const std::string& source, int degree,
                              int dimension);
+
+// The trajectory of a path document as it is (its own degree), for a problem of
+// `dimension`: Error(data) for another format, dimension or a bad control point.
+InitialGuess path_trajectory(const io::Json& path, const std::string& source, int dimension);
 
 // Parses and checks a problem document: Error(data) naming the member for a bad value,
 // an unknown member, a start or goal inside a keep-out zone, non-positive limits, or a

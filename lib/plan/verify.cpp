@@ -53,6 +53,11 @@ std::vector<double> hull_gaps(const Trajectory& t, int order, const std::vector<
   return gaps;
 }
 
+double exact_min_distance(const KeepOut& zone, const Trajectory& t) {
+  const double d2 = bernstein::minimum(squared_distance_polynomial(zone, t.control_points)).value;
+  return std::sqrt(std::max(0.0, d2));
+}
+
 Verification verify(const Formulation& f, const Trajectory& t) {
   const Problem& p = f.problem();
   Verification v;
@@ -77,11 +82,8 @@ Verification verify(const Formulation& f, const Trajectory& t) {
   }
   v.max_speed_mps.exact = exact_max_norm(t.velocity_points());
   v.max_acceleration_mps2.exact = exact_max_norm(t.acceleration_points());
-  for (std::size_t z = 0; z < zones.size(); ++z) {
-    const double d2 =
-        bernstein::minimum(squared_distance_polynomial(zones[z], t.control_points)).value;
-    v.keep_outs[z].distance_m.exact = std::sqrt(std::max(0.0, d2));
-  }
+  for (std::size_t z = 0; z < zones.size(); ++z)
+    v.keep_outs[z].distance_m.exact = exact_min_distance(zones[z], t);
   if (f.arousal() && p.gamma > 0.0) v.dense_penalty = f.dense_penalty(t);
 
   const double slack = 1.0 + kRelativeTolerance;

@@ -40,6 +40,10 @@ struct Verification {
 
 Verification verify(const Formulation& formulation, const Trajectory& trajectory);
 
+// The exact minimum distance of the curve from a keep-out zone's centre (m), by
+// subdivision of the squared distance polynomial (to 1e-9 of the squared value).
+double exact_min_distance(const KeepOut& zone, const Trajectory& trajectory);
+
 // How much the control points that the speed (order 1) or acceleration (order 2) limit
 // bounds, after splitting that curve at `breaks`, overstate the curve: for each bounded
 // control point at the limit (within `near` of it, as a fraction: 0.1% by default), its

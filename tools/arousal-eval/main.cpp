@@ -1,8 +1,5 @@
 // arousal-eval: fitted models on (held-out) subjects: log-likelihood, fit, and the
 // likelihood-ratio test against the first model.
-#include <filesystem>
-#include <set>
-
 #include "cli/tool.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
@@ -55,13 +52,9 @@ int main(int argc, char** argv) {
       "Example: arousal-eval --model gauss.json --model hmm.json samples.csv --subjects test.txt");
   return cli::run_tool(app, argc, argv, [&] {
     std::vector<model::NamedModel> models;
-    std::set<std::string> names;
-    for (const std::string& file : model_files) {
-      std::string name = std::filesystem::path(file).stem().string();
-      if (!names.insert(name).second)
-        io::fail_usage("two models named '" + name + "': give the files different names");
-      models.push_back({name, model::read_model(file)});
-    }
+    const std::vector<std::string> names = cli::stem_names(model_files, "models");
+    for (std::size_t m = 0; m < model_files.size(); ++m)
+      models.push_back({names[m], model::read_model(model_files[m])});
     const model::Dataset data = model::load_samples(inputs, subjects);
     std::vector<model::Evaluation> evals;
     for (const model::NamedModel& m : models)
