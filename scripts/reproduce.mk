@@ -33,8 +33,10 @@ $(error K_PLAN ($(K_PLAN)) must be one of K_RANGE ($(K_RANGE)): the HMM that pla
 endif
 IDS := $(shell $(PY) -c 'import json,sys; print(" ".join(p["id"] for p in json.load(open(sys.argv[1]))["participants"]))' $(STUDY)/study.json)
 SHOWN := $(firstword $(IDS))
-# Figures that compare with the simulator's truth only when the study has truth.csv files.
+# Figures that compare with the simulator's truth only when the study has truth.csv files;
+# the oracle, and every path scored under the truth, when it has truth-model.json.
 HAS_TRUTH := $(if $(wildcard $(STUDY)/$(SHOWN)/truth.csv),yes,)
+TRUTH_MODEL := $(wildcard $(STUDY)/truth-model.json)
 
 .PHONY: reproduce figures report
 reproduce: figures report
@@ -67,8 +69,10 @@ $(WORK)/model/gauss.json: $(WORK)/samples.csv $(WORK)/model/train.txt $(BIN)/hmm
 $(WORK)/model/hmm%.json: $(WORK)/samples.csv $(WORK)/model/train.txt $(BIN)/hmm-fit
 	$(TIMED) hmm-fit-K$* $(BIN)/hmm-fit $< --subjects $(WORK)/model/train.txt -K $* --seed $(SEED) --quiet -o $@
 MODELS := $(WORK)/model/gauss.json $(K_RANGE:%=$(WORK)/model/hmm%.json)
-$(WORK)/model/table.csv $(WORK)/model/predictions.csv &: $(MODELS) $(WORK)/samples.csv $(WORK)/model/test.txt $(BIN)/arousal-eval
-	$(TIMED) arousal-eval $(BIN)/arousal-eval $(MODELS:%=--model %) $(WORK)/samples.csv \
+# With the simulator's truth too: how much of y a model that knows the true response explains.
+EVALUATED := $(MODELS) $(if $(TRUTH_MODEL),$(WORK)/model/truth.json)
+$(WORK)/model/table.csv $(WORK)/model/predictions.csv &: $(EVALUATED) $(WORK)/samples.csv $(WORK)/model/test.txt $(BIN)/arousal-eval
+	$(TIMED) arousal-eval $(BIN)/arousal-eval $(EVALUATED:%=--model %) $(WORK)/samples.csv \
 	  --subjects $(WORK)/model/test.txt --predictions $(WORK)/model/predictions.csv --quiet -o $(WORK)/model/table.csv
 
 # Flight paths for each b_a with the HMM (K_PLAN) and with least squares, each b_a
@@ -85,18 +89,33 @@ $(WORK)/plan/hulls.csv: $(WORK)/plan/hmm$(K_PLAN).done
 	b=$(lastword $(B_A)); $(BIN)/path-plan --problem $(PROBLEM) --model $(WORK)/model/hmm$(K_PLAN).json \
 	  --threshold $$b --initial $(WORK)/plan/hmm$(K_PLAN)-$$b.json --quiet -o $(WORK)/plan/hulls-path.json \
 	  --samples 400 --samples-out $(WORK)/plan/hulls-path.csv --hulls 2 --hulls-out $@
-PLANS := $(WORK)/plan/hmm$(K_PLAN).done $(WORK)/plan/gauss.done
+PLANNERS := hmm$(K_PLAN) gauss $(if $(TRUTH_MODEL),truth)
+PLANS := $(PLANNERS:%=$(WORK)/plan/%.done)
+
+# The oracle plans the same sweep with the simulator's true response; then every path is
+# scored under the truth at its own b_a.
+$(WORK)/model/truth.json: $(TRUTH_MODEL)
+	@mkdir -p $(@D)
+	cp $< $@
+$(WORK)/plan/scores.csv: $(PLANS) $(TRUTH_MODEL) $(BIN)/path-eval
+	for b in $(B_A); do \
+	  $(BIN)/path-eval $(PLANNERS:%=$(WORK)/plan/%-$$b.json) --model $(TRUTH_MODEL) --problem $(PROBLEM) \
+	    --threshold $$b --quiet -o $(@D)/scores-$$b.csv; \
+	done
+	$(PY) $(HERE)concat-csv $(B_A:%=$(@D)/scores-%.csv) > $@.tmp && mv $@.tmp $@
+SCORES := $(if $(TRUTH_MODEL),$(WORK)/plan/scores.csv)
 
 # Figures: the data each plot needs, then gnuplot (PNG for the README, PDF for papers).
-FIGURE_NAMES := flights eda phasic likelihood prediction hulls paths em-trace $(if $(HAS_TRUTH),attention)
+FIGURE_NAMES := flights eda phasic likelihood prediction hulls paths em-trace $(if $(HAS_TRUTH),attention) \
+  $(if $(TRUTH_MODEL),front)
 FIGURE_FILES := $(foreach f,$(FIGURE_NAMES),$(FIGURES)/$(f).png $(FIGURES)/$(f).pdf)
 figures: $(FIGURE_FILES)
 
 $(WORK)/plot/.done: $(HERE)figure-data $(WORK)/eda/$(SHOWN).csv $(WORK)/session/$(SHOWN).csv \
-    $(WORK)/model/table.csv $(WORK)/model/predictions.csv $(PLANS) $(WORK)/plan/hulls.csv
+    $(WORK)/model/table.csv $(WORK)/model/predictions.csv $(PLANS) $(WORK)/plan/hulls.csv $(SCORES)
 	@mkdir -p $(@D)
 	$(PY) $(HERE)figure-data --study $(STUDY) --work $(WORK) --shown $(SHOWN) --k-plan $(K_PLAN) \
-	  --b-a "$(B_A)" --problem $(PROBLEM) --out $(@D)
+	  --b-a "$(B_A)" --problem $(PROBLEM) --planners "$(PLANNERS)" --out $(@D)
 	touch $@
 $(FIGURES)/%.png $(FIGURES)/%.pdf &: $(HERE)figures/%.gp $(HERE)figures/style.gp $(WORK)/plot/.done
 	@mkdir -p $(@D)
@@ -104,6 +123,6 @@ $(FIGURES)/%.png $(FIGURES)/%.pdf &: $(HERE)figures/%.gp $(HERE)figures/style.gp
 	  gnuplot -e "data='$(WORK)/plot'; out='$(FIGURES)/$*'; format='$$format'; style='$(HERE)figures/style.gp'" $<; \
 	done
 
-$(OUT)/report.md: $(HERE)make-report $(HERE)truth_check.py $(WORK)/model/table.csv $(WORK)/model/predictions.csv $(PLANS) $(MODELS)
+$(OUT)/report.md: $(HERE)make-report $(HERE)truth_check.py $(WORK)/model/table.csv $(WORK)/model/predictions.csv $(PLANS) $(MODELS) $(SCORES)
 	$(PY) $(HERE)make-report --study $(STUDY) --work $(WORK) --k-range "$(K_RANGE)" --k-plan $(K_PLAN) \
 	  --b-a "$(B_A)" > $@.tmp && mv $@.tmp $@

@@ -11,7 +11,7 @@ run() {
     PROBLEM="$SRC/sample_data/problems/intersection.json" K_RANGE="1 2" TEST_SUBJECTS=3 B_A="3 2" "$@"
 }
 run reproduce 2>"$TMP/make.err" || fail "reproduce failed: $(cat "$TMP/make.err")"
-for f in flights eda phasic likelihood prediction hulls paths em-trace attention; do
+for f in flights eda phasic likelihood prediction hulls paths em-trace attention front; do
   for ext in png pdf; do check "$f.$ext is written" test -s "$TMP/out/figures/$f.$ext"; done
 done
 check "PNG files are PNG" bash -c "file '$TMP/out/figures/paths.png' | grep -q 'PNG image'"
@@ -25,7 +25,7 @@ def table(title):
     return [[c.strip() for c in l.strip("|").split("|")] for l in lines]
 models = {r[0]: r for r in table("Models on the test subjects")}
 number = lambda s: float(s.replace(",", ""))
-assert set(models) == {"gauss", "hmm1", "hmm2"}, models
+assert set(models) == {"gauss", "hmm1", "hmm2", "truth"}, models
 for k in ("hmm1", "hmm2"):
     assert number(models[k][4]) > number(models[k][3]) - 1e9  # columns parse
     assert number(models[k][4]) > number(models["gauss"][4]), models  # HMM beats the baseline on test
@@ -33,9 +33,20 @@ for k in ("hmm1", "hmm2"):
 accuracy = float(re.search(r"agrees with the simulator's truth on ([0-9.]+)%", text).group(1))
 assert accuracy > 60, accuracy
 paths = table("Planned flight paths")
-assert len(paths) == 4 and all(r[6] in ("converged", "converged_acceptable", "kept_initial_guess") for r in paths), paths
+assert len(paths) == 6 and all(r[6] in ("converged", "converged_acceptable", "kept_initial_guess") for r in paths), paths
 for r in paths:
     assert number(r[3]) >= 2.0 - 1e-6  # the clearance holds (2 m in the problem)
+# Under the simulator's truth: the oracle is the optimum of the true cost, so no learned
+# model's path may beat it at the same b_a (if one does, the solver is at fault); the
+# comparison of the two learned models is reported, whichever way it goes.
+truth = table("Paths under the simulator's truth")
+assert len(truth) == 6, truth
+for r in truth:
+    assert number(r[8]) >= -1e-6 * number(r[7]), r  # regret
+assert "The oracle's true cost is the least at every b_a." in text
+assert re.search(r"hmm2's regret is below least squares' at [0-2] of the 2 thresholds", text)
+models_truth = [r for r in table("Models on the test subjects") if r[0] == "truth"]
+assert len(models_truth) == 1 and number(models_truth[0][7]) > 0, models_truth  # its MSE on y
 stages = {r[0] for r in table("Run time of each stage")}
 assert {"eda-preprocess", "feature-extract", "arousal-eval", "hmm-fit-K2"} <= stages, stages
 PYEOF
@@ -51,6 +62,7 @@ make --no-print-directory -s -j2 -f "$SRC/scripts/reproduce.mk" BIN="$BIN" OUT="
   PROBLEM="$SRC/sample_data/problems/intersection.json" K_RANGE="1" TEST_SUBJECTS=3 B_A="3" figures report 2>/dev/null ||
   fail "reproduce on a study without truth"
 check "no attention figure without truth" test ! -e "$TMP/own-out/figures/attention.png"
+check "no front figure without a truth model" test ! -e "$TMP/own-out/figures/front.png"
 check "the other figures without truth" test -s "$TMP/own-out/figures/paths.png"
 check "no attention line without truth" bash -c "! grep -q 'simulator' '$TMP/own-out/report.md'"
 done_testing
