@@ -10,4 +10,5 @@ check "P02.csv" test -s "$TMP/P02.csv"
 check "samples.csv has one header" test "$(grep -c '^subject,' "$TMP/samples.csv")" -eq 1
 check "samples.csv has all four participants" test "$(cut -d, -f1 "$TMP/samples.csv" | sort -u | grep -c '^P0')" -eq 4
 check "path.json" test -s "$TMP/path.json"
+check "scores.csv: two paths under two models" test "$(tail -n +2 "$TMP/scores.csv" | wc -l)" -eq 4
 done_testing

@@ -44,7 +44,7 @@ assert len(truth) == 6, truth
 for r in truth:
     assert number(r[8]) >= -1e-6 * number(r[7]), r  # regret
 assert "The oracle's true cost is the least at every b_a." in text
-assert re.search(r"hmm2's regret is below least squares' at [0-2] of the 2 thresholds", text)
+assert re.search(r"hmm2's regret is below least squares' at [0-2] of the 2 thresholds, equal at [0-2], above at [0-2]", text)
 models_truth = [r for r in table("Models on the test subjects") if r[0] == "truth"]
 assert len(models_truth) == 1 and number(models_truth[0][7]) > 0, models_truth  # its MSE on y
 stages = {r[0] for r in table("Run time of each stage")}

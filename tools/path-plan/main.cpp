@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
       ->required()
       ->type_name("FILE");
   app.add_option("--model", model_file,
-                 "The arousal model (hmm-fit's model.json); needed when the problem has humans "
+                 "The arousal model (hmm-fit's model.json, or vr-simulate's truth-model.json: the "
+                 "oracle); needed when the problem has humans "
                  "and gamma > 0, else it only adds arousal figures to the output")
       ->type_name("FILE");
   app.add_option("--initial", initial_file,
