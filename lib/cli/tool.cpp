@@ -137,6 +137,15 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
   }
 }
 
+CLI::Option* add_threads_option(CLI::App& app, int& threads) {
+  return app
+      .add_option("--threads", threads,
+                  "Threads, 0 to 1024 (0: all cores); results do not depend on it")
+      ->type_name("N")
+      ->check(integer(0, 1024))
+      ->capture_default_str();
+}
+
 std::vector<std::string> stem_names(const std::vector<std::string>& files,
                                     const std::string& what) {
   std::vector<std::string> names;

@@ -40,6 +40,10 @@ CLI::Validator seed();
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description);
 
+// --threads N (0 to 1024, 0: all cores), with its default shown; the tools that have it
+// give the same bytes for any count.
+CLI::Option* add_threads_option(CLI::App& app, int& threads);
+
 // The names of input files in output tables: each file's stem ("-": "stdin"). Error(usage)
 // when two files would share a name (`what`: "models", "paths").
 std::vector<std::string> stem_names(const std::vector<std::string>& files, const std::string& what);

@@ -36,10 +36,7 @@ int main(int argc, char** argv) {
                  "Write per sample subject, t_s, y, yhat_<model>, p_attentive_<model> and Viterbi "
                  "attentive_<model> to FILE")
       ->type_name("FILE");
-  app.add_option("--threads", threads, "Threads, 0 to 1024 (0: all cores)")
-      ->type_name("N")
-      ->check(cli::integer(0, 1024))
-      ->capture_default_str();
+  cli::add_threads_option(app, threads);
   app.add_option("-o,--output", output, "The table (CSV), or - for stdout")
       ->type_name("FILE")
       ->capture_default_str();

@@ -87,11 +87,7 @@ int main(int argc, char** argv) {
       ->type_name("X")
       ->check(cli::real(0.0, 1.0, true))
       ->capture_default_str();
-  app.add_option("--threads", o.threads,
-                 "Threads, 0 to 1024 (0: all cores); results do not depend on it")
-      ->type_name("N")
-      ->check(cli::integer(0, 1024))
-      ->capture_default_str();
+  cli::add_threads_option(app, o.threads);
   app.add_option("--subjects", subjects,
                  "Fit only the subjects listed in FILE (one id per line), e.g. subject-split's "
                  "training list")

@@ -48,10 +48,7 @@ int main(int argc, char** argv) {
                  "The level for time_above (arousal units), -1e6 to 1e6; default: b_a")
       ->type_name("A")
       ->check(cli::within(io::range::target));
-  app.add_option("--threads", threads, "Threads, 0 to 1024 (0: all cores)")
-      ->type_name("N")
-      ->check(cli::integer(0, 1024))
-      ->capture_default_str();
+  cli::add_threads_option(app, threads);
   app.add_option("-o,--output", output, "The table (CSV), or - for stdout")
       ->type_name("FILE")
       ->capture_default_str();
