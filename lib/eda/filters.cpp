@@ -56,8 +56,18 @@ std::vector<double> resample(std::span<const double> x, double from_hz, double t
   return signal::interpolate_linear(t, source, grid);
 }
 
+namespace {
+// PCHIM's end slope from the end interval's secant d0 and the next one's d1 (widths h0, h1).
+double three_point_slope(double h0, double h1, double d0, double d1) {
+  const double s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+  if (!(s * d0 > 0.0)) return 0.0;
+  if (d0 * d1 < 0.0 && std::abs(s) > 3.0 * std::abs(d0)) return 3.0 * d0;
+  return s;
+}
+}  // namespace
+
 std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
-                          std::span<const double> queries) {
+                          std::span<const double> queries, PchipEnds ends, bool extrapolate) {
   const std::size_t n = t.size();
   if (n == 0 || v.size() != n) throw std::invalid_argument("pchip: knots");
   std::vector<double> out(queries.size());
@@ -76,15 +86,20 @@ std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
       slope[i] = (w1 + w2) / (w1 / delta[i - 1] + w2 / delta[i]);
     }
   }
-  slope[0] = delta[0];
-  slope[n - 1] = delta[n - 2];
+  if (ends == PchipEnds::three_point && n > 2) {
+    slope[0] = three_point_slope(h[0], h[1], delta[0], delta[1]);
+    slope[n - 1] = three_point_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
+  } else {
+    slope[0] = delta[0];
+    slope[n - 1] = delta[n - 2];
+  }
   // The interval is found by walking from the previous query's: queries usually come in
   // order, which makes the whole evaluation linear.
   std::vector<double> inverse_h(n - 1);
   for (std::size_t k = 0; k + 1 < n; ++k) inverse_h[k] = 1.0 / h[k];
   std::size_t i = 0;
   for (std::size_t q = 0; q < queries.size(); ++q) {
-    const double x = std::clamp(queries[q], t[0], t[n - 1]);
+    const double x = extrapolate ? queries[q] : std::clamp(queries[q], t[0], t[n - 1]);
     while (i + 2 < n && x >= t[i + 1]) ++i;
     while (i > 0 && x < t[i]) --i;
     const double s = (x - t[i]) * inverse_h[i];

@@ -18,8 +18,13 @@ std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, d
 std::vector<double> resample(std::span<const double> x, double from_hz, double to_hz);
 
 // Shape-preserving piecewise cubic Hermite interpolation (Fritsch-Carlson, as pchip): no
-// overshoot between knots. Knots strictly increasing; queries outside are held constant.
+// overshoot between knots. Knots strictly increasing. The end slopes: the end intervals'
+// own (secant), or the three-point formula of MATLAB's and Octave's pchip (SLATEC PCHIM,
+// kept shape-preserving). Queries outside are held constant, or with `extrapolate` follow
+// the end pieces' cubics (as ppval does).
+enum class PchipEnds { secant, three_point };
 std::vector<double> pchip(std::span<const double> knots_t, std::span<const double> knots_v,
-                          std::span<const double> queries);
+                          std::span<const double> queries, PchipEnds ends = PchipEnds::secant,
+                          bool extrapolate = false);
 
 }  // namespace saferoute::eda

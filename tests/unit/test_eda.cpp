@@ -11,6 +11,7 @@
 #include "eda/events.hpp"
 #include "eda/filters.hpp"
 #include "eda/highpass.hpp"
+#include "eda/ledalab.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/json.hpp"
@@ -403,5 +404,21 @@ TEST_CASE("every method refuses a rate outside its range before any work", "[eda
       });
       CHECK_THAT(message, Catch::Contains("is outside the skin-conductance sampling rate range"));
     }
+  }
+}
+
+TEST_CASE("Ledalab's criterion: its own values for its tau on the real recordings",
+          "[eda][ledalab]") {
+  // reference.json's fixtau_compound: Ledalab 3.4.9 under Octave, one decomposition at its
+  // fitted tau (tests/data/eda/README.md). The recursions instead of Octave's convolutions
+  // and its deconv differ by rounding only.
+  for (const char* name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    const io::Json& ledalab = rec.reference["ledalab"];
+    const LedalabCriterion c = ledalab_criterion(rec.sc, 100.0, ledalab["tau1_s"].get<double>(),
+                                                 ledalab["tau2_s"].get<double>());
+    INFO(name << ": discreteness " << c.discreteness << ", negativity " << c.negativity);
+    CHECK(c.compound() == Approx(ledalab["fixtau_compound"].get<double>()).epsilon(1e-6));
+    CHECK(c.analysis_rate_hz == (std::string(name) == "A" ? 10.0 : 5.0));
   }
 }

@@ -1,0 +1,379 @@
+#include "eda/ledalab.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "eda/filters.hpp"
+#include "io/error.hpp"
+
+namespace saferoute::eda {
+namespace {
+
+constexpr double kSmoothWindow_s = 0.2 * 8.0;  // Ledalab: smoothwin 0.2 s is the s.d.
+constexpr double kKernelCut = 1e-5;            // of the kernel before normalisation
+constexpr double kSigPeak = 0.001;
+constexpr double kGrid_s = 10.0;    // tonic knots ...
+constexpr double kWindow_s = 20.0;  // ... from the inter-impulse driver within this window
+constexpr double kDecimatedMaxSamples = 3000.0, kDecimatedMinRate = 4.0;
+
+// The sampled Bateman kernel h(k) = (a^k - b^k) / sum, k = 1 .. length, a = exp(-dt/tau2),
+// b = exp(-dt/tau1), cut after its maximum where c (a^k - b^k) <= 1e-5 with Ledalab's
+// c = 1 / ((tau2 - tau1) round(rate)).
+struct CutKernel {
+  double a = 0.0, b = 0.0, a_cut = 0.0, b_cut = 0.0;  // a^length, b^length
+  std::size_t length = 0;
+  double sum = 0.0, peak = 0.0;
+};
+
+CutKernel cut_kernel(double tau1, double tau2, double rate, std::size_t available) {
+  CutKernel k;
+  k.a = std::exp(-1.0 / (rate * tau2));
+  k.b = std::exp(-1.0 / (rate * tau1));
+  const double c = 1.0 / ((tau2 - tau1) * std::round(rate));
+  double ak = 1.0, bk = 1.0, best = -1.0;
+  bool after_peak = false;
+  for (std::size_t i = 1; i <= available; ++i) {
+    ak *= k.a;
+    bk *= k.b;
+    const double v = ak - bk;
+    if (after_peak && c * v <= kKernelCut) break;
+    if (v > best) {
+      best = v;
+    } else {
+      after_peak = true;
+      if (c * v <= kKernelCut) break;
+    }
+    k.sum += v;
+    k.length = i;
+    k.a_cut = ak;
+    k.b_cut = bk;
+  }
+  k.peak = best / k.sum;
+  return k;
+}
+
+// x deconvolved by the kernel as Octave's deconv does it: b of length x.size() - length + 1
+// with x = conv(b, h) over those samples. The sums over the kernel are kept as the two
+// geometric series U_a, U_b of b and their values `length` samples earlier.
+std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k) {
+  const std::size_t n = x.size() - k.length + 1, lag = k.length;
+  std::vector<double> out(n), ua(n), ub(n);
+  for (std::size_t m = 0; m < n; ++m) {
+    const double ua_prev = m > 0 ? ua[m - 1] : 0.0, ub_prev = m > 0 ? ub[m - 1] : 0.0;
+    const double ua_lag = m >= lag ? ua[m - lag] : 0.0, ub_lag = m >= lag ? ub[m - lag] : 0.0;
+    out[m] = (x[m] * k.sum - k.a * ua_prev + k.a_cut * ua_lag + k.b * ub_prev - k.b_cut * ub_lag) /
+             (k.a - k.b);
+    ua[m] = k.a * (out[m] + ua_prev);
+    ub[m] = k.b * (out[m] + ub_prev);
+  }
+  return out;
+}
+
+// y[n] = sum_k h(k) x[n - k], x[j < 0] = x[0]: Ledalab's tonic data from its tonic driver.
+std::vector<double> convolve_delayed(const std::vector<double>& x, const CutKernel& k) {
+  const std::size_t n = x.size(), lag = k.length;
+  const double va_rest = x[0] * k.a / (1.0 - k.a), vb_rest = x[0] * k.b / (1.0 - k.b);
+  std::vector<double> va(n), vb(n), y(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    va[i] = i == 0 ? va_rest : k.a * (x[i - 1] + va[i - 1]);
+    vb[i] = i == 0 ? vb_rest : k.b * (x[i - 1] + vb[i - 1]);
+    const double va_lag = i >= lag ? va[i - lag] : va_rest,
+                 vb_lag = i >= lag ? vb[i - lag] : vb_rest;
+    y[i] = (va[i] - k.a_cut * va_lag - vb[i] + k.b_cut * vb_lag) / k.sum;
+  }
+  return y;
+}
+
+// The ramp Ledalab puts before the signal: a Bateman response (onset 5 s, tau 2 and 40 s)
+// smoothed by a Gaussian of s.d. 0.4 s, from its first non-zero sample to one sample past
+// its maximum, scaled to end at the signal's first value.
+std::vector<double> ramp(double rate, double first, std::size_t samples) {
+  const double sr = std::round(rate);
+  const auto half = static_cast<std::ptrdiff_t>(std::ceil(sr * 0.4 * 4.0));
+  // The smoothed response is unimodal with its maximum near 11.3 s: 30 s of it suffice.
+  const auto count = static_cast<std::ptrdiff_t>(std::min<double>(
+      static_cast<double>(samples), std::ceil(30.0 * rate) + static_cast<double>(half)));
+  std::vector<double> response(static_cast<std::size_t>(count));
+  const double c = 1.0 / ((40.0 - 2.0) * sr);
+  for (std::ptrdiff_t j = 0; j < count; ++j) {
+    const double x = static_cast<double>(j + 1) / rate - 5.0;
+    response[static_cast<std::size_t>(j)] =
+        x > 0.0 ? c * (std::exp(-x / 40.0) - std::exp(-x / 2.0)) : 0.0;
+  }
+  std::vector<double> g(static_cast<std::size_t>(2 * half + 1));
+  for (std::ptrdiff_t i = -half; i <= half; ++i) {
+    const double z = static_cast<double>(i) / (0.4 * sr);
+    g[static_cast<std::size_t>(i + half)] = std::exp(-0.5 * z * z);
+  }
+  std::vector<double> smoothed(response.size());
+  for (std::ptrdiff_t j = 0; j < count; ++j) {
+    double s = 0.0;
+    for (std::ptrdiff_t i = -half; i <= half; ++i)
+      s += g[static_cast<std::size_t>(i + half)] *
+           response[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + i, 0, count - 1))];
+    smoothed[static_cast<std::size_t>(j)] = s;
+  }
+  const auto top = static_cast<std::size_t>(std::max_element(smoothed.begin(), smoothed.end()) -
+                                            smoothed.begin());
+  if (top + 1 >= smoothed.size())
+    io::fail_data("the recording is too short for Ledalab's criterion (at least 12 s)");
+  std::vector<double> out;
+  for (std::size_t j = 0; j <= top + 1; ++j) {
+    if (smoothed[j] != 0.0) out.push_back(smoothed[j] / smoothed[top + 1] * first);
+  }
+  return out;
+}
+
+// Octave's get_peaks: alternating troughs and peaks (1-based sample indices), a trough
+// first and last. A flat step counts as a change of slope, as there.
+void get_peaks(const std::vector<double>& x, std::vector<std::size_t>& troughs,
+               std::vector<std::size_t>& peaks) {
+  troughs.clear();
+  peaks.clear();
+  const std::size_t n = x.size();
+  std::size_t start = 0;  // 1-based index into the differences
+  for (std::size_t i = 1; i < n; ++i) {
+    if (x[i] != x[i - 1]) {
+      start = i;
+      break;
+    }
+  }
+  if (start == 0) return;
+  auto sign = [&](std::size_t i) {  // of difference i (1-based): x(i+1) - x(i)
+    const double d = x[i] - x[i - 1];
+    return d > 0.0 ? 1 : (d < 0.0 ? -1 : 0);
+  };
+  std::vector<std::size_t> turns{0};  // turns[0]: the trough before a first rise, if any
+  int current = sign(start);
+  for (std::size_t i = start + 1; i < n; ++i) {
+    if (sign(i) != current) {
+      turns.push_back(i);
+      current = -current;
+    }
+  }
+  if (turns.size() == 1) return;  // only rising or only falling
+  if (sign(start) == 1) {
+    std::size_t lowest = start;
+    for (std::size_t i = start; i < turns[1]; ++i)
+      if (x[i - 1] < x[lowest - 1]) lowest = i;
+    turns[0] = lowest;
+  }
+  const std::size_t used = turns.size() - (turns[0] == 0 ? 1 : 0);
+  if (used % 2 == 0) turns.push_back(n);  // end on a trough
+  std::vector<std::size_t> kept(turns.begin() + (turns[0] == 0 ? 1 : 0), turns.end());
+  std::sort(kept.begin(), kept.end());
+  for (std::size_t i = 0; i < kept.size(); ++i) (i % 2 == 0 ? troughs : peaks).push_back(kept[i]);
+}
+
+// The impulses: peaks that rise more than sigc above a neighbouring trough, with the
+// troughs before and after each (1-based).
+struct Impulses {
+  std::vector<std::size_t> before, after, peak;
+};
+Impulses significant_peaks(const std::vector<double>& x, double sigc) {
+  std::vector<std::size_t> troughs, peaks;
+  get_peaks(x, troughs, peaks);
+  Impulses out;
+  // get_peaks alternates them: trough i, peak i, trough i + 1.
+  for (std::size_t i = 0; i < peaks.size(); ++i) {
+    const double v = x[peaks[i] - 1];
+    if (!(std::max(v - x[troughs[i] - 1], v - x[troughs[i + 1] - 1]) > sigc)) continue;
+    out.peak.push_back(peaks[i]);
+    out.before.push_back(troughs[i]);
+    out.after.push_back(troughs[i + 1]);
+  }
+  return out;
+}
+
+// Octave's time_idx: the first time >= t0, or the one before it if that is closer.
+std::size_t time_index(const std::vector<double>& t, double t0) {
+  const auto it = std::lower_bound(t.begin(), t.end(), t0);
+  if (it == t.end()) return t.size() - 1;
+  auto i = static_cast<std::size_t>(it - t.begin());
+  if (i > 0 && std::abs(t0 - t[i - 1]) < std::abs(t0 - t[i])) --i;
+  return i;
+}
+
+double mean_of(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+double median_of(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+struct Tonic {
+  std::vector<double> knots_t, knots_v;
+};
+
+// sdeco_interimpulsefit: the tonic driver's knots from the smoothed driver `s` of signal
+// `d` at times t (s), with the impulses found in s.
+Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& d,
+                       const std::vector<double>& s, const Impulses& imp, double rate,
+                       const CutKernel& kernel) {
+  std::vector<std::size_t> gaps;  // 1-based
+  if (imp.peak.size() > 2) {
+    gaps.push_back(imp.before[1]);
+    for (std::size_t i = 0; i + 1 < imp.peak.size(); ++i)
+      for (std::size_t j = imp.after[i]; j <= imp.before[i + 1]; ++j) gaps.push_back(j);
+    const double end = static_cast<double>(s.size()) - rate;
+    for (std::size_t j = imp.after.back(); static_cast<double>(j) <= end; ++j) gaps.push_back(j);
+  } else {
+    for (std::size_t j = 1; j <= t.size(); ++j)
+      if (t[j - 1] > 0.0) gaps.push_back(j);
+  }
+  Tonic tonic;
+  const double last = t[t.size() - 2];
+  for (double g = 0.0; g <= last * (1.0 + 1e-12); g += kGrid_s) tonic.knots_t.push_back(g);
+  tonic.knots_t.push_back(t.back());
+  const std::size_t m = tonic.knots_t.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    const double g = tonic.knots_t[i];
+    const auto inside = [&](double x) {
+      if (i == 0) return x <= g + kWindow_s && x > 1.0;
+      if (i == m - 1) return x > g - kWindow_s && x < t.back() - 1.0;
+      return x > g - kWindow_s / 2.0 && x <= g + kWindow_s / 2.0;
+    };
+    std::vector<double> between, all;
+    for (std::size_t j : gaps)
+      if (inside(t[j - 1])) between.push_back(s[j - 1]);
+    for (std::size_t j = 0; j < t.size(); ++j)
+      if (inside(t[j])) all.push_back(s[j]);
+    const double level = between.size() > 2 ? mean_of(between) : median_of(all);
+    tonic.knots_v.push_back(std::min(level, d[time_index(t, g)]));
+  }
+  // Lowered pairwise, from the last interval to the first, where the tonic data rise
+  // above the signal.
+  const auto tonic_data = [&] {
+    return convolve_delayed(pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point), kernel);
+  };
+  std::vector<double> data = tonic_data();
+  for (std::size_t i = m - 1; i-- > 0;) {
+    const std::size_t lo = time_index(t, tonic.knots_t[i]),
+                      hi = time_index(t, tonic.knots_t[i + 1]);
+    double most = -INFINITY;
+    for (std::size_t j = lo; j <= hi; ++j) most = std::max(most, data[j] - d[j]);
+    if (most > 2.220446049250313e-16) {
+      tonic.knots_v[i] -= most;
+      tonic.knots_v[i + 1] -= most;
+      data = tonic_data();
+    }
+  }
+  return tonic;
+}
+
+// The deconvolved signal (Ledalab's driverSC) over the signal's own samples, and the
+// kernel (sampled over the signal and its ramp).
+struct Deconvolved {
+  std::vector<double> driver;
+  CutKernel kernel;
+};
+Deconvolved deconvolved(const std::vector<double>& d, double rate, double tau1, double tau2) {
+  std::vector<double> x = ramp(rate, d.front(), d.size());
+  const std::size_t prefix = x.size();
+  x.insert(x.end(), d.begin(), d.end());
+  Deconvolved out{{}, cut_kernel(tau1, tau2, rate, x.size())};
+  x.insert(x.end(), out.kernel.length - 1, x.back());
+  out.driver = deconvolve(x, out.kernel);
+  out.driver.erase(out.driver.begin(), out.driver.begin() + static_cast<std::ptrdiff_t>(prefix));
+  return out;
+}
+
+int smoothing_width(double rate) {
+  return static_cast<int>(std::round(std::min(kSmoothWindow_s, 3.0) * rate));
+}
+
+// The run lengths and the negative part of a phasic driver: succnz and the RMS.
+LedalabCriterion criterion_of(const std::vector<double>& p, double rate) {
+  LedalabCriterion c;
+  const double crit = std::max(0.01, *std::max_element(p.begin(), p.end()) / 20.0);
+  double run = 0.0, squares = 0.0, negative = 0.0;
+  for (double v : p) {
+    if (std::abs(v) > crit) {
+      run += 1.0;
+    } else {
+      squares += (run / rate) * (run / rate);
+      run = 0.0;
+    }
+    if (v < 0.0) negative += v * v;
+  }
+  squares += (run / rate) * (run / rate);
+  const double n = static_cast<double>(p.size());
+  c.discreteness = squares / (n / rate);
+  c.negativity = std::sqrt(negative / n);
+  return c;
+}
+
+}  // namespace
+
+std::vector<double> ledalab_smooth(const std::vector<double>& x, int width) {
+  if (width < 1 || x.empty()) return x;
+  const int w = width / 2 * 2, half = w / 2;
+  const double sd = w / 8.0;
+  std::vector<double> window(static_cast<std::size_t>(w + 1));
+  for (int k = 0; k <= w; ++k) {
+    const double z = (k - half) / sd;
+    window[static_cast<std::size_t>(k)] = std::exp(-0.5 * z * z);
+  }
+  const double total = std::accumulate(window.begin(), window.end(), 0.0);
+  for (double& v : window) v /= total;
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+  std::vector<double> out(x.size());
+  for (std::ptrdiff_t j = 0; j < n; ++j) {
+    double s = 0.0;
+    for (int k = 0; k <= w; ++k)
+      s += window[static_cast<std::size_t>(k)] *
+           x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + half - k, 0, n - 1))];
+    out[static_cast<std::size_t>(j)] = s;
+  }
+  return out;
+}
+
+LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, double tau1,
+                                   double tau2) {
+  // Ledalab's limits on tau.
+  tau1 = std::clamp(tau1, 0.001, 10.0);
+  tau2 = std::clamp(tau2, 0.001, 20.0);
+  if (tau2 < tau1) std::swap(tau1, tau2);
+  if (std::abs(tau1 - tau2) < 0.01) tau2 += 0.01;
+  // The decimated copy: every f-th sample, f the least non-trivial divisor of round(rate)
+  // that leaves fewer than 3000 samples at 4 Hz or more (else the largest such divisor).
+  const auto whole = static_cast<long>(std::round(rate));
+  long factor = 1;
+  for (long f = 2; f < whole; ++f) {
+    if (whole % f != 0 || static_cast<double>(whole / f) < kDecimatedMinRate) continue;
+    factor = f;
+    if (static_cast<double>(sc.size()) / static_cast<double>(f) < kDecimatedMaxSamples) break;
+  }
+  if (static_cast<double>(sc.size()) <= kDecimatedMaxSamples) factor = 1;
+  std::vector<double> d, t;
+  for (std::size_t i = 0; i < sc.size(); i += static_cast<std::size_t>(factor)) {
+    d.push_back(sc[i]);
+    t.push_back(static_cast<double>(i) / rate);
+  }
+  const double low_rate = rate / static_cast<double>(factor);
+  if (t.size() < 3 || t.back() < 3.0 * kGrid_s)
+    io::fail_data("the recording is too short for Ledalab's criterion (at least 30 s)");
+  const Deconvolved low = deconvolved(d, low_rate, tau1, tau2);
+  const std::vector<double> low_driver = ledalab_smooth(low.driver, smoothing_width(low_rate));
+  const double sigc = std::max(0.1, kSigPeak / low.kernel.peak * 10.0);
+  const Tonic tonic =
+      interimpulse_fit(t, d, low_driver, significant_peaks(low_driver, sigc), low_rate, low.kernel);
+  // The full rate, with that tonic driver (extrapolated past the last knot, as ppval does).
+  std::vector<double> t_full(sc.size());
+  for (std::size_t i = 0; i < sc.size(); ++i) t_full[i] = static_cast<double>(i) / rate;
+  const std::vector<double> tonic_driver =
+      pchip(tonic.knots_t, tonic.knots_v, t_full, PchipEnds::three_point, true);
+  std::vector<double> phasic = deconvolved(sc, rate, tau1, tau2).driver;
+  for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
+  LedalabCriterion c = criterion_of(ledalab_smooth(phasic, smoothing_width(rate)), rate);
+  c.tau1_s = tau1;
+  c.tau2_s = tau2;
+  c.analysis_rate_hz = low_rate;
+  return c;
+}
+
+}  // namespace saferoute::eda
