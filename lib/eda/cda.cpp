@@ -301,8 +301,15 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   out.tau1_s = o.tau1_s;
   out.tau2_s = o.tau2_s;
   if (o.fit_tau) {
+    // Ledalab's optimiser works on its decimated copy; each start's optimum is then judged
+    // by the full-rate criterion Ledalab reports.
+    const bool ledalab = o.criterion == FitCriterion::ledalab;
     const auto cost = [&](double t1, double t2) {
-      return analyse(low, t1, t2, o).criteria.compound();
+      return ledalab ? ledalab_criterion(sc, rate_hz, t1, t2, false).decimated_compound
+                     : analyse(low, t1, t2, o).criteria.compound();
+    };
+    const auto judge = [&](const Fit& f) {
+      return ledalab ? ledalab_criterion(sc, rate_hz, f.tau1, f.tau2).compound() : f.cost;
     };
     // The criterion is rough (it counts runs), so Nelder-Mead starts from the given tau and
     // from the best three points of a coarse grid over plausible responses.
@@ -316,10 +323,19 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     std::sort(grid.begin(), grid.end(), [](const Fit& a, const Fit& b) { return a.cost < b.cost; });
     grid.resize(3);
     grid.push_back({o.tau1_s, o.tau2_s, 0.0});
+    // Ledalab's own starts (deconv_optimize), so that its local optima are among those
+    // judged.
+    if (ledalab) {
+      for (const auto& [t1, t2] : std::initializer_list<std::pair<double, double>>{
+               {1, 2}, {1, 6}, {1, 8}, {0.5, 2}, {0.5, 4}, {0.5, 6}, {0.5, 8}})
+        grid.push_back({t1, t2, 0.0});
+    }
     Fit best{o.tau1_s, o.tau2_s, INFINITY};
+    double best_judged = INFINITY;
     for (const Fit& start : grid) {
       const Fit fit = nelder_mead(cost, start.tau1, start.tau2, out.evaluations);
-      if (fit.cost < best.cost) best = fit;
+      const double judged = judge(fit);
+      if (judged < best_judged) best = fit, best_judged = judged;
     }
     out.tau1_s = best.tau1;
     out.tau2_s = best.tau2;
@@ -327,6 +343,7 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   // The final decomposition uses the tau that was chosen (not the last one tried).
   const Analysis a = analyse(low, out.tau1_s, out.tau2_s, o);
   out.criteria = a.criteria;
+  out.ledalab = ledalab_criterion(sc, rate_hz, out.tau1_s, out.tau2_s);
   out.scrs = find_scrs(a.phasic_driver, rate, kScrThreshold, out.tau1_s, out.tau2_s);
   out.tonic_driver = to_input_rate(a.tonic, rate, rate_hz, sc.size());
   out.driver = to_input_rate(a.phasic_driver, rate, rate_hz, sc.size());

@@ -11,14 +11,24 @@
 // the sampled kernel's first tap amplifies noise without bound as the rate grows).
 #pragma once
 
+#include <optional>
 #include <vector>
 
+#include "eda/ledalab.hpp"
+
 namespace saferoute::eda {
+
+// What the tau fit minimises: Ledalab's own criterion (eda/ledalab.hpp: on Ledalab's
+// decimated copy, the optima compared at the full rate, as Ledalab reports it), or the same
+// formula on this decomposition at its analysis rate (the tool's own, the one that measures
+// the driver this tool writes; it also needs no decimation by a divisor of the rate).
+enum class FitCriterion { ledalab, analysis };
 
 struct CdaOptions {
   double tau1_s = 1.0;   // rise; the starting value when fitting
   double tau2_s = 3.75;  // decay
   bool fit_tau = true;
+  FitCriterion criterion = FitCriterion::ledalab;
   double analysis_rate_hz = 25.0;  // the signal is analysed at min(this, its own rate)
   double smoothing_sd_s = 0.2;     // Gaussian smoothing of the driver
   double tonic_grid_s = 10.0;      // tonic driver knots every grid_s ...
@@ -46,11 +56,12 @@ struct Criteria {
 
 struct Decomposition {
   double tau1_s = 0.0, tau2_s = 0.0;
-  std::vector<double> driver;        // phasic driver (uS/s), at the input rate
-  std::vector<double> tonic_driver;  // uS/s
-  std::vector<double> tonic_uS;      // tonic driver convolved with the response
-  std::vector<double> phasic_uS;     // SC - tonic
-  Criteria criteria;                 // at the analysis rate
+  std::vector<double> driver;               // phasic driver (uS/s), at the input rate
+  std::vector<double> tonic_driver;         // uS/s
+  std::vector<double> tonic_uS;             // tonic driver convolved with the response
+  std::vector<double> phasic_uS;            // SC - tonic
+  Criteria criteria;                        // at the analysis rate
+  std::optional<LedalabCriterion> ledalab;  // cda: Ledalab's criterion at the tau reported
   std::vector<Scr> scrs;
   int evaluations = 0;        // decompositions tried while fitting tau
   double qp_objective = 0.0;  // cvx: the QP's optimum (z units)

@@ -333,7 +333,7 @@ std::vector<double> ledalab_smooth(const std::vector<double>& x, int width) {
 }
 
 LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, double tau1,
-                                   double tau2) {
+                                   double tau2, bool full_rate) {
   // Ledalab's limits on tau.
   tau1 = std::clamp(tau1, 0.001, 10.0);
   tau2 = std::clamp(tau2, 0.001, 20.0);
@@ -362,6 +362,19 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
   const double sigc = std::max(0.1, kSigPeak / low.kernel.peak * 10.0);
   const Tonic tonic =
       interimpulse_fit(t, d, low_driver, significant_peaks(low_driver, sigc), low_rate, low.kernel);
+  LedalabCriterion c;
+  c.tau1_s = tau1;
+  c.tau2_s = tau2;
+  c.analysis_rate_hz = low_rate;
+  {
+    std::vector<double> phasic = low.driver;
+    const std::vector<double> tonic_driver =
+        pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point, true);
+    for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
+    c.decimated_compound =
+        criterion_of(ledalab_smooth(phasic, smoothing_width(low_rate)), low_rate).compound();
+  }
+  if (!full_rate) return c;
   // The full rate, with that tonic driver (extrapolated past the last knot, as ppval does).
   std::vector<double> t_full(sc.size());
   for (std::size_t i = 0; i < sc.size(); ++i) t_full[i] = static_cast<double>(i) / rate;
@@ -369,10 +382,9 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
       pchip(tonic.knots_t, tonic.knots_v, t_full, PchipEnds::three_point, true);
   std::vector<double> phasic = deconvolved(sc, rate, tau1, tau2).driver;
   for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
-  LedalabCriterion c = criterion_of(ledalab_smooth(phasic, smoothing_width(rate)), rate);
-  c.tau1_s = tau1;
-  c.tau2_s = tau2;
-  c.analysis_rate_hz = low_rate;
+  const LedalabCriterion full = criterion_of(ledalab_smooth(phasic, smoothing_width(rate)), rate);
+  c.discreteness = full.discreteness;
+  c.negativity = full.negativity;
   return c;
 }
 

@@ -28,11 +28,15 @@ struct LedalabCriterion {
   double compound() const { return discreteness + 5.0 * negativity; }
   double tau1_s = 0.0, tau2_s = 0.0;  // after Ledalab's limits (0.001 to 10 and 20 s, 0.01 s apart)
   double analysis_rate_hz = 0.0;      // of the decimated copy
+  // The same criterion on the decimated copy with its own tonic: what Ledalab's optimiser
+  // minimises (step 3 is then left out: discreteness and negativity stay 0).
+  double decimated_compound = 0.0;
 };
 
 // Error(data) for a recording too short for the ramp (about 12 s) or for the tonic knots.
+// With full_rate false, only decimated_compound (about 30 times cheaper at 100 Hz).
 LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate_hz, double tau1_s,
-                                   double tau2_s);
+                                   double tau2_s, bool full_rate = true);
 
 // Ledalab's smoothing: a Gaussian of s.d. width / 8 samples over a window of `width` (made
 // even) + 1 samples, the ends held at the first and last values; width < 1: unchanged.

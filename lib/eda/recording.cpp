@@ -113,6 +113,13 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
     out["criteria"] = {{"indistinctness", d.criteria.indistinctness},
                        {"negativity", d.criteria.negativity},
                        {"compound", d.criteria.compound()}};
+    if (d.ledalab) {
+      out["ledalab_criterion"] = {{"discreteness", d.ledalab->discreteness},
+                                  {"negativity", d.ledalab->negativity},
+                                  {"compound", d.ledalab->compound()},
+                                  {"decimated_compound", d.ledalab->decimated_compound},
+                                  {"decimated_rate_hz", d.ledalab->analysis_rate_hz}};
+    }
     out["evaluations"] = d.evaluations;
   }
   if (method == "cvx")

@@ -254,20 +254,28 @@ TEST_CASE("CDA agrees with Ledalab given Ledalab's tau", "[eda][cda][ledalab]") 
   }
 }
 
-TEST_CASE("CDA's fitted tau scores no worse than Ledalab's tau on the same criterion",
+TEST_CASE("CDA's fitted tau scores no worse than Ledalab's tau on either criterion",
           "[eda][cda][ledalab]") {
+  // By default by Ledalab's own (its implementation is checked against Ledalab's printed
+  // values above); with --criterion analysis by the tool's own.
   for (const std::string name : {"A", "B"}) {
     const RealRecording rec = real_recording(name);
+    const double tau1 = rec.reference["ledalab"]["tau1_s"].get<double>(),
+                 tau2 = rec.reference["ledalab"]["tau2_s"].get<double>();
     const Decomposition fitted = cda(rec.sc, 100.0, CdaOptions{});
-    CdaOptions at_ledalab;
-    at_ledalab.fit_tau = false;
-    at_ledalab.tau1_s = rec.reference["ledalab"]["tau1_s"].get<double>();
-    at_ledalab.tau2_s = rec.reference["ledalab"]["tau2_s"].get<double>();
-    const Decomposition ledalab = cda(rec.sc, 100.0, at_ledalab);
+    const double ledalab = ledalab_criterion(rec.sc, 100.0, tau1, tau2).compound();
     INFO(name << ": fitted " << fitted.tau1_s << ", " << fitted.tau2_s << " s scores "
-              << fitted.criteria.compound() << "; Ledalab's tau scores "
-              << ledalab.criteria.compound());
-    CHECK(fitted.criteria.compound() <= ledalab.criteria.compound());
+              << fitted.ledalab->compound() << " by Ledalab's criterion; Ledalab's tau "
+              << ledalab);
+    CHECK(fitted.ledalab->compound() <= ledalab);
+    CdaOptions own;
+    own.criterion = FitCriterion::analysis;
+    const Decomposition by_own = cda(rec.sc, 100.0, own);
+    CdaOptions at_ledalab = own;
+    at_ledalab.fit_tau = false;
+    at_ledalab.tau1_s = tau1;
+    at_ledalab.tau2_s = tau2;
+    CHECK(by_own.criteria.compound() <= cda(rec.sc, 100.0, at_ledalab).criteria.compound());
   }
 }
 
@@ -331,7 +339,11 @@ TEST_CASE("Every method on the real recordings: finite, tonic below SC, SCRs on 
       // residual RMS is 0.008 uS on A).
       CHECK(above <= 0.03);
       // Every rise of the (lightly smoothed) SC by 0.05 uS or more, from a trough to the
-      // next peak, has an SCR that starts between 1.5 s before the trough and the peak.
+      // next peak, has an SCR that starts between 1.5 s before the trough and the peak, or
+      // whose driver impulse peaks between 0.5 s before the trough and the peak (Ledalab's
+      // SCR onset: a rise on the shoulder of a larger response is part of that response's
+      // impulse, as in Ledalab's own list: A's rise at 49.75 s, in the impulse peaking at
+      // 49.84 s).
       const std::vector<double> smooth = gaussian_filter(rec.sc, rate, 0.2);
       int rises = 0, explained = 0;
       std::size_t trough = 0;
@@ -342,8 +354,11 @@ TEST_CASE("Every method on the real recordings: finite, tonic below SC, SCRs on 
         ++rises;
         const double from = static_cast<double>(trough) / rate - 1.5,
                      to = static_cast<double>(i) / rate;
+        const double trough_s = static_cast<double>(trough) / rate;
         explained += std::any_of(d.scrs.begin(), d.scrs.end(), [&](const Scr& s) {
-          return s.onset_s >= from && s.onset_s <= to && s.amplitude_uS >= 0.01;
+          const bool starts = s.onset_s >= from && s.onset_s <= to;
+          const bool peaks = s.peak_s >= trough_s - 0.5 && s.peak_s <= to;
+          return (starts || peaks) && s.amplitude_uS >= 0.01;
         });
       }
       INFO(explained << " of " << rises << " SC rises of 0.05 uS or more have an SCR");

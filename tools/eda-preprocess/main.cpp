@@ -58,6 +58,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--fixed-tau", fixed_tau,
                "cda: use --tau1, --tau2 as given instead of fitting them");
+  std::string criterion = "ledalab";
+  app.add_option("--criterion", criterion,
+                 "cda: what the tau fit minimises: ledalab (Ledalab 3.4.9's own criterion, "
+                 "evaluated as Ledalab does: on its decimated copy, the optima compared at the "
+                 "full rate), or analysis (the same formula on this tool's own decomposition at "
+                 "its 25 Hz analysis rate: it measures the driver this tool writes)")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"ledalab", "analysis"}))
+      ->capture_default_str();
   app.add_option("--alpha", cvx.alpha,
                  "cvx: sparsity weight of the driver (z-scored units), 0 to 1e6")
       ->type_name("X")
@@ -125,6 +134,8 @@ int main(int argc, char** argv) {
     const std::vector<eda::Event> event_list =
         events.empty() ? std::vector<eda::Event>{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
+    cda.criterion =
+        criterion == "ledalab" ? eda::FitCriterion::ledalab : eda::FitCriterion::analysis;
     hp.tau1_s = cda.tau1_s;
     hp.tau2_s = cda.tau2_s;
     eda::Decomposition d;
@@ -132,6 +143,7 @@ int main(int argc, char** argv) {
     if (method == "cda") {
       d = eda::cda(recording.sc_uS, recording.rate_hz, cda);
       options = {{"fit_tau", cda.fit_tau},
+                 {"criterion", criterion},
                  {"analysis_rate_hz", cda.analysis_rate_hz},
                  {"smoothing_sd_s", cda.smoothing_sd_s},
                  {"tonic_grid_s", cda.tonic_grid_s},
