@@ -38,6 +38,15 @@ void check_conductance(const io::CsvTable& table, const std::string& column,
 
 }  // namespace
 
+double rate_of(const std::vector<double>& t_s) {
+  const double rate =
+      static_cast<double>(t_s.size() - 1) / (t_s.back() - t_s.front());  // the whole span's
+  // Time stamps written with a few decimals (k / 100 as 0.01, 0.02, ...) give a rate a few
+  // 1e-14 off: the round value it stands for, so that t_s and --rate give the same result.
+  const double round = std::round(rate * 1000.0) / 1000.0;
+  return std::abs(rate - round) <= 1e-9 * round ? round : rate;
+}
+
 Recording read_recording(const std::string& path, const std::string& column, double rate_hz) {
   const io::CsvTable table = io::CsvTable::read(path);
   if (!table.has_column(column)) {
@@ -77,7 +86,7 @@ Recording read_recording(const std::string& path, const std::string& column, dou
                     table.location(i + 1, table.column_index("t_s")));
     }
   }
-  r.rate_hz = io::check_range(io::range::eda_rate, 1.0 / step, "sampling rate implied by t_s",
+  r.rate_hz = io::check_range(io::range::eda_rate, rate_of(r.t_s), "sampling rate implied by t_s",
                               table.location(1, table.column_index("t_s")));
   return r;
 }

@@ -12,6 +12,7 @@
 #include "eda/filters.hpp"
 #include "eda/highpass.hpp"
 #include "eda/ledalab.hpp"
+#include "eda/recording.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/json.hpp"
@@ -436,4 +437,21 @@ TEST_CASE("Ledalab's criterion: its own values for its tau on the real recording
     CHECK(c.compound() == Approx(ledalab["fixtau_compound"].get<double>()).epsilon(1e-6));
     CHECK(c.analysis_rate_hz == (std::string(name) == "A" ? 10.0 : 5.0));
   }
+}
+
+TEST_CASE("the rate from time stamps is the round value they stand for", "[eda]") {
+  // t = k / 100 read as decimals is a few 1e-14 off 100 Hz: the fitted tau moved with it.
+  for (const double rate : {100.0, 31.25, 1000.0, 4.0}) {
+    std::vector<double> t;
+    for (int k = 0; k < 15000; ++k) {
+      const std::string written = io::format_fixed(k / rate, 6);  // as samples.csv writes it
+      t.push_back(std::stod(written));
+    }
+    CHECK(rate_of(t) == rate);
+  }
+  // A rate that is not round stays as measured.
+  std::vector<double> t;
+  for (int k = 0; k < 1000; ++k) t.push_back(k / 99.9993);
+  CHECK(rate_of(t) == Approx(99.9993).epsilon(1e-12));
+  CHECK(rate_of(t) != 100.0);
 }
