@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <numeric>
+#include <unsupported/Eigen/FFT>
 
 #include "eda/filters.hpp"
 #include "io/error.hpp"
@@ -16,6 +18,46 @@ constexpr double kSigPeak = 0.001;
 constexpr double kGrid_s = 10.0;    // tonic knots ...
 constexpr double kWindow_s = 20.0;  // ... from the inter-impulse driver within this window
 constexpr double kDecimatedMaxSamples = 3000.0, kDecimatedMinRate = 4.0;
+// A deconvolved driver beyond this (uS/s) has diverged: skin conductance is below 100 uS.
+constexpr double kStableDriver_uS_s = 1e4;
+
+// out[j] = sum_k window[k] x[clamp(j + h - k)] for a window of 2h + 1 taps, the ends held:
+// directly for short windows (the exact sums of Ledalab's convolution), by FFT for long
+// ones (1000 Hz and more: 1601 taps over 600,000 samples; rounding of order 1e-15 of the
+// signal).
+std::vector<double> clamped_convolution(const std::vector<double>& x,
+                                        const std::vector<double>& window) {
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+  const auto h = static_cast<std::ptrdiff_t>(window.size() / 2);
+  std::vector<double> out(x.size());
+  if (window.size() <= 257) {
+    for (std::ptrdiff_t j = 0; j < n; ++j) {
+      double s = 0.0;
+      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+        s += window[static_cast<std::size_t>(k)] *
+             x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
+      out[static_cast<std::size_t>(j)] = s;
+    }
+    return out;
+  }
+  std::size_t size = 1;
+  while (size < x.size() + 4 * static_cast<std::size_t>(h) + 1) size *= 2;
+  std::vector<double> ext(size, 0.0), w(size, 0.0);
+  for (std::ptrdiff_t i = 0; i < n + 2 * h; ++i)
+    ext[static_cast<std::size_t>(i)] =
+        x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(i - h, 0, n - 1))];
+  std::copy(window.begin(), window.end(), w.begin());
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> fe, fw;
+  fft.fwd(fe, ext);
+  fft.fwd(fw, w);
+  for (std::size_t i = 0; i < fe.size(); ++i) fe[i] *= fw[i];
+  std::vector<double> full;
+  fft.inv(full, fe);
+  for (std::ptrdiff_t j = 0; j < n; ++j)
+    out[static_cast<std::size_t>(j)] = full[static_cast<std::size_t>(j + 2 * h)];
+  return out;
+}
 
 // The sampled Bateman kernel h(k) = (a^k - b^k) / sum, k = 1 .. length, a = exp(-dt/tau2),
 // b = exp(-dt/tau1), cut after its maximum where c (a^k - b^k) <= 1e-5 with Ledalab's
@@ -106,14 +148,13 @@ std::vector<double> ramp(double rate, double first, std::size_t samples) {
     const double z = static_cast<double>(i) / (0.4 * sr);
     g[static_cast<std::size_t>(i + half)] = std::exp(-0.5 * z * z);
   }
-  std::vector<double> smoothed(response.size());
-  for (std::ptrdiff_t j = 0; j < count; ++j) {
-    double s = 0.0;
-    for (std::ptrdiff_t i = -half; i <= half; ++i)
-      s += g[static_cast<std::size_t>(i + half)] *
-           response[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + i, 0, count - 1))];
-    smoothed[static_cast<std::size_t>(j)] = s;
-  }
+  std::vector<double> smoothed = clamped_convolution(response, g);
+  // Exact zeros where the window holds no response yet: the ramp starts after them.
+  const auto onset =
+      std::find_if(response.begin(), response.end(), [](double v) { return v != 0.0; }) -
+      response.begin();
+  for (std::ptrdiff_t j = 0; j < std::min<std::ptrdiff_t>(onset - half, count); ++j)
+    smoothed[static_cast<std::size_t>(j)] = 0.0;
   const auto top = static_cast<std::size_t>(std::max_element(smoothed.begin(), smoothed.end()) -
                                             smoothed.begin());
   if (top + 1 >= smoothed.size())
@@ -320,16 +361,7 @@ std::vector<double> ledalab_smooth(const std::vector<double>& x, int width) {
   }
   const double total = std::accumulate(window.begin(), window.end(), 0.0);
   for (double& v : window) v /= total;
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-  std::vector<double> out(x.size());
-  for (std::ptrdiff_t j = 0; j < n; ++j) {
-    double s = 0.0;
-    for (int k = 0; k <= w; ++k)
-      s += window[static_cast<std::size_t>(k)] *
-           x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + half - k, 0, n - 1))];
-    out[static_cast<std::size_t>(j)] = s;
-  }
-  return out;
+  return clamped_convolution(x, window);
 }
 
 LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, double tau1,
@@ -362,7 +394,7 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
   const double sigc = std::max(0.1, kSigPeak / low.kernel.peak * 10.0);
   const Tonic tonic =
       interimpulse_fit(t, d, low_driver, significant_peaks(low_driver, sigc), low_rate, low.kernel);
-  LedalabCriterion c;
+  LedalabCriterion c, low_terms;
   c.tau1_s = tau1;
   c.tau2_s = tau2;
   c.analysis_rate_hz = low_rate;
@@ -371,8 +403,8 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
     const std::vector<double> tonic_driver =
         pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point, true);
     for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
-    c.decimated_compound =
-        criterion_of(ledalab_smooth(phasic, smoothing_width(low_rate)), low_rate).compound();
+    low_terms = criterion_of(ledalab_smooth(phasic, smoothing_width(low_rate)), low_rate);
+    c.decimated_compound = low_terms.compound();
   }
   if (!full_rate) return c;
   // The full rate, with that tonic driver (extrapolated past the last knot, as ppval does).
@@ -382,7 +414,15 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
       pchip(tonic.knots_t, tonic.knots_v, t_full, PchipEnds::three_point, true);
   std::vector<double> phasic = deconvolved(sc, rate, tau1, tau2).driver;
   for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
-  const LedalabCriterion full = criterion_of(ledalab_smooth(phasic, smoothing_width(rate)), rate);
+  // Deconvolution by the cut kernel is an unstable recursion at high rates: the rise of
+  // the kernel, sampled finely, puts roots of its polynomial outside the unit circle (at
+  // 1000 Hz Ledalab's own driver grows without bound). There the full-rate figure means
+  // nothing, and the decimated copy's stands for it.
+  double largest = 0.0;
+  for (double v : phasic) largest = std::max(largest, std::abs(v));
+  c.full_rate = std::isfinite(largest) && largest <= kStableDriver_uS_s;
+  const LedalabCriterion full =
+      c.full_rate ? criterion_of(ledalab_smooth(phasic, smoothing_width(rate)), rate) : low_terms;
   c.discreteness = full.discreteness;
   c.negativity = full.negativity;
   return c;

@@ -31,6 +31,9 @@ struct LedalabCriterion {
   // The same criterion on the decimated copy with its own tonic: what Ledalab's optimiser
   // minimises (step 3 is then left out: discreteness and negativity stay 0).
   double decimated_compound = 0.0;
+  // Whether the full-rate deconvolution stayed bounded; if not (at high rates: 1000 Hz),
+  // discreteness and negativity are the decimated copy's.
+  bool full_rate = true;
 };
 
 // Error(data) for a recording too short for the ramp (about 12 s) or for the tonic knots.

@@ -127,7 +127,8 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
                                   {"negativity", d.ledalab->negativity},
                                   {"compound", d.ledalab->compound()},
                                   {"decimated_compound", d.ledalab->decimated_compound},
-                                  {"decimated_rate_hz", d.ledalab->analysis_rate_hz}};
+                                  {"decimated_rate_hz", d.ledalab->analysis_rate_hz},
+                                  {"full_rate", d.ledalab->full_rate}};
     }
     out["evaluations"] = d.evaluations;
   }
