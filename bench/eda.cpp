@@ -115,9 +115,10 @@ void ledalab_table(const std::string& data) {
   std::printf(
       "### Against Ledalab 3.4.9 and cvxEDA on the real recordings (tests/data/eda, 100 Hz)\n\n");
   std::printf(
-      "| recording | tau (s) | compound criterion | driver r at Ledalab's tau | tonic RMS at "
-      "Ledalab's tau (uS) | cvx objective | cvxEDA objective | cvx time (s) | cvxEDA time (s) |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+      "| recording, tau | tau (s) | Ledalab's criterion | the tool's criterion | driver r at "
+      "Ledalab's tau | tonic RMS at Ledalab's tau (uS) | cvx objective | cvxEDA objective | cvx "
+      "time (s) | cvxEDA time (s) |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   const io::Json reference = io::read_json(data + "reference.json");
   for (const std::string name : {"A", "B"}) {
     const std::string stem = name == "A" ? "A_eventrelated" : "B_resting";
@@ -127,6 +128,9 @@ void ledalab_table(const std::string& data) {
     const double lt1 = ref["ledalab"]["tau1_s"].get<double>(),
                  lt2 = ref["ledalab"]["tau2_s"].get<double>();
     const Decomposition fitted = cda(sc, 100.0, CdaOptions{});
+    CdaOptions own;
+    own.criterion = FitCriterion::analysis;
+    const Decomposition by_own = cda(sc, 100.0, own);
     const Decomposition given = cda(sc, 100.0, at_tau(lt1, lt2));
     std::vector<double> driver = ledalab.numbers("driver"), tonic = ledalab.numbers("tonic_uS");
     driver.resize(driver.size() - 10);  // Ledalab's end artefact
@@ -139,17 +143,29 @@ void ledalab_table(const std::string& data) {
     for (std::size_t i = 0; i < z.size(); ++i) z[i] = (sc[i] - mean) / sd;
     CvxSolution s;
     const Timing cvx_time = time_it([&] { s = cvx_solve(z, 100.0, CvxOptions{}); });
-    std::printf("| %s, Ledalab | %.3f, %.3f | %.3f | | | | | | |\n", name.c_str(), lt1, lt2,
-                given.criteria.compound());
-    std::printf("| %s, saferoute | %.3f, %.3f | %.3f | %.4f | %.3f | %.7f | %.7f | %.3f | %.2f |\n",
-                name.c_str(), fitted.tau1_s, fitted.tau2_s, fitted.criteria.compound(), r, t,
-                s.objective, ref["cvxeda"]["objective"].get<double>(), cvx_time.median_s,
-                ref["cvxeda"]["wall_median_s"].get<double>());
+    const auto criteria = [](const Decomposition& d) {
+      return std::make_pair(d.ledalab->compound(), d.criteria.compound());
+    };
+    const auto [l0, o0] = criteria(given);
+    const auto [l1, o1] = criteria(fitted);
+    const auto [l2, o2] = criteria(by_own);
+    std::printf("| %s, Ledalab's | %.3f, %.3f | %.4f | %.4f | | | | | | |\n", name.c_str(), lt1,
+                lt2, l0, o0);
+    std::printf(
+        "| %s, fitted by Ledalab's criterion (default) | %.3f, %.3f | %.4f | %.4f | %.4f | "
+        "%.3f | %.7f | %.7f | %.3f | %.2f |\n",
+        name.c_str(), fitted.tau1_s, fitted.tau2_s, l1, o1, r, t, s.objective,
+        ref["cvxeda"]["objective"].get<double>(), cvx_time.median_s,
+        ref["cvxeda"]["wall_median_s"].get<double>());
+    std::printf(
+        "| %s, fitted by the tool's (`--criterion analysis`) | %.3f, %.3f | %.4f | %.4f | | "
+        "| | | | |\n",
+        name.c_str(), by_own.tau1_s, by_own.tau2_s, l2, o2);
   }
   std::printf(
-      "\nBoth criteria are saferoute's, evaluated the same way (at the 25 Hz analysis rate); "
-      "Ledalab's\n");
-  std::printf("own figure for its fitted tau is 1.261 on A and 0.273 on B at 100 Hz.\n\n");
+      "\nLedalab's criterion as Ledalab evaluates it (lib/eda/ledalab.hpp; it gives Ledalab's own "
+      "printed\nvalues, 1.2608 on A and 0.2687 on B, for Ledalab's tau); the tool's: the same "
+      "formula on this\ntool's decomposition at its 25 Hz analysis rate.\n\n");
 }
 
 void speed_table() {
