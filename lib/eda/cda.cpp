@@ -304,12 +304,14 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     // Ledalab's optimiser works on its decimated copy; each start's optimum is then judged
     // by the full-rate criterion Ledalab reports.
     const bool ledalab = o.criterion == FitCriterion::ledalab;
+    std::optional<LedalabEvaluator> ledalab_of;
+    if (ledalab) ledalab_of.emplace(sc, rate_hz);
     const auto cost = [&](double t1, double t2) {
-      return ledalab ? ledalab_criterion(sc, rate_hz, t1, t2, false).decimated_compound
+      return ledalab ? (*ledalab_of)(t1, t2, false).decimated_compound
                      : analyse(low, t1, t2, o).criteria.compound();
     };
     const auto judge = [&](const Fit& f) {
-      return ledalab ? ledalab_criterion(sc, rate_hz, f.tau1, f.tau2).compound() : f.cost;
+      return ledalab ? (*ledalab_of)(f.tau1, f.tau2).compound() : f.cost;
     };
     // The criterion is rough (it counts runs), so Nelder-Mead starts from the given tau and
     // from the best three points of a coarse grid over plausible responses.
@@ -332,8 +334,16 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     }
     Fit best{o.tau1_s, o.tau2_s, INFINITY};
     double best_judged = INFINITY;
+    std::vector<Fit> judged_already;
     for (const Fit& start : grid) {
       const Fit fit = nelder_mead(cost, start.tau1, start.tau2, out.evaluations);
+      // Starts that end at the same optimum (to 1e-4 s) are judged once.
+      const bool seen =
+          std::any_of(judged_already.begin(), judged_already.end(), [&](const Fit& f) {
+            return std::abs(f.tau1 - fit.tau1) < 1e-4 && std::abs(f.tau2 - fit.tau2) < 1e-4;
+          });
+      if (seen) continue;
+      judged_already.push_back(fit);
       const double judged = judge(fit);
       if (judged < best_judged) best = fit, best_judged = judged;
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <numeric>
+#include <span>
 #include <unsupported/Eigen/FFT>
 
 #include "eda/filters.hpp"
@@ -33,9 +34,15 @@ std::vector<double> clamped_convolution(const std::vector<double>& x,
   if (window.size() <= 257) {
     for (std::ptrdiff_t j = 0; j < n; ++j) {
       double s = 0.0;
-      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-        s += window[static_cast<std::size_t>(k)] *
-             x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
+      if (j >= h && j + h < n) {  // the interior: no clamping, the same sums
+        const double* base = x.data() + (j + h);
+        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+          s += window[static_cast<std::size_t>(k)] * base[-k];
+      } else {
+        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+          s += window[static_cast<std::size_t>(k)] *
+               x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
+      }
       out[static_cast<std::size_t>(j)] = s;
     }
     return out;
@@ -112,20 +119,33 @@ std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k)
   return out;
 }
 
-// y[n] = sum_k h(k) x[n - k], x[j < 0] = x[0]: Ledalab's tonic data from its tonic driver.
-std::vector<double> convolve_delayed(const std::vector<double>& x, const CutKernel& k) {
-  const std::size_t n = x.size(), lag = k.length;
-  const double va_rest = x[0] * k.a / (1.0 - k.a), vb_rest = x[0] * k.b / (1.0 - k.b);
-  std::vector<double> va(n), vb(n), y(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    va[i] = i == 0 ? va_rest : k.a * (x[i - 1] + va[i - 1]);
-    vb[i] = i == 0 ? vb_rest : k.b * (x[i - 1] + vb[i - 1]);
-    const double va_lag = i >= lag ? va[i - lag] : va_rest,
-                 vb_lag = i >= lag ? vb[i - lag] : vb_rest;
-    y[i] = (va[i] - k.a_cut * va_lag - vb[i] + k.b_cut * vb_lag) / k.sum;
+// y[n] = sum_k h(k) x[n - k], x[j < 0] = x[0]: Ledalab's tonic data from its tonic driver,
+// by the two geometric series of x kept per sample, so that a change of x from some sample
+// on is followed by recomputing y from that sample only.
+struct DelayedConvolution {
+  const CutKernel& k;
+  std::vector<double> x, va, vb, y;
+  double va_rest = 0.0, vb_rest = 0.0;  // the series of the constant x[0] before the start
+
+  DelayedConvolution(const CutKernel& kernel, std::vector<double> input)
+      : k(kernel), x(std::move(input)), va(x.size()), vb(x.size()), y(x.size()) {
+    run(0, x.size() - 1);
   }
-  return y;
-}
+  // Recomputes y[from .. to] (x before `from` unchanged since the last run over it).
+  void run(std::size_t from, std::size_t to) {
+    if (from == 0) {
+      va_rest = x[0] * k.a / (1.0 - k.a);
+      vb_rest = x[0] * k.b / (1.0 - k.b);
+    }
+    for (std::size_t i = from; i <= to; ++i) {
+      va[i] = i == 0 ? va_rest : k.a * (x[i - 1] + va[i - 1]);
+      vb[i] = i == 0 ? vb_rest : k.b * (x[i - 1] + vb[i - 1]);
+      const double va_lag = i >= k.length ? va[i - k.length] : va_rest,
+                   vb_lag = i >= k.length ? vb[i - k.length] : vb_rest;
+      y[i] = (va[i] - k.a_cut * va_lag - vb[i] + k.b_cut * vb_lag) / k.sum;
+    }
+  }
+};
 
 // The ramp Ledalab puts before the signal: a Bateman response (onset 5 s, tau 2 and 40 s)
 // smoothed by a Gaussian of s.d. 0.4 s, from its first non-zero sample to one sample past
@@ -236,9 +256,6 @@ std::size_t time_index(const std::vector<double>& t, double t0) {
   return i;
 }
 
-double mean_of(const std::vector<double>& v) {
-  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
 double median_of(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -271,37 +288,59 @@ Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& 
   for (double g = 0.0; g <= last * (1.0 + 1e-12); g += kGrid_s) tonic.knots_t.push_back(g);
   tonic.knots_t.push_back(t.back());
   const std::size_t m = tonic.knots_t.size();
+  // The inter-impulse samples in time order (a window's mean does not depend on the order).
+  std::vector<std::pair<double, double>> between;
+  for (std::size_t j : gaps) between.emplace_back(t[j - 1], s[j - 1]);
+  std::stable_sort(between.begin(), between.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   for (std::size_t i = 0; i < m; ++i) {
     const double g = tonic.knots_t[i];
-    const auto inside = [&](double x) {
-      if (i == 0) return x <= g + kWindow_s && x > 1.0;
-      if (i == m - 1) return x > g - kWindow_s && x < t.back() - 1.0;
-      return x > g - kWindow_s / 2.0 && x <= g + kWindow_s / 2.0;
+    // The window (low, high] of the knot; the last one's is (low, high) (Ledalab's).
+    double low = g - kWindow_s / 2.0, high = g + kWindow_s / 2.0;
+    if (i == 0) low = 1.0, high = g + kWindow_s;
+    if (i == m - 1) low = g - kWindow_s, high = t.back() - 1.0;
+    const bool open_high = i == m - 1;
+    const auto in_window = [&](auto begin, auto end, auto time_of) {
+      const auto from = std::upper_bound(begin, end, low,
+                                         [&](double v, const auto& e) { return v < time_of(e); });
+      const auto to =
+          open_high ? std::lower_bound(from, end, high,
+                                       [&](const auto& e, double v) { return time_of(e) < v; })
+                    : std::upper_bound(from, end, high,
+                                       [&](double v, const auto& e) { return v < time_of(e); });
+      return std::make_pair(from, to);
     };
-    std::vector<double> between, all;
-    for (std::size_t j : gaps)
-      if (inside(t[j - 1])) between.push_back(s[j - 1]);
-    for (std::size_t j = 0; j < t.size(); ++j)
-      if (inside(t[j])) all.push_back(s[j]);
-    const double level = between.size() > 2 ? mean_of(between) : median_of(all);
+    const auto [b0, b1] =
+        in_window(between.begin(), between.end(), [](const auto& e) { return e.first; });
+    double level = 0.0;
+    if (b1 - b0 > 2) {
+      for (auto e = b0; e != b1; ++e) level += e->second;
+      level /= static_cast<double>(b1 - b0);
+    } else {
+      const auto [a0, a1] = in_window(t.begin(), t.end(), [](double v) { return v; });
+      level = median_of({s.begin() + (a0 - t.begin()), s.begin() + (a1 - t.begin())});
+    }
     tonic.knots_v.push_back(std::min(level, d[time_index(t, g)]));
   }
   // Lowered pairwise, from the last interval to the first, where the tonic data rise
-  // above the signal.
-  const auto tonic_data = [&] {
-    return convolve_delayed(pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point), kernel);
-  };
-  std::vector<double> data = tonic_data();
+  // above the signal. pchip changes within two knots of a lowered pair, and the checks
+  // go backwards: the tonic is recomputed from two knots before the pair to its start.
+  std::vector<std::size_t> at(m);
+  for (std::size_t i = 0; i < m; ++i) at[i] = time_index(t, tonic.knots_t[i]);
+  DelayedConvolution data(kernel, pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point));
   for (std::size_t i = m - 1; i-- > 0;) {
-    const std::size_t lo = time_index(t, tonic.knots_t[i]),
-                      hi = time_index(t, tonic.knots_t[i + 1]);
     double most = -INFINITY;
-    for (std::size_t j = lo; j <= hi; ++j) most = std::max(most, data[j] - d[j]);
-    if (most > 2.220446049250313e-16) {
-      tonic.knots_v[i] -= most;
-      tonic.knots_v[i + 1] -= most;
-      data = tonic_data();
-    }
+    for (std::size_t j = at[i]; j <= at[i + 1]; ++j) most = std::max(most, data.y[j] - d[j]);
+    if (!(most > 2.220446049250313e-16)) continue;
+    tonic.knots_v[i] -= most;
+    tonic.knots_v[i + 1] -= most;
+    if (i == 0) continue;  // no interval is checked after the first
+    const std::size_t from = at[i >= 2 ? i - 2 : 0], to = at[i];
+    const std::vector<double> piece =
+        pchip(tonic.knots_t, tonic.knots_v, std::span<const double>(t.data() + from, to - from + 1),
+              PchipEnds::three_point);
+    std::copy(piece.begin(), piece.end(), data.x.begin() + static_cast<std::ptrdiff_t>(from));
+    data.run(from, to);
   }
   return tonic;
 }
@@ -312,8 +351,9 @@ struct Deconvolved {
   std::vector<double> driver;
   CutKernel kernel;
 };
-Deconvolved deconvolved(const std::vector<double>& d, double rate, double tau1, double tau2) {
-  std::vector<double> x = ramp(rate, d.front(), d.size());
+Deconvolved deconvolved(const std::vector<double>& d, const std::vector<double>& ramp, double rate,
+                        double tau1, double tau2) {
+  std::vector<double> x = ramp;
   const std::size_t prefix = x.size();
   x.insert(x.end(), d.begin(), d.end());
   Deconvolved out{{}, cut_kernel(tau1, tau2, rate, x.size())};
@@ -364,13 +404,8 @@ std::vector<double> ledalab_smooth(const std::vector<double>& x, int width) {
   return clamped_convolution(x, window);
 }
 
-LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, double tau1,
-                                   double tau2, bool full_rate) {
-  // Ledalab's limits on tau.
-  tau1 = std::clamp(tau1, 0.001, 10.0);
-  tau2 = std::clamp(tau2, 0.001, 20.0);
-  if (tau2 < tau1) std::swap(tau1, tau2);
-  if (std::abs(tau1 - tau2) < 0.01) tau2 += 0.01;
+LedalabEvaluator::LedalabEvaluator(const std::vector<double>& sc, double rate)
+    : sc_(sc), rate_(rate) {
   // The decimated copy: every f-th sample, f the least non-trivial divisor of round(rate)
   // that leaves fewer than 3000 samples at 4 Hz or more (else the largest such divisor).
   const auto whole = static_cast<long>(std::round(rate));
@@ -381,38 +416,47 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
     if (static_cast<double>(sc.size()) / static_cast<double>(f) < kDecimatedMaxSamples) break;
   }
   if (static_cast<double>(sc.size()) <= kDecimatedMaxSamples) factor = 1;
-  std::vector<double> d, t;
   for (std::size_t i = 0; i < sc.size(); i += static_cast<std::size_t>(factor)) {
-    d.push_back(sc[i]);
-    t.push_back(static_cast<double>(i) / rate);
+    d_.push_back(sc[i]);
+    t_.push_back(static_cast<double>(i) / rate);
   }
-  const double low_rate = rate / static_cast<double>(factor);
-  if (t.size() < 3 || t.back() < 3.0 * kGrid_s)
+  low_rate_ = rate / static_cast<double>(factor);
+  if (t_.size() < 3 || t_.back() < 3.0 * kGrid_s)
     io::fail_data("the recording is too short for Ledalab's criterion (at least 30 s)");
-  const Deconvolved low = deconvolved(d, low_rate, tau1, tau2);
-  const std::vector<double> low_driver = ledalab_smooth(low.driver, smoothing_width(low_rate));
+  t_full_.resize(sc.size());
+  for (std::size_t i = 0; i < sc.size(); ++i) t_full_[i] = static_cast<double>(i) / rate;
+  ramp_low_ = ramp(low_rate_, d_.front(), d_.size());
+  ramp_full_ = ramp(rate, sc.front(), sc.size());
+}
+
+LedalabCriterion LedalabEvaluator::operator()(double tau1, double tau2, bool full_rate) const {
+  // Ledalab's limits on tau.
+  tau1 = std::clamp(tau1, 0.001, 10.0);
+  tau2 = std::clamp(tau2, 0.001, 20.0);
+  if (tau2 < tau1) std::swap(tau1, tau2);
+  if (std::abs(tau1 - tau2) < 0.01) tau2 += 0.01;
+  const Deconvolved low = deconvolved(d_, ramp_low_, low_rate_, tau1, tau2);
+  const std::vector<double> low_driver = ledalab_smooth(low.driver, smoothing_width(low_rate_));
   const double sigc = std::max(0.1, kSigPeak / low.kernel.peak * 10.0);
-  const Tonic tonic =
-      interimpulse_fit(t, d, low_driver, significant_peaks(low_driver, sigc), low_rate, low.kernel);
+  const Tonic tonic = interimpulse_fit(t_, d_, low_driver, significant_peaks(low_driver, sigc),
+                                       low_rate_, low.kernel);
   LedalabCriterion c, low_terms;
   c.tau1_s = tau1;
   c.tau2_s = tau2;
-  c.analysis_rate_hz = low_rate;
+  c.analysis_rate_hz = low_rate_;
   {
     std::vector<double> phasic = low.driver;
     const std::vector<double> tonic_driver =
-        pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point, true);
+        pchip(tonic.knots_t, tonic.knots_v, t_, PchipEnds::three_point, true);
     for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
-    low_terms = criterion_of(ledalab_smooth(phasic, smoothing_width(low_rate)), low_rate);
+    low_terms = criterion_of(ledalab_smooth(phasic, smoothing_width(low_rate_)), low_rate_);
     c.decimated_compound = low_terms.compound();
   }
   if (!full_rate) return c;
   // The full rate, with that tonic driver (extrapolated past the last knot, as ppval does).
-  std::vector<double> t_full(sc.size());
-  for (std::size_t i = 0; i < sc.size(); ++i) t_full[i] = static_cast<double>(i) / rate;
   const std::vector<double> tonic_driver =
-      pchip(tonic.knots_t, tonic.knots_v, t_full, PchipEnds::three_point, true);
-  std::vector<double> phasic = deconvolved(sc, rate, tau1, tau2).driver;
+      pchip(tonic.knots_t, tonic.knots_v, t_full_, PchipEnds::three_point, true);
+  std::vector<double> phasic = deconvolved(sc_, ramp_full_, rate_, tau1, tau2).driver;
   for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
   // Deconvolution by the cut kernel is an unstable recursion at high rates: the rise of
   // the kernel, sampled finely, puts roots of its polynomial outside the unit circle (at
@@ -422,10 +466,15 @@ LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, d
   for (double v : phasic) largest = std::max(largest, std::abs(v));
   c.full_rate = std::isfinite(largest) && largest <= kStableDriver_uS_s;
   const LedalabCriterion full =
-      c.full_rate ? criterion_of(ledalab_smooth(phasic, smoothing_width(rate)), rate) : low_terms;
+      c.full_rate ? criterion_of(ledalab_smooth(phasic, smoothing_width(rate_)), rate_) : low_terms;
   c.discreteness = full.discreteness;
   c.negativity = full.negativity;
   return c;
+}
+
+LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate, double tau1,
+                                   double tau2, bool full_rate) {
+  return LedalabEvaluator(sc, rate)(tau1, tau2, full_rate);
 }
 
 }  // namespace saferoute::eda

@@ -36,8 +36,21 @@ struct LedalabCriterion {
   bool full_rate = true;
 };
 
-// Error(data) for a recording too short for the ramp (about 12 s) or for the tonic knots.
-// With full_rate false, only decimated_compound (about 30 times cheaper at 100 Hz).
+// Ledalab's criterion for one recording at any tau: the decimated copy and the ramps,
+// which do not depend on tau, are made once. Error(data) for a recording too short for
+// the ramp (about 12 s) or for the tonic knots (30 s). With full_rate false, only
+// decimated_compound (about 30 times cheaper at 100 Hz).
+class LedalabEvaluator {
+ public:
+  LedalabEvaluator(const std::vector<double>& sc, double rate_hz);
+  LedalabCriterion operator()(double tau1_s, double tau2_s, bool full_rate = true) const;
+
+ private:
+  std::vector<double> sc_, d_, t_, t_full_, ramp_low_, ramp_full_;
+  double rate_ = 0.0, low_rate_ = 0.0;
+};
+
+// LedalabEvaluator(sc, rate_hz)(tau1_s, tau2_s, full_rate).
 LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate_hz, double tau1_s,
                                    double tau2_s, bool full_rate = true);
 
