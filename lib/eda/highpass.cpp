@@ -66,10 +66,12 @@ Decomposition highpass(const std::vector<double>& sc, double rate, const Highpas
   d.tau2_s = o.tau2_s;
   // The phasic part is the positive part of the high-passed signal: between responses a
   // high-pass swings below zero, and SC minus it would put the tonic above the conductance.
-  // The driver is that of the whole high-passed signal, so that a response rising out of
-  // such a swing still has its impulse.
+  // The driver is the positive part of the whole high-passed signal's, so that a response
+  // rising out of such a swing still has its impulse, and no window of it integrates to
+  // less than zero (half of the deconvolved high-pass's mass is its undershoot).
   const std::vector<double> high = highpass_filter(sc, rate, o.cutoff_hz);
   d.driver = deconvolve(high, rate, o.tau1_s, o.tau2_s, o.smoothing_sd_s);
+  for (double& v : d.driver) v = std::max(0.0, v);
   d.phasic_uS.resize(sc.size());
   d.tonic_uS.resize(sc.size());
   for (std::size_t i = 0; i < sc.size(); ++i) {

@@ -455,3 +455,22 @@ TEST_CASE("the rate from time stamps is the round value they stand for", "[eda]"
   CHECK(rate_of(t) == Approx(99.9993).epsilon(1e-12));
   CHECK(rate_of(t) != 100.0);
 }
+
+TEST_CASE("highpass: a driver of non-negative mass, so no window integrates below zero",
+          "[eda][highpass]") {
+  // Windows of 1 to 4 s after an onset every 2 s over both recordings (before, half of the
+  // deconvolved high-pass's mass was its undershoot: ISCR -2.44 uS on a stimulus of A).
+  for (const std::string name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    Recording r;
+    r.sc_uS = rec.sc;
+    r.rate_hz = 100.0;
+    for (std::size_t i = 0; i < rec.sc.size(); ++i) r.t_s.push_back(static_cast<double>(i) / 100.0);
+    const Decomposition d = highpass(rec.sc, 100.0, HighpassOptions{});
+    CHECK(*std::min_element(d.driver.begin(), d.driver.end()) >= 0.0);
+    std::vector<Event> events;
+    for (double t = 0.0; t + 5.0 < r.t_s.back(); t += 2.0) events.push_back({t, ""});
+    for (const EventMeasures& m : event_measures(r, d, events, EventWindow{}))
+      CHECK(m.integrated_driver_uS >= 0.0);
+  }
+}
