@@ -10,6 +10,7 @@
 #include "eda/filters.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "signal/resample.hpp"
 
 namespace saferoute::eda {
 namespace {
@@ -441,7 +442,17 @@ Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOption
   if (!(sd > 0.0)) io::fail_data("the conductance is a flat line: nothing to decompose");
   std::vector<double> z(sc.size());
   for (std::size_t i = 0; i < sc.size(); ++i) z[i] = (sc[i] - mean) / sd;
-  const CvxSolution solution = cvx_solve(z, rate_hz, o);
+  const double rate = std::min(rate_hz, o.max_rate_hz);
+  CvxSolution solution = cvx_solve(rate < rate_hz ? resample(z, rate_hz, rate) : z, rate, o);
+  if (rate < rate_hz) {
+    // Back to the input's samples: the driver's density (per s) and the tonic, linearly.
+    std::vector<double> t(solution.driver.size()), q(sc.size());
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) / rate;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      q[i] = std::min(static_cast<double>(i) / rate_hz, t.back());
+    solution.driver = signal::interpolate_linear(t, solution.driver, q);
+    solution.tonic = signal::interpolate_linear(t, solution.tonic, q);
+  }
   if (!solution.converged)
     io::fail_data("cvx: the QP did not converge in " + std::to_string(o.max_iterations) +
                   " iterations");

@@ -24,6 +24,11 @@ struct CvxOptions {
   double gamma = 1e-2;      // ridge weight of the spline coefficients
   double tolerance = 1e-9;  // relative duality gap and residuals at which the solver stops
   int max_iterations = 100;
+  // The QP runs at min(this, the input rate), the signal anti-aliased down to it, and its
+  // driver and tonic are interpolated back: the response and the 10 s spline need no more,
+  // and the interior-point method's conditioning degrades with the rate (at 400 Hz it no
+  // longer converged in 100 iterations).
+  double max_rate_hz = 100.0;
   double impulse_threshold = 0.1;  // uS/s, for the SCR list
 };
 

@@ -474,3 +474,25 @@ TEST_CASE("highpass: a driver of non-negative mass, so no window integrates belo
       CHECK(m.integrated_driver_uS >= 0.0);
   }
 }
+
+TEST_CASE("cvx at 1000 Hz: converges, and its driver is the 100 Hz one's", "[eda][cvx]") {
+  // Both real recordings upsampled tenfold by linear interpolation (BIOPAC's default
+  // rate); the QP runs at 100 Hz on the anti-aliased signal either way.
+  for (const std::string name : {"A", "B"}) {
+    const RealRecording rec = real_recording(name);
+    std::vector<double> fine;
+    for (std::size_t i = 0; i + 1 < rec.sc.size(); ++i)
+      for (int k = 0; k < 10; ++k)
+        fine.push_back(rec.sc[i] + (rec.sc[i + 1] - rec.sc[i]) * k / 10.0);
+    fine.push_back(rec.sc.back());
+    const Decomposition at_100 = cvx(rec.sc, 100.0, CvxOptions{});
+    const Decomposition at_1000 =
+        cvx(fine, 1000.0, CvxOptions{});  // throws if it does not converge
+    // A spike train is compared smoothed (the 0.2 s Gaussian, as against the truth above).
+    const std::vector<double> a = at_10hz(gaussian_filter(at_100.driver, 100.0, 0.2), 100.0),
+                              b = at_10hz(gaussian_filter(at_1000.driver, 1000.0, 0.2), 1000.0);
+    const std::size_t n = std::min(a.size(), b.size());
+    INFO(name);
+    CHECK(correlation(head(a, n), head(b, n)) >= 0.99);
+  }
+}
