@@ -253,35 +253,6 @@ std::vector<double> to_input_rate(const std::vector<double>& x, double from_hz, 
 
 }  // namespace
 
-double bateman_peak(double tau1, double tau2) {
-  const double t = tau1 * tau2 * std::log(tau2 / tau1) / (tau2 - tau1);
-  return (std::exp(-t / tau2) - std::exp(-t / tau1)) / (tau2 - tau1);
-}
-
-std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate, double threshold,
-                           double tau1, double tau2) {
-  const double peak_response = bateman_peak(tau1, tau2);
-  std::vector<Scr> out;
-  std::size_t i = 1;
-  while (i + 1 < driver.size()) {
-    if (!(driver[i] > driver[i - 1] && driver[i] >= driver[i + 1]) || driver[i] < threshold) {
-      ++i;
-      continue;
-    }
-    std::size_t left = i, right = i;
-    while (left > 0 && driver[left - 1] <= driver[left] && driver[left - 1] > 0.0) --left;
-    while (right + 1 < driver.size() && driver[right + 1] <= driver[right] &&
-           driver[right + 1] > 0.0)
-      ++right;
-    double area = 0.0;
-    for (std::size_t k = left; k <= right; ++k) area += std::max(0.0, driver[k]) / rate;
-    out.push_back(
-        {static_cast<double>(left) / rate, static_cast<double>(i) / rate, area * peak_response});
-    i = right + 1;
-  }
-  return out;
-}
-
 Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOptions& options) {
   // The range bounds the work: at 1 Hz or more there are fewer tonic knots than samples.
   io::check_range(io::range::eda_rate, rate_hz, "sampling rate");
@@ -354,7 +325,7 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   const Analysis a = analyse(low, out.tau1_s, out.tau2_s, o);
   out.criteria = a.criteria;
   out.ledalab = ledalab_criterion(sc, rate_hz, out.tau1_s, out.tau2_s);
-  out.scrs = find_scrs(a.phasic_driver, rate, kScrThreshold, out.tau1_s, out.tau2_s);
+  out.scrs = find_scrs(a.phasic_driver, rate, out.tau1_s, out.tau2_s, o.scr);
   out.tonic_driver = to_input_rate(a.tonic, rate, rate_hz, sc.size());
   out.driver = to_input_rate(a.phasic_driver, rate, rate_hz, sc.size());
   out.tonic_uS = signal::bateman_convolve(out.tonic_driver, 1.0 / rate_hz, out.tau1_s, out.tau2_s,

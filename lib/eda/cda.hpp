@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "eda/ledalab.hpp"
+#include "eda/scr.hpp"
 
 namespace saferoute::eda {
 
@@ -36,15 +37,7 @@ struct CdaOptions {
   // uS/s: a driver peak that rises less than this above both neighbouring troughs is not
   // an impulse (for the tonic estimate). Ledalab's threshold grows with the sampling rate.
   double impulse_threshold = 0.3;
-};
-
-// Driver peaks below this (uS/s) are not listed as SCRs.
-inline constexpr double kScrThreshold = 0.01;
-
-// A skin conductance response: an impulse of the phasic driver.
-struct Scr {
-  double onset_s, peak_s;  // of the impulse, from the start of the recording
-  double amplitude_uS;     // the height of its response: impulse area x the response's peak
+  ScrRule scr;  // which impulses are listed as SCRs
 };
 
 struct Criteria {
@@ -80,14 +73,6 @@ struct SmoothedDerivatives {
 // s.d. sd_s: the exact inverse of the unit-area Bateman response, smoothed.
 std::vector<double> deconvolve(const std::vector<double>& x, double rate_hz, double tau1_s,
                                double tau2_s, double sd_s);
-
-// The peak of the unit-area Bateman response (1/s).
-double bateman_peak(double tau1_s, double tau2_s);
-
-// The impulses of a driver (uS/s): every local maximum of at least threshold, from the
-// sample where the driver starts rising (or turns positive) to where it stops falling.
-std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate_hz, double threshold,
-                           double tau1_s, double tau2_s);
 
 // sc_uS sampled at rate_hz (any positive rate, also non-integer). Error(data) for fewer
 // than 3 tonic windows' worth of samples or non-finite values.

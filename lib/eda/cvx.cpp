@@ -469,7 +469,7 @@ Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOption
     d.phasic_uS[i] = sc[i] - d.tonic_uS[i];  // M q plus the residual e, as for every method
   }
   d.tonic_driver = deconvolve(d.tonic_uS, rate_hz, d.tau1_s, d.tau2_s, 0.2);
-  d.scrs = find_scrs(d.driver, rate_hz, o.impulse_threshold, d.tau1_s, d.tau2_s);
+  d.scrs = find_scrs(d.driver, rate_hz, d.tau1_s, d.tau2_s, o.scr);
   d.qp_objective = solution.objective;
   d.solver_iterations = solution.iterations;
   return d;

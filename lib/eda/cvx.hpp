@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "eda/cda.hpp"
+#include "eda/scr.hpp"
 
 namespace saferoute::eda {
 
@@ -29,7 +30,7 @@ struct CvxOptions {
   // and the interior-point method's conditioning degrades with the rate (at 400 Hz it no
   // longer converged in 100 iterations).
   double max_rate_hz = 100.0;
-  double impulse_threshold = 0.1;  // uS/s, for the SCR list
+  ScrRule scr;  // which impulses are listed as SCRs
 };
 
 // The QP's solution on a signal y in whatever units it is given (cvxEDA expects z-scores).

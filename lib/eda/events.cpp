@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "eda/ledalab.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
 
@@ -30,6 +31,7 @@ std::vector<EventMeasures> event_measures(const Recording& r, const Decompositio
                                           const std::vector<Event>& events, const EventWindow& w) {
   if (!(w.from_s < w.to_s)) io::fail_usage("the event window must end after it starts");
   const double t0 = r.t_s.front(), dt = 1.0 / r.rate_hz;
+  const std::vector<TroughToPeak> ttp = ledalab_trough_to_peak(r.sc_uS, r.rate_hz);
   std::vector<EventMeasures> out;
   for (const Event& e : events) {
     const double from = e.onset_s + w.from_s, to = e.onset_s + w.to_s;
@@ -40,24 +42,37 @@ std::vector<EventMeasures> event_measures(const Recording& r, const Decompositio
     EventMeasures m{e};
     m.latency_s = std::numeric_limits<double>::quiet_NaN();
     for (const Scr& s : d.scrs) {
+      const double peak = t0 + s.peak_s;
+      if (peak < from || peak > to || s.amplitude_uS < w.scr_min_uS) continue;
+      if (m.scr_count++ == 0) m.latency_s = peak - e.onset_s;
+      m.amplitude_sum_uS += s.amplitude_uS;
+    }
+    m.ttp_latency_s = std::numeric_limits<double>::quiet_NaN();
+    for (const TroughToPeak& s : ttp) {
       const double onset = t0 + s.onset_s;
       if (onset < from || onset > to || s.amplitude_uS < w.scr_min_uS) continue;
-      if (m.scr_count++ == 0) m.latency_s = onset - e.onset_s;
-      m.amplitude_sum_uS += s.amplitude_uS;
+      if (m.ttp_count++ == 0) m.ttp_latency_s = onset - e.onset_s;
+      m.ttp_amplitude_sum_uS += s.amplitude_uS;
     }
     const auto lo = static_cast<std::size_t>(std::max(0.0, std::ceil((from - t0) / dt)));
     // A window shorter than a sample period still holds the first sample after its start.
     const auto hi = std::max(
         lo, std::min(r.t_s.size() - 1, static_cast<std::size_t>(std::max(0.0, (to - t0) / dt))));
-    m.max_driver_uS_s = -std::numeric_limits<double>::infinity();
-    for (std::size_t i = lo; i <= hi; ++i) {
+    double highest_after = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = hi + 1; i-- > lo;) {  // backwards: the highest SC after each sample
       m.integrated_driver_uS += d.driver[i] * dt;
       m.max_driver_uS_s = std::max(m.max_driver_uS_s, d.driver[i]);
       m.mean_tonic_uS += d.tonic_uS[i];
+      m.global_mean_uS += r.sc_uS[i];
+      m.global_max_deflection_uS = std::max(m.global_max_deflection_uS, highest_after - r.sc_uS[i]);
+      highest_after = std::max(highest_after, r.sc_uS[i]);
     }
+    // As Ledalab: no negative area, no negative maximum.
+    m.integrated_driver_uS = std::max(0.0, m.integrated_driver_uS);
     const double count = static_cast<double>(hi - lo + 1);
-    m.mean_driver_uS_s = m.integrated_driver_uS / (count * dt);
+    m.mean_driver_uS_s = m.integrated_driver_uS / (w.to_s - w.from_s);
     m.mean_tonic_uS /= count;
+    m.global_mean_uS /= count;
     out.push_back(m);
   }
   return out;
@@ -72,7 +87,12 @@ std::string event_measures_csv(const std::vector<EventMeasures>& measures) {
                    {"iscr_uS", 6},
                    {"mean_driver_uS_s", 6},
                    {"max_driver_uS_s", 6},
-                   {"mean_tonic_uS", 6}});
+                   {"mean_tonic_uS", 6},
+                   {"ttp_scr_count", 0},
+                   {"ttp_latency_s", 3},
+                   {"ttp_amplitude_sum_uS", 6},
+                   {"global_mean_uS", 6},
+                   {"global_max_deflection_uS", 6}});
   for (const EventMeasures& m : measures) {
     w.add(m.event.onset_s).add(m.event.label).add(m.scr_count);
     if (m.scr_count > 0) {
@@ -84,7 +104,14 @@ std::string event_measures_csv(const std::vector<EventMeasures>& measures) {
         .add(m.integrated_driver_uS)
         .add(m.mean_driver_uS_s)
         .add(m.max_driver_uS_s)
-        .add(m.mean_tonic_uS);
+        .add(m.mean_tonic_uS)
+        .add(m.ttp_count);
+    if (m.ttp_count > 0) {
+      w.add(m.ttp_latency_s);
+    } else {
+      w.add_empty();
+    }
+    w.add(m.ttp_amplitude_sum_uS).add(m.global_mean_uS).add(m.global_max_deflection_uS);
     w.end_row();
   }
   return w.text();

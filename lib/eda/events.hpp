@@ -20,15 +20,25 @@ struct EventWindow {
   double scr_min_uS = 0.01;         // smaller SCRs are not counted
 };
 
+// Ledalab's event-related measures (its export_era), for any method's decomposition.
 struct EventMeasures {
   Event event;
-  int scr_count = 0;       // SCRs of at least scr_min with their onset in the window
+  int scr_count =
+      0;  // SCRs of at least scr_min whose driver peak (Ledalab's SCR onset) is in the window
   double latency_s = 0.0;  // of the first of them after the event onset (NaN: none)
   double amplitude_sum_uS = 0.0;
-  double integrated_driver_uS = 0.0;  // ISCR: time integral of the phasic driver (uS/s x s)
-  double mean_driver_uS_s = 0.0;      // "SCR": its mean
-  double max_driver_uS_s = 0.0;       // "PhasicMax"
+  double integrated_driver_uS = 0.0;  // ISCR: time integral of the phasic driver, at least 0
+  double mean_driver_uS_s = 0.0;      // "SCR": ISCR over the window's length
+  double max_driver_uS_s = 0.0;       // "PhasicMax", at least 0
   double mean_tonic_uS = 0.0;
+  // Trough-to-peak (TTP): rises of the SC smoothed over 0.5 s whose trough is in the
+  // window, of at least scr_min.
+  int ttp_count = 0;
+  double ttp_latency_s = 0.0;  // NaN: none
+  double ttp_amplitude_sum_uS = 0.0;
+  // Global: the mean SC over the window, and its largest rise within it.
+  double global_mean_uS = 0.0;
+  double global_max_deflection_uS = 0.0;
 };
 
 // Events from a CSV with a column onset_s (or start_s, as in vr-simulate's events.csv) and
@@ -41,7 +51,8 @@ std::vector<EventMeasures> event_measures(const Recording& recording, const Deco
                                           const EventWindow& window);
 
 // onset_s, label, scr_count, latency_s, amplitude_sum_uS, iscr_uS, mean_driver_uS_s,
-// max_driver_uS_s, mean_tonic_uS (latency empty when there is no SCR).
+// max_driver_uS_s, mean_tonic_uS, ttp_count, ttp_latency_s, ttp_amplitude_sum_uS,
+// global_mean_uS, global_max_deflection_uS (latencies empty when there is no SCR).
 std::string event_measures_csv(const std::vector<EventMeasures>& measures);
 
 }  // namespace saferoute::eda

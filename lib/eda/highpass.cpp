@@ -79,7 +79,7 @@ Decomposition highpass(const std::vector<double>& sc, double rate, const Highpas
     d.tonic_uS[i] = sc[i] - d.phasic_uS[i];
   }
   d.tonic_driver = deconvolve(d.tonic_uS, rate, o.tau1_s, o.tau2_s, o.smoothing_sd_s);
-  d.scrs = find_scrs(d.driver, rate, o.impulse_threshold, o.tau1_s, o.tau2_s);
+  d.scrs = find_scrs(d.driver, rate, o.tau1_s, o.tau2_s, o.scr);
   return d;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "eda/cda.hpp"
+#include "eda/scr.hpp"
 
 namespace saferoute::eda {
 
@@ -15,7 +16,7 @@ struct HighpassOptions {
   double cutoff_hz = 0.05;
   double tau1_s = 1.0, tau2_s = 3.75;  // for the driver
   double smoothing_sd_s = 0.2;
-  double impulse_threshold = 0.1;  // uS/s, for the SCR list
+  ScrRule scr;  // which impulses are listed as SCRs
 };
 
 // Zero-phase second-order Butterworth high-pass (the ends padded by reflection about the

@@ -404,6 +404,18 @@ std::vector<double> ledalab_smooth(const std::vector<double>& x, int width) {
   return clamped_convolution(x, window);
 }
 
+std::vector<TroughToPeak> ledalab_trough_to_peak(const std::vector<double>& sc, double rate) {
+  const std::vector<double> s = ledalab_smooth(sc, static_cast<int>(std::lround(0.5 * rate)));
+  std::vector<std::size_t> troughs, peaks;
+  get_peaks(s, troughs, peaks);
+  std::vector<TroughToPeak> out;
+  for (std::size_t i = 0; i < peaks.size(); ++i) {
+    out.push_back({static_cast<double>(troughs[i] - 1) / rate,
+                   static_cast<double>(peaks[i] - 1) / rate, s[peaks[i] - 1] - s[troughs[i] - 1]});
+  }
+  return out;
+}
+
 LedalabEvaluator::LedalabEvaluator(const std::vector<double>& sc, double rate)
     : sc_(sc), rate_(rate) {
   // The decimated copy: every f-th sample, f the least non-trivial divisor of round(rate)

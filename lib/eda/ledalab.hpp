@@ -54,6 +54,13 @@ class LedalabEvaluator {
 LedalabCriterion ledalab_criterion(const std::vector<double>& sc, double rate_hz, double tau1_s,
                                    double tau2_s, bool full_rate = true);
 
+// Ledalab's trough-to-peak SCRs: on the signal smoothed over 0.5 s (ledalab_smooth), each
+// peak with the trough before it; onset the trough, amplitude the rise (uS).
+struct TroughToPeak {
+  double onset_s, peak_s, amplitude_uS;
+};
+std::vector<TroughToPeak> ledalab_trough_to_peak(const std::vector<double>& sc, double rate_hz);
+
 // Ledalab's smoothing: a Gaussian of s.d. width / 8 samples over a window of `width` (made
 // even) + 1 samples, the ends held at the first and last values; width < 1: unchanged.
 std::vector<double> ledalab_smooth(const std::vector<double>& x, int width);

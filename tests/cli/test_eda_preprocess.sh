@@ -16,15 +16,23 @@ for method in cda cvx highpass; do
   check "$method: one row of measures per event" \
     test "$(wc -l < "$TMP/$method-events.csv")" -eq "$(wc -l < "$P01/events.csv")"
   check "$method: measures header" grep -qx \
-    'onset_s,label,scr_count,latency_s,amplitude_sum_uS,iscr_uS,mean_driver_uS_s,max_driver_uS_s,mean_tonic_uS' \
+    'onset_s,label,scr_count,latency_s,amplitude_sum_uS,iscr_uS,mean_driver_uS_s,max_driver_uS_s,mean_tonic_uS,ttp_scr_count,ttp_latency_s,ttp_amplitude_sum_uS,global_mean_uS,global_max_deflection_uS' \
     <(head -1 "$TMP/$method-events.csv")
 done
-# The simulator's flights cause responses: most event windows hold an SCR.
-"$PY" - "$TMP/cda-events.csv" <<'PYEOF' || fail "cda: SCRs after the flights' onsets"
+# Windows 1 to 4 s after each flight's start, the robot still 150 m out: what they hold is
+# the participant's own activity (some SCRs; the unit tests check the counts against
+# Ledalab's on a real recording). The measures are those of Ledalab's export: ISCR and
+# PhasicMax never negative, TTP rises at least --scr-min, the global mean the SC's.
+"$PY" - "$TMP/cda-events.csv" <<'PYEOF' || fail "cda: the event measures"
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-assert sum(int(r["scr_count"]) > 0 for r in rows) >= len(rows) // 2, rows
-assert all(float(r["mean_tonic_uS"]) > 0 for r in rows)
+assert sum(int(r["scr_count"]) for r in rows) >= 1, rows
+for r in rows:
+    assert float(r["iscr_uS"]) >= 0 and float(r["max_driver_uS_s"]) >= 0, r
+    assert float(r["mean_tonic_uS"]) > 0 and float(r["global_mean_uS"]) > 0, r
+    assert float(r["global_max_deflection_uS"]) >= 0, r
+    assert int(r["ttp_scr_count"]) == 0 or float(r["ttp_amplitude_sum_uS"]) >= 0.01 * int(r["ttp_scr_count"]), r
+    assert (r["latency_s"] == "") == (int(r["scr_count"]) == 0), r
 PYEOF
 
 # A NeuroKit-style export: a column of uS and no time, the rate given; also from stdin.

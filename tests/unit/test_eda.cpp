@@ -383,13 +383,27 @@ TEST_CASE("Event measures count the SCRs in each window", "[eda][events]") {
   for (std::size_t i = 220; i < 240; ++i) d.driver[i] = 1.0;  // 11 .. 12 s: 1 uS/s for 1 s
   const auto m = event_measures(r, d, {{108.5, "a"}, {150.0, "b"}}, EventWindow{});
   REQUIRE(m.size() == 2);
-  CHECK(m[0].scr_count == 2);  // onsets 110 and 112.5 s; the 0.005 uS one is below 0.01
-  CHECK(m[0].latency_s == Approx(1.5));
-  CHECK(m[0].amplitude_sum_uS == Approx(0.5));
+  // Ledalab's rule: an SCR is in the window [109.5, 112.5] s by its driver peak (110.5,
+  // 111.6, 113.0 s); the 0.005 uS one is below 0.01, the third peaks after the window.
+  CHECK(m[0].scr_count == 1);
+  CHECK(m[0].latency_s == Approx(2.0));  // the first one's peak
+  CHECK(m[0].amplitude_sum_uS == Approx(0.2));
   CHECK(m[0].integrated_driver_uS == Approx(1.0));
-  CHECK(m[0].mean_driver_uS_s == Approx(1.0 / 3.05).epsilon(0.02));
+  CHECK(m[0].mean_driver_uS_s == Approx(1.0 / 3.0));  // ISCR over the window's 3 s
   CHECK(m[0].max_driver_uS_s == 1.0);
   CHECK(m[0].mean_tonic_uS == 2.0);
+  // Global: the mean SC over the window's samples and its largest rise within it.
+  double mean = 0.0, rise = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+    if (r.t_s[i] < 109.5 - 1e-9 || r.t_s[i] > 112.5 + 1e-9) continue;
+    mean += r.sc_uS[i];
+    ++count;
+    for (std::size_t j = i + 1; j < r.t_s.size() && r.t_s[j] <= 112.5 + 1e-9; ++j)
+      rise = std::max(rise, r.sc_uS[j] - r.sc_uS[i]);
+  }
+  CHECK(m[0].global_mean_uS == Approx(mean / count).epsilon(1e-12));
+  CHECK(m[0].global_max_deflection_uS == Approx(rise).epsilon(1e-12));
   CHECK(m[1].scr_count == 0);
   CHECK(std::isnan(m[1].latency_s));
   CHECK_THROWS_AS(event_measures(r, d, {{800.0, "late"}}, EventWindow{}), io::Error);
@@ -495,4 +509,45 @@ TEST_CASE("cvx at 1000 Hz: converges, and its driver is the 100 Hz one's", "[eda
     INFO(name);
     CHECK(correlation(head(a, n), head(b, n)) >= 0.99);
   }
+}
+
+TEST_CASE("Event windows follow Ledalab's rules: its counts and amplitude sums on A",
+          "[eda][events][ledalab]") {
+  // tests/data/eda/ledalab_A_era.csv: Ledalab's ERA for the four stimuli of recording A,
+  // from its own SCR list. At Ledalab's tau: the counts (Ledalab's peaks closer than two
+  // 25 Hz samples counted as one: no driver at the analysis rate separates them) and the
+  // amplitude sums within 10%, latencies within one analysis sample.
+  const RealRecording rec = real_recording("A");
+  CdaOptions o;
+  o.fit_tau = false;
+  o.tau1_s = rec.reference["ledalab"]["tau1_s"].get<double>();
+  o.tau2_s = rec.reference["ledalab"]["tau2_s"].get<double>();
+  const Decomposition d = cda(rec.sc, 100.0, o);
+  Recording r;
+  r.sc_uS = rec.sc;
+  r.rate_hz = 100.0;
+  for (std::size_t i = 0; i < rec.sc.size(); ++i) r.t_s.push_back(static_cast<double>(i) / 100.0);
+  const io::CsvTable era = io::CsvTable::read(kData + "ledalab_A_era.csv");
+  const std::vector<double> onsets = era.numbers("onset_s"),
+                            counts = era.numbers("scr_count_resolved"),
+                            sums = era.numbers("amplitude_sum_uS");
+  std::vector<Event> events;
+  for (double t : onsets) events.push_back({t, ""});
+  const std::vector<EventMeasures> m = event_measures(r, d, events, EventWindow{});
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    INFO("stimulus at " << onsets[i] << " s: " << m[i].scr_count << " SCRs, "
+                        << m[i].amplitude_sum_uS << " uS");
+    CHECK(std::abs(m[i].scr_count - counts[i]) <= 0.1 * counts[i]);
+    CHECK(m[i].amplitude_sum_uS == Approx(sums[i]).epsilon(0.1).margin(1e-9));
+  }
+  // The fourth stimulus's main response (its driver peaking 1.7 s after it): Ledalab's 1
+  // SCR of 1.60 uS.
+  CHECK(m[3].scr_count == 1);
+  CHECK(m[3].latency_s == Approx(1.73).margin(0.04));
+  // cvx's SCRs are bursts of its spikes: on A as many as cda's within a factor 1.5.
+  const Decomposition spikes = cvx(rec.sc, 100.0, CvxOptions{});
+  const Decomposition fitted = cda(rec.sc, 100.0, CdaOptions{});
+  INFO("cvx " << spikes.scrs.size() << " SCRs, cda " << fitted.scrs.size());
+  CHECK(static_cast<double>(spikes.scrs.size()) <= 1.5 * static_cast<double>(fitted.scrs.size()));
+  CHECK(static_cast<double>(fitted.scrs.size()) <= 1.5 * static_cast<double>(spikes.scrs.size()));
 }

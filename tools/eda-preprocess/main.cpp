@@ -100,8 +100,10 @@ int main(int argc, char** argv) {
                  "label (or flight) column; needs --measures")
       ->type_name("FILE");
   app.add_option("--measures", measures,
-                 "Write Ledalab-style measures per event window as CSV: SCR count, latency (s), "
-                 "amplitude sum (uS), ISCR (uS), mean and max driver (uS/s), mean tonic (uS)")
+                 "Write Ledalab's event-related measures per event window as CSV: SCR count by "
+                 "driver peak, latency of the first peak (s), amplitude sum (uS), ISCR (uS), mean "
+                 "and max driver (uS/s), mean tonic (uS), the trough-to-peak count, latency and "
+                 "sum, and the global mean SC and largest rise (uS)")
       ->type_name("FILE");
   app.add_option("--window", window_s,
                  "Event window after each onset, FROM,TO in s, -3600 to 3600 (default 1,4)")
@@ -110,9 +112,18 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->expected(2);
   app.add_option("--scr-min", window.scr_min_uS,
-                 "Smallest SCR amplitude counted in an event window, uS, 0 to 100")
+                 "Smallest SCR amplitude (uS) listed in the report and counted in an event "
+                 "window, every method: the peak of the impulse's reconvolved response (0.01 uS: "
+                 "the field's usual threshold), 0 to 100")
       ->type_name("US")
       ->check(cli::real(0.0, 100.0))
+      ->capture_default_str();
+  double scr_gap_s = eda::ScrRule{}.merge_gap_s;
+  app.add_option("--scr-gap", scr_gap_s,
+                 "Driver impulses separated only by near-zero driver (|driver| <= 0.001 uS/s) "
+                 "for less than this are one SCR (a burst of cvx's spikes), s, 0 to 60")
+      ->type_name("S")
+      ->check(cli::real(0.0, 60.0))
       ->capture_default_str();
   cli::add_common_options(app,
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "
@@ -134,6 +145,9 @@ int main(int argc, char** argv) {
     const std::vector<eda::Event> event_list =
         events.empty() ? std::vector<eda::Event>{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
+    cda.scr.min_amplitude_uS = cvx.scr.min_amplitude_uS = hp.scr.min_amplitude_uS =
+        window.scr_min_uS;
+    cda.scr.merge_gap_s = cvx.scr.merge_gap_s = hp.scr.merge_gap_s = scr_gap_s;
     cda.criterion =
         criterion == "ledalab" ? eda::FitCriterion::ledalab : eda::FitCriterion::analysis;
     hp.tau1_s = cda.tau1_s;
