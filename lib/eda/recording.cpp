@@ -5,6 +5,7 @@
 
 #include "experiment/recordings.hpp"
 #include "io/csv.hpp"
+#include "io/file.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
 
@@ -22,9 +23,10 @@ void check_conductance(const io::CsvTable& table, const std::string& column,
   std::size_t off = 0, first_off = 0;
   for (std::size_t i = 0; i < sc_uS.size(); ++i) {
     if (sc_uS[i] > range.highest && sc_uS[i] <= 1e8) {  // the size of nS and ADC counts
-      io::fail_data("'" + column + "' = " + table.cell(i, col) + " is outside the " +
-                        range.describe() + " (values in nS or raw ADC counts? the tools expect uS)",
-                    table.location(i, col));
+      io::fail_data(
+          "'" + column + "' = " + table.cell(i, col) + " is outside the " + range.describe() +
+              " (values in nS or mS? say so with --sc-unit; raw ADC counts? the tools expect uS)",
+          table.location(i, col));
     }
     io::check_range(range, sc_uS[i], column, table.location(i, col));
     if (sc_uS[i] < io::range::kSkinConductanceOff_uS && off++ == 0) first_off = i;
@@ -47,13 +49,21 @@ double rate_of(const std::vector<double>& t_s) {
   return std::abs(rate - round) <= 1e-9 * round ? round : rate;
 }
 
-Recording read_recording(const std::string& path, const std::string& column, double rate_hz) {
+Recording read_recording(const std::string& path, const ReadOptions& o) {
   const io::CsvTable table = io::CsvTable::read(path);
+  const std::string& column = o.column;
   if (!table.has_column(column)) {
     io::fail_data("no column '" + column + "' (choose one with --column)", table.header_location());
   }
+  if (o.rate_hz > 0.0 && table.has_column("t_s") && !o.ignore_time) {
+    io::fail_usage(io::display_name(path) +
+                   " has a t_s column, which gives the rate: --rate is for files without one "
+                   "(add --ignore-time to replace its time stamps by i / rate)");
+  }
+  if (o.ignore_time && !(o.rate_hz > 0.0)) io::fail_usage("--ignore-time needs --rate");
   Recording r;
   r.sc_uS = table.numbers(column);
+  for (double& v : r.sc_uS) v *= o.uS_per_sc_unit;
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
   check_conductance(table, column, r.sc_uS);
   const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
@@ -62,10 +72,10 @@ Recording read_recording(const std::string& path, const std::string& column, dou
                       io::format_general(*highest - *lowest, 3) + " uS): nothing to decompose",
                   table.header_location());
   }
-  if (rate_hz > 0.0) {
-    r.rate_hz = io::check_range(io::range::eda_rate, rate_hz, "sampling rate");
+  if (o.rate_hz > 0.0) {
+    r.rate_hz = io::check_range(io::range::eda_rate, o.rate_hz, "sampling rate");
     for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
-      r.t_s.push_back(static_cast<double>(i) / rate_hz);
+      r.t_s.push_back(static_cast<double>(i) / o.rate_hz);
     return r;
   }
   if (!table.has_column("t_s")) {
@@ -73,6 +83,7 @@ Recording read_recording(const std::string& path, const std::string& column, dou
   }
   // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
   r.t_s = experiment::read_time_axis(table).t_s;
+  for (double& t : r.t_s) t *= o.seconds_per_time_unit;
   std::vector<double> steps;
   for (std::size_t i = 1; i < r.t_s.size(); ++i) steps.push_back(r.t_s[i] - r.t_s[i - 1]);
   std::vector<double> sorted = steps;
@@ -86,8 +97,14 @@ Recording read_recording(const std::string& path, const std::string& column, dou
                     table.location(i + 1, table.column_index("t_s")));
     }
   }
-  r.rate_hz = io::check_range(io::range::eda_rate, rate_of(r.t_s), "sampling rate implied by t_s",
-                              table.location(1, table.column_index("t_s")));
+  const double implied = rate_of(r.t_s);
+  if (!(implied >= kPlausibleRateLow_Hz && implied <= kPlausibleRateHigh_Hz)) {
+    io::fail_data("t_s implies a sampling rate of " + io::format_general(implied, 4) +
+                      " Hz, outside the 1 Hz to 10 kHz of skin conductance: are the time stamps "
+                      "in ms or us? (say so with --time-unit ms or us)",
+                  table.location(1, table.column_index("t_s")));
+  }
+  r.rate_hz = implied;
   return r;
 }
 

@@ -19,11 +19,27 @@ struct Recording {
 // multiple of 0.001 Hz when within 1e-9 of it (relative).
 double rate_of(const std::vector<double>& t_s);
 
-// A CSV with the conductance in `column` (uS) and either a t_s column of uniform time
-// stamps (the rate: rate_of; a step more than 1% off their median spacing is an error
-// naming the line) or, when rate_hz > 0, no time column needed (t = i / rate_hz; a t_s
-// column is then ignored). Exports such as NeuroKit's have an EDA column and no time.
-Recording read_recording(const std::string& path, const std::string& column, double rate_hz);
+// How to read a recording where labs differ: the column, the units of time and of
+// conductance, and a rate for files without time stamps.
+struct ReadOptions {
+  std::string column = "sc_uS";
+  double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
+  bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
+  double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3
+  double uS_per_sc_unit = 1.0;         // conductance in nS: 1e-3
+};
+
+// The rates of EDA that time stamps can plausibly imply (Hz): outside, the unit is wrong.
+inline constexpr double kPlausibleRateLow_Hz = 1.0, kPlausibleRateHigh_Hz = 1e4;
+
+// A CSV with the conductance in the options' column and either a t_s column of uniform
+// time stamps (the rate: rate_of; a step more than 1% off their median spacing is an error
+// naming the line) or, with a rate, no time column. Exports such as NeuroKit's have an
+// EDA column and no time. Error(usage) for a rate given with a t_s column (unless
+// ignore_time: then t = i / rate); Error(data), naming the option that fixes it, for a
+// rate the time stamps imply outside 1 Hz to 10 kHz (--time-unit) or a conductance
+// outside 0 to 100 uS (--sc-unit).
+Recording read_recording(const std::string& path, const ReadOptions& options);
 
 // t_s, sc_uS, tonic_uS, phasic_uS, driver (uS/s).
 std::string decomposition_csv(const Recording& recording, const Decomposition& d);

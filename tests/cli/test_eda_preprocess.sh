@@ -91,4 +91,33 @@ expect 64 "" "$E" "$P01/eda.csv" --method ledalab
 expect 64 "--tau1 must be below --tau2" "$E" "$P01/eda.csv" --tau1 3 --tau2 2
 expect 66 "missing.csv" "$E" "$TMP/missing.csv"
 expect 74 "" "$E" "$P01/eda.csv" --method highpass -o "$TMP/no/such/dir/out.csv"
+# Lab files whose units or time differ: refused with the option that fixes them, and with
+# it the same result as the clean file (the time stamps in ms: byte-identical output; the
+# conductance in nS: the same tau and SCRs, values within the last printed digit).
+"$PY" - "$REAL" "$TMP" <<'PYEOF'
+import sys
+rows = [r for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+out = sys.argv[2]
+open(f"{out}/s.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k / 100:.2f},{v}\n" for k, v in enumerate(rows)))
+open(f"{out}/ms.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k * 10},{v}\n" for k, v in enumerate(rows)))
+open(f"{out}/ns.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k / 100:.2f},{float(v) * 1000:.3f}\n" for k, v in enumerate(rows)))
+PYEOF
+expect 0 "" "$E" "$TMP/s.csv" -q -o "$TMP/s-out.csv" --report "$TMP/s-out.json"
+expect 65 "ms.csv:3:1: t_s implies a sampling rate of 0.1 Hz.*--time-unit ms" "$E" "$TMP/ms.csv" -o "$TMP/x.csv"
+expect 0 "" "$E" "$TMP/ms.csv" --time-unit ms -q -o "$TMP/ms-out.csv"
+check "--time-unit ms gives the seconds file's output" cmp "$TMP/s-out.csv" "$TMP/ms-out.csv"
+expect 65 "ns.csv:2:6: 'sc_uS' = 13196.868 is outside .*--sc-unit" "$E" "$TMP/ns.csv" -o "$TMP/x.csv"
+expect 0 "" "$E" "$TMP/ns.csv" --sc-unit nS -q -o "$TMP/ns-out.csv" --report "$TMP/ns-out.json"
+"$PY" - "$TMP/s-out.csv" "$TMP/ns-out.csv" "$TMP/s-out.json" "$TMP/ns-out.json" <<'PYEOF' || fail "--sc-unit nS gives the uS file's result"
+import csv, json, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+ja, jb = (json.load(open(p)) for p in sys.argv[3:5])
+assert (ja["tau1_s"], ja["tau2_s"], len(ja["scrs"])) == (jb["tau1_s"], jb["tau2_s"], len(jb["scrs"]))
+assert max(abs(float(x[k]) - float(y[k])) for x, y in zip(a, b) for k in ("sc_uS", "tonic_uS", "driver")) <= 1e-5
+PYEOF
+expect 64 "s.csv has a t_s column, which gives the rate: --rate is for files without one \(add --ignore-time" "$E" "$TMP/s.csv" --rate 100 -o "$TMP/x.csv"
+expect 0 "" "$E" "$TMP/s.csv" --rate 100 --ignore-time -q -o "$TMP/i-out.csv"
+check "--ignore-time with the file's own rate: the same output" cmp "$TMP/s-out.csv" "$TMP/i-out.csv"
+expect 64 "--ignore-time needs --rate" "$E" "$TMP/s.csv" --ignore-time -o "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

@@ -36,10 +36,22 @@ int main(int argc, char** argv) {
       ->type_name("NAME")
       ->capture_default_str();
   app.add_option("--rate", rate,
-                 "Sampling rate in Hz when there is no t_s column, 1 to 100000 (also "
-                 "non-integer); without it the rate comes from t_s")
+                 "Sampling rate in Hz for a file without a t_s column, 1 to 100000 (also "
+                 "non-integer); a file with one takes its rate from t_s (see --ignore-time)")
       ->type_name("HZ")
       ->check(cli::within(io::range::eda_rate));
+  bool ignore_time = false;
+  app.add_flag("--ignore-time", ignore_time,
+               "With --rate: replace the file's t_s column by i / rate instead of refusing it");
+  std::string time_unit = "s", sc_unit = "uS";
+  app.add_option("--time-unit", time_unit, "Unit of the t_s column: s, ms or us")
+      ->type_name("UNIT")
+      ->check(CLI::IsMember({"s", "ms", "us"}))
+      ->capture_default_str();
+  app.add_option("--sc-unit", sc_unit, "Unit of the conductance column: uS, nS or mS")
+      ->type_name("UNIT")
+      ->check(CLI::IsMember({"uS", "nS", "mS"}))
+      ->capture_default_str();
   app.add_option("--method", method, "cda, cvx or highpass")
       ->type_name("NAME")
       ->check(CLI::IsMember({"cda", "cvx", "highpass"}))
@@ -141,7 +153,13 @@ int main(int argc, char** argv) {
     }
     if (!(method == "cvx" ? cvx.tau1_s < cvx.tau0_s : cda.tau1_s < cda.tau2_s))
       io::fail_usage("--tau1 must be below --tau2");
-    const eda::Recording recording = eda::read_recording(input, column, rate);
+    eda::ReadOptions reading;
+    reading.column = column;
+    reading.rate_hz = rate;
+    reading.ignore_time = ignore_time;
+    reading.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
+    reading.uS_per_sc_unit = sc_unit == "nS" ? 1e-3 : sc_unit == "mS" ? 1e3 : 1.0;
+    const eda::Recording recording = eda::read_recording(input, reading);
     const std::vector<eda::Event> event_list =
         events.empty() ? std::vector<eda::Event>{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
