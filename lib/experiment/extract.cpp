@@ -131,6 +131,14 @@ Kinematics head_kinematics(const SessionInputs& in, const std::vector<double>& t
 // that is bad data, not a sample.
 void check_features(const features::FeatureVector<double>& x, double t_s,
                     const std::string& source) {
+  // A lab's scene is metres across: a robot a kilometre from the head was logged in mm or cm.
+  if (x[features::kD] > kPlausibleDistance_m) {
+    io::fail_data("at t = " + io::format_fixed(t_s, 3) + " s the robot is " +
+                      io::format_general(x[features::kD], 6) +
+                      " m from the head: are the positions in mm or cm? (say so with "
+                      "--length-unit mm or cm)",
+                  {source});
+  }
   for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
     if (!features::feature_range(f).contains(x[f])) {
       io::fail_data("at t = " + io::format_fixed(t_s, 3) + " s " +
@@ -139,6 +147,22 @@ void check_features(const features::FeatureVector<double>& x, double t_s,
                         features::feature_range(f).describe() + " (a jump in the track?)",
                     {source});
     }
+  }
+}
+
+// A head tracked near the floor with its height on y: the tracker's frame is y-up.
+void check_head_frame(const PositionTrack& head) {
+  std::vector<double> y = head.position_m[1], z = head.position_m[2];
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double height_z = median(z), height_y = median(y);
+  if (std::abs(height_z) < 0.3 && height_y > 0.8 && height_y < 2.2) {
+    io::fail_data("the head is tracked at z = " + io::format_general(height_z, 3) +
+                      " m and y = " + io::format_general(height_y, 3) +
+                      " m: is the tracker's frame y-up? (say so with --up y)",
+                  {head.time.source});
   }
 }
 
@@ -168,6 +192,7 @@ void normalise(Samples& s, Normalisation how) {
 Samples extract_samples(const SessionInputs& in, const ExtractOptions& o) {
   if (!(o.rate_hz > 0.0)) throw std::invalid_argument("extract_samples: rate must be positive");
   check_no_gap(in.phasic.time, o.max_gap_s, -INFINITY, INFINITY);
+  if (in.head) check_head_frame(*in.head);
   Samples s;
   s.subject = in.subject;
   std::vector<Point> points = robot_points(in, o, s.uncovered);

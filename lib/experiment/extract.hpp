@@ -20,6 +20,9 @@ namespace saferoute::experiment {
 // pauses): left out, or a robot parked at a fixed position at rest.
 enum class AbsentRobot { drop, park };
 
+// Farther than this (m) from the head, a robot is in the wrong length unit.
+inline constexpr double kPlausibleDistance_m = 1000.0;
+
 // How y is normalised per participant: divided by the standard deviation of the
 // participant's phasic signal over the kept samples (no centring, so y = 0 still means
 // "no activation"; the paper normalises each subject), or left as is.

@@ -30,22 +30,65 @@ TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name) {
   return axis;
 }
 
-PositionTrack read_position_track(const std::string& path) {
+namespace {
+void scale_time(TimeAxis& axis, double seconds_per_unit) {
+  for (double& t : axis.t_s) t *= seconds_per_unit;
+}
+}  // namespace
+
+PositionTrack read_position_track(const std::string& path, const FileUnits& units) {
   const io::CsvTable table = io::CsvTable::read(path);
   PositionTrack track;
   track.time = read_time_axis(table);
-  track.position_m = {table.numbers("x_m", io::range::position),
-                      table.numbers("y_m", io::range::position),
-                      table.numbers("z_m", io::range::position)};
+  scale_time(track.time, units.seconds_per_time_unit);
+  const std::array<const char*, 3> names = {"x_m", "y_m", "z_m"};
+  std::array<std::vector<double>, 3> raw;
+  for (std::size_t a = 0; a < 3; ++a) {
+    raw[a] = table.numbers(names[a]);
+    const std::size_t col = table.column_index(names[a]);
+    for (std::size_t i = 0; i < raw[a].size(); ++i) {
+      raw[a][i] *= units.metres_per_length_unit;
+      if (!io::range::position.contains(raw[a][i])) {
+        io::fail_data("'" + std::string(names[a]) +
+                          "' = " + io::format_general(raw[a][i] / units.metres_per_length_unit, 6) +
+                          " is outside the " + io::range::position.describe() +
+                          " (positions in mm or cm? say so with --length-unit mm or cm)",
+                      table.location(i, col));
+      }
+    }
+  }
   if (table.rows() == 0) io::fail_data("no samples", table.header_location());
+  if (units.up == UpAxis::y) {
+    for (double& v : raw[0]) v = -v;  // Unity's x right is our -y (y left)
+    track.position_m = {std::move(raw[2]), std::move(raw[0]), std::move(raw[1])};
+  } else {
+    track.position_m = std::move(raw);
+  }
+  const std::vector<double>& t = track.time.t_s;
+  if (t.size() > 1) {
+    // The median step: a robot's log has pauses between flights.
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < t.size(); ++i) steps.push_back(t[i] - t[i - 1]);
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                     steps.end());
+    const double rate = 1.0 / steps[steps.size() / 2];
+    if (!(rate >= kPlausibleTrackerRateLow_Hz && rate <= kPlausibleTrackerRateHigh_Hz)) {
+      io::fail_data("t_s implies a tracker rate of " + io::format_general(rate, 4) +
+                        " Hz, outside 1 Hz to 2 kHz: are the time stamps in ms or us? (say so "
+                        "with --time-unit ms or us)",
+                    table.location(1, table.column_index("t_s")));
+    }
+  }
   return track;
 }
 
-std::vector<Event> read_events(const std::string& path) {
+std::vector<Event> read_events(const std::string& path, const FileUnits& units) {
   const io::CsvTable table = io::CsvTable::read(path);
   const std::vector<std::string> flights = table.strings("flight");
-  const std::vector<double> start = table.numbers("start_s", io::range::time);
-  const std::vector<double> end = table.numbers("end_s", io::range::time);
+  std::vector<double> start = table.numbers("start_s", io::range::time);
+  std::vector<double> end = table.numbers("end_s", io::range::time);
+  for (double& t : start) t *= units.seconds_per_time_unit;
+  for (double& t : end) t *= units.seconds_per_time_unit;
   const std::size_t start_col = table.column_index("start_s");
   const std::size_t end_col = table.column_index("end_s");
   std::vector<Event> events;
@@ -63,12 +106,13 @@ std::vector<Event> read_events(const std::string& path) {
 }
 
 Signal read_signal(const std::string& path, const std::string& column,
-                   std::optional<double> rate_hz) {
+                   std::optional<double> rate_hz, const FileUnits& units) {
   const io::CsvTable table = io::CsvTable::read(path);
   Signal signal;
   signal.value = table.numbers(column, io::range::phasic);
   if (table.has_column("t_s") && !rate_hz) {
     signal.time = read_time_axis(table);
+    scale_time(signal.time, units.seconds_per_time_unit);
   } else {
     if (!rate_hz) {
       io::fail_data("no t_s column: give the sampling rate (--rate)", table.header_location());

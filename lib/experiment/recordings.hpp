@@ -42,13 +42,28 @@ struct Signal {
 // Time stamps from column `name` of `table`; Error(data) unless strictly increasing.
 TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name = "t_s");
 
-PositionTrack read_position_track(const std::string& path);
+// The units and the axis convention of a lab's files, where they differ from the project's
+// (s, m, z up). A y-up tracker frame is Unity's (x right, y up, z forward, left-handed):
+// it becomes x forward = z, y left = -x, z up = y.
+enum class UpAxis { z, y };
+struct FileUnits {
+  double seconds_per_time_unit = 1.0;   // t_s and events in ms: 1e-3
+  double metres_per_length_unit = 1.0;  // positions in mm: 1e-3
+  UpAxis up = UpAxis::z;
+};
+
+// The tracker rates that time stamps can plausibly imply (Hz): outside, the unit is wrong.
+inline constexpr double kPlausibleTrackerRateLow_Hz = 1.0, kPlausibleTrackerRateHigh_Hz = 2000.0;
+
+// Error(data), naming the option that fixes it, for time stamps that imply a rate outside
+// 1 Hz to 2 kHz (--time-unit).
+PositionTrack read_position_track(const std::string& path, const FileUnits& units = {});
 // Sorted by start, start < end, no overlaps.
-std::vector<Event> read_events(const std::string& path);
+std::vector<Event> read_events(const std::string& path, const FileUnits& units = {});
 // The values of `column`, timed by the t_s column, or by rate_hz (t = i / rate) when the
 // file has no t_s column (e.g. a Biopac or NeuroKit export).
 Signal read_signal(const std::string& path, const std::string& column,
-                   std::optional<double> rate_hz = std::nullopt);
+                   std::optional<double> rate_hz = std::nullopt, const FileUnits& units = {});
 
 // Error(data) at the first step between consecutive samples of which more than max_gap_s
 // lies inside [from_s, to_s].

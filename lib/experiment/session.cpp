@@ -43,10 +43,10 @@ SessionInputs load_session(SessionPaths paths) {
 
   SessionInputs in;
   in.subject = paths.subject;
-  in.robot = read_position_track(paths.robot);
-  in.events = read_events(paths.events);
+  in.robot = read_position_track(paths.robot, paths.units);
+  in.events = read_events(paths.events, paths.units);
   if (!paths.head.empty()) {
-    in.head = read_position_track(paths.head);
+    in.head = read_position_track(paths.head, paths.units);
   } else if (paths.head_position_m) {
     in.head_position_m = *paths.head_position_m;
   } else if (!paths.study.empty()) {
@@ -54,7 +54,7 @@ SessionInputs load_session(SessionPaths paths) {
   } else {
     io::fail_usage("no head position: give --study, --head or --head-position");
   }
-  in.phasic = read_signal(paths.phasic, paths.phasic_column, paths.phasic_rate_hz);
+  in.phasic = read_signal(paths.phasic, paths.phasic_column, paths.phasic_rate_hz, paths.units);
   return in;
 }
 

@@ -18,6 +18,7 @@ struct SessionPaths {
   std::optional<double> phasic_rate_hz;     // when the phasic file has no t_s column
   std::optional<Position> head_position_m;  // fixed head position instead of study.json
   std::string subject;
+  FileUnits units;  // of the robot and head tracks, the events and the phasic signal
 };
 
 // Resolves the defaults and reads every file. Error(usage) when a needed file is not

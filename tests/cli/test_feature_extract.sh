@@ -103,4 +103,55 @@ cut -d, -f3 "$P/truth.csv" > "$TMP/notime.csv"
 expect 65 'no t_s column: give the sampling rate' "$fx" "$P" --phasic "$TMP/notime.csv" --phasic-column driver_true
 expect 0 '' "$fx" "$P" --phasic "$TMP/notime.csv" --phasic-column driver_true --phasic-rate 32 -o "$TMP/r.csv"
 check "a rate instead of t_s gives the same samples" cmp "$TMP/a.csv" "$TMP/r.csv"
+# A lab's units and frame: refused with the option that fixes them; with it, the clean
+# files' samples (positions in mm, every time stamp in ms, a Unity y-up frame).
+mkdir -p "$TMP/mm" "$TMP/ms" "$TMP/unity"
+"$PY" - "$P" "$TMP" <<'PYEOF'
+import csv, sys
+p, out = sys.argv[1], sys.argv[2]
+def rows(name):
+    return list(csv.DictReader(open(f"{p}/{name}")))
+def write(path, header, data):
+    with open(path, "w") as f:
+        f.write(",".join(header) + "\n")
+        for r in data:
+            f.write(",".join(str(v) for v in r) + "\n")
+robot, events, truth = rows("robot.csv"), rows("events.csv"), rows("truth.csv")
+write(f"{out}/mm/robot.csv", ["t_s", "x_m", "y_m", "z_m"],
+      [[r["t_s"], f"{float(r['x_m']) * 1000:.1f}", f"{float(r['y_m']) * 1000:.1f}", f"{float(r['z_m']) * 1000:.1f}"] for r in robot])
+ms = lambda v: f"{float(v) * 1000:.3f}"
+write(f"{out}/ms/robot.csv", ["t_s", "x_m", "y_m", "z_m"], [[ms(r["t_s"]), r["x_m"], r["y_m"], r["z_m"]] for r in robot])
+write(f"{out}/ms/events.csv", ["flight", "start_s", "end_s"], [[e["flight"], ms(e["start_s"]), ms(e["end_s"])] for e in events])
+write(f"{out}/ms/truth.csv", ["t_s", "driver_true"], [[ms(r["t_s"]), r["driver_true"]] for r in truth])
+# Unity: x right = -y, y up = z, z forward = x; the head tracked still at (0, 0, 1.2).
+write(f"{out}/unity/robot.csv", ["t_s", "x_m", "y_m", "z_m"],
+      [[r["t_s"], f"{-float(r['y_m']):.4f}", r["z_m"], r["x_m"]] for r in robot])
+heads = [[f"{k * 0.1:.1f}", 0, 1.2, 0] for k in range(int(float(truth[-1]["t_s"]) * 10) + 1)]
+write(f"{out}/unity/head.csv", ["t_s", "x_m", "y_m", "z_m"], heads)
+write(f"{out}/head.csv", ["t_s", "x_m", "y_m", "z_m"], [[t, 0, 0, 1.2] for t, *_ in heads])
+PYEOF
+expect 65 "mm/robot.csv:[0-9]+:[0-9]+: 'x_m' = [0-9.]+ is outside the position range .*--length-unit mm or cm" \
+  "$fx" "$P" --robot "$TMP/mm/robot.csv" "${truth[@]}" -o "$TMP/x.csv"
+expect 0 "" "$fx" "$P" --robot "$TMP/mm/robot.csv" --length-unit mm "${truth[@]}" -o "$TMP/mm.csv"
+check "--length-unit mm gives the metre file's samples" cmp "$TMP/a.csv" "$TMP/mm.csv"
+awk -F, -v OFS=, 'NR == 1 { print; next } { print $1, $2 * 100, $3 * 100, $4 * 100 }' "$P/robot.csv" > "$TMP/mm/robot-cm.csv"
+expect 65 "the robot is [0-9.e+]+ m from the head: are the positions in mm or cm\? \(say so with --length-unit" \
+  "$fx" "$P" --robot "$TMP/mm/robot-cm.csv" "${truth[@]}" -o "$TMP/x.csv"
+expect 65 "robot.csv:3:1: t_s implies a tracker rate of .* --time-unit ms" \
+  "$fx" "$P" --robot "$TMP/ms/robot.csv" --events "$TMP/ms/events.csv" --phasic "$TMP/ms/truth.csv" \
+  --phasic-column driver_true -o "$TMP/x.csv"
+expect 0 "" "$fx" "$P" --robot "$TMP/ms/robot.csv" --events "$TMP/ms/events.csv" --phasic "$TMP/ms/truth.csv" \
+  --phasic-column driver_true --time-unit ms -o "$TMP/ms.csv"
+"$PY" - "$TMP/a.csv" "$TMP/ms.csv" <<'PYEOF' || fail "--time-unit ms gives the seconds files' samples"
+import sys
+a, b = ([l for l in open(p) if not l.startswith("#")] for p in sys.argv[1:3])
+assert a == b, next((x, y) for x, y in zip(a, b) if x != y)
+PYEOF
+checks=$((checks + 1))
+expect 0 "" "$fx" "$P" --head "$TMP/head.csv" "${truth[@]}" -o "$TMP/head-z.csv"
+expect 65 "head.csv: the head is tracked at z = 0 m and y = 1.2 m: is the tracker's frame y-up\? \(say so with --up y\)" \
+  "$fx" "$P" --robot "$TMP/unity/robot.csv" --head "$TMP/unity/head.csv" "${truth[@]}" -o "$TMP/x.csv"
+expect 0 "" "$fx" "$P" --robot "$TMP/unity/robot.csv" --head "$TMP/unity/head.csv" --up y "${truth[@]}" -o "$TMP/unity.csv"
+check "--up y gives the z-up files' samples" cmp "$TMP/head-z.csv" "$TMP/unity.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing
