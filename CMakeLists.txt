@@ -42,6 +42,7 @@ endif()
 # No implicit fused multiply-adds: the simulator writes the same bytes on every processor.
 add_compile_options(-ffp-contract=off)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # Every dependency is a Debian package (scripts/install-deps installs them).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -16,24 +16,33 @@ struct Field {
   std::uint32_t column;  // 1-based
 };
 
-bool is_blank(char c) {
-  return c == ' ' || c == '\t';
+bool is_blank(char c, char delimiter = ',') {
+  return c == ' ' || (c == '\t' && delimiter != '\t');
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+std::string_view trim(std::string_view s, char delimiter = ',') {
+  while (!s.empty() && is_blank(s.front(), delimiter)) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back(), delimiter)) s.remove_suffix(1);
   return s;
 }
 
+// The field separator, from the header line: a comma; a tab (TSV, as BIDS writes it) or a
+// semicolon (the CSV of locales with a decimal comma) when the header has no comma.
+char delimiter_of(std::string_view header) {
+  if (header.find(',') != std::string_view::npos) return ',';
+  if (header.find('\t') != std::string_view::npos) return '\t';
+  if (header.find(';') != std::string_view::npos) return ';';
+  return ',';
+}
+
 // Splits one line (without its newline) into fields.
-std::vector<Field> split_line(std::string_view line, const std::string& source,
-                              std::size_t line_no) {
+std::vector<Field> split_line(std::string_view line, const std::string& source, std::size_t line_no,
+                              char delimiter) {
   std::vector<Field> fields;
   std::size_t pos = 0;
   while (true) {
     std::size_t start = pos;
-    while (start < line.size() && is_blank(line[start])) ++start;
+    while (start < line.size() && is_blank(line[start], delimiter)) ++start;
     Field field{{}, static_cast<std::uint32_t>(start + 1)};
     if (start < line.size() && line[start] == '"') {
       std::size_t i = start + 1;
@@ -52,15 +61,15 @@ std::vector<Field> split_line(std::string_view line, const std::string& source,
         field.text += line[i++];
       }
       if (!closed) fail_data("unterminated quoted field", {source, line_no, start + 1});
-      while (i < line.size() && is_blank(line[i])) ++i;
-      if (i < line.size() && line[i] != ',') {
+      while (i < line.size() && is_blank(line[i], delimiter)) ++i;
+      if (i < line.size() && line[i] != delimiter) {
         fail_data("unexpected character after quoted field", {source, line_no, i + 1});
       }
       pos = i;
     } else {
-      const std::size_t comma = line.find(',', pos);
+      const std::size_t comma = line.find(delimiter, pos);
       const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
-      field.text = std::string(trim(line.substr(pos, end - pos)));
+      field.text = std::string(trim(line.substr(pos, end - pos), delimiter));
       pos = end;
     }
     fields.push_back(std::move(field));
@@ -94,7 +103,11 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
     if (line.find('\0') != std::string_view::npos) {
       fail_data("binary data (NUL byte) in CSV", {table.source_, line_no, 0});
     }
-    std::vector<Field> fields = split_line(line, table.source_, line_no);
+    if (!have_header) {
+      table.delimiter_ = delimiter_of(line);
+      table.decimal_comma_ = table.delimiter_ == ';';
+    }
+    std::vector<Field> fields = split_line(line, table.source_, line_no, table.delimiter_);
     if (!have_header) {
       for (const Field& f : fields) {
         if (f.text.empty())
@@ -180,7 +193,13 @@ std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_fini
   const std::size_t col = column_index(name);
   std::vector<double> out(rows());
   for (std::size_t r = 0; r < rows(); ++r) {
-    out[r] = parse_number(cell(r, col), location(r, col), allow_non_finite);
+    if (decimal_comma_) {  // "1,5" is 1.5 there
+      std::string text = cell(r, col);
+      std::replace(text.begin(), text.end(), ',', '.');
+      out[r] = parse_number(text, location(r, col), allow_non_finite);
+    } else {
+      out[r] = parse_number(cell(r, col), location(r, col), allow_non_finite);
+    }
   }
   return out;
 }

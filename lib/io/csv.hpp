@@ -24,7 +24,9 @@ struct CsvOptions {
 
 class CsvTable {
  public:
-  // `source` names the input in messages (a path, or "<stdin>").
+  // `source` names the input in messages (a path, or "<stdin>"). The separator comes from
+  // the header line: a comma; else a tab (TSV), else a semicolon, whose files write
+  // numbers with a decimal comma. read(): gzip-compressed files are inflated first.
   static CsvTable parse(std::string_view text, std::string source, CsvOptions options = {});
   // Reads `path` ("-" for stdin) and parses it.
   static CsvTable read(const std::string& path, CsvOptions options = {});
@@ -57,6 +59,8 @@ class CsvTable {
   std::vector<std::string> cells_;          // row-major, rows() * columns()
   std::vector<std::size_t> row_line_;       // 1-based input line of each row
   std::vector<std::uint32_t> cell_column_;  // 1-based character column of each cell
+  char delimiter_ = ',';                    // ',', or '\t' or ';' (see parse)
+  bool decimal_comma_ = false;              // ';'-separated files write 1,5 for 1.5
 };
 
 // Parses a whole field as a double; Error(data) at `where` if it is not one.

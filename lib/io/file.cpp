@@ -11,6 +11,8 @@
 #include <iterator>
 #include <sstream>
 
+#include <zlib.h>
+
 #include "io/error.hpp"
 
 namespace saferoute::io {
@@ -21,12 +23,56 @@ std::string display_name(const std::string& path, bool output) {
   return path;
 }
 
+namespace {
+
+// Inflates gzip data (any number of members), at most kMaxInflated bytes: a recording
+// compresses 5 to 20 times, so that bound is far above any real file and stops a bomb.
+constexpr std::size_t kMaxInflated = std::size_t{4} << 30;
+std::string gunzip(const std::string& data, const std::string& source) {
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) throw Error(ExitCode::software, "zlib failed", {source});
+  std::string out;
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  z.avail_in = static_cast<uInt>(data.size());
+  char chunk[1 << 16];
+  int rc = Z_OK;
+  while (rc != Z_STREAM_END || z.avail_in > 0) {
+    if (rc == Z_STREAM_END) inflateReset(&z);  // the next member
+    z.next_out = reinterpret_cast<Bytef*>(chunk);
+    z.avail_out = sizeof chunk;
+    rc = inflate(&z, Z_NO_FLUSH);
+    if (rc != Z_OK && rc != Z_STREAM_END) {
+      inflateEnd(&z);
+      fail_data(std::string("damaged gzip data (") + (z.msg ? z.msg : "zlib error") + ")",
+                {source});
+    }
+    out.append(chunk, sizeof chunk - z.avail_out);
+    if (out.size() > kMaxInflated) {
+      inflateEnd(&z);
+      fail_data("gzip data inflates beyond 4 GiB", {source});
+    }
+    if (rc == Z_OK && z.avail_in == 0 && z.avail_out != 0) {
+      inflateEnd(&z);
+      fail_data("truncated gzip data", {source});
+    }
+  }
+  inflateEnd(&z);
+  return out;
+}
+
+bool gzipped(const std::string& data) {
+  return data.size() >= 2 && static_cast<unsigned char>(data[0]) == 0x1f &&
+         static_cast<unsigned char>(data[1]) == 0x8b;
+}
+
+}  // namespace
+
 std::string read_text(const std::string& path) {
   if (path == "-") {
     std::ostringstream buffer;
     buffer << std::cin.rdbuf();
     if (std::cin.bad()) throw Error(ExitCode::io, "cannot read", {"<stdin>"});
-    return buffer.str();
+    return gzipped(buffer.str()) ? gunzip(buffer.str(), "<stdin>") : buffer.str();
   }
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(ExitCode::no_input, "no such file", {path});
@@ -37,7 +83,7 @@ std::string read_text(const std::string& path) {
   }
   std::string content{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (in.bad()) throw Error(ExitCode::io, "read failed", {path});
-  return content;
+  return gzipped(content) ? gunzip(content, path) : content;
 }
 
 namespace {

@@ -120,4 +120,25 @@ expect 0 "" "$E" "$TMP/s.csv" --rate 100 --ignore-time -q -o "$TMP/i-out.csv"
 check "--ignore-time with the file's own rate: the same output" cmp "$TMP/s-out.csv" "$TMP/i-out.csv"
 expect 64 "--ignore-time needs --rate" "$E" "$TMP/s.csv" --ignore-time -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# CSV variants a lab's software writes: TSV, semicolons with decimal commas, gzip of any
+# (written here by Python's csv and gzip modules): the same output as the plain CSV.
+"$PY" - "$TMP" <<'PYEOF'
+import gzip, shutil, sys
+out = sys.argv[1]
+rows = [line.rstrip("\n").split(",") for line in open(f"{out}/s.csv")]
+open(f"{out}/s.tsv", "w").write("".join("\t".join(r) + "\n" for r in rows))
+open(f"{out}/semi.csv", "w").write("".join(";".join(c.replace(".", ",") for c in r) + "\n" for r in rows))
+for name in ("s.csv", "s.tsv", "semi.csv"):
+    with open(f"{out}/{name}", "rb") as f, gzip.open(f"{out}/{name}.gz", "wb") as g:
+        shutil.copyfileobj(f, g)
+PYEOF
+for f in s.tsv semi.csv s.csv.gz s.tsv.gz semi.csv.gz; do
+  expect 0 "" "$E" "$TMP/$f" -q -o "$TMP/v-out.csv"
+  check "$f: the plain CSV's output" cmp "$TMP/s-out.csv" "$TMP/v-out.csv"
+done
+expect 0 "" bash -c "'$E' - -q < '$TMP/s.csv.gz'"
+check "gzip on stdin" cmp "$TMP/s-out.csv" "$TMP/out"
+head -c 20000 "$TMP/s.csv.gz" > "$TMP/cut.csv.gz"
+expect 65 "cut.csv.gz: truncated gzip data" "$E" "$TMP/cut.csv.gz" -o "$TMP/x.csv"
+check "nothing from the damaged file" test ! -e "$TMP/x.csv"
 done_testing

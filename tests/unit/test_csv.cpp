@@ -111,3 +111,17 @@ TEST_CASE("CsvWriter refuses NaN and infinities; an undefined value is an empty 
                       ExitCode::software) ==
         "refusing to write a non-finite value in column 'a', row 1");
 }
+
+TEST_CASE("CSV variants: tabs, semicolons with decimal commas", "[io][csv]") {
+  const CsvTable tsv = CsvTable::parse("t_s\tsc uS\n0\t1.5\n0.5\t2\n", "a.tsv");
+  CHECK(tsv.header() == std::vector<std::string>{"t_s", "sc uS"});
+  CHECK(tsv.numbers("sc uS") == std::vector<double>{1.5, 2.0});
+  const CsvTable semi = CsvTable::parse("t_s;sc_uS\n0;1,5\n0,5;2\n", "b.csv");
+  CHECK(semi.numbers("t_s") == std::vector<double>{0.0, 0.5});
+  CHECK(semi.numbers("sc_uS") == std::vector<double>{1.5, 2.0});
+  // A comma in the header makes it a comma file, whatever else the lines hold.
+  const CsvTable plain = CsvTable::parse("a,b\n1;2,3\n", "c.csv");
+  CHECK(plain.strings("a") == std::vector<std::string>{"1;2"});
+  // One column: nothing to tell, a comma file.
+  CHECK(CsvTable::parse("x\n1\n", "d.csv").numbers("x") == std::vector<double>{1.0});
+}
