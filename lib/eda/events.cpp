@@ -7,24 +7,40 @@
 #include "eda/ledalab.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::eda {
 
-std::vector<Event> read_events(const std::string& path) {
+namespace {
+std::string first_column(const io::CsvTable& table, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (table.has_column(n)) return n;
+  return "";
+}
+}  // namespace
+
+EventFile read_events(const std::string& path) {
   const io::CsvTable table = io::CsvTable::read(path);
-  const std::string onset = table.has_column("onset_s")   ? "onset_s"
-                            : table.has_column("start_s") ? "start_s"
-                                                          : "";
-  if (onset.empty()) io::fail_data("no onset_s (or start_s) column", table.header_location());
-  const std::string label = table.has_column("label")    ? "label"
-                            : table.has_column("flight") ? "flight"
-                                                         : "";
+  const std::string onset = first_column(table, {"onset", "onset_s", "start_s"});
+  if (onset.empty())
+    io::fail_data("no onset (BIDS), onset_s or start_s column", table.header_location());
+  const std::string label = first_column(table, {"trial_type", "label", "flight", "trial"});
   const std::vector<double> onsets = table.numbers(onset, io::range::time);
   const std::vector<std::string> labels =
       label.empty() ? std::vector<std::string>(onsets.size()) : table.strings(label);
-  std::vector<Event> events;
-  for (std::size_t i = 0; i < onsets.size(); ++i) events.push_back({onsets[i], labels[i]});
-  return events;
+  EventFile file;
+  std::vector<std::size_t> others;
+  for (std::size_t c = 0; c < table.columns(); ++c) {
+    if (table.header()[c] == onset || table.header()[c] == label) continue;
+    others.push_back(c);
+    file.other_columns.push_back(table.header()[c]);
+  }
+  for (std::size_t i = 0; i < onsets.size(); ++i) {
+    Event e{onsets[i], labels[i], {}};
+    for (std::size_t c : others) e.other.push_back(table.cell(i, c));
+    file.events.push_back(std::move(e));
+  }
+  return file;
 }
 
 std::vector<EventMeasures> event_measures(const Recording& r, const Decomposition& d,
@@ -36,8 +52,10 @@ std::vector<EventMeasures> event_measures(const Recording& r, const Decompositio
   for (const Event& e : events) {
     const double from = e.onset_s + w.from_s, to = e.onset_s + w.to_s;
     if (to <= t0 || from >= r.t_s.back()) {
-      io::fail_data("the window of the event at " + io::format_general(e.onset_s, 6) +
-                    " s lies outside the recording");
+      io::warn("the window of the event at " + io::format_general(e.onset_s, 6) + " s" +
+               (e.label.empty() ? "" : " (" + e.label + ")") +
+               " lies outside the recording: left out");
+      continue;
     }
     EventMeasures m{e};
     m.latency_s = std::numeric_limits<double>::quiet_NaN();
@@ -78,21 +96,22 @@ std::vector<EventMeasures> event_measures(const Recording& r, const Decompositio
   return out;
 }
 
-std::string event_measures_csv(const std::vector<EventMeasures>& measures) {
-  io::CsvWriter w({{"onset_s", 6},
-                   {"label", 0},
-                   {"scr_count", 0},
-                   {"latency_s", 3},
-                   {"amplitude_sum_uS", 6},
-                   {"iscr_uS", 6},
-                   {"mean_driver_uS_s", 6},
-                   {"max_driver_uS_s", 6},
-                   {"mean_tonic_uS", 6},
-                   {"ttp_scr_count", 0},
-                   {"ttp_latency_s", 3},
-                   {"ttp_amplitude_sum_uS", 6},
-                   {"global_mean_uS", 6},
-                   {"global_max_deflection_uS", 6}});
+std::string event_measures_csv(const std::vector<EventMeasures>& measures,
+                               const std::vector<std::string>& other_columns) {
+  std::vector<io::CsvColumn> columns{{"onset_s", 6},          {"label", 0},
+                                     {"scr_count", 0},        {"latency_s", 3},
+                                     {"amplitude_sum_uS", 6}, {"iscr_uS", 6},
+                                     {"mean_driver_uS_s", 6}, {"max_driver_uS_s", 6},
+                                     {"mean_tonic_uS", 6},    {"ttp_scr_count", 0},
+                                     {"ttp_latency_s", 3},    {"ttp_amplitude_sum_uS", 6},
+                                     {"global_mean_uS", 6},   {"global_max_deflection_uS", 6}};
+  // The event file's own columns, after the measures (a name the measures use is prefixed).
+  for (const std::string& c : other_columns) {
+    const bool taken = std::any_of(columns.begin(), columns.end(),
+                                   [&](const io::CsvColumn& k) { return k.name == c; });
+    columns.push_back({taken ? "event_" + c : c, 0});
+  }
+  io::CsvWriter w(columns);
   for (const EventMeasures& m : measures) {
     w.add(m.event.onset_s).add(m.event.label).add(m.scr_count);
     if (m.scr_count > 0) {
@@ -112,6 +131,7 @@ std::string event_measures_csv(const std::vector<EventMeasures>& measures) {
       w.add_empty();
     }
     w.add(m.ttp_amplitude_sum_uS).add(m.global_mean_uS).add(m.global_max_deflection_uS);
+    for (const std::string& v : m.event.other) w.add(v);
     w.end_row();
   }
   return w.text();

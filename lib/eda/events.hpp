@@ -13,6 +13,7 @@ namespace saferoute::eda {
 struct Event {
   double onset_s;
   std::string label;
+  std::vector<std::string> other = {};  // the file's other columns, as written
 };
 
 struct EventWindow {
@@ -23,8 +24,8 @@ struct EventWindow {
 // Ledalab's event-related measures (its export_era), for any method's decomposition.
 struct EventMeasures {
   Event event;
-  int scr_count =
-      0;  // SCRs of at least scr_min whose driver peak (Ledalab's SCR onset) is in the window
+  // SCRs of at least scr_min whose driver peak (Ledalab's SCR onset) is in the window.
+  int scr_count = 0;
   double latency_s = 0.0;  // of the first of them after the event onset (NaN: none)
   double amplitude_sum_uS = 0.0;
   double integrated_driver_uS = 0.0;  // ISCR: time integral of the phasic driver, at least 0
@@ -41,18 +42,27 @@ struct EventMeasures {
   double global_max_deflection_uS = 0.0;
 };
 
-// Events from a CSV with a column onset_s (or start_s, as in vr-simulate's events.csv) and
-// optionally a label column (label, or flight).
-std::vector<Event> read_events(const std::string& path);
+// The events of a file in BIDS's convention (onset, duration, trial_type; TSV) or the
+// project's (onset_s or start_s, label or flight; an events.csv of a study): the onset,
+// a label (trial_type, label, flight or trial, the first there is) and every other column
+// kept as text, so that measures can carry them.
+struct EventFile {
+  std::vector<Event> events;
+  std::vector<std::string> other_columns;
+};
+EventFile read_events(const std::string& path);
 
-// Windows are clipped to the recording; an event whose window lies outside it is an error.
+// Windows are clipped to the recording; an event whose window lies outside it is left out
+// with a warning naming it.
 std::vector<EventMeasures> event_measures(const Recording& recording, const Decomposition& d,
                                           const std::vector<Event>& events,
                                           const EventWindow& window);
 
 // onset_s, label, scr_count, latency_s, amplitude_sum_uS, iscr_uS, mean_driver_uS_s,
 // max_driver_uS_s, mean_tonic_uS, ttp_count, ttp_latency_s, ttp_amplitude_sum_uS,
-// global_mean_uS, global_max_deflection_uS (latencies empty when there is no SCR).
-std::string event_measures_csv(const std::vector<EventMeasures>& measures);
+// global_mean_uS, global_max_deflection_uS (latencies empty when there is no SCR), then
+// the event file's other columns.
+std::string event_measures_csv(const std::vector<EventMeasures>& measures,
+                               const std::vector<std::string>& other_columns = {});
 
 }  // namespace saferoute::eda

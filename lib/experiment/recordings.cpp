@@ -84,13 +84,22 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
 
 std::vector<Event> read_events(const std::string& path, const FileUnits& units) {
   const io::CsvTable table = io::CsvTable::read(path);
-  const std::vector<std::string> flights = table.strings("flight");
-  std::vector<double> start = table.numbers("start_s", io::range::time);
-  std::vector<double> end = table.numbers("end_s", io::range::time);
+  // BIDS's events (onset, duration, trial_type) or the project's (flight, start_s, end_s).
+  const bool bids = table.has_column("onset") && table.has_column("duration");
+  const std::vector<std::string> flights =
+      table.strings(bids && table.has_column("trial_type") ? "trial_type" : "flight");
+  std::vector<double> start = table.numbers(bids ? "onset" : "start_s", io::range::time);
+  std::vector<double> end;
+  if (bids) {
+    const std::vector<double> duration = table.numbers("duration", io::range::duration);
+    for (std::size_t i = 0; i < start.size(); ++i) end.push_back(start[i] + duration[i]);
+  } else {
+    end = table.numbers("end_s", io::range::time);
+  }
   for (double& t : start) t *= units.seconds_per_time_unit;
   for (double& t : end) t *= units.seconds_per_time_unit;
-  const std::size_t start_col = table.column_index("start_s");
-  const std::size_t end_col = table.column_index("end_s");
+  const std::size_t start_col = table.column_index(bids ? "onset" : "start_s");
+  const std::size_t end_col = table.column_index(bids ? "duration" : "end_s");
   std::vector<Event> events;
   for (std::size_t i = 0; i < table.rows(); ++i) {
     if (!(end[i] > start[i]))

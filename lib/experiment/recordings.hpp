@@ -58,7 +58,8 @@ inline constexpr double kPlausibleTrackerRateLow_Hz = 1.0, kPlausibleTrackerRate
 // Error(data), naming the option that fixes it, for time stamps that imply a rate outside
 // 1 Hz to 2 kHz (--time-unit).
 PositionTrack read_position_track(const std::string& path, const FileUnits& units = {});
-// Sorted by start, start < end, no overlaps.
+// The flights of a session: the project's flight, start_s, end_s, or BIDS's onset,
+// duration and trial_type (the flight's name). Sorted by start, start < end, no overlaps.
 std::vector<Event> read_events(const std::string& path, const FileUnits& units = {});
 // The values of `column`, timed by the t_s column, or by rate_hz (t = i / rate) when the
 // file has no t_s column (e.g. a Biopac or NeuroKit export).

@@ -16,7 +16,7 @@ for method in cda cvx highpass; do
   check "$method: one row of measures per event" \
     test "$(wc -l < "$TMP/$method-events.csv")" -eq "$(wc -l < "$P01/events.csv")"
   check "$method: measures header" grep -qx \
-    'onset_s,label,scr_count,latency_s,amplitude_sum_uS,iscr_uS,mean_driver_uS_s,max_driver_uS_s,mean_tonic_uS,ttp_scr_count,ttp_latency_s,ttp_amplitude_sum_uS,global_mean_uS,global_max_deflection_uS' \
+    'onset_s,label,scr_count,latency_s,amplitude_sum_uS,iscr_uS,mean_driver_uS_s,max_driver_uS_s,mean_tonic_uS,ttp_scr_count,ttp_latency_s,ttp_amplitude_sum_uS,global_mean_uS,global_max_deflection_uS,end_s' \
     <(head -1 "$TMP/$method-events.csv")
 done
 # Windows 1 to 4 s after each flight's start, the robot still 150 m out: what they hold is
@@ -82,7 +82,7 @@ expect 65 "flat line" "$E" "$TMP/flat.csv" -o "$TMP/bad.csv"
 check "no output is left by a failure" test ! -e "$TMP/bad.csv"
 expect 65 "counts.csv:2:[0-9]+: .*outside the skin conductance range.*ADC counts" "$E" "$TMP/counts.csv" --method highpass -o "$TMP/counts-out.csv"
 [ ! -e "$TMP/counts-out.csv" ] || fail "a rejected recording left an output"
-expect 65 "eda.csv:1: no onset_s" "$E" "$P01/eda.csv" --events "$P01/eda.csv" --measures "$TMP/m.csv" -o "$TMP/bad.csv"
+expect 65 "eda.csv:1: no onset \(BIDS\), onset_s or start_s column" "$E" "$P01/eda.csv" --events "$P01/eda.csv" --measures "$TMP/m.csv" -o "$TMP/bad.csv"
 check "no output after bad events" test ! -e "$TMP/bad.csv"
 
 # Usage and files.
@@ -141,4 +141,17 @@ check "gzip on stdin" cmp "$TMP/s-out.csv" "$TMP/out"
 head -c 20000 "$TMP/s.csv.gz" > "$TMP/cut.csv.gz"
 expect 65 "cut.csv.gz: truncated gzip data" "$E" "$TMP/cut.csv.gz" -o "$TMP/x.csv"
 check "nothing from the damaged file" test ! -e "$TMP/x.csv"
+# BIDS events (TSV: onset, duration, trial_type and a column of the lab's own): labels
+# from trial_type, the other columns carried into the measures; an event outside the
+# recording is left out with a warning, the others measured.
+printf 'onset\tduration\ttrial_type\tresponse_time\n10.24\t2\timage\t0.8\n49.57\t2\timage\tn/a\n900\t2\tlate\t1.1\n' > "$TMP/events.tsv"
+expect 0 "event at 900 s \\(late\\) lies outside the recording: left out" "$E" "$REAL" --rate 100 \
+  --events "$TMP/events.tsv" --measures "$TMP/bids.csv" -o /dev/null
+"$PY" - "$TMP/bids.csv" <<'PYEOF' || fail "BIDS events: labels and columns"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert [(r["onset_s"], r["label"], r["duration"], r["response_time"]) for r in rows] == \
+    [("10.24", "image", "2", "0.8"), ("49.57", "image", "2", "n/a")], rows
+PYEOF
+checks=$((checks + 1))
 done_testing

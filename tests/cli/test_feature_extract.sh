@@ -154,4 +154,15 @@ expect 65 "head.csv: the head is tracked at z = 0 m and y = 1.2 m: is the tracke
 expect 0 "" "$fx" "$P" --robot "$TMP/unity/robot.csv" --head "$TMP/unity/head.csv" --up y "${truth[@]}" -o "$TMP/unity.csv"
 check "--up y gives the z-up files' samples" cmp "$TMP/head-z.csv" "$TMP/unity.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# The flights as BIDS events (TSV: onset, duration, trial_type): the same samples.
+"$PY" - "$P/events.csv" "$TMP/events.tsv" <<'PYEOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+with open(sys.argv[2], "w") as f:
+    f.write("onset\tduration\ttrial_type\n")
+    for r in rows:
+        f.write(f"{r['start_s']}\t{float(r['end_s']) - float(r['start_s']):.6f}\t{r['flight']}\n")
+PYEOF
+expect 0 "" "$fx" "$P" --events "$TMP/events.tsv" "${truth[@]}" -o "$TMP/bids.csv"
+check "BIDS events give the events.csv samples" cmp "$TMP/a.csv" "$TMP/bids.csv"
 done_testing

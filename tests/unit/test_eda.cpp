@@ -406,7 +406,8 @@ TEST_CASE("Event measures count the SCRs in each window", "[eda][events]") {
   CHECK(m[0].global_max_deflection_uS == Approx(rise).epsilon(1e-12));
   CHECK(m[1].scr_count == 0);
   CHECK(std::isnan(m[1].latency_s));
-  CHECK_THROWS_AS(event_measures(r, d, {{800.0, "late"}}, EventWindow{}), io::Error);
+  // An event whose window lies outside the recording is left out (with a warning).
+  CHECK(event_measures(r, d, {{800.0, "late"}, {108.5, "a"}}, EventWindow{}).size() == 1);
 }
 
 TEST_CASE("The comparison measures", "[eda]") {

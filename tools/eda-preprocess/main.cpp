@@ -107,9 +107,12 @@ int main(int argc, char** argv) {
                  "Write the method, tau, fit criteria or QP optimum and the SCR list (JSON, "
                  "schemas/eda-report.schema.json)")
       ->type_name("FILE");
-  app.add_option("--events", events,
-                 "Events CSV: onset_s (or start_s) in s on the recording's clock, and an optional "
-                 "label (or flight) column; needs --measures")
+  app.add_option(
+         "--events", events,
+         "Events file (CSV or TSV): BIDS's onset (s), or onset_s or start_s, on the "
+         "recording's clock; the label from trial_type, label, flight or trial; every other "
+         "column is carried into --measures; an event outside the recording is left out "
+         "with a warning; needs --measures")
       ->type_name("FILE");
   app.add_option("--measures", measures,
                  "Write Ledalab's event-related measures per event window as CSV: SCR count by "
@@ -160,8 +163,8 @@ int main(int argc, char** argv) {
     reading.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
     reading.uS_per_sc_unit = sc_unit == "nS" ? 1e-3 : sc_unit == "mS" ? 1e3 : 1.0;
     const eda::Recording recording = eda::read_recording(input, reading);
-    const std::vector<eda::Event> event_list =
-        events.empty() ? std::vector<eda::Event>{} : eda::read_events(events);
+    // Read before the decomposition: a bad events file fails fast.
+    const eda::EventFile event_file = events.empty() ? eda::EventFile{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
     cda.scr.min_amplitude_uS = cvx.scr.min_amplitude_uS = hp.scr.min_amplitude_uS =
         window.scr_min_uS;
@@ -192,10 +195,10 @@ int main(int argc, char** argv) {
       options = {{"cutoff_hz", hp.cutoff_hz}, {"smoothing_sd_s", hp.smoothing_sd_s}};
     }
     std::vector<eda::EventMeasures> per_event;
-    if (!events.empty())
-      per_event = eda::event_measures(recording, d, eda::read_events(events), window);
+    if (!events.empty()) per_event = eda::event_measures(recording, d, event_file.events, window);
     if (!report.empty()) io::write_json(report, eda::report_json(method, recording, d, options));
-    if (!measures.empty()) io::write_text(measures, eda::event_measures_csv(per_event));
+    if (!measures.empty())
+      io::write_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
     io::write_text(output, eda::decomposition_csv(recording, d));
     io::info(method + ": tau " + io::format_general(d.tau1_s, 4) + ", " +
              io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs");
