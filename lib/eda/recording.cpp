@@ -1,11 +1,14 @@
 #include "eda/recording.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <optional>
 
 #include "experiment/recordings.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/json.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
 
@@ -49,9 +52,112 @@ double rate_of(const std::vector<double>& t_s) {
   return std::abs(rate - round) <= 1e-9 * round ? round : rate;
 }
 
+namespace {
+
+// A file's samples as a table, and the start and rate its own header rows state.
+struct Loaded {
+  io::CsvTable table;
+  std::string column;
+  std::optional<double> start_s, rate_hz;
+};
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// The first `count` lines of a text (without their newlines).
+std::vector<std::string_view> first_lines(std::string_view text, std::size_t count) {
+  std::vector<std::string_view> out;
+  std::size_t pos = 0;
+  while (out.size() < count && pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    out.push_back(line);
+    pos = end + 1;
+  }
+  return out;
+}
+
+bool is_number(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec == std::errc() && (end == s.data() + s.size() || *end == ' ' || *end == ',');
+}
+
+// E4: "start\nrate\nvalue\n...": the values under a header of our own, at their lines.
+Loaded load_e4(const std::string& text, const std::string& source) {
+  const std::vector<std::string_view> head = first_lines(text, 2);
+  if (head.size() < 2 || !is_number(head[0]) || !is_number(head[1]))
+    io::fail_data("not an E4 file: its first two rows must be the start (Unix s) and the rate",
+                  {source});
+  const std::size_t data = text.find('\n', text.find('\n') + 1) + 1;
+  const std::string body = "EDA\n" + text.substr(data);
+  Loaded l{io::CsvTable::parse(body, source, {false, 2}), "EDA", {}, {}};
+  const std::string start(head[0].substr(0, head[0].find(','))),
+      rate(head[1].substr(0, head[1].find(',')));
+  l.start_s = io::check_range(io::range::time, io::parse_number(start, {source, 1, 1}),
+                              "E4 start time", {source, 1, 1});
+  l.rate_hz = io::check_range(io::range::eda_rate, io::parse_number(rate, {source, 2, 1}),
+                              "E4 rate", {source, 2, 1});
+  return l;
+}
+
+// BIDS physio: the sidecar names the columns and states the rate and start.
+Loaded load_bids(const std::string& path, const std::string& text, const ReadOptions& o) {
+  const std::string stem = path.substr(0, path.size() - (ends_with(path, ".gz") ? 3 : 0) - 4);
+  const std::string sidecar = stem + ".json";
+  const io::Json meta = io::read_json(sidecar);
+  const io::JsonReader r{io::display_name(sidecar)};
+  const double rate =
+      r.number(r.member(meta, "SamplingFrequency", ""), "/SamplingFrequency", io::range::eda_rate);
+  const double start =
+      meta.contains("StartTime") ? r.number(meta["StartTime"], "/StartTime", io::range::time) : 0.0;
+  const io::Json& columns = r.member(meta, "Columns", "");
+  if (!columns.is_array() || columns.empty()) r.fail("/Columns", "must list the columns");
+  std::string header, chosen;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (!columns[i].is_string()) r.fail("/Columns/" + std::to_string(i), "must be a name");
+    const std::string name = columns[i].get<std::string>();
+    header += (i > 0 ? "\t" : "") + name;
+    std::string lower = name;
+    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+    if (name == o.column || (chosen.empty() && (lower == "eda" || lower == "gsr"))) chosen = name;
+  }
+  if (chosen.empty()) chosen = o.column;  // not there: the error names the columns
+  Loaded l{io::CsvTable::parse(header + "\n" + text, io::display_name(path), {false, 0}), chosen,
+           start, rate};
+  return l;
+}
+
+Loaded load(const std::string& path, const ReadOptions& o) {
+  RecordingFormat format = o.format;
+  if (format == RecordingFormat::automatic && path != "-" &&
+      (ends_with(path, "_physio.tsv") || ends_with(path, "_physio.tsv.gz")))
+    format = RecordingFormat::bids;
+  const std::string text = io::read_text(path);
+  if (format == RecordingFormat::automatic) {
+    const std::vector<std::string_view> head = first_lines(text, 2);
+    format = head.size() == 2 && is_number(head[0]) && is_number(head[1]) ? RecordingFormat::e4
+                                                                          : RecordingFormat::csv;
+  }
+  if (format == RecordingFormat::e4) return load_e4(text, io::display_name(path));
+  if (format == RecordingFormat::bids) {
+    if (path == "-")
+      io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");
+    return load_bids(path, text, o);
+  }
+  return {io::CsvTable::parse(text, io::display_name(path)), o.column, {}, {}};
+}
+
+}  // namespace
+
 Recording read_recording(const std::string& path, const ReadOptions& o) {
-  const io::CsvTable table = io::CsvTable::read(path);
-  const std::string& column = o.column;
+  const Loaded loaded = load(path, o);
+  const io::CsvTable& table = loaded.table;
+  const std::string& column = loaded.column;
   if (!table.has_column(column)) {
     io::fail_data("no column '" + column + "' (choose one with --column)", table.header_location());
   }
@@ -71,6 +177,15 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     io::fail_data("the conductance is a flat line (range " +
                       io::format_general(*highest - *lowest, 3) + " uS): nothing to decompose",
                   table.header_location());
+  }
+  if (loaded.rate_hz) {  // the file states its own rate and start
+    if (o.rate_hz > 0.0 && !o.ignore_time)
+      io::fail_usage(io::display_name(path) +
+                     " states its own rate: --rate is for files without one");
+    r.rate_hz = o.rate_hz > 0.0 ? o.rate_hz : *loaded.rate_hz;
+    for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
+      r.t_s.push_back(*loaded.start_s + static_cast<double>(i) / r.rate_hz);
+    return r;
   }
   if (o.rate_hz > 0.0) {
     r.rate_hz = io::check_range(io::range::eda_rate, o.rate_hz, "sampling rate");

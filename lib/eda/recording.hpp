@@ -21,8 +21,16 @@ double rate_of(const std::vector<double>& t_s);
 
 // How to read a recording where labs differ: the column, the units of time and of
 // conductance, and a rate for files without time stamps.
+// CSV (or TSV, ';', gzip: io::CsvTable); an Empatica E4 EDA.csv (its first row the start
+// in Unix s, its second the rate, then one value per row, no header); a BIDS physiological
+// recording (*_physio.tsv[.gz], no header row, with its *_physio.json sidecar giving
+// SamplingFrequency, StartTime and Columns). automatic: BIDS by the name, E4 by its two
+// numeric first rows, else CSV.
+enum class RecordingFormat { automatic, csv, e4, bids };
+
 struct ReadOptions {
-  std::string column = "sc_uS";
+  RecordingFormat format = RecordingFormat::automatic;
+  std::string column = "sc_uS";        // E4: its one column; BIDS: one of Columns (else "EDA")
   double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3

@@ -88,7 +88,8 @@ std::vector<Field> split_line(std::string_view line, const std::string& source, 
 CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions options) {
   CsvTable table;
   table.source_ = std::move(source);
-  std::size_t line_no = 0;
+  std::size_t line_no = options.first_line - 1;
+  const std::size_t first_line = options.first_line;
   std::size_t pos = 0;
   bool have_header = false;
   while (pos < text.size()) {
@@ -98,7 +99,8 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
     pos = newline + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line_no == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // UTF-8 BOM
+    if (line_no == first_line && line.substr(0, 3) == "\xEF\xBB\xBF")
+      line.remove_prefix(3);  // UTF-8 BOM
     if (trim(line).empty() || line.front() == '#') continue;
     if (line.find('\0') != std::string_view::npos) {
       fail_data("binary data (NUL byte) in CSV", {table.source_, line_no, 0});

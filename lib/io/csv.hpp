@@ -20,6 +20,9 @@ namespace saferoute::io {
 struct CsvOptions {
   // Accept a data row equal to the header and skip it (a stream of concatenated files).
   bool allow_repeated_header = false;
+  // The line number of the text's first line: a reader that puts a header of its own before
+  // a file's data (E4, BIDS physio) keeps the file's own line numbers in messages.
+  std::size_t first_line = 1;
 };
 
 class CsvTable {

@@ -154,4 +154,32 @@ assert [(r["onset_s"], r["label"], r["duration"], r["response_time"]) for r in r
     [("10.24", "image", "2", "0.8"), ("49.57", "image", "2", "n/a")], rows
 PYEOF
 checks=$((checks + 1))
+# Importers, each on a file written by hand from its format's specification: an Empatica E4
+# EDA.csv (start in Unix s, rate, values) and a BIDS physio recording (headerless TSV, gzip,
+# and its JSON sidecar): the same decomposition as the same samples in CSV.
+"$PY" - "$REAL" "$TMP" <<'PYEOF'
+import gzip, json, sys
+values = [r for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+out = sys.argv[2]
+open(f"{out}/EDA.csv", "w").write("1495437325.000000\n100.000000\n" + "".join(v + "\n" for v in values))
+with gzip.open(f"{out}/sub-01_task-rest_physio.tsv.gz", "wt") as f:
+    f.write("".join(f"{0.1 * k:.1f}\t{v}\n" for k, v in enumerate(values)))
+json.dump({"SamplingFrequency": 100, "StartTime": -2.5, "Columns": ["cardiac", "EDA"]},
+          open(f"{out}/sub-01_task-rest_physio.json", "w"))
+open(f"{out}/plain.csv", "w").write("sc_uS\n" + "".join(v + "\n" for v in values))
+PYEOF
+expect 0 "" "$E" "$TMP/plain.csv" --rate 100 -q -o "$TMP/plain-out.csv"
+same_decomposition() {  # same_decomposition A B: every column but t_s equal
+  cmp <(cut -d, -f2- "$1") <(cut -d, -f2- "$2")
+}
+expect 0 "" "$E" "$TMP/EDA.csv" -q -o "$TMP/e4-out.csv"
+check "E4: the CSV's decomposition" same_decomposition "$TMP/plain-out.csv" "$TMP/e4-out.csv"
+check "E4: time from its start row" grep -q '^1495437325.01,' "$TMP/e4-out.csv"
+expect 0 "" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" -q -o "$TMP/bids-out.csv"
+check "BIDS: the CSV's decomposition (the EDA column)" same_decomposition "$TMP/plain-out.csv" "$TMP/bids-out.csv"
+check "BIDS: time from StartTime" grep -q '^-2.49,' "$TMP/bids-out.csv"
+expect 64 "states its own rate" "$E" "$TMP/EDA.csv" --rate 100 -o "$TMP/x.csv"
+rm "$TMP/sub-01_task-rest_physio.json"
+expect 66 "sub-01_task-rest_physio.json: no such file" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" -o "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

@@ -43,7 +43,17 @@ int main(int argc, char** argv) {
   bool ignore_time = false;
   app.add_flag("--ignore-time", ignore_time,
                "With --rate: replace the file's t_s column by i / rate instead of refusing it");
-  std::string time_unit = "s", sc_unit = "uS";
+  std::string time_unit = "s", sc_unit = "uS", format = "auto";
+  app.add_option(
+         "--format", format,
+         "The input's format: auto (BIDS by a *_physio.tsv[.gz] name, E4 by its two numeric "
+         "first rows, else CSV), csv (also TSV, ';' with decimal commas, .gz), e4 (Empatica "
+         "E4 EDA.csv: start in Unix s, rate, then the values), bids (a physio TSV with its "
+         "*_physio.json sidecar: SamplingFrequency, StartTime, Columns; --column picks "
+         "one, else EDA or GSR)")
+      ->type_name("NAME")
+      ->check(CLI::IsMember({"auto", "csv", "e4", "bids"}))
+      ->capture_default_str();
   app.add_option("--time-unit", time_unit, "Unit of the t_s column: s, ms or us")
       ->type_name("UNIT")
       ->check(CLI::IsMember({"s", "ms", "us"}))
@@ -158,6 +168,10 @@ int main(int argc, char** argv) {
       io::fail_usage("--tau1 must be below --tau2");
     eda::ReadOptions reading;
     reading.column = column;
+    reading.format = format == "csv"    ? eda::RecordingFormat::csv
+                     : format == "e4"   ? eda::RecordingFormat::e4
+                     : format == "bids" ? eda::RecordingFormat::bids
+                                        : eda::RecordingFormat::automatic;
     reading.rate_hz = rate;
     reading.ignore_time = ignore_time;
     reading.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
