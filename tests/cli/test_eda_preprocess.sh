@@ -182,4 +182,20 @@ expect 64 "states its own rate" "$E" "$TMP/EDA.csv" --rate 100 -o "$TMP/x.csv"
 rm "$TMP/sub-01_task-rest_physio.json"
 expect 66 "sub-01_task-rest_physio.json: no such file" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# A plot of one's own recording: both real recordings (PNG, PDF) and the BIDS one.
+printf 'onset\tduration\ttrial_type\n10.24\t2\timage\n49.57\t2\timage\n92.24\t2\timage\n129.84\t2\timage\n' > "$TMP/a-events.tsv"
+expect 0 "" "$E" "$REAL" --rate 100 --events "$TMP/a-events.tsv" --measures "$TMP/a-m.csv" --plot "$TMP/A plot.png" -q -o /dev/null
+expect 0 "" "$E" "$SRC/tests/data/eda/B_resting_100hz.csv" --rate 100 --plot "$TMP/B.pdf" -q -o /dev/null
+"$PY" - "$REAL" "$TMP" <<'PYEOF'
+import gzip, json, sys
+values = [r for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+with gzip.open(f"{sys.argv[2]}/sub-02_physio.tsv.gz", "wt") as f:
+    f.write("".join(v + "\n" for v in values))
+json.dump({"SamplingFrequency": 100, "StartTime": 0, "Columns": ["gsr"]}, open(f"{sys.argv[2]}/sub-02_physio.json", "w"))
+PYEOF
+expect 0 "" "$E" "$TMP/sub-02_physio.tsv.gz" --plot "$TMP/bids.png" -q -o /dev/null
+check "PNG files are PNG" bash -c "head -c 8 '$TMP/A plot.png' | od -An -c | grep -q 'P   N   G' && head -c 8 '$TMP/bids.png' | od -An -c | grep -q 'P   N   G'"
+check "the PDF is a PDF" bash -c "head -c 5 '$TMP/B.pdf' | grep -q '%PDF-'"
+check "no temporary file left beside the plots" test -z "$(ls "$TMP" | grep '\.tmp\.' || true)"
+expect 64 "--plot: the file must end in .png or .pdf" "$E" "$REAL" --rate 100 --plot "$TMP/a.svg" -o "$TMP/x.csv"
 done_testing

@@ -3,6 +3,7 @@
 #include "eda/cvx.hpp"
 #include "eda/events.hpp"
 #include "eda/highpass.hpp"
+#include "eda/plot.hpp"
 #include "eda/recording.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -124,6 +125,12 @@ int main(int argc, char** argv) {
          "column is carried into --measures; an event outside the recording is left out "
          "with a warning; needs --measures")
       ->type_name("FILE");
+  std::string plot;
+  app.add_option("--plot", plot,
+                 "Draw the recording (FILE.png or FILE.pdf, by gnuplot): SC and tonic, the phasic "
+                 "driver with the SCRs of at least --scr-min at their peaks, and with --events the "
+                 "onsets and their measurement windows")
+      ->type_name("FILE");
   app.add_option("--measures", measures,
                  "Write Ledalab's event-related measures per event window as CSV: SCR count by "
                  "driver peak, latency of the first peak (s), amplitude sum (uS), ISCR (uS), mean "
@@ -177,6 +184,7 @@ int main(int argc, char** argv) {
     reading.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
     reading.uS_per_sc_unit = sc_unit == "nS" ? 1e-3 : sc_unit == "mS" ? 1e3 : 1.0;
     const eda::Recording recording = eda::read_recording(input, reading);
+    eda::check_plot_path(plot);
     // Read before the decomposition: a bad events file fails fast.
     const eda::EventFile event_file = events.empty() ? eda::EventFile{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
@@ -210,6 +218,15 @@ int main(int argc, char** argv) {
     }
     std::vector<eda::EventMeasures> per_event;
     if (!events.empty()) per_event = eda::event_measures(recording, d, event_file.events, window);
+    // The plot first: if gnuplot fails, no other output is written.
+    if (!plot.empty()) {
+      eda::write_plot(plot,
+                      (input == "-" ? std::string("stdin") : io::display_name(input)) + ": " +
+                          method + ", tau " + io::format_general(d.tau1_s, 3) + ", " +
+                          io::format_general(d.tau2_s, 3) + " s, " + std::to_string(d.scrs.size()) +
+                          " SCRs",
+                      recording, d, event_file.events, window);
+    }
     if (!report.empty()) io::write_json(report, eda::report_json(method, recording, d, options));
     if (!measures.empty())
       io::write_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));

@@ -1,0 +1,126 @@
+#include "eda/plot.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "io/csv.hpp"
+#include "io/error.hpp"
+
+namespace saferoute::eda {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::size_t kMaxPoints = 20000;  // plotted samples: beyond, lines merge anyway
+
+// gnuplot's single-quoted string: a quote is doubled.
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw io::Error(io::ExitCode::io, "cannot write a plot's data", {path.string()});
+}
+
+}  // namespace
+
+void check_plot_path(const std::string& path) {
+  if (path.empty()) return;
+  const std::string extension = fs::path(path).extension().string();
+  if (extension != ".png" && extension != ".pdf")
+    io::fail_usage("--plot: the file must end in .png or .pdf: " + path);
+}
+
+void write_plot(const std::string& path, const std::string& title, const Recording& r,
+                const Decomposition& d, const std::vector<Event>& events, const EventWindow& w) {
+  check_plot_path(path);
+  const std::string extension = fs::path(path).extension().string();
+  const fs::path folder = fs::temp_directory_path() / ("eda-plot." + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec)
+    throw io::Error(io::ExitCode::io, "cannot create " + folder.string() + ": " + ec.message());
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() {
+      std::error_code e;
+      fs::remove_all(p, e);
+    }
+  } cleanup{folder};
+  const std::size_t step = std::max<std::size_t>(1, r.t_s.size() / kMaxPoints);
+  std::string samples;
+  for (std::size_t i = 0; i < r.t_s.size(); i += step) {
+    samples += io::format_fixed(r.t_s[i], 4) + ' ' + io::format_fixed(r.sc_uS[i], 6) + ' ' +
+               io::format_fixed(d.tonic_uS[i], 6) + ' ' + io::format_fixed(d.driver[i], 6) + '\n';
+  }
+  std::string scrs;
+  for (const Scr& s : d.scrs) {
+    const auto i = std::min(r.t_s.size() - 1, static_cast<std::size_t>(s.peak_s * r.rate_hz + 0.5));
+    scrs += io::format_fixed(r.t_s.front() + s.peak_s, 4) + ' ' + io::format_fixed(d.driver[i], 6) +
+            '\n';
+  }
+  write_file(folder / "samples.dat", samples);
+  write_file(folder / "scrs.dat", scrs.empty() ? std::string("nan nan\n") : scrs);
+  const std::string target = path + ".tmp." + std::to_string(::getpid()) + extension;
+  const std::string terminal = extension == ".png" ? "pngcairo size 1400,800 font 'Sans,11'"
+                                                   : "pdfcairo size 14,8 font 'Sans,9'";
+  const std::string data = (folder / "").string();
+  std::string script;
+  script += "set terminal " + terminal + " noenhanced\n";
+  script += "set output " + quoted(target) + "\n";
+  script += "set key outside right top box opaque\nset grid lc rgb '#dddddd'\n";
+  // The same margins for both panels, so that their time axes line up.
+  script += "set lmargin at screen 0.07\nset rmargin at screen 0.8\n";
+  // Each event: its onset as a line, its measurement window shaded, on both panels.
+  for (const Event& e : events) {
+    const std::string onset = io::format_fixed(e.onset_s, 4);
+    script +=
+        "set object rectangle from " + io::format_fixed(e.onset_s + w.from_s, 4) + ", graph 0 to " +
+        io::format_fixed(e.onset_s + w.to_s, 4) +
+        ", graph 1 behind fillcolor rgb '#9467bd' fillstyle transparent solid 0.15 noborder\n";
+    script += "set arrow from " + onset + ", graph 0 to " + onset +
+              ", graph 1 nohead lc rgb '#9467bd' dashtype 2\n";
+  }
+  script += "set multiplot layout 2,1 title " + quoted(title) + "\n";
+  script += "set xlabel 't (s)'\nset ylabel 'skin conductance (uS)'\n";
+  script += "plot " + quoted(data + "samples.dat") +
+            " using 1:2 with lines lw 1.5 lc rgb '#444444' title 'SC', \\\n"
+            "     '' using 1:3 with lines lw 1.5 lc rgb '#1f77b4' title 'tonic'\n";
+  script += "set ylabel 'phasic driver (uS/s)'\n";
+  script += "plot " + quoted(data + "samples.dat") +
+            " using 1:4 with lines lc rgb '#2ca02c' title 'driver', \\\n"
+            "     " +
+            quoted(data + "scrs.dat") +
+            " using 1:2 with points pt 7 ps 0.6 lc rgb '#d62728' title " +
+            quoted("SCRs >= " + io::format_general(w.scr_min_uS, 3) + " uS") + "\n";
+  script += "unset multiplot\n";
+  write_file(folder / "plot.gp", script);
+  const std::string command = "gnuplot " + quoted((folder / "plot.gp").string()) + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) throw io::Error(io::ExitCode::io, "cannot run gnuplot");
+  std::string output;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  const int status = ::pclose(pipe);
+  if (status != 0 || !fs::exists(target)) {
+    fs::remove(target, ec);
+    throw io::Error(io::ExitCode::io,
+                    status == 127 * 256 ? "gnuplot is not installed (scripts/install-deps installs "
+                                          "gnuplot-nox)"
+                                        : "gnuplot failed: " + output,
+                    {path});
+  }
+  fs::rename(target, path, ec);
+  if (ec)
+    throw io::Error(io::ExitCode::io, "cannot move the plot into place: " + ec.message(), {path});
+}
+
+}  // namespace saferoute::eda

@@ -1,0 +1,24 @@
+// A picture of one recording's decomposition, for a researcher to look at their own data:
+// skin conductance with its tonic, and the phasic driver, the event onsets with their
+// measurement windows shaded and the SCRs marked at their driver peaks. Drawn by gnuplot
+// (the figures' tool), PNG or PDF by the file's extension, written atomically.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eda/cda.hpp"
+#include "eda/events.hpp"
+#include "eda/recording.hpp"
+
+namespace saferoute::eda {
+
+// Error(usage) unless an empty path or one ending in .png or .pdf: checked before any work.
+void check_plot_path(const std::string& path);
+
+// Error(usage) for another extension; Error(io) when gnuplot is missing or fails.
+void write_plot(const std::string& path, const std::string& title, const Recording& recording,
+                const Decomposition& d, const std::vector<Event>& events,
+                const EventWindow& window);
+
+}  // namespace saferoute::eda
