@@ -11,6 +11,7 @@
 #include "io/json.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
+#include "signal/resample.hpp"
 
 namespace saferoute::eda {
 namespace {
@@ -152,6 +153,29 @@ Loaded load(const std::string& path, const ReadOptions& o) {
   return {io::CsvTable::parse(text, io::display_name(path)), o.column, {}, {}};
 }
 
+// Onto the grid t0 + k / rate by linear interpolation, after checking that no step is
+// longer than the gap allowed.
+Recording resampled(Recording r, const io::CsvTable& table, const ReadOptions& o) {
+  for (std::size_t i = 1; i < r.t_s.size(); ++i) {
+    if (r.t_s[i] - r.t_s[i - 1] > o.max_gap_s) {
+      io::fail_data("a gap of " + io::format_general(r.t_s[i] - r.t_s[i - 1], 4) +
+                        " s, more than --max-gap " + io::format_general(o.max_gap_s, 4) +
+                        " s: resampling would invent the data (cut the recording there)",
+                    table.location(i, table.column_index("t_s")));
+    }
+  }
+  const double rate = io::check_range(io::range::eda_rate, o.resample_hz, "--resample rate");
+  std::vector<double> grid;
+  const double t0 = r.t_s.front();
+  for (std::size_t k = 0; t0 + static_cast<double>(k) / rate <= r.t_s.back(); ++k)
+    grid.push_back(t0 + static_cast<double>(k) / rate);
+  io::check_sample_count(static_cast<double>(grid.size()), "the resampled recording");
+  r.sc_uS = signal::interpolate_linear(r.t_s, r.sc_uS, grid);
+  r.t_s = std::move(grid);
+  r.rate_hz = rate;
+  return r;
+}
+
 }  // namespace
 
 Recording read_recording(const std::string& path, const ReadOptions& o) {
@@ -199,6 +223,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
   r.t_s = experiment::read_time_axis(table).t_s;
   for (double& t : r.t_s) t *= o.seconds_per_time_unit;
+  if (o.resample_hz > 0.0) return resampled(std::move(r), table, o);
   std::vector<double> steps;
   for (std::size_t i = 1; i < r.t_s.size(); ++i) steps.push_back(r.t_s[i] - r.t_s[i - 1]);
   std::vector<double> sorted = steps;
@@ -208,7 +233,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     if (std::abs(steps[i] - step) > 0.01 * step) {
       io::fail_data("t_s is not uniform: step " + io::format_general(steps[i], 6) +
                         " s, expected " + io::format_general(step, 6) +
-                        " s (a gap or a jitter over 1%)",
+                        " s (a gap or a jitter over 1%: --resample HZ brings them onto a grid)",
                     table.location(i + 1, table.column_index("t_s")));
     }
   }

@@ -35,6 +35,10 @@ struct ReadOptions {
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3
   double uS_per_sc_unit = 1.0;         // conductance in nS: 1e-3
+  // > 0: time stamps with jitter or dropped samples are brought onto the grid
+  // t0 + k / resample_hz by linear interpolation; a step longer than max_gap_s is an error.
+  double resample_hz = 0.0;
+  double max_gap_s = 1.0;
 };
 
 // The rates of EDA that time stamps can plausibly imply (Hz): outside, the unit is wrong.

@@ -198,4 +198,39 @@ check "PNG files are PNG" bash -c "head -c 8 '$TMP/A plot.png' | od -An -c | gre
 check "the PDF is a PDF" bash -c "head -c 5 '$TMP/B.pdf' | grep -q '%PDF-'"
 check "no temporary file left beside the plots" test -z "$(ls "$TMP" | grep '\.tmp\.' || true)"
 expect 64 "--plot: the file must end in .png or .pdf" "$E" "$REAL" --rate 100 --plot "$TMP/a.svg" -o "$TMP/x.csv"
+# Real-world timing: time stamps with +-3 ms of jitter, and 3 dropped samples, are refused
+# naming --resample; with --resample 100, at the same tau, the driver is the clean file's
+# (r > 0.999; measured 0.999998 with the jitter, 0.9999999990 with 3 samples filled in). (The fitted tau is
+# not compared: Ledalab's criterion is rough in tau, and 3 dropped samples of 15,000 move
+# its optimum from (0.53, 2.06) to (0.21, 2.65) s.) A gap over --max-gap is refused.
+"$PY" - "$REAL" "$TMP" <<'PYEOF'
+import random, sys
+values = [r for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+random.seed(4)
+rows = [(k / 100 + random.uniform(-0.003, 0.003) if 0 < k < len(values) - 1 else k / 100, v) for k, v in enumerate(values)]
+open(f"{sys.argv[2]}/jitter.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t:.6f},{v}\n" for t, v in rows))
+kept = [(k / 100, v) for k, v in enumerate(values) if k not in (5000, 7000, 7001)]
+open(f"{sys.argv[2]}/dropped.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t:.2f},{v}\n" for t, v in kept))
+gap = [(k / 100, v) for k, v in enumerate(values) if not 5000 <= k < 5200]
+open(f"{sys.argv[2]}/gap.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t:.2f},{v}\n" for t, v in gap))
+PYEOF
+for f in jitter dropped; do
+  expect 65 "$f.csv:[0-9]+:[0-9]+: t_s is not uniform.*--resample HZ" "$E" "$TMP/$f.csv" -o "$TMP/x.csv"
+  at_tau=(--fixed-tau --tau1 0.544 --tau2 2.016)
+  expect 0 "" "$E" "$TMP/$f.csv" --resample 100 "${at_tau[@]}" -q -o "$TMP/$f-out.csv"
+  [ -e "$TMP/clean-at-tau.csv" ] || "$E" "$TMP/s.csv" "${at_tau[@]}" -q -o "$TMP/clean-at-tau.csv"
+  "$PY" - "$TMP/clean-at-tau.csv" "$TMP/$f-out.csv" "$f" <<'PYEOF' || fail "$f: --resample gives the clean file's driver"
+import csv, math, sys
+a, b = ([float(r["driver"]) for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
+n = min(len(a), len(b))
+a, b = a[:n], b[:n]
+ma, mb = sum(a) / n, sum(b) / n
+r = sum((x - ma) * (y - mb) for x, y in zip(a, b)) / math.sqrt(sum((x - ma) ** 2 for x in a) * sum((y - mb) ** 2 for y in b))
+assert r > 0.999, (sys.argv[3], r)
+PYEOF
+  checks=$((checks + 1))
+done
+expect 65 "gap.csv:[0-9]+:1: a gap of 2.01 s, more than --max-gap 1 s" "$E" "$TMP/gap.csv" --resample 100 -o "$TMP/x.csv"
+expect 0 "" "$E" "$TMP/gap.csv" --resample 100 --max-gap 3 -q -o /dev/null
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

@@ -41,6 +41,18 @@ int main(int argc, char** argv) {
                  "non-integer); a file with one takes its rate from t_s (see --ignore-time)")
       ->type_name("HZ")
       ->check(cli::within(io::range::eda_rate));
+  double resample = 0.0, max_gap = 1.0;
+  app.add_option("--resample", resample,
+                 "Bring time stamps with jitter or dropped samples onto a uniform grid of HZ, by "
+                 "linear interpolation, 1 to 100000 (without it, t_s must be uniform to 1%)")
+      ->type_name("HZ")
+      ->check(cli::within(io::range::eda_rate));
+  app.add_option("--max-gap", max_gap,
+                 "With --resample: the longest step in s that is interpolated over, 0 to 3600; a "
+                 "longer one is an error")
+      ->type_name("S")
+      ->check(cli::real(0.0, 3600.0, true))
+      ->capture_default_str();
   bool ignore_time = false;
   app.add_flag("--ignore-time", ignore_time,
                "With --rate: replace the file's t_s column by i / rate instead of refusing it");
@@ -181,6 +193,8 @@ int main(int argc, char** argv) {
                                         : eda::RecordingFormat::automatic;
     reading.rate_hz = rate;
     reading.ignore_time = ignore_time;
+    reading.resample_hz = resample;
+    reading.max_gap_s = max_gap;
     reading.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
     reading.uS_per_sc_unit = sc_unit == "nS" ? 1e-3 : sc_unit == "mS" ? 1e3 : 1.0;
     const eda::Recording recording = eda::read_recording(input, reading);
