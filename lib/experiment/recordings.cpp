@@ -1,8 +1,10 @@
 #include "experiment/recordings.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "io/file.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::experiment {
 
@@ -44,9 +46,10 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
   const std::array<const char*, 3> names = {"x_m", "y_m", "z_m"};
   std::array<std::vector<double>, 3> raw;
   for (std::size_t a = 0; a < 3; ++a) {
-    raw[a] = table.numbers(names[a]);
+    raw[a] = table.numbers(names[a], true);  // NaN: a dropped frame; infinities fail below
     const std::size_t col = table.column_index(names[a]);
     for (std::size_t i = 0; i < raw[a].size(); ++i) {
+      if (std::isnan(raw[a][i])) continue;
       raw[a][i] *= units.metres_per_length_unit;
       if (!io::range::position.contains(raw[a][i])) {
         io::fail_data("'" + std::string(names[a]) +
@@ -58,6 +61,28 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
     }
   }
   if (table.rows() == 0) io::fail_data("no samples", table.header_location());
+  // Frames a tracker lost (NaN in any coordinate) are left out: the samples around them
+  // bridge them as any gap, within --max-gap.
+  std::size_t kept = 0, lost = 0;
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    if (std::isnan(raw[0][i]) || std::isnan(raw[1][i]) || std::isnan(raw[2][i])) {
+      ++lost;
+      continue;
+    }
+    for (auto& axis : raw) axis[kept] = axis[i];
+    track.time.t_s[kept] = track.time.t_s[i];
+    track.time.line[kept] = track.time.line[i];
+    ++kept;
+  }
+  for (auto& axis : raw) axis.resize(kept);
+  track.time.t_s.resize(kept);
+  track.time.line.resize(kept);
+  if (lost > 0) {
+    io::warn(io::display_name(path) + ": " + std::to_string(lost) +
+             (lost == 1 ? " frame" : " frames") + " with NaN (lost by the tracker) left out");
+  }
+  if (kept == 0)
+    io::fail_data("no frame with a position (every one is NaN)", table.header_location());
   if (units.up == UpAxis::y) {
     for (double& v : raw[0]) v = -v;  // Unity's x right is our -y (y left)
     track.position_m = {std::move(raw[2]), std::move(raw[0]), std::move(raw[1])};

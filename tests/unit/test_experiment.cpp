@@ -88,9 +88,16 @@ TEST_CASE("time axes reject duplicates, disorder and NaN with their line",
   CHECK(testing::error_message([&] { read_position_track(back.string()); }) ==
         back.string() +
             ":4:1: time goes backwards: t_s = 0.1 after 0.2 (rows must be sorted by time)");
+  // A frame the tracker lost (NaN) is left out; a track of nothing else is an error.
   const auto nan = scratch_file("nan.csv", "t_s,x_m,y_m,z_m\n0,0,NaN,0\n");
   CHECK(testing::error_message([&] { read_position_track(nan.string()); }) ==
-        nan.string() + ":2:5: non-finite value 'NaN'");
+        nan.string() + ":1: no frame with a position (every one is NaN)");
+  const auto lost =
+      scratch_file("lost.csv", "t_s,x_m,y_m,z_m\n0,1,2,3\n0.1,NaN,NaN,NaN\n0.2,4,5,6\n");
+  const PositionTrack kept = read_position_track(lost.string());
+  CHECK(kept.time.t_s == std::vector<double>{0.0, 0.2});
+  CHECK(kept.position_m[1] == std::vector<double>{2.0, 5.0});
+  CHECK(kept.time.line == std::vector<std::size_t>{2, 4});
   const auto missing = scratch_file("missing.csv", "t_s,x_m,z_m\n0,0,0\n");
   CHECK(testing::error_message([&] { read_position_track(missing.string()); }) ==
         missing.string() + ":1: missing column 'y_m' (columns: t_s, x_m, z_m)");
