@@ -43,6 +43,9 @@ endif()
 add_compile_options(-ffp-contract=off)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+# libbiosig (Debian's libbiosig-dev) reads EDF, BDF, GDF and AcqKnowledge recordings.
+find_library(BIOSIG_LIBRARY biosig REQUIRED)
+find_path(BIOSIG_INCLUDE_DIR biosig.h REQUIRED)
 
 # Every dependency is a Debian package (scripts/install-deps installs them).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -13,6 +13,8 @@
 #include "io/version.hpp"
 #include "signal/resample.hpp"
 
+#include <biosig.h>
+
 namespace saferoute::eda {
 namespace {
 
@@ -118,23 +120,97 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
       meta.contains("StartTime") ? r.number(meta["StartTime"], "/StartTime", io::range::time) : 0.0;
   const io::Json& columns = r.member(meta, "Columns", "");
   if (!columns.is_array() || columns.empty()) r.fail("/Columns", "must list the columns");
-  std::string header, chosen;
+  std::string header, exact, fallback;
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (!columns[i].is_string()) r.fail("/Columns/" + std::to_string(i), "must be a name");
     const std::string name = columns[i].get<std::string>();
     header += (i > 0 ? "\t" : "") + name;
     std::string lower = name;
     std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
-    if (name == o.column || (chosen.empty() && (lower == "eda" || lower == "gsr"))) chosen = name;
+    if (name == o.column) exact = name;
+    if (fallback.empty() && (lower == "eda" || lower == "gsr")) fallback = name;
   }
-  if (chosen.empty()) chosen = o.column;  // not there: the error names the columns
+  // A column named with --column must be there; without it, EDA or GSR stands for it.
+  const std::string chosen =
+      !exact.empty() || o.column != ReadOptions{}.column ? o.column : fallback;
   Loaded l{io::CsvTable::parse(header + "\n" + text, io::display_name(path), {false, 0}), chosen,
            start, rate};
   return l;
 }
 
+// EDF, BDF, GDF, AcqKnowledge and the other formats libbiosig reads: the channel whose
+// label is the options' column (else the first labelled EDA, GSR or SC, any case), in
+// physical units, at its own rate, from the recording's start (t = 0). Its samples go
+// into the table as exact decimal text (17 digits), line k + 1 holding sample k.
+Loaded load_biosig(const std::string& path, const ReadOptions& o) {
+  const std::string source = io::display_name(path);
+  if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
+  HDRTYPE* hdr = sopen(path.c_str(), "r", nullptr);
+  struct Closer {
+    HDRTYPE* h;
+    ~Closer() {
+      if (h != nullptr) {
+        sclose(h);
+        destructHDR(h);
+      }
+    }
+  } closer{hdr};
+  if (hdr == nullptr || serror2(hdr) != 0) {
+    io::fail_data(std::string("not a recording libbiosig can read") +
+                      (hdr != nullptr && hdr->AS.B4C_ERRMSG != nullptr
+                           ? std::string(": ") + hdr->AS.B4C_ERRMSG
+                           : ""),
+                  {source});
+  }
+  const long channels = biosig_get_number_of_channels(hdr);
+  long chosen = -1, fallback = -1;
+  std::string labels;
+  for (long k = 0; k < channels; ++k) {
+    std::string label = biosig_get_channel(hdr, static_cast<int>(k))->Label;
+    labels += (k > 0 ? ", " : "") + label;
+    std::string lower = label;
+    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+    if (label == o.column) chosen = k;
+    if (fallback < 0 && (lower == "sc" || lower.find("eda") != std::string::npos ||
+                         lower.find("gsr") != std::string::npos))
+      fallback = k;
+  }
+  // A channel named with --column must be there; without it, EDA, GSR or SC stands for it.
+  if (chosen < 0 && o.column == ReadOptions{}.column) chosen = fallback;
+  if (chosen < 0)
+    io::fail_data(
+        "no channel '" + o.column + "' (channels: " + labels + "; choose one with --column)",
+        {source});
+  CHANNEL_TYPE* channel = biosig_get_channel(hdr, static_cast<int>(chosen));
+  for (long k = 0; k < channels; ++k) hdr->CHANNEL[k].OnOff = k == chosen ? 1 : 0;
+  const std::string unit = biosig_channel_get_physdim(channel);
+  const double scale = unit == "nS" ? 1e-3 : unit == "mS" ? 1e3 : unit == "S" ? 1e6 : 1.0;
+  if (channel->SPR == 0 || hdr->SPR % channel->SPR != 0)
+    io::fail_data("channel '" + std::string(channel->Label) + "' is not sampled regularly",
+                  {source});
+  const double rate = hdr->SampleRate * channel->SPR / hdr->SPR;
+  const std::size_t step = hdr->SPR / channel->SPR;  // biosig repeats a slower channel's samples
+  if (hdr->NRec <= 0) io::fail_data("no data records", {source});
+  const std::size_t read = sread(nullptr, 0, static_cast<std::size_t>(hdr->NRec), hdr);
+  if (serror2(hdr) != 0 || read == 0) io::fail_data("cannot read its data", {source});
+  const std::size_t rows = hdr->data.size[0];
+  io::check_sample_count(static_cast<double>(rows / step), "the recording", {source});
+  std::string text = "EDA\n";
+  char cell[40];
+  for (std::size_t i = 0; i < rows; i += step) {
+    const double v = hdr->data.block[i] * scale;
+    const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, v);
+    text.append(cell, end).push_back('\n');
+  }
+  return {io::CsvTable::parse(text, source, {false, 0}), "EDA", 0.0, rate};
+}
+
 Loaded load(const std::string& path, const ReadOptions& o) {
   RecordingFormat format = o.format;
+  for (const char* extension : {".edf", ".bdf", ".gdf", ".acq", ".EDF", ".BDF", ".GDF", ".ACQ"})
+    if (format == RecordingFormat::automatic && ends_with(path, extension))
+      format = RecordingFormat::biosig;
+  if (format == RecordingFormat::biosig) return load_biosig(path, o);
   if (format == RecordingFormat::automatic && path != "-" &&
       (ends_with(path, "_physio.tsv") || ends_with(path, "_physio.tsv.gz")))
     format = RecordingFormat::bids;

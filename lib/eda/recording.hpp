@@ -26,7 +26,9 @@ double rate_of(const std::vector<double>& t_s);
 // recording (*_physio.tsv[.gz], no header row, with its *_physio.json sidecar giving
 // SamplingFrequency, StartTime and Columns). automatic: BIDS by the name, E4 by its two
 // numeric first rows, else CSV.
-enum class RecordingFormat { automatic, csv, e4, bids };
+// biosig: EDF, BDF, GDF, BIOPAC AcqKnowledge and the other formats of libbiosig, the channel
+// chosen by label (automatic: by the extensions .edf, .bdf, .gdf, .acq).
+enum class RecordingFormat { automatic, csv, e4, bids, biosig };
 
 struct ReadOptions {
   RecordingFormat format = RecordingFormat::automatic;

@@ -233,4 +233,27 @@ done
 expect 65 "gap.csv:[0-9]+:1: a gap of 2.01 s, more than --max-gap 1 s" "$E" "$TMP/gap.csv" --resample 100 -o "$TMP/x.csv"
 expect 0 "" "$E" "$TMP/gap.csv" --resample 100 --max-gap 3 -q -o /dev/null
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# EDF through libbiosig: a file written from the EDF specification by a test script gives
+# the decomposition of its physical samples read from CSV, bit for bit; BDF and GDF written
+# from it by biosig-tools' save2gdf (which requantises: within one 16-bit step, 6.1e-4 uS)
+# read with the same channel, rate and length.
+"$PY" "$SRC/tests/tools/write_edf.py" "$REAL" "$TMP/a.edf" "$TMP/a-phys.csv"
+expect 0 "" "$E" "$TMP/a-phys.csv" --rate 100 -q -o "$TMP/phys-out.csv"
+expect 0 "" "$E" "$TMP/a.edf" -q -o "$TMP/edf-out.csv"
+check "EDF: the CSV's decomposition" same_decomposition "$TMP/phys-out.csv" "$TMP/edf-out.csv"
+for f in bdf gdf; do
+  save2gdf -f="${f^^}" "$TMP/a.edf" "$TMP/a.$f" > /dev/null 2>&1 || fail "save2gdf -f=${f^^}"
+  expect 0 "" "$E" "$TMP/a.$f" -q -o "$TMP/$f-out.csv"
+  "$PY" - "$TMP/edf-out.csv" "$TMP/$f-out.csv" <<'PYEOF' || fail "$f: the EDF's samples"
+import csv, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+assert len(a) == len(b) and a[1]["t_s"] == b[1]["t_s"] == "0.01", (len(a), len(b))
+assert max(abs(float(x["sc_uS"]) - float(y["sc_uS"])) for x, y in zip(a, b)) <= 6.2e-4
+PYEOF
+  checks=$((checks + 1))
+done
+expect 65 "a.edf: no channel 'Temp' \\(channels: EDA, Resp; choose one with --column\\)" "$E" "$TMP/a.edf" --column Temp -o "$TMP/x.csv"
+printf 'not an edf' > "$TMP/bad.edf"
+expect 65 "bad.edf: not a recording libbiosig can read" "$E" "$TMP/bad.edf" -o "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

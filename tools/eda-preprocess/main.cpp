@@ -63,9 +63,11 @@ int main(int argc, char** argv) {
          "first rows, else CSV), csv (also TSV, ';' with decimal commas, .gz), e4 (Empatica "
          "E4 EDA.csv: start in Unix s, rate, then the values), bids (a physio TSV with its "
          "*_physio.json sidecar: SamplingFrequency, StartTime, Columns; --column picks "
-         "one, else EDA or GSR)")
+         "one, else EDA or GSR), biosig (EDF, BDF, GDF, AcqKnowledge .acq by libbiosig, told "
+         "by the extension: the channel labelled --column, else EDA, GSR or SC; t = 0 at its "
+         "start)")
       ->type_name("NAME")
-      ->check(CLI::IsMember({"auto", "csv", "e4", "bids"}))
+      ->check(CLI::IsMember({"auto", "csv", "e4", "bids", "biosig"}))
       ->capture_default_str();
   app.add_option("--time-unit", time_unit, "Unit of the t_s column: s, ms or us")
       ->type_name("UNIT")
@@ -187,10 +189,11 @@ int main(int argc, char** argv) {
       io::fail_usage("--tau1 must be below --tau2");
     eda::ReadOptions reading;
     reading.column = column;
-    reading.format = format == "csv"    ? eda::RecordingFormat::csv
-                     : format == "e4"   ? eda::RecordingFormat::e4
-                     : format == "bids" ? eda::RecordingFormat::bids
-                                        : eda::RecordingFormat::automatic;
+    reading.format = format == "csv"      ? eda::RecordingFormat::csv
+                     : format == "e4"     ? eda::RecordingFormat::e4
+                     : format == "bids"   ? eda::RecordingFormat::bids
+                     : format == "biosig" ? eda::RecordingFormat::biosig
+                                          : eda::RecordingFormat::automatic;
     reading.rate_hz = rate;
     reading.ignore_time = ignore_time;
     reading.resample_hz = resample;
