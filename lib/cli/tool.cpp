@@ -137,6 +137,27 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
   }
 }
 
+CLI::Option* add_unit_option(CLI::App& app, const std::string& name, const std::string& description,
+                             const std::vector<std::pair<std::string, double>>& units,
+                             double& factor) {
+  std::vector<std::string> names;
+  for (const auto& u : units) names.push_back(u.first);
+  std::string list;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  factor = units.front().second;
+  return app
+      .add_option_function<std::string>(
+          name,
+          [&factor, units](const std::string& chosen) {
+            for (const auto& u : units)
+              if (u.first == chosen) factor = u.second;
+          },
+          description + ": " + list + " (default " + names.front() + ")")
+      ->type_name("UNIT")
+      ->check(quiet(CLI::IsMember(names)));
+}
+
 CLI::Option* add_threads_option(CLI::App& app, int& threads) {
   return app
       .add_option("--threads", threads,

@@ -40,6 +40,13 @@ CLI::Validator seed();
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description);
 
+// A unit option (--time-unit, --sc-unit, ...): the name, the description (the units are
+// appended), and each unit with its value in the project's unit; `factor` receives the
+// chosen unit's value (the first unit is the default).
+CLI::Option* add_unit_option(CLI::App& app, const std::string& name, const std::string& description,
+                             const std::vector<std::pair<std::string, double>>& units,
+                             double& factor);
+
 // --threads N (0 to 1024, 0: all cores), with its default shown; the tools that have it
 // give the same bytes for any count.
 CLI::Option* add_threads_option(CLI::App& app, int& threads);

@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   bool ignore_time = false;
   app.add_flag("--ignore-time", ignore_time,
                "With --rate: replace the file's t_s column by i / rate instead of refusing it");
-  std::string time_unit = "s", sc_unit = "uS", format = "auto";
+  std::string format = "auto";
   app.add_option(
          "--format", format,
          "The input's format: auto (BIDS by a *_physio.tsv[.gz] name, E4 by its two numeric "
@@ -69,14 +69,11 @@ int main(int argc, char** argv) {
       ->type_name("NAME")
       ->check(CLI::IsMember({"auto", "csv", "e4", "bids", "biosig"}))
       ->capture_default_str();
-  app.add_option("--time-unit", time_unit, "Unit of the t_s column: s, ms or us")
-      ->type_name("UNIT")
-      ->check(CLI::IsMember({"s", "ms", "us"}))
-      ->capture_default_str();
-  app.add_option("--sc-unit", sc_unit, "Unit of the conductance column: uS, nS or mS")
-      ->type_name("UNIT")
-      ->check(CLI::IsMember({"uS", "nS", "mS"}))
-      ->capture_default_str();
+  eda::ReadOptions reading;
+  cli::add_unit_option(app, "--time-unit", "Unit of the t_s column",
+                       {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}, reading.seconds_per_time_unit);
+  cli::add_unit_option(app, "--sc-unit", "Unit of the conductance column",
+                       {{"uS", 1.0}, {"nS", 1e-3}, {"mS", 1e3}}, reading.uS_per_sc_unit);
   app.add_option("--method", method, "cda, cvx or highpass")
       ->type_name("NAME")
       ->check(CLI::IsMember({"cda", "cvx", "highpass"}))
@@ -187,7 +184,6 @@ int main(int argc, char** argv) {
     }
     if (!(method == "cvx" ? cvx.tau1_s < cvx.tau0_s : cda.tau1_s < cda.tau2_s))
       io::fail_usage("--tau1 must be below --tau2");
-    eda::ReadOptions reading;
     reading.column = column;
     reading.format = format == "csv"      ? eda::RecordingFormat::csv
                      : format == "e4"     ? eda::RecordingFormat::e4
@@ -198,8 +194,6 @@ int main(int argc, char** argv) {
     reading.ignore_time = ignore_time;
     reading.resample_hz = resample;
     reading.max_gap_s = max_gap;
-    reading.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
-    reading.uS_per_sc_unit = sc_unit == "nS" ? 1e-3 : sc_unit == "mS" ? 1e3 : 1.0;
     const eda::Recording recording = eda::read_recording(input, reading);
     eda::check_plot_path(plot);
     // Read before the decomposition: a bad events file fails fast.

@@ -72,16 +72,13 @@ int main(int argc, char** argv) {
       ->type_name("std|none")
       ->check(cli::quiet(CLI::IsMember({"std", "none"})))
       ->capture_default_str();
-  std::string time_unit = "s", length_unit = "m", up = "z";
-  app.add_option("--time-unit", time_unit,
-                 "Unit of every time stamp read (tracks, events, phasic signal): s, ms or us")
-      ->type_name("UNIT")
-      ->check(CLI::IsMember({"s", "ms", "us"}))
-      ->capture_default_str();
-  app.add_option("--length-unit", length_unit, "Unit of the robot and head positions: m, cm or mm")
-      ->type_name("UNIT")
-      ->check(CLI::IsMember({"m", "cm", "mm"}))
-      ->capture_default_str();
+  std::string up = "z";
+  cli::add_unit_option(app, "--time-unit",
+                       "Unit of every time stamp read (tracks, events, phasic signal)",
+                       {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}, paths.units.seconds_per_time_unit);
+  cli::add_unit_option(app, "--length-unit", "Unit of the robot and head positions",
+                       {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}},
+                       paths.units.metres_per_length_unit);
   app.add_option("--up", up,
                  "The tracker files' vertical axis: z (the project's frame: x forward, y left, z "
                  "up) or y (Unity's: x right, y up, z forward, turned into the project's)")
@@ -123,10 +120,6 @@ int main(int argc, char** argv) {
       paths.head_position_m =
           experiment::Position{head_position[0], head_position[1], head_position[2]};
     if (phasic_rate > 0.0) paths.phasic_rate_hz = phasic_rate;
-    paths.units.seconds_per_time_unit = time_unit == "ms" ? 1e-3 : time_unit == "us" ? 1e-6 : 1.0;
-    paths.units.metres_per_length_unit = length_unit == "mm"   ? 1e-3
-                                         : length_unit == "cm" ? 1e-2
-                                                               : 1.0;
     paths.units.up = up == "y" ? experiment::UpAxis::y : experiment::UpAxis::z;
     options.absent =
         absent == "park" ? experiment::AbsentRobot::park : experiment::AbsentRobot::drop;
