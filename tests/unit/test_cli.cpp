@@ -1,5 +1,7 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <string>
+#include <vector>
 
 #include "cli/tool.hpp"
 
@@ -39,4 +41,19 @@ TEST_CASE("numeric options: open and closed lower bounds, integers, seeds", "[cl
   CHECK(verdict(cli::seed(), "-1") == "-1 is outside 0 to 9223372036854775807");
   CHECK(verdict(cli::seed(), "99999999999999999999") ==
         "99999999999999999999 is outside 0 to 9223372036854775807");
+}
+
+TEST_CASE("unit options: the chosen unit's factor, the first by default, others refused", "[cli]") {
+  const auto parse = [](std::vector<std::string> args, double& factor) {
+    CLI::App app{"test"};
+    cli::add_unit_option(app, "--time-unit", "Unit of t_s", {{"s", 1.0}, {"ms", 1e-3}}, factor);
+    std::reverse(args.begin(), args.end());
+    app.parse(args);
+  };
+  double factor = 0.0;
+  parse({}, factor);
+  CHECK(factor == 1.0);
+  parse({"--time-unit", "ms"}, factor);
+  CHECK(factor == 1e-3);
+  CHECK_THROWS_AS(parse({"--time-unit", "h"}, factor), CLI::ValidationError);
 }
