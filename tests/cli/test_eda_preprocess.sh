@@ -256,4 +256,58 @@ expect 65 "a.edf: no channel 'Temp' \\(channels: EDA, Resp; choose one with --co
 printf 'not an edf' > "$TMP/bad.edf"
 expect 65 "bad.edf: not a recording libbiosig can read" "$E" "$TMP/bad.edf" -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# A folder of 20 recordings in mixed formats and one damaged file: one summary table (one
+# row per recording and event), every good recording decomposed, the damaged one reported
+# and skipped.
+mkdir -p "$TMP/lab"
+"$PY" - "$REAL" "$TMP/lab" "$SRC/tests/tools" <<'PYEOF'
+import gzip, json, shutil, sys
+sys.path.insert(0, sys.argv[3])
+import write_edf
+values = [r for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+out = sys.argv[2]
+rows = [(f"{k / 100:.2f}", v) for k, v in enumerate(values)]
+for i in range(4):
+    open(f"{out}/csv{i}.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t},{v}\n" for t, v in rows))
+for i in range(3):
+    open(f"{out}/tsv{i}.tsv", "w").write("t_s\tsc_uS\n" + "".join(f"{t}\t{v}\n" for t, v in rows))
+for i in range(3):
+    with gzip.open(f"{out}/gz{i}.csv.gz", "wt") as f:
+        f.write("t_s,sc_uS\n" + "".join(f"{t},{v}\n" for t, v in rows))
+for i in range(2):
+    open(f"{out}/semi{i}.csv", "w").write("t_s;sc_uS\n" + "".join(f"{t.replace('.', ',')};{v.replace('.', ',')}\n" for t, v in rows))
+for i in range(2):
+    open(f"{out}/e4_{i}.csv", "w").write("1495437325.0\n100.0\n" + "".join(v + "\n" for v in values))
+for i in range(2):
+    with gzip.open(f"{out}/sub-0{i}_physio.tsv.gz", "wt") as f:
+        f.write("".join(v + "\n" for v in values))
+    json.dump({"SamplingFrequency": 100, "StartTime": 0, "Columns": ["EDA"]}, open(f"{out}/sub-0{i}_physio.json", "w"))
+    open(f"{out}/sub-0{i}_events.tsv", "w").write("onset\tduration\ttrial_type\n10.24\t2\timage\n129.84\t2\timage\n")
+for i in range(4):
+    write_edf.write(f"{out}/edf{i}.edf", 100, [float(v) for v in values])
+open(f"{out}/damaged.csv", "w").write("t_s,sc_uS\n0,1\n0.01,oops\n")
+PYEOF
+printf 'onset_s,label\n49.57,image\n' > "$TMP/all-events.csv"
+expect 0 "damaged.csv: .*oops.* \\(skipped\\)" "$E" --batch "$TMP/lab" --events "$TMP/all-events.csv" -o "$TMP/lab-out"
+"$PY" - "$TMP/lab-out" <<'PYEOF' || fail "the folder's summary"
+import csv, os, sys
+rows = list(csv.DictReader(open(f"{sys.argv[1]}/summary.csv")))
+names = sorted({r["recording"] for r in rows})
+assert len(names) == 21, names
+bad = [r for r in rows if r["recording"] == "damaged"]
+assert len(bad) == 1 and bad[0]["status"].startswith("failed: ") and "oops" in bad[0]["status"], bad
+good = [r for r in rows if r["recording"] != "damaged"]
+assert all(r["status"] == "ok" for r in good)
+# BIDS recordings with their own two events, the others with the folder's one.
+assert sum(r["recording"].startswith("sub-") for r in good) == 4
+assert len(good) == 4 + 18
+for n in names:
+    if n != "damaged":
+        assert os.path.exists(f"{sys.argv[1]}/{n}.csv") and os.path.exists(f"{sys.argv[1]}/{n}.json"), n
+# The same samples in CSV, TSV, gzip, semicolons, E4 and BIDS: the same decomposition.
+taus = {(r["tau1_s"], r["tau2_s"]) for r in good if not r["recording"].startswith("edf")}
+assert len(taus) == 1, taus
+PYEOF
+checks=$((checks + 1))
+expect 64 "--batch needs -o OUTDIR" "$E" --batch "$TMP/lab"
 done_testing

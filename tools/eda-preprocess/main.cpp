@@ -1,9 +1,12 @@
 // eda-preprocess: skin conductance -> tonic, phasic and the phasic driver.
+#include <filesystem>
+
 #include "cli/tool.hpp"
 #include "eda/cvx.hpp"
 #include "eda/events.hpp"
 #include "eda/highpass.hpp"
 #include "eda/plot.hpp"
+#include "eda/process.hpp"
 #include "eda/recording.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -136,7 +139,17 @@ int main(int argc, char** argv) {
          "column is carried into --measures; an event outside the recording is left out "
          "with a warning; needs --measures")
       ->type_name("FILE");
-  std::string plot;
+  std::string plot, batch;
+  int threads = 0;
+  app.add_option(
+         "--batch", batch,
+         "Decompose every recording of folder DIR (CSV, TSV, .gz, E4, BIDS physio, EDF, BDF, "
+         "GDF, .acq) into -o OUTDIR: <name>.csv and <name>.json each, with its events "
+         "(BIDS's *_events.tsv beside a *_physio file, <name>_events.tsv or .csv, else "
+         "--events for all), and OUTDIR/summary.csv, one row per recording and event; a "
+         "recording that fails is reported and skipped")
+      ->type_name("DIR");
+  cli::add_threads_option(app, threads);
   app.add_option("--plot", plot,
                  "Draw the recording (FILE.png or FILE.pdf, by gnuplot): SC and tonic, the phasic "
                  "driver with the SCRs of at least --scr-min at their peaks, and with --events the "
@@ -172,7 +185,12 @@ int main(int argc, char** argv) {
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "
                           "P01/eda-report.json --events P01/events.csv --measures P01/scr.csv");
   return cli::run_tool(app, argc, argv, [&] {
-    if (events.empty() != measures.empty()) io::fail_usage("--events and --measures go together");
+    if (batch.empty() && events.empty() != measures.empty())
+      io::fail_usage("--events and --measures go together");
+    if (!batch.empty() && (input != "-" || !measures.empty() || !report.empty() || !plot.empty()))
+      io::fail_usage(
+          "--batch takes a folder instead of a recording, and writes its own reports "
+          "and summary into -o OUTDIR");
     if (!window_s.empty()) {
       window.from_s = window_s[0];
       window.to_s = window_s[1];
@@ -194,10 +212,6 @@ int main(int argc, char** argv) {
     reading.ignore_time = ignore_time;
     reading.resample_hz = resample;
     reading.max_gap_s = max_gap;
-    const eda::Recording recording = eda::read_recording(input, reading);
-    eda::check_plot_path(plot);
-    // Read before the decomposition: a bad events file fails fast.
-    const eda::EventFile event_file = events.empty() ? eda::EventFile{} : eda::read_events(events);
     cda.fit_tau = !fixed_tau;
     cda.scr.min_amplitude_uS = cvx.scr.min_amplitude_uS = hp.scr.min_amplitude_uS =
         window.scr_min_uS;
@@ -206,29 +220,28 @@ int main(int argc, char** argv) {
         criterion == "ledalab" ? eda::FitCriterion::ledalab : eda::FitCriterion::analysis;
     hp.tau1_s = cda.tau1_s;
     hp.tau2_s = cda.tau2_s;
-    eda::Decomposition d;
-    io::Json options;
-    if (method == "cda") {
-      d = eda::cda(recording.sc_uS, recording.rate_hz, cda);
-      options = {{"fit_tau", cda.fit_tau},
-                 {"criterion", criterion},
-                 {"analysis_rate_hz", cda.analysis_rate_hz},
-                 {"smoothing_sd_s", cda.smoothing_sd_s},
-                 {"tonic_grid_s", cda.tonic_grid_s},
-                 {"tonic_window_s", cda.tonic_window_s},
-                 {"impulse_threshold_uS_s", cda.impulse_threshold}};
-    } else if (method == "cvx") {
-      d = eda::cvx(recording.sc_uS, recording.rate_hz, cvx);
-      options = {{"alpha", cvx.alpha},
-                 {"gamma", cvx.gamma},
-                 {"knot_spacing_s", cvx.knot_spacing_s},
-                 {"tolerance", cvx.tolerance}};
-    } else {
-      d = eda::highpass(recording.sc_uS, recording.rate_hz, hp);
-      options = {{"cutoff_hz", hp.cutoff_hz}, {"smoothing_sd_s", hp.smoothing_sd_s}};
+    const eda::ProcessOptions process{method == "cvx"        ? eda::Method::cvx
+                                      : method == "highpass" ? eda::Method::highpass
+                                                             : eda::Method::cda,
+                                      cda,
+                                      cvx,
+                                      hp,
+                                      reading,
+                                      window};
+    if (!batch.empty()) {
+      if (output == "-") io::fail_usage("--batch needs -o OUTDIR, the folder to write into");
+      const std::string summary = eda::process_folder(batch, output, events, process, threads);
+      io::write_text((std::filesystem::path(output) / "summary.csv").string(), summary);
+      io::info("processed the folder " + batch + " into " + output);
+      return;
     }
-    std::vector<eda::EventMeasures> per_event;
-    if (!events.empty()) per_event = eda::event_measures(recording, d, event_file.events, window);
+    eda::check_plot_path(plot);
+    const eda::Processed processed = eda::process_recording(input, events, process);
+    const eda::Recording& recording = processed.recording;
+    const eda::Decomposition& d = processed.decomposition;
+    const eda::EventFile& event_file = processed.events;
+    const std::vector<eda::EventMeasures>& per_event = processed.measures;
+    const io::Json options = eda::method_options(process);
     // The plot first: if gnuplot fails, no other output is written.
     if (!plot.empty()) {
       eda::write_plot(plot,

@@ -1,0 +1,58 @@
+// One recording from file to results, as eda-preprocess does it, and a folder of them:
+// read (any format of eda/recording), decompose by the chosen method, measure the event
+// windows. The tool only turns its options into ProcessOptions.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eda/cda.hpp"
+#include "eda/cvx.hpp"
+#include "eda/events.hpp"
+#include "eda/highpass.hpp"
+#include "eda/recording.hpp"
+#include "io/json.hpp"
+
+namespace saferoute::eda {
+
+enum class Method { cda, cvx, highpass };
+
+struct ProcessOptions {
+  Method method = Method::cda;
+  CdaOptions cda;
+  CvxOptions cvx;
+  HighpassOptions highpass;
+  ReadOptions reading;
+  EventWindow window;
+};
+
+struct Processed {
+  Recording recording;
+  Decomposition decomposition;
+  EventFile events;
+  std::vector<EventMeasures> measures;  // with an events file
+};
+
+const char* method_name(Method method);
+// The method's settings, as the report records them.
+io::Json method_options(const ProcessOptions& options);
+
+// `events_path` may be empty. The events file is read before the decomposition, so that a
+// bad one fails fast.
+Processed process_recording(const std::string& path, const std::string& events_path,
+                            const ProcessOptions& options);
+
+// A folder: every recording in it (by extension: .csv, .tsv, their .gz, .edf, .bdf, .gdf,
+// .acq; files named *events* are events, not recordings) decomposed into out_dir as
+// <name>.csv and <name>.json, each with its events (BIDS's sibling *_events.tsv for a
+// *_physio file, else <name>_events.tsv or .csv beside it, else `events_path` for all).
+// On `threads` threads (0: all cores). A recording that fails is reported on stderr and in
+// the summary, and the others go on. Returns the summary: one row per recording and event
+// (long format; one row with empty event cells for a recording without events):
+// recording, status, method, tau1_s, tau2_s, scr_count, then the event's onset_s, label,
+// scr_count_window, amplitude_sum_uS, iscr_uS, latency_s.
+std::string process_folder(const std::string& folder, const std::string& out_dir,
+                           const std::string& events_path, const ProcessOptions& options,
+                           int threads = 0);
+
+}  // namespace saferoute::eda
