@@ -2,11 +2,53 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <stdexcept>
 
 #include "signal/resample.hpp"
 
+#include <unsupported/Eigen/FFT>
+
 namespace saferoute::eda {
+
+std::vector<double> convolve_clamped(std::span<const double> x, std::span<const double> window) {
+  const auto n = static_cast<std::ptrdiff_t>(x.size());
+  const auto h = static_cast<std::ptrdiff_t>(window.size() / 2);
+  std::vector<double> out(x.size());
+  if (window.size() <= 257) {
+    for (std::ptrdiff_t j = 0; j < n; ++j) {
+      double s = 0.0;
+      if (j >= h && j + h < n) {  // the interior: no clamping, the same sums
+        const double* base = x.data() + (j + h);
+        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+          s += window[static_cast<std::size_t>(k)] * base[-k];
+      } else {
+        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+          s += window[static_cast<std::size_t>(k)] *
+               x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
+      }
+      out[static_cast<std::size_t>(j)] = s;
+    }
+    return out;
+  }
+  std::size_t size = 1;
+  while (size < x.size() + 4 * static_cast<std::size_t>(h) + 1) size *= 2;
+  std::vector<double> ext(size, 0.0), w(size, 0.0);
+  for (std::ptrdiff_t i = 0; i < n + 2 * h; ++i)
+    ext[static_cast<std::size_t>(i)] =
+        x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(i - h, 0, n - 1))];
+  std::copy(window.begin(), window.end(), w.begin());
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> fe, fw;
+  fft.fwd(fe, ext);
+  fft.fwd(fw, w);
+  for (std::size_t i = 0; i < fe.size(); ++i) fe[i] *= fw[i];
+  std::vector<double> full;
+  fft.inv(full, fe);
+  for (std::ptrdiff_t j = 0; j < n; ++j)
+    out[static_cast<std::size_t>(j)] = full[static_cast<std::size_t>(j + 2 * h)];
+  return out;
+}
 
 std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, double sd_s,
                                     int order) {
@@ -30,17 +72,7 @@ std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, d
     for (double k : kernel) leak += k;
     for (double& k : kernel) k -= leak / static_cast<double>(kernel.size());
   }
-  const auto n = static_cast<long>(x.size());
-  std::vector<double> y(x.size(), 0.0);
-  for (long i = 0; i < n; ++i) {
-    double acc = 0.0;
-    for (int k = -half; k <= half; ++k) {
-      const long j = std::clamp(i - k, 0L, n - 1);  // convolution: x[i - k] h[k]
-      acc += x[static_cast<std::size_t>(j)] * kernel[static_cast<std::size_t>(k + half)];
-    }
-    y[static_cast<std::size_t>(i)] = acc;
-  }
-  return y;
+  return convolve_clamped(x, kernel);
 }
 
 std::vector<double> resample(std::span<const double> x, double from_hz, double to_hz) {

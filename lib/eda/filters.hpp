@@ -12,6 +12,12 @@ namespace saferoute::eda {
 std::vector<double> gaussian_filter(std::span<const double> x, double rate_hz, double sd_s,
                                     int order = 0);
 
+// out[j] = sum_k window[k] x[clamp(j + h - k)] for a window of 2h + 1 taps (a convolution,
+// the ends held at the first and last values): directly for windows up to 257 taps (the
+// plain sums), by FFT for longer ones (a 0.2 s Gaussian at 1000 Hz is 2001 taps; rounding
+// of order 1e-15 of the signal).
+std::vector<double> convolve_clamped(std::span<const double> x, std::span<const double> window);
+
 // A signal at rate `from_hz` brought to rate `to_hz` (any ratio): Gaussian anti-alias
 // filtering when going down (-40 dB at the new Nyquist frequency), then linear
 // interpolation at k / to_hz, k = 0 .. while inside the signal.

@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <numeric>
 #include <span>
-#include <unsupported/Eigen/FFT>
 
 #include "eda/filters.hpp"
 #include "io/error.hpp"
@@ -21,50 +19,6 @@ constexpr double kWindow_s = 20.0;  // ... from the inter-impulse driver within 
 constexpr double kDecimatedMaxSamples = 3000.0, kDecimatedMinRate = 4.0;
 // A deconvolved driver beyond this (uS/s) has diverged: skin conductance is below 100 uS.
 constexpr double kStableDriver_uS_s = 1e4;
-
-// out[j] = sum_k window[k] x[clamp(j + h - k)] for a window of 2h + 1 taps, the ends held:
-// directly for short windows (the exact sums of Ledalab's convolution), by FFT for long
-// ones (1000 Hz and more: 1601 taps over 600,000 samples; rounding of order 1e-15 of the
-// signal).
-std::vector<double> clamped_convolution(const std::vector<double>& x,
-                                        const std::vector<double>& window) {
-  const auto n = static_cast<std::ptrdiff_t>(x.size());
-  const auto h = static_cast<std::ptrdiff_t>(window.size() / 2);
-  std::vector<double> out(x.size());
-  if (window.size() <= 257) {
-    for (std::ptrdiff_t j = 0; j < n; ++j) {
-      double s = 0.0;
-      if (j >= h && j + h < n) {  // the interior: no clamping, the same sums
-        const double* base = x.data() + (j + h);
-        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-          s += window[static_cast<std::size_t>(k)] * base[-k];
-      } else {
-        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-          s += window[static_cast<std::size_t>(k)] *
-               x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
-      }
-      out[static_cast<std::size_t>(j)] = s;
-    }
-    return out;
-  }
-  std::size_t size = 1;
-  while (size < x.size() + 4 * static_cast<std::size_t>(h) + 1) size *= 2;
-  std::vector<double> ext(size, 0.0), w(size, 0.0);
-  for (std::ptrdiff_t i = 0; i < n + 2 * h; ++i)
-    ext[static_cast<std::size_t>(i)] =
-        x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(i - h, 0, n - 1))];
-  std::copy(window.begin(), window.end(), w.begin());
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> fe, fw;
-  fft.fwd(fe, ext);
-  fft.fwd(fw, w);
-  for (std::size_t i = 0; i < fe.size(); ++i) fe[i] *= fw[i];
-  std::vector<double> full;
-  fft.inv(full, fe);
-  for (std::ptrdiff_t j = 0; j < n; ++j)
-    out[static_cast<std::size_t>(j)] = full[static_cast<std::size_t>(j + 2 * h)];
-  return out;
-}
 
 // The sampled Bateman kernel h(k) = (a^k - b^k) / sum, k = 1 .. length, a = exp(-dt/tau2),
 // b = exp(-dt/tau1), cut after its maximum where c (a^k - b^k) <= 1e-5 with Ledalab's
@@ -168,7 +122,7 @@ std::vector<double> ramp(double rate, double first, std::size_t samples) {
     const double z = static_cast<double>(i) / (0.4 * sr);
     g[static_cast<std::size_t>(i + half)] = std::exp(-0.5 * z * z);
   }
-  std::vector<double> smoothed = clamped_convolution(response, g);
+  std::vector<double> smoothed = convolve_clamped(response, g);
   // Exact zeros where the window holds no response yet: the ramp starts after them.
   const auto onset =
       std::find_if(response.begin(), response.end(), [](double v) { return v != 0.0; }) -
@@ -401,7 +355,7 @@ std::vector<double> ledalab_smooth(const std::vector<double>& x, int width) {
   }
   const double total = std::accumulate(window.begin(), window.end(), 0.0);
   for (double& v : window) v /= total;
-  return clamped_convolution(x, window);
+  return convolve_clamped(x, window);
 }
 
 std::vector<TroughToPeak> ledalab_trough_to_peak(const std::vector<double>& sc, double rate) {
