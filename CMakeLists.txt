@@ -46,6 +46,9 @@ find_package(ZLIB REQUIRED)
 # libbiosig (Debian's libbiosig-dev) reads EDF, BDF, GDF and AcqKnowledge recordings.
 find_library(BIOSIG_LIBRARY biosig REQUIRED)
 find_path(BIOSIG_INCLUDE_DIR biosig.h REQUIRED)
+# libxdf (Debian's libxdf-dev) reads Lab Streaming Layer recordings.
+find_library(XDF_LIBRARY xdf REQUIRED)
+find_path(XDF_INCLUDE_DIR xdf.h REQUIRED)
 
 # Every dependency is a Debian package (scripts/install-deps installs them).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

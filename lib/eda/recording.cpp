@@ -14,6 +14,11 @@
 #include "signal/resample.hpp"
 
 #include <biosig.h>
+#include <xdf.h>
+
+#include <iostream>
+#include <mutex>
+#include <sstream>
 
 namespace saferoute::eda {
 namespace {
@@ -142,7 +147,16 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
 // label is the options' column (else the first labelled EDA, GSR or SC, any case), in
 // physical units, at its own rate, from the recording's start (t = 0). Its samples go
 // into the table as exact decimal text (17 digits), line k + 1 holding sample k.
+// libbiosig and libxdf keep global state (two EDF files read at once corrupt the heap, and
+// libxdf's messages are kept off stdout by swapping std::cout's buffer): one reader at a
+// time, for --batch's threads.
+std::mutex& library_reader() {
+  static std::mutex m;
+  return m;
+}
+
 Loaded load_biosig(const std::string& path, const ReadOptions& o) {
+  const std::lock_guard<std::mutex> one_at_a_time(library_reader());
   const std::string source = io::display_name(path);
   if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
   HDRTYPE* hdr = sopen(path.c_str(), "r", nullptr);
@@ -205,12 +219,78 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   return {io::CsvTable::parse(text, source, {false, 0}), "EDA", 0.0, rate};
 }
 
+bool says_eda(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), ::tolower);
+  return s.find("eda") != std::string::npos || s.find("gsr") != std::string::npos;
+}
+
+// XDF through libxdf (which prints its progress on stdout: that is kept off the data).
+Loaded load_xdf(const std::string& path, const ReadOptions& o) {
+  const std::lock_guard<std::mutex> one_at_a_time(library_reader());
+  const std::string source = io::display_name(path);
+  if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
+  Xdf xdf;
+  int rc = 0;
+  {
+    std::ostringstream quiet;
+    std::streambuf* saved = std::cout.rdbuf(quiet.rdbuf());
+    try {
+      rc = xdf.load_xdf(path);
+    } catch (...) {
+      rc = -1;
+    }
+    std::cout.rdbuf(saved);
+  }
+  if (rc != 0 || xdf.streams.empty()) io::fail_data("not an XDF file libxdf can read", {source});
+  const Xdf::Stream* stream = nullptr;
+  std::string names;
+  for (const Xdf::Stream& s : xdf.streams) {
+    names += (names.empty() ? "" : ", ") + s.info.name + " (" + s.info.type + ")";
+    const bool named = !o.stream.empty() && (s.info.name == o.stream || s.info.type == o.stream);
+    const bool guessed = o.stream.empty() && (says_eda(s.info.name) || says_eda(s.info.type));
+    if (stream == nullptr && (named || guessed) && !s.time_series.empty()) stream = &s;
+  }
+  if (stream == nullptr) {
+    io::fail_data("no stream " +
+                      (o.stream.empty() ? std::string("of EDA or GSR") : "'" + o.stream + "'") +
+                      " (streams: " + names + "; choose one with --stream)",
+                  {source});
+  }
+  if (!(stream->info.nominal_srate > 0.0))
+    io::fail_data("stream '" + stream->info.name + "' has no nominal rate", {source});
+  const std::size_t none = stream->time_series.size();
+  std::size_t channel = none, guess = none;
+  for (std::size_t c = 0; c < stream->info.channels.size() && c < none; ++c) {
+    const auto label = stream->info.channels[c].find("label");
+    if (label == stream->info.channels[c].end()) continue;
+    if (label->second == o.column) channel = c;
+    if (guess == none && says_eda(label->second)) guess = c;
+  }
+  if (channel == none) {
+    if (o.column != ReadOptions{}.column)
+      io::fail_data("stream '" + stream->info.name + "' has no channel '" + o.column + "'",
+                    {source});
+    channel = guess == none ? 0 : guess;
+  }
+  std::string text = "EDA\n";
+  char cell[40];
+  for (float v : stream->time_series[channel]) {
+    const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, static_cast<double>(v));
+    text.append(cell, end).push_back('\n');
+  }
+  const double start = stream->time_stamps.empty() ? 0.0 : stream->time_stamps.front();
+  return {io::CsvTable::parse(text, source, {false, 0}), "EDA", start, stream->info.nominal_srate};
+}
+
 Loaded load(const std::string& path, const ReadOptions& o) {
   RecordingFormat format = o.format;
   for (const char* extension : {".edf", ".bdf", ".gdf", ".acq", ".EDF", ".BDF", ".GDF", ".ACQ"})
     if (format == RecordingFormat::automatic && ends_with(path, extension))
       format = RecordingFormat::biosig;
+  if (format == RecordingFormat::automatic && ends_with(path, ".xdf"))
+    format = RecordingFormat::xdf;
   if (format == RecordingFormat::biosig) return load_biosig(path, o);
+  if (format == RecordingFormat::xdf) return load_xdf(path, o);
   if (format == RecordingFormat::automatic && path != "-" &&
       (ends_with(path, "_physio.tsv") || ends_with(path, "_physio.tsv.gz")))
     format = RecordingFormat::bids;

@@ -28,11 +28,16 @@ double rate_of(const std::vector<double>& t_s);
 // numeric first rows, else CSV.
 // biosig: EDF, BDF, GDF, BIOPAC AcqKnowledge and the other formats of libbiosig, the channel
 // chosen by label (automatic: by the extensions .edf, .bdf, .gdf, .acq).
-enum class RecordingFormat { automatic, csv, e4, bids, biosig };
+// xdf: Lab Streaming Layer recordings through libxdf: the stream named or typed --stream
+// (else the first whose name or type says EDA or GSR), its channel labelled --column (else
+// EDA or GSR, else the first); time from the stream's first time stamp, clock offsets
+// applied, at its nominal rate.
+enum class RecordingFormat { automatic, csv, e4, bids, biosig, xdf };
 
 struct ReadOptions {
   RecordingFormat format = RecordingFormat::automatic;
   std::string column = "sc_uS";        // E4: its one column; BIDS: one of Columns (else "EDA")
+  std::string stream;                  // xdf: the stream's name or type
   double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3

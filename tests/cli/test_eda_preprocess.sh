@@ -310,4 +310,18 @@ assert len(taus) == 1, taus
 PYEOF
 checks=$((checks + 1))
 expect 64 "--batch needs -o OUTDIR" "$E" --batch "$TMP/lab"
+# XDF through libxdf: a file written from the XDF specification by a test script (a marker
+# stream, then a 2-channel GSR stream with a clock offset): the decomposition of its EDA
+# channel's stored float32 samples in CSV, bit for bit, time from its first stamp with the
+# offset applied, and nothing of libxdf's own messages on stdout.
+"$PY" "$SRC/tests/tools/write_xdf.py" "$REAL" "$TMP/a.xdf" > "$TMP/xdf-values.csv"
+expect 0 "" "$E" "$TMP/xdf-values.csv" --rate 100 -q -o "$TMP/xdf-values-out.csv"
+expect 0 "" "$E" "$TMP/a.xdf" -q
+check "XDF: only the data on stdout" test "$(head -1 "$TMP/out")" = "t_s,sc_uS,tonic_uS,phasic_uS,driver"
+check "XDF: the CSV's decomposition" same_decomposition "$TMP/xdf-values-out.csv" "$TMP/out"
+check "XDF: time from the first stamp, the clock offset applied" grep -q '^5000.25,' "$TMP/out"
+expect 65 "a.xdf: no stream 'ECG' \\(streams: Markers \\(Markers\\), Shimmer \\(GSR\\); choose one with --stream\\)" \
+  "$E" "$TMP/a.xdf" --stream ECG -o "$TMP/x.csv"
+expect 65 "a.xdf: stream 'Shimmer' has no channel 'temp'" "$E" "$TMP/a.xdf" --column temp -o "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

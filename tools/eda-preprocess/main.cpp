@@ -68,9 +68,11 @@ int main(int argc, char** argv) {
          "*_physio.json sidecar: SamplingFrequency, StartTime, Columns; --column picks "
          "one, else EDA or GSR), biosig (EDF, BDF, GDF, AcqKnowledge .acq by libbiosig, told "
          "by the extension: the channel labelled --column, else EDA, GSR or SC; t = 0 at its "
-         "start)")
+         "start), xdf (Lab Streaming Layer by libxdf: the stream named or typed --stream, else "
+         "the first saying EDA or GSR; its channel labelled --column, else EDA or GSR; time from "
+         "its first time stamp, clock offsets applied, at its nominal rate)")
       ->type_name("NAME")
-      ->check(CLI::IsMember({"auto", "csv", "e4", "bids", "biosig"}))
+      ->check(CLI::IsMember({"auto", "csv", "e4", "bids", "biosig", "xdf"}))
       ->capture_default_str();
   eda::ReadOptions reading;
   cli::add_unit_option(app, "--time-unit", "Unit of the t_s column",
@@ -139,6 +141,10 @@ int main(int argc, char** argv) {
          "column is carried into --measures; an event outside the recording is left out "
          "with a warning; needs --measures")
       ->type_name("FILE");
+  app.add_option("--stream", reading.stream,
+                 "xdf: the stream's name or type (default: the first whose name or type says EDA "
+                 "or GSR)")
+      ->type_name("NAME");
   std::string plot, batch;
   int threads = 0;
   app.add_option(
@@ -207,6 +213,7 @@ int main(int argc, char** argv) {
                      : format == "e4"     ? eda::RecordingFormat::e4
                      : format == "bids"   ? eda::RecordingFormat::bids
                      : format == "biosig" ? eda::RecordingFormat::biosig
+                     : format == "xdf"    ? eda::RecordingFormat::xdf
                                           : eda::RecordingFormat::automatic;
     reading.rate_hz = rate;
     reading.ignore_time = ignore_time;
