@@ -95,6 +95,22 @@ bool is_number(std::string_view s) {
   return ec == std::errc() && (end == s.data() + s.size() || *end == ' ' || *end == ',');
 }
 
+// E4's two header rows, told apart from a headerless column of values: a Unix start time
+// after 2001 and a whole rate from 1 Hz to 10 kHz (E4's own are 4, 32 and 64 Hz).
+bool looks_like_e4(std::string_view text) {
+  const std::vector<std::string_view> head = first_lines(text, 2);
+  if (head.size() < 2 || !is_number(head[0]) || !is_number(head[1])) return false;
+  double start = 0.0, rate = 0.0;
+  const auto first = [](std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    return s;
+  };
+  const std::string_view a = first(head[0]), b = first(head[1]);
+  std::from_chars(a.data(), a.data() + a.size(), start);
+  std::from_chars(b.data(), b.data() + b.size(), rate);
+  return start > 1e9 && rate >= 1.0 && rate <= 1e4 && rate == std::round(rate);
+}
+
 // E4: "start\nrate\nvalue\n...": the values under a header of our own, at their lines.
 Loaded load_e4(const std::string& text, const std::string& source) {
   const std::vector<std::string_view> head = first_lines(text, 2);
@@ -296,9 +312,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
     format = RecordingFormat::bids;
   const std::string text = io::read_text(path);
   if (format == RecordingFormat::automatic) {
-    const std::vector<std::string_view> head = first_lines(text, 2);
-    format = head.size() == 2 && is_number(head[0]) && is_number(head[1]) ? RecordingFormat::e4
-                                                                          : RecordingFormat::csv;
+    format = looks_like_e4(text) ? RecordingFormat::e4 : RecordingFormat::csv;
   }
   if (format == RecordingFormat::e4) return load_e4(text, io::display_name(path));
   if (format == RecordingFormat::bids) {
