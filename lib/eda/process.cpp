@@ -69,14 +69,10 @@ Processed process_recording(const std::string& path, const std::string& events_p
 
 namespace {
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 // The recording's name without its extensions (".csv.gz" whole).
 std::string stem_of(const fs::path& p) {
   std::string name = p.filename().string();
-  if (ends_with(name, ".gz")) name.resize(name.size() - 3);
+  if (name.ends_with(".gz")) name.resize(name.size() - 3);
   const auto dot = name.rfind('.');
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
@@ -87,7 +83,7 @@ bool is_recording(const fs::path& p) {
     return false;
   for (const char* e : {".csv", ".tsv", ".csv.gz", ".tsv.gz", ".edf", ".bdf", ".gdf", ".acq",
                         ".EDF", ".BDF", ".GDF", ".ACQ"})
-    if (ends_with(name, e)) return true;
+    if (name.ends_with(e)) return true;
   return false;
 }
 

@@ -69,10 +69,6 @@ struct Loaded {
   std::optional<double> start_s, rate_hz;
 };
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 // The first `count` lines of a text (without their newlines).
 std::vector<std::string_view> first_lines(std::string_view text, std::size_t count) {
   std::vector<std::string_view> out;
@@ -131,7 +127,7 @@ Loaded load_e4(const std::string& text, const std::string& source) {
 
 // BIDS physio: the sidecar names the columns and states the rate and start.
 Loaded load_bids(const std::string& path, const std::string& text, const ReadOptions& o) {
-  const std::string stem = path.substr(0, path.size() - (ends_with(path, ".gz") ? 3 : 0) - 4);
+  const std::string stem = path.substr(0, path.size() - (path.ends_with(".gz") ? 3 : 0) - 4);
   const std::string sidecar = stem + ".json";
   const io::Json meta = io::read_json(sidecar);
   const io::JsonReader r{io::display_name(sidecar)};
@@ -301,14 +297,13 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
 Loaded load(const std::string& path, const ReadOptions& o) {
   RecordingFormat format = o.format;
   for (const char* extension : {".edf", ".bdf", ".gdf", ".acq", ".EDF", ".BDF", ".GDF", ".ACQ"})
-    if (format == RecordingFormat::automatic && ends_with(path, extension))
+    if (format == RecordingFormat::automatic && path.ends_with(extension))
       format = RecordingFormat::biosig;
-  if (format == RecordingFormat::automatic && ends_with(path, ".xdf"))
-    format = RecordingFormat::xdf;
+  if (format == RecordingFormat::automatic && path.ends_with(".xdf")) format = RecordingFormat::xdf;
   if (format == RecordingFormat::biosig) return load_biosig(path, o);
   if (format == RecordingFormat::xdf) return load_xdf(path, o);
   if (format == RecordingFormat::automatic && path != "-" &&
-      (ends_with(path, "_physio.tsv") || ends_with(path, "_physio.tsv.gz")))
+      (path.ends_with("_physio.tsv") || path.ends_with("_physio.tsv.gz")))
     format = RecordingFormat::bids;
   const std::string text = io::read_text(path);
   if (format == RecordingFormat::automatic) {
