@@ -389,17 +389,14 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   r.t_s = experiment::read_time_axis(table).t_s;
   for (double& t : r.t_s) t *= o.seconds_per_time_unit;
   if (o.resample_hz > 0.0) return resampled(std::move(r), table, o);
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < r.t_s.size(); ++i) steps.push_back(r.t_s[i] - r.t_s[i - 1]);
-  std::vector<double> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double step = sorted[sorted.size() / 2];
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (std::abs(steps[i] - step) > 0.01 * step) {
-      io::fail_data("t_s is not uniform: step " + io::format_general(steps[i], 6) +
-                        " s, expected " + io::format_general(step, 6) +
+  const double step = signal::median_step(r.t_s);
+  for (std::size_t i = 1; i < r.t_s.size(); ++i) {
+    const double here = r.t_s[i] - r.t_s[i - 1];
+    if (std::abs(here - step) > 0.01 * step) {
+      io::fail_data("t_s is not uniform: step " + io::format_general(here, 6) + " s, expected " +
+                        io::format_general(step, 6) +
                         " s (a gap or a jitter over 1%: --resample HZ brings them onto a grid)",
-                    table.location(i + 1, table.column_index("t_s")));
+                    table.location(i, table.column_index("t_s")));
     }
   }
   const double implied = rate_of(r.t_s);

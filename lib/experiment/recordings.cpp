@@ -5,6 +5,7 @@
 
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "signal/resample.hpp"
 
 namespace saferoute::experiment {
 
@@ -92,11 +93,7 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
   const std::vector<double>& t = track.time.t_s;
   if (t.size() > 1) {
     // The median step: a robot's log has pauses between flights.
-    std::vector<double> steps;
-    for (std::size_t i = 1; i < t.size(); ++i) steps.push_back(t[i] - t[i - 1]);
-    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                     steps.end());
-    const double rate = 1.0 / steps[steps.size() / 2];
+    const double rate = 1.0 / signal::median_step(t);
     if (!(rate >= kPlausibleTrackerRateLow_Hz && rate <= kPlausibleTrackerRateHigh_Hz)) {
       io::fail_data("t_s implies a tracker rate of " + io::format_general(rate, 4) +
                         " Hz, outside 1 Hz to 2 kHz: are the time stamps in ms or us? (say so "

@@ -8,6 +8,7 @@
 #include "io/csv.hpp"
 #include "model/parallel.hpp"
 #include "random/random.hpp"
+#include "signal/resample.hpp"
 
 namespace saferoute::model {
 
@@ -39,15 +40,6 @@ std::optional<features::FeatureVector<double>> features_at(const Dataset& data, 
   return x;
 }
 
-double median_step(const Dataset& data, std::size_t s) {
-  std::vector<double> steps;
-  for (std::size_t i = data.begin(s) + 1; i < data.end(s); ++i)
-    steps.push_back(data.t_s[i] - data.t_s[i - 1]);
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                   steps.end());
-  return steps[steps.size() / 2];
-}
-
 // The simulator's response: each subject's own (if the study lists them) to the robot's
 // state latency_s before each sample; the offset alone while no robot was in the scene.
 Evaluation evaluate_response(const SimulatorResponse& response, const Dataset& data) {
@@ -59,7 +51,8 @@ Evaluation evaluate_response(const SimulatorResponse& response, const Dataset& d
   ev.log_likelihood = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t s = 0; s < data.subject_count(); ++s) {
     const SimulatorResponse own = response.for_participant(data.subjects[s]);
-    const double step = median_step(data, s);
+    const double step = signal::median_step(
+        std::span(data.t_s).subspan(data.begin(s), data.end(s) - data.begin(s)));
     for (std::size_t i = data.begin(s); i < data.end(s); ++i) {
       const auto x = features_at(data, s, data.t_s[i] - own.latency_s, step);
       ev.yhat(static_cast<Eigen::Index>(i)) =

@@ -20,6 +20,15 @@ std::vector<double> uniform_grid(double t_begin, double t_end, double rate_hz) {
   return grid;
 }
 
+double median_step(std::span<const double> t) {
+  if (t.size() < 2) throw std::invalid_argument("median_step needs at least 2 samples");
+  std::vector<double> steps(t.size() - 1);
+  for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
+  const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), middle, steps.end());
+  return *middle;
+}
+
 namespace {
 
 void check_axis(std::span<const double> t, std::span<const double> v) {

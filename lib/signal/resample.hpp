@@ -11,6 +11,11 @@ namespace saferoute::signal {
 // the period, so grids built from different spans of the same rate line up exactly.
 std::vector<double> uniform_grid(double t_begin, double t_end, double rate_hz);
 
+// The median of the steps t[i] - t[i-1]: a sampled signal's period, untouched by the pauses
+// and gaps a mean would take in. t needs at least 2 samples; throws std::invalid_argument
+// otherwise.
+double median_step(std::span<const double> t);
+
 // Linear interpolation of (t, v) at each query time. t must be strictly increasing with at
 // least one sample and every query inside [t.front(), t.back()]; throws
 // std::invalid_argument otherwise. Queries need not be sorted.

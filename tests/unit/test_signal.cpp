@@ -25,6 +25,14 @@ TEST_CASE("uniform_grid holds the multiples of the period", "[signal]") {
   CHECK(uniform_grid(0.0, 1.0, 4.0).size() == 5);  // both ends included
 }
 
+TEST_CASE("median_step is the period, whatever the pauses", "[signal]") {
+  // 10 Hz with two long pauses: the mean step would be 0.6 s.
+  const std::vector<double> t{0.0, 0.1, 0.2, 2.2, 2.3, 2.4, 4.4, 4.5};
+  CHECK(median_step(t) == Approx(0.1));
+  CHECK(median_step(std::vector<double>{1.0, 1.5}) == Approx(0.5));
+  CHECK_THROWS_AS(median_step(std::vector<double>{1.0}), std::invalid_argument);
+}
+
 TEST_CASE("interpolate_linear is exact on lines and rejects extrapolation", "[signal]") {
   const std::vector<double> t{0.0, 0.7, 1.0, 2.5};
   std::vector<double> v;
