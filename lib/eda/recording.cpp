@@ -125,6 +125,33 @@ Loaded load_e4(const std::string& text, const std::string& source) {
   return l;
 }
 
+// Whether a label says skin conductance: SC, or any holding EDA or GSR (any case).
+bool says_eda(std::string label) {
+  std::transform(label.begin(), label.end(), label.begin(), ::tolower);
+  return label == "sc" || label.find("eda") != std::string::npos ||
+         label.find("gsr") != std::string::npos;
+}
+
+// The label that is `column`; while no --column was given, else the first saying skin
+// conductance.
+std::optional<std::size_t> choose_label(const std::vector<std::string>& labels,
+                                        const std::string& column) {
+  auto chosen = std::find(labels.begin(), labels.end(), column);
+  if (chosen == labels.end() && column == ReadOptions{}.column)
+    chosen = std::find_if(labels.begin(), labels.end(), says_eda);
+  if (chosen == labels.end()) return std::nullopt;
+  return static_cast<std::size_t>(chosen - labels.begin());
+}
+
+[[noreturn]] void fail_no_label(const std::string& what, const std::string& column,
+                                const std::vector<std::string>& labels, const io::Location& where) {
+  std::string listed;
+  for (const std::string& label : labels) listed += (listed.empty() ? "" : ", ") + label;
+  io::fail_data(
+      "no " + what + " '" + column + "' (" + what + "s: " + listed + "; choose one with --column)",
+      where);
+}
+
 // BIDS physio: the sidecar names the columns and states the rate and start.
 Loaded load_bids(const std::string& path, const std::string& text, const ReadOptions& o) {
   const std::string stem = path.substr(0, path.size() - (path.ends_with(".gz") ? 3 : 0) - 4);
@@ -137,26 +164,21 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
       meta.contains("StartTime") ? r.number(meta["StartTime"], "/StartTime", io::range::time) : 0.0;
   const io::Json& columns = r.member(meta, "Columns", "");
   if (!columns.is_array() || columns.empty()) r.fail("/Columns", "must list the columns");
-  std::string header, exact, fallback;
+  std::vector<std::string> names;
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (!columns[i].is_string()) r.fail("/Columns/" + std::to_string(i), "must be a name");
-    const std::string name = columns[i].get<std::string>();
-    header += (i > 0 ? "\t" : "") + name;
-    std::string lower = name;
-    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
-    if (name == o.column) exact = name;
-    if (fallback.empty() && (lower == "eda" || lower == "gsr")) fallback = name;
+    names.push_back(columns[i].get<std::string>());
   }
-  // A column named with --column must be there; without it, EDA or GSR stands for it.
-  const std::string chosen =
-      !exact.empty() || o.column != ReadOptions{}.column ? o.column : fallback;
-  Loaded l{io::CsvTable::parse(header + "\n" + text, io::display_name(path), {false, 0}), chosen,
-           start, rate};
-  return l;
+  const auto chosen = choose_label(names, o.column);
+  if (!chosen) fail_no_label("column", o.column, names, {io::display_name(path)});
+  std::string header;
+  for (const std::string& name : names) header += (header.empty() ? "" : "\t") + name;
+  return {io::CsvTable::parse(header + "\n" + text, io::display_name(path), {false, 0}),
+          names[*chosen], start, rate};
 }
 
 // EDF, BDF, GDF, AcqKnowledge and the other formats libbiosig reads: the channel whose
-// label is the options' column (else the first labelled EDA, GSR or SC, any case), in
+// label is the options' column (else the first saying skin conductance), in
 // physical units, at its own rate, from the recording's start (t = 0). Its samples go
 // into the table as exact decimal text (17 digits), line k + 1 holding sample k.
 // libbiosig and libxdf keep global state (two EDF files read at once corrupt the heap, and
@@ -189,24 +211,12 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
                   {source});
   }
   const long channels = biosig_get_number_of_channels(hdr);
-  long chosen = -1, fallback = -1;
-  std::string labels;
-  for (long k = 0; k < channels; ++k) {
-    std::string label = biosig_get_channel(hdr, static_cast<int>(k))->Label;
-    labels += (k > 0 ? ", " : "") + label;
-    std::string lower = label;
-    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
-    if (label == o.column) chosen = k;
-    if (fallback < 0 && (lower == "sc" || lower.find("eda") != std::string::npos ||
-                         lower.find("gsr") != std::string::npos))
-      fallback = k;
-  }
-  // A channel named with --column must be there; without it, EDA, GSR or SC stands for it.
-  if (chosen < 0 && o.column == ReadOptions{}.column) chosen = fallback;
-  if (chosen < 0)
-    io::fail_data(
-        "no channel '" + o.column + "' (channels: " + labels + "; choose one with --column)",
-        {source});
+  std::vector<std::string> labels;
+  for (long k = 0; k < channels; ++k)
+    labels.emplace_back(biosig_get_channel(hdr, static_cast<int>(k))->Label);
+  const auto found = choose_label(labels, o.column);
+  if (!found) fail_no_label("channel", o.column, labels, {source});
+  const auto chosen = static_cast<long>(*found);
   CHANNEL_TYPE* channel = biosig_get_channel(hdr, static_cast<int>(chosen));
   for (long k = 0; k < channels; ++k) hdr->CHANNEL[k].OnOff = k == chosen ? 1 : 0;
   const std::string unit = biosig_channel_get_physdim(channel);
@@ -229,11 +239,6 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
     text.append(cell, end).push_back('\n');
   }
   return {io::CsvTable::parse(text, source, {false, 0}), "EDA", 0.0, rate};
-}
-
-bool says_eda(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), ::tolower);
-  return s.find("eda") != std::string::npos || s.find("gsr") != std::string::npos;
 }
 
 // XDF through libxdf (which prints its progress on stdout: that is kept off the data).
@@ -263,27 +268,23 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
     if (stream == nullptr && (named || guessed) && !s.time_series.empty()) stream = &s;
   }
   if (stream == nullptr) {
-    io::fail_data("no stream " +
-                      (o.stream.empty() ? std::string("of EDA or GSR") : "'" + o.stream + "'") +
-                      " (streams: " + names + "; choose one with --stream)",
-                  {source});
+    io::fail_data(
+        "no stream " +
+            (o.stream.empty() ? std::string("saying skin conductance") : "'" + o.stream + "'") +
+            " (streams: " + names + "; choose one with --stream)",
+        {source});
   }
   if (!(stream->info.nominal_srate > 0.0))
     io::fail_data("stream '" + stream->info.name + "' has no nominal rate", {source});
-  const std::size_t none = stream->time_series.size();
-  std::size_t channel = none, guess = none;
-  for (std::size_t c = 0; c < stream->info.channels.size() && c < none; ++c) {
+  std::vector<std::string> labels;
+  for (std::size_t c = 0; c < stream->info.channels.size() && c < stream->time_series.size(); ++c) {
     const auto label = stream->info.channels[c].find("label");
-    if (label == stream->info.channels[c].end()) continue;
-    if (label->second == o.column) channel = c;
-    if (guess == none && says_eda(label->second)) guess = c;
+    labels.push_back(label == stream->info.channels[c].end() ? "" : label->second);
   }
-  if (channel == none) {
-    if (o.column != ReadOptions{}.column)
-      io::fail_data("stream '" + stream->info.name + "' has no channel '" + o.column + "'",
-                    {source});
-    channel = guess == none ? 0 : guess;
-  }
+  const auto found = choose_label(labels, o.column);
+  if (!found && o.column != ReadOptions{}.column)
+    io::fail_data("stream '" + stream->info.name + "' has no channel '" + o.column + "'", {source});
+  const std::size_t channel = found.value_or(0);  // an unlabelled stream's first channel
   std::string text = "EDA\n";
   char cell[40];
   for (float v : stream->time_series[channel]) {

@@ -26,17 +26,19 @@ double rate_of(const std::vector<double>& t_s);
 // recording (*_physio.tsv[.gz], no header row, with its *_physio.json sidecar giving
 // SamplingFrequency, StartTime and Columns). automatic: BIDS by the name, E4 by its two
 // numeric first rows, else CSV.
+// Without --column, BIDS, biosig and xdf take the first column, channel or stream saying skin
+// conductance (named SC, or holding EDA or GSR, any case).
 // biosig: EDF, BDF, GDF, BIOPAC AcqKnowledge and the other formats of libbiosig, the channel
 // chosen by label (automatic: by the extensions .edf, .bdf, .gdf, .acq).
 // xdf: Lab Streaming Layer recordings through libxdf: the stream named or typed --stream
-// (else the first whose name or type says EDA or GSR), its channel labelled --column (else
-// EDA or GSR, else the first); time from the stream's first time stamp, clock offsets
-// applied, at its nominal rate.
+// (else the first whose name or type says skin conductance), its channel labelled --column
+// (else the first saying skin conductance, else the first); time from the stream's first time
+// stamp, clock offsets applied, at its nominal rate.
 enum class RecordingFormat { automatic, csv, e4, bids, biosig, xdf };
 
 struct ReadOptions {
   RecordingFormat format = RecordingFormat::automatic;
-  std::string column = "sc_uS";        // E4: its one column; BIDS: one of Columns (else "EDA")
+  std::string column = "sc_uS";        // E4: its one column; BIDS: one of Columns
   std::string stream;                  // xdf: the stream's name or type
   double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced

@@ -181,6 +181,7 @@ check "BIDS: time from StartTime" grep -q '^-2.49,' "$TMP/bids-out.csv"
 expect 64 "states its own rate" "$E" "$TMP/EDA.csv" --rate 100 -o "$TMP/x.csv"
 printf '13.1\n13.2\n13.3\n' > "$TMP/headerless.csv"  # two numbers first, but no E4 start or rate
 expect 65 "headerless.csv:1: no column 'sc_uS'" "$E" "$TMP/headerless.csv" -o "$TMP/x.csv"
+expect 65 "sub-01_task-rest_physio.tsv.gz: no column 'Temp' \\(columns: cardiac, EDA; choose one with --column\\)" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" --column Temp -o "$TMP/x.csv"
 rm "$TMP/sub-01_task-rest_physio.json"
 expect 66 "sub-01_task-rest_physio.json: no such file" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"

@@ -66,10 +66,13 @@ int main(int argc, char** argv) {
          "first rows, else CSV), csv (also TSV, ';' with decimal commas, .gz), e4 (Empatica "
          "E4 EDA.csv: start in Unix s, rate, then the values), bids (a physio TSV with its "
          "*_physio.json sidecar: SamplingFrequency, StartTime, Columns; --column picks "
-         "one, else EDA or GSR), biosig (EDF, BDF, GDF, AcqKnowledge .acq by libbiosig, told "
-         "by the extension: the channel labelled --column, else EDA, GSR or SC; t = 0 at its "
+         "one, else the first saying skin conductance: SC, or holding EDA or GSR, any case), "
+         "biosig (EDF, BDF, GDF, AcqKnowledge .acq by libbiosig, told "
+         "by the extension: the channel labelled --column, else the first saying skin conductance; "
+         "t = 0 at its "
          "start), xdf (Lab Streaming Layer by libxdf: the stream named or typed --stream, else "
-         "the first saying EDA or GSR; its channel labelled --column, else EDA or GSR; time from "
+         "the first saying skin conductance; its channel labelled --column, else the first "
+         "saying skin conductance, else the first; time from "
          "its first time stamp, clock offsets applied, at its nominal rate)")
       ->type_name("NAME")
       ->check(CLI::IsMember({"auto", "csv", "e4", "bids", "biosig", "xdf"}))
@@ -142,8 +145,8 @@ int main(int argc, char** argv) {
          "with a warning; needs --measures")
       ->type_name("FILE");
   app.add_option("--stream", reading.stream,
-                 "xdf: the stream's name or type (default: the first whose name or type says EDA "
-                 "or GSR)")
+                 "xdf: the stream's name or type (default: the first whose name or type says skin "
+                 "conductance: SC, or holding EDA or GSR, any case)")
       ->type_name("NAME");
   std::string plot, batch;
   int threads = 0;
