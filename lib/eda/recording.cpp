@@ -84,33 +84,31 @@ std::vector<std::string_view> first_lines(std::string_view text, std::size_t cou
   return out;
 }
 
-bool is_number(std::string_view s) {
+// The number a header row starts with (leading blanks skipped, a comma or blank may end
+// it), or nothing when the row is not a number.
+std::optional<double> leading_number(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   double v = 0.0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && (end == s.data() + s.size() || *end == ' ' || *end == ',');
+  if (ec != std::errc() || (end != s.data() + s.size() && *end != ' ' && *end != ','))
+    return std::nullopt;
+  return v;
 }
 
 // E4's two header rows, told apart from a headerless column of values: a Unix start time
 // after 2001 and a whole rate from 1 Hz to 10 kHz (E4's own are 4, 32 and 64 Hz).
 bool looks_like_e4(std::string_view text) {
   const std::vector<std::string_view> head = first_lines(text, 2);
-  if (head.size() < 2 || !is_number(head[0]) || !is_number(head[1])) return false;
-  double start = 0.0, rate = 0.0;
-  const auto first = [](std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-    return s;
-  };
-  const std::string_view a = first(head[0]), b = first(head[1]);
-  std::from_chars(a.data(), a.data() + a.size(), start);
-  std::from_chars(b.data(), b.data() + b.size(), rate);
-  return start > 1e9 && rate >= 1.0 && rate <= 1e4 && rate == std::round(rate);
+  if (head.size() < 2) return false;
+  const std::optional<double> start = leading_number(head[0]), rate = leading_number(head[1]);
+  return start && rate && *start > 1e9 && *rate >= 1.0 && *rate <= 1e4 &&
+         *rate == std::round(*rate);
 }
 
 // E4: "start\nrate\nvalue\n...": the values under a header of our own, at their lines.
 Loaded load_e4(const std::string& text, const std::string& source) {
   const std::vector<std::string_view> head = first_lines(text, 2);
-  if (head.size() < 2 || !is_number(head[0]) || !is_number(head[1]))
+  if (head.size() < 2 || !leading_number(head[0]) || !leading_number(head[1]))
     io::fail_data("not an E4 file: its first two rows must be the start (Unix s) and the rate",
                   {source});
   const std::size_t data = text.find('\n', text.find('\n') + 1) + 1;
