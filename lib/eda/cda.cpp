@@ -268,6 +268,8 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   const double rate = signal.rate;
   SmoothedDerivatives derivatives(signal.sc, rate, o.smoothing_sd_s);
   const Analysed low{std::move(signal), std::move(derivatives)};
+  // Ledalab's criterion is reported for every decomposition, and may also be the fit's.
+  const LedalabEvaluator ledalab_of(sc, rate_hz);
   Decomposition out;
   out.tau1_s = o.tau1_s;
   out.tau2_s = o.tau2_s;
@@ -275,14 +277,12 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     // Ledalab's optimiser works on its decimated copy; each start's optimum is then judged
     // by the full-rate criterion Ledalab reports.
     const bool ledalab = o.criterion == FitCriterion::ledalab;
-    std::optional<LedalabEvaluator> ledalab_of;
-    if (ledalab) ledalab_of.emplace(sc, rate_hz);
     const auto cost = [&](double t1, double t2) {
-      return ledalab ? (*ledalab_of)(t1, t2, false).decimated_compound
+      return ledalab ? ledalab_of(t1, t2, false).decimated_compound
                      : analyse(low, t1, t2, o).criteria.compound();
     };
     const auto judge = [&](const Fit& f) {
-      return ledalab ? (*ledalab_of)(f.tau1, f.tau2).compound() : f.cost;
+      return ledalab ? ledalab_of(f.tau1, f.tau2).compound() : f.cost;
     };
     // The criterion is rough (it counts runs), so Nelder-Mead starts from the given tau and
     // from the best three points of a coarse grid over plausible responses.
@@ -324,7 +324,7 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   // The final decomposition uses the tau that was chosen (not the last one tried).
   const Analysis a = analyse(low, out.tau1_s, out.tau2_s, o);
   out.criteria = a.criteria;
-  out.ledalab = ledalab_criterion(sc, rate_hz, out.tau1_s, out.tau2_s);
+  out.ledalab = ledalab_of(out.tau1_s, out.tau2_s);
   out.scrs = find_scrs(a.phasic_driver, rate, out.tau1_s, out.tau2_s, o.scr);
   out.tonic_driver = to_input_rate(a.tonic, rate, rate_hz, sc.size());
   out.driver = to_input_rate(a.phasic_driver, rate, rate_hz, sc.size());
