@@ -1,13 +1,12 @@
 #include "eda/process.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <filesystem>
-#include <thread>
 
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "model/parallel.hpp"
 
 namespace saferoute::eda {
 namespace fs = std::filesystem;
@@ -120,32 +119,22 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
   fs::create_directories(out_dir, ec);
   if (ec) throw io::Error(io::ExitCode::io, "cannot create the folder: " + ec.message(), {out_dir});
   std::vector<Outcome> outcomes(files.size());
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t i = next++; i < files.size(); i = next++) {
-      Outcome& out = outcomes[i];
-      out.name = stem_of(files[i]);
-      try {
-        out.processed = process_recording(files[i].string(), events_of(files[i], events_path), o);
-        const fs::path base = fs::path(out_dir) / out.name;
-        io::write_text(base.string() + ".csv",
-                       decomposition_csv(out.processed.recording, out.processed.decomposition));
-        io::write_json(base.string() + ".json",
-                       report_json(method_name(o.method), out.processed.recording,
-                                   out.processed.decomposition, method_options(o)));
-      } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
-        out.status = std::string("failed: ") + e.what();
-        io::warn(files[i].string() + ": " + e.what() + " (skipped)");
-      }
+  model::run_lanes(files.size(), threads, [&](std::size_t i) {
+    Outcome& out = outcomes[i];
+    out.name = stem_of(files[i]);
+    try {
+      out.processed = process_recording(files[i].string(), events_of(files[i], events_path), o);
+      const fs::path base = fs::path(out_dir) / out.name;
+      io::write_text(base.string() + ".csv",
+                     decomposition_csv(out.processed.recording, out.processed.decomposition));
+      io::write_json(base.string() + ".json",
+                     report_json(method_name(o.method), out.processed.recording,
+                                 out.processed.decomposition, method_options(o)));
+    } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
+      out.status = std::string("failed: ") + e.what();
+      io::warn(files[i].string() + ": " + e.what() + " (skipped)");
     }
-  };
-  const auto workers = std::min<std::size_t>(
-      files.size(), threads > 0 ? static_cast<std::size_t>(threads)
-                                : std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  });
   io::CsvWriter w({{"recording", 0},
                    {"status", 0},
                    {"method", 0},

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <thread>
@@ -24,12 +25,15 @@ inline void run_lanes(std::size_t lanes, int threads,
     for (std::size_t l = 0; l < lanes; ++l) lane(l);
     return;
   }
+  // Lanes are handed out one at a time, so that a long lane (a long recording, a large
+  // subject) does not leave the other threads idle behind a fixed share.
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t l = next++; l < lanes; l = next++) lane(l);
+  };
   std::vector<std::thread> pool;
-  for (std::size_t w = 0; w < workers; ++w) {
-    pool.emplace_back([&, w] {
-      for (std::size_t l = w; l < lanes; l += workers) lane(l);
-    });
-  }
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
   for (std::thread& t : pool) t.join();
 }
 
