@@ -158,6 +158,12 @@ CLI::Option* add_unit_option(CLI::App& app, const std::string& name, const std::
       ->check(quiet(CLI::IsMember(names)));
 }
 
+CLI::Option* add_output_option(CLI::App& app, std::string& output, const std::string& description) {
+  return app.add_option("-o,--output", output, description)
+      ->type_name("FILE")
+      ->capture_default_str();
+}
+
 CLI::Option* add_threads_option(CLI::App& app, int& threads) {
   return app
       .add_option("--threads", threads,

@@ -47,6 +47,10 @@ CLI::Option* add_unit_option(CLI::App& app, const std::string& name, const std::
                              const std::vector<std::pair<std::string, double>>& units,
                              double& factor);
 
+// -o,--output FILE (default "-", shown): `description` says what is written; the tools write
+// it atomically.
+CLI::Option* add_output_option(CLI::App& app, std::string& output, const std::string& description);
+
 // --threads N (0 to 1024, 0: all cores), with its default shown; the tools that have it
 // give the same bytes for any count.
 CLI::Option* add_threads_option(CLI::App& app, int& threads);

@@ -37,9 +37,7 @@ int main(int argc, char** argv) {
                  "attentive_<model> to FILE")
       ->type_name("FILE");
   cli::add_threads_option(app, threads);
-  app.add_option("-o,--output", output, "The table (CSV), or - for stdout")
-      ->type_name("FILE")
-      ->capture_default_str();
+  cli::add_output_option(app, output, "The table (CSV), or - for stdout");
   cli::add_common_options(
       app,
       "Table columns: model, kind, components, free_parameters, train_log_likelihood,\n"

@@ -129,10 +129,9 @@ int main(int argc, char** argv) {
       ->type_name("HZ")
       ->check(cli::real(0.0, 1e3, true))
       ->capture_default_str();
-  app.add_option("-o,--output", output,
-                 "t_s, sc_uS, tonic_uS, phasic_uS (uS) and driver (uS/s) as CSV, or - for stdout")
-      ->type_name("FILE")
-      ->capture_default_str();
+  cli::add_output_option(
+      app, output,
+      "t_s, sc_uS, tonic_uS, phasic_uS (uS) and driver (uS/s) as CSV, or - for stdout");
   app.add_option("--report", report,
                  "Write the method, tau, fit criteria or QP optimum and the SCR list (JSON, "
                  "schemas/eda-report.schema.json)")

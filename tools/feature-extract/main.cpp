@@ -102,9 +102,7 @@ int main(int argc, char** argv) {
       ->type_name("N")
       ->check(cli::integer(1, 4))
       ->capture_default_str();
-  app.add_option("-o,--output", output, "Output CSV, or - for stdout (written atomically)")
-      ->type_name("FILE")
-      ->capture_default_str();
+  cli::add_output_option(app, output, "Output CSV, or - for stdout (written atomically)");
   cli::add_common_options(
       app,
       "Output columns: subject, t_s, d_m, ddot_mps, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, y\n"

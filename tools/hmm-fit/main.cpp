@@ -100,9 +100,7 @@ int main(int argc, char** argv) {
                  "log-likelihoods (CSV), 2 to 1000 folds")
       ->type_name("FOLDS")
       ->check(cli::integer(2, 1000));
-  app.add_option("-o,--output", output, "model.json (schemas/model.schema.json), or - for stdout")
-      ->type_name("FILE")
-      ->capture_default_str();
+  cli::add_output_option(app, output, "model.json (schemas/model.schema.json), or - for stdout");
   cli::add_common_options(
       app,
       "Progress (iteration, log-likelihood, relative change) goes to stderr; --quiet silences it.\n"

@@ -49,9 +49,7 @@ int main(int argc, char** argv) {
       ->type_name("A")
       ->check(cli::within(io::range::target));
   cli::add_threads_option(app, threads);
-  app.add_option("-o,--output", output, "The table (CSV), or - for stdout")
-      ->type_name("FILE")
-      ->capture_default_str();
+  cli::add_output_option(app, output, "The table (CSV), or - for stdout");
   cli::add_common_options(
       app,
       "Columns: path, model (the files' stems), duration_s, threshold, gamma, penalty, cost,\n"

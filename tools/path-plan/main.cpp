@@ -67,9 +67,7 @@ int main(int argc, char** argv) {
                  "Start from a previous path document (e.g. the neighbour in a sweep of b_a); "
                  "its degree may be lower (it is elevated)")
       ->type_name("FILE");
-  app.add_option("-o,--output", output, "The path document (JSON), or - for stdout")
-      ->type_name("FILE")
-      ->capture_default_str();
+  cli::add_output_option(app, output, "The path document (JSON), or - for stdout");
   app.add_option("--samples", samples, "Rows of the dense sampling written to --samples-out")
       ->type_name("N")
       ->check(cli::integer(2, 10000000))
