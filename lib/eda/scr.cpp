@@ -44,11 +44,6 @@ double reconvolved_peak(const std::vector<double>& d, std::size_t left, std::siz
 
 }  // namespace
 
-double bateman_peak(double tau1, double tau2) {
-  const double t = tau1 * tau2 * std::log(tau2 / tau1) / (tau2 - tau1);
-  return (std::exp(-t / tau2) - std::exp(-t / tau1)) / (tau2 - tau1);
-}
-
 std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate, double tau1, double tau2,
                            const ScrRule& rule) {
   std::vector<Impulse> merged;

@@ -23,9 +23,6 @@ struct ScrRule {
   double quiet_uS_s = 1e-3;
 };
 
-// The peak of the unit-area Bateman response (1/s).
-double bateman_peak(double tau1_s, double tau2_s);
-
 std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate_hz, double tau1_s,
                            double tau2_s, const ScrRule& rule);
 

@@ -157,10 +157,6 @@ TEST_CASE("The Bateman response has unit area, and CDA's deconvolution inverts i
   for (std::size_t i = 100; i + 100 < driver.size(); ++i)
     worst = std::max(worst, std::abs(back[i] - expected[i]));
   CHECK(worst < 0.005);  // of a driver whose bursts reach 4.2 uS/s
-  double peak = 0.0;
-  for (double t = 0; t < 10; t += 1e-4)
-    peak = std::max(peak, (std::exp(-t / tau2) - std::exp(-t / tau1)) / (tau2 - tau1));
-  CHECK(bateman_peak(tau1, tau2) == Approx(peak).epsilon(1e-6));
 }
 
 TEST_CASE("pchip passes through its knots without overshoot", "[eda]") {
