@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 
@@ -13,6 +14,21 @@ double binomial(int n, int k) {
   for (int i = 1; i <= std::min(k, n - k); ++i) r = r * (n - std::min(k, n - k) + i) / i;
   return r;
 }
+
+namespace {
+
+// b_k^n(t) for k = 0..n by running products of t and 1 - t (no pow: a planner builds these
+// matrices at every refinement).
+Eigen::VectorXd basis_values(int n, double t) {
+  Eigen::VectorXd b(n + 1);
+  double power_t = 1.0;
+  for (int k = 0; k <= n; ++k, power_t *= t) b(k) = binomial(n, k) * power_t;
+  double power_u = 1.0;
+  for (int k = n; k >= 0; --k, power_u *= 1.0 - t) b(k) *= power_u;
+  return b;
+}
+
+}  // namespace
 
 double evaluate(const Coefficients& c, double t) {
   return evaluate(Eigen::MatrixXd(c), t)(0);
@@ -62,11 +78,8 @@ Split split_matrices(int n, double t) {
   // sum_j b_j^k(t) c_j; the right edge mirrors it.
   Split s{Eigen::MatrixXd::Zero(n + 1, n + 1), Eigen::MatrixXd::Zero(n + 1, n + 1)};
   for (int k = 0; k <= n; ++k) {
-    for (int j = 0; j <= k; ++j)
-      s.left(k, j) = binomial(k, j) * std::pow(1 - t, k - j) * std::pow(t, j);
-    for (int j = 0; j <= n - k; ++j) {
-      s.right(k, k + j) = binomial(n - k, j) * std::pow(1 - t, n - k - j) * std::pow(t, j);
-    }
+    s.left.row(k).head(k + 1) = basis_values(k, t).transpose();
+    s.right.row(k).tail(n - k + 1) = basis_values(n - k, t).transpose();
   }
   return s;
 }
@@ -126,8 +139,9 @@ Minimum minimum(const Coefficients& c, double tolerance) {
   return best;
 }
 
-Quadrature legendre_gauss_lobatto(int count) {
-  if (count < 2) throw std::invalid_argument("LGL quadrature needs at least 2 nodes");
+namespace {
+
+Quadrature compute_legendre_gauss_lobatto(int count) {
   const int n = count - 1;  // nodes: the roots of (1 - x^2) P_n'(x)
   Quadrature q{Eigen::VectorXd(count), Eigen::VectorXd(count)};
   for (int i = 0; i < count; ++i) {
@@ -160,12 +174,23 @@ Quadrature legendre_gauss_lobatto(int count) {
   return q;
 }
 
+}  // namespace
+
+Quadrature legendre_gauss_lobatto(int count) {
+  if (count < 2) throw std::invalid_argument("LGL quadrature needs at least 2 nodes");
+  // Newton on every node costs O(count^2) per call, and a planner asks for the same few
+  // rules at every refinement: each thread keeps the rules it has computed.
+  thread_local std::map<int, Quadrature> computed;
+  auto found = computed.find(count);
+  if (found == computed.end())
+    found = computed.emplace(count, compute_legendre_gauss_lobatto(count)).first;
+  return found->second;
+}
+
 Eigen::MatrixXd value_matrix(int n, const Eigen::VectorXd& nodes01) {
   Eigen::MatrixXd b(nodes01.size(), n + 1);
-  for (Eigen::Index i = 0; i < nodes01.size(); ++i) {
-    const double t = nodes01(i);
-    for (int k = 0; k <= n; ++k) b(i, k) = binomial(n, k) * std::pow(1 - t, n - k) * std::pow(t, k);
-  }
+  for (Eigen::Index i = 0; i < nodes01.size(); ++i)
+    b.row(i) = basis_values(n, nodes01(i)).transpose();
   return b;
 }
 
