@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "eda/filters.hpp"
+#include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/ranges.hpp"
 #include "signal/bateman.hpp"
@@ -260,9 +261,9 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   for (double v : sc) {
     if (!std::isfinite(v)) io::fail_data("skin conductance has a non-finite value");
   }
-  if (static_cast<double>(sc.size()) / rate_hz < 3.0 * o.tonic_window_s) {
+  if (static_cast<double>(sc.size()) / rate_hz < cda_minimum_s(o)) {
     io::fail_data("the recording is too short for CDA: at least 3 tonic windows (" +
-                  std::to_string(static_cast<int>(3 * o.tonic_window_s)) + " s) are needed");
+                  io::format_general(cda_minimum_s(o), 4) + " s) are needed");
   }
   AnalysisSignal signal = analysis_signal(sc, rate_hz, std::min(o.analysis_rate_hz, rate_hz));
   const double rate = signal.rate;

@@ -77,5 +77,9 @@ std::vector<double> deconvolve(const std::vector<double>& x, double rate_hz, dou
 // sc_uS sampled at rate_hz (any positive rate, also non-integer). Error(data) for fewer
 // than 3 tonic windows' worth of samples or non-finite values.
 Decomposition cda(const std::vector<double>& sc_uS, double rate_hz, const CdaOptions& options);
+// The shortest recording cda decomposes (s): three tonic windows.
+inline double cda_minimum_s(const CdaOptions& o) {
+  return 3.0 * o.tonic_window_s;
+}
 
 }  // namespace saferoute::eda

@@ -431,9 +431,9 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
 Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOptions& o) {
   io::check_range(io::range::eda_rate, rate_hz, "sampling rate");
   const double n = static_cast<double>(sc.size());
-  if (n / rate_hz < 2.0 * o.knot_spacing_s) {
+  if (n / rate_hz < cvx_minimum_s(o)) {
     io::fail_data("the recording is too short for cvx: at least two knot spacings (" +
-                  io::format_general(2.0 * o.knot_spacing_s, 4) + " s) are needed");
+                  io::format_general(cvx_minimum_s(o), 4) + " s) are needed");
   }
   const double mean = std::accumulate(sc.begin(), sc.end(), 0.0) / n;
   double sum_squares = 0.0;

@@ -53,5 +53,9 @@ CvxSolution cvx_solve(const std::vector<double>& y, double rate_hz, const CvxOpt
 // The driver is rescaled to the unit-area response (times tau0 - tau1) so that it means
 // what CDA's driver means: uS/s of conductance change per unit area of the response.
 Decomposition cvx(const std::vector<double>& sc_uS, double rate_hz, const CvxOptions& options);
+// The shortest recording cvx decomposes (s): two knot spacings.
+inline double cvx_minimum_s(const CvxOptions& o) {
+  return 2.0 * o.knot_spacing_s;
+}
 
 }  // namespace saferoute::eda

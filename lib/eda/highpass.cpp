@@ -56,7 +56,7 @@ Decomposition highpass(const std::vector<double>& sc, double rate, const Highpas
   for (double v : sc) {
     if (!std::isfinite(v)) io::fail_data("skin conductance has a non-finite value");
   }
-  if (static_cast<double>(sc.size()) / rate < 1.0 / o.cutoff_hz) {
+  if (static_cast<double>(sc.size()) / rate < highpass_minimum_s(o)) {
     io::fail_data("the recording is too short for a " + io::format_general(o.cutoff_hz, 3) +
                   " Hz high-pass: at least one period (" +
                   io::format_general(1.0 / o.cutoff_hz, 4) + " s) is needed");

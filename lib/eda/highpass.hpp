@@ -25,5 +25,9 @@ std::vector<double> highpass_filter(const std::vector<double>& x, double rate_hz
 
 Decomposition highpass(const std::vector<double>& sc_uS, double rate_hz,
                        const HighpassOptions& options);
+// The shortest recording the high-pass decomposes (s): one period of its cutoff.
+inline double highpass_minimum_s(const HighpassOptions& o) {
+  return 1.0 / o.cutoff_hz;
+}
 
 }  // namespace saferoute::eda

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -44,25 +45,140 @@ io::Json method_options(const ProcessOptions& o) {
   return {{"cutoff_hz", o.highpass.cutoff_hz}, {"smoothing_sd_s", o.highpass.smoothing_sd_s}};
 }
 
+namespace {
+
+Decomposition decompose(const Recording& r, const ProcessOptions& o) {
+  switch (o.method) {
+    case Method::cda:
+      return cda(r.sc_uS, r.rate_hz, o.cda);
+    case Method::cvx:
+      return cvx(r.sc_uS, r.rate_hz, o.cvx);
+    case Method::highpass:
+      break;
+  }
+  return highpass(r.sc_uS, r.rate_hz, o.highpass);
+}
+
+// The later segment's series and SCRs after the earlier's; its SCR times from the
+// recording's start (`offset_s` later than its own).
+void append(Decomposition& whole, const Decomposition& part, double offset_s) {
+  const auto join = [](std::vector<double>& a, const std::vector<double>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+  };
+  join(whole.driver, part.driver);
+  join(whole.tonic_driver, part.tonic_driver);
+  join(whole.tonic_uS, part.tonic_uS);
+  join(whole.phasic_uS, part.phasic_uS);
+  for (Scr scr : part.scrs) {
+    scr.onset_s += offset_s;
+    scr.peak_s += offset_s;
+    whole.scrs.push_back(scr);
+  }
+  whole.evaluations += part.evaluations;
+  whole.qp_objective += part.qp_objective;
+  whole.solver_iterations += part.solver_iterations;
+}
+
+double minimum_s(const ProcessOptions& o) {
+  switch (o.method) {
+    case Method::cda:
+      return cda_minimum_s(o.cda);
+    case Method::cvx:
+      return cvx_minimum_s(o.cvx);
+    case Method::highpass:
+      break;
+  }
+  return highpass_minimum_s(o.highpass);
+}
+
+// The segments long enough for the method (the others left out with a warning), and the
+// recording made of them.
+std::vector<Recording> decomposable(Recording& whole, const ProcessOptions& o) {
+  std::vector<Recording> kept;
+  Recording joined{{}, {}, whole.rate_hz, {}};
+  for (Recording& part : segments(whole)) {
+    const double span = static_cast<double>(part.t_s.size()) / part.rate_hz;
+    if (span < minimum_s(o)) {
+      io::warn("the segment from " + io::format_general(part.t_s.front(), 6) + " to " +
+               io::format_general(part.t_s.back(), 6) + " s is shorter than the " +
+               io::format_general(minimum_s(o), 4) + " s that " + method_name(o.method) +
+               " needs: left out");
+      continue;
+    }
+    joined.segment_starts.push_back(joined.t_s.size());
+    joined.t_s.insert(joined.t_s.end(), part.t_s.begin(), part.t_s.end());
+    joined.sc_uS.insert(joined.sc_uS.end(), part.sc_uS.begin(), part.sc_uS.end());
+    kept.push_back(std::move(part));
+  }
+  if (kept.empty())
+    io::fail_data("no segment between the gaps is as long as the " +
+                  io::format_general(minimum_s(o), 4) + " s that " + method_name(o.method) +
+                  " needs (a longer --max-gap bridges the gaps)");
+  whole = std::move(joined);
+  return kept;
+}
+
+bool window_meets(const Recording& r, const Event& e, const EventWindow& w) {
+  return e.onset_s + w.to_s > r.t_s.front() && e.onset_s + w.from_s < r.t_s.back();
+}
+
+void process_segments(Processed& p, const std::vector<Recording>& parts, const ProcessOptions& o) {
+  // Each event in the first segment its window meets, by its index in the file.
+  std::vector<std::vector<std::size_t>> assigned(parts.size());
+  for (std::size_t i = 0; i < p.events.events.size(); ++i) {
+    const Event& e = p.events.events[i];
+    const auto k = std::find_if(parts.begin(), parts.end(),
+                                [&](const Recording& r) { return window_meets(r, e, o.window); });
+    if (k == parts.end()) {
+      io::warn("the window of the event at " + io::format_general(e.onset_s, 6) + " s" +
+               (e.label.empty() ? "" : " (" + e.label + ")") +
+               " lies in no segment of the recording: left out");
+      continue;
+    }
+    assigned[static_cast<std::size_t>(k - parts.begin())].push_back(i);
+  }
+  std::vector<std::optional<EventMeasures>> by_index(p.events.events.size());
+  std::size_t longest = 0;
+  Decomposition& whole = p.decomposition;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Recording& part = parts[k];
+    const Decomposition d = decompose(part, o);
+    append(whole, d, part.t_s.front() - p.recording.t_s.front());
+    p.segments.push_back(
+        {part.t_s.front(), part.t_s.back(), part.t_s.size(), d.tau1_s, d.tau2_s, d.scrs.size()});
+    if (part.t_s.size() > parts[longest].t_s.size() || k == 0) {
+      longest = k;
+      whole.tau1_s = d.tau1_s;
+      whole.tau2_s = d.tau2_s;
+      whole.criteria = d.criteria;
+      whole.ledalab = d.ledalab;
+    }
+    std::vector<Event> events;
+    for (std::size_t i : assigned[k]) events.push_back(p.events.events[i]);
+    const std::vector<EventMeasures> measures = event_measures(part, d, events, o.window);
+    for (std::size_t j = 0; j < measures.size(); ++j) by_index[assigned[k][j]] = measures[j];
+  }
+  for (auto& m : by_index)
+    if (m) p.measures.push_back(std::move(*m));
+}
+
+}  // namespace
+
 Processed process_recording(const std::string& path, const std::string& events_path,
                             const ProcessOptions& o) {
   Processed p;
   p.recording = read_recording(path, o.reading);
   if (!events_path.empty()) p.events = read_events(events_path);
-  const Recording& r = p.recording;
-  switch (o.method) {
-    case Method::cda:
-      p.decomposition = cda(r.sc_uS, r.rate_hz, o.cda);
-      break;
-    case Method::cvx:
-      p.decomposition = cvx(r.sc_uS, r.rate_hz, o.cvx);
-      break;
-    case Method::highpass:
-      p.decomposition = highpass(r.sc_uS, r.rate_hz, o.highpass);
-      break;
+  const std::vector<Recording> parts = p.recording.segment_starts.size() > 1
+                                           ? decomposable(p.recording, o)
+                                           : std::vector<Recording>{};
+  if (parts.size() > 1) {
+    process_segments(p, parts, o);
+    return p;
   }
+  p.decomposition = decompose(p.recording, o);
   if (!events_path.empty())
-    p.measures = event_measures(r, p.decomposition, p.events.events, o.window);
+    p.measures = event_measures(p.recording, p.decomposition, p.events.events, o.window);
   return p;
 }
 
@@ -127,9 +243,10 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
       const fs::path base = fs::path(out_dir) / out.name;
       io::write_text(base.string() + ".csv",
                      decomposition_csv(out.processed.recording, out.processed.decomposition));
-      io::write_json(base.string() + ".json",
-                     report_json(method_name(o.method), out.processed.recording,
-                                 out.processed.decomposition, method_options(o)));
+      io::write_json(
+          base.string() + ".json",
+          report_json(method_name(o.method), out.processed.recording, out.processed.decomposition,
+                      method_options(o), out.processed.segments));
     } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
       out.status = std::string("failed: ") + e.what();
       io::warn(files[i].string() + ": " + e.what() + " (skipped)");

@@ -26,11 +26,16 @@ struct ProcessOptions {
   EventWindow window;
 };
 
+// A recording split into segments (ReadOptions::resample_hz, max_gap_s) is decomposed
+// segment by segment: the decomposition's series and SCR list are theirs joined, its tau
+// and criteria the longest segment's, `segments` each one's own; an event is measured in
+// the segment its window meets (one meeting none is left out with a warning).
 struct Processed {
   Recording recording;
   Decomposition decomposition;
   EventFile events;
-  std::vector<EventMeasures> measures;  // with an events file
+  std::vector<EventMeasures> measures;  // with an events file, in its order
+  std::vector<SegmentReport> segments;  // empty for a recording in one piece
 };
 
 const char* method_name(Method method);

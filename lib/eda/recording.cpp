@@ -317,27 +317,36 @@ Loaded load(const std::string& path, const ReadOptions& o) {
   return {io::CsvTable::parse(text, io::display_name(path)), o.column, {}, {}};
 }
 
-// Onto the grid t0 + k / rate by linear interpolation, after checking that no step is
-// longer than the gap allowed.
-Recording resampled(Recording r, const io::CsvTable& table, const ReadOptions& o) {
-  for (std::size_t i = 1; i < r.t_s.size(); ++i) {
-    if (r.t_s[i] - r.t_s[i - 1] > o.max_gap_s) {
-      io::fail_data("a gap of " + io::format_general(r.t_s[i] - r.t_s[i - 1], 4) +
-                        " s, more than --max-gap " + io::format_general(o.max_gap_s, 4) +
-                        " s: resampling would invent the data (cut the recording there)",
-                    table.location(i, table.column_index("t_s")));
-    }
-  }
+// Onto the grid t0 + k / rate by linear interpolation; split into segments, each on its
+// own grid, at every step longer than the gap allowed (interpolating over it would invent
+// the data).
+Recording resampled(const Recording& r, const ReadOptions& o) {
   const double rate = io::check_range(io::range::eda_rate, o.resample_hz, "--resample rate");
-  std::vector<double> grid;
-  const double t0 = r.t_s.front();
-  for (std::size_t k = 0; t0 + static_cast<double>(k) / rate <= r.t_s.back(); ++k)
-    grid.push_back(t0 + static_cast<double>(k) / rate);
-  io::check_sample_count(static_cast<double>(grid.size()), "the resampled recording");
-  r.sc_uS = signal::interpolate_linear(r.t_s, r.sc_uS, grid);
-  r.t_s = std::move(grid);
-  r.rate_hz = rate;
-  return r;
+  std::vector<std::size_t> cuts{0};
+  for (std::size_t i = 1; i < r.t_s.size(); ++i)
+    if (r.t_s[i] - r.t_s[i - 1] > o.max_gap_s) cuts.push_back(i);
+  cuts.push_back(r.t_s.size());
+  Recording out;
+  out.rate_hz = rate;
+  out.segment_starts.clear();
+  for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+    const std::vector<double> t(r.t_s.begin() + cuts[k], r.t_s.begin() + cuts[k + 1]);
+    const std::vector<double> sc(r.sc_uS.begin() + cuts[k], r.sc_uS.begin() + cuts[k + 1]);
+    std::vector<double> grid;
+    for (std::size_t j = 0; t.front() + static_cast<double>(j) / rate <= t.back(); ++j)
+      grid.push_back(t.front() + static_cast<double>(j) / rate);
+    io::check_sample_count(static_cast<double>(out.t_s.size() + grid.size()),
+                           "the resampled recording");
+    const std::vector<double> values = signal::interpolate_linear(t, sc, grid);
+    out.segment_starts.push_back(out.t_s.size());
+    out.t_s.insert(out.t_s.end(), grid.begin(), grid.end());
+    out.sc_uS.insert(out.sc_uS.end(), values.begin(), values.end());
+  }
+  if (out.segment_starts.size() > 1)
+    io::info("split into " + std::to_string(out.segment_starts.size()) +
+             " segments at the gaps longer than --max-gap " + io::format_general(o.max_gap_s, 4) +
+             " s");
+  return out;
 }
 
 }  // namespace
@@ -387,7 +396,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
   r.t_s = experiment::read_time_axis(table).t_s;
   for (double& t : r.t_s) t *= o.seconds_per_time_unit;
-  if (o.resample_hz > 0.0) return resampled(std::move(r), table, o);
+  if (o.resample_hz > 0.0) return resampled(r, o);
   const double step = signal::median_step(r.t_s);
   for (std::size_t i = 1; i < r.t_s.size(); ++i) {
     const double here = r.t_s[i] - r.t_s[i - 1];
@@ -409,6 +418,20 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   return r;
 }
 
+std::vector<Recording> segments(const Recording& r) {
+  std::vector<Recording> out;
+  for (std::size_t k = 0; k < r.segment_starts.size(); ++k) {
+    const auto from = static_cast<std::ptrdiff_t>(r.segment_starts[k]);
+    const auto to = static_cast<std::ptrdiff_t>(
+        k + 1 < r.segment_starts.size() ? r.segment_starts[k + 1] : r.t_s.size());
+    out.push_back({{r.t_s.begin() + from, r.t_s.begin() + to},
+                   {r.sc_uS.begin() + from, r.sc_uS.begin() + to},
+                   r.rate_hz,
+                   {0}});
+  }
+  return out;
+}
+
 std::string decomposition_csv(const Recording& r, const Decomposition& d) {
   io::CsvWriter w({{"t_s", 6}, {"sc_uS", 6}, {"tonic_uS", 6}, {"phasic_uS", 6}, {"driver", 6}});
   for (std::size_t i = 0; i < r.sc_uS.size(); ++i) {
@@ -419,7 +442,7 @@ std::string decomposition_csv(const Recording& r, const Decomposition& d) {
 }
 
 io::Json report_json(const std::string& method, const Recording& r, const Decomposition& d,
-                     const io::Json& options) {
+                     const io::Json& options, const std::vector<SegmentReport>& segments) {
   io::Json scrs = io::Json::array();
   for (const Scr& s : d.scrs) {
     scrs.push_back({{"onset_s", r.t_s.front() + s.onset_s},
@@ -452,6 +475,18 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
   }
   if (method == "cvx")
     out["qp"] = {{"objective", d.qp_objective}, {"iterations", d.solver_iterations}};
+  if (!segments.empty()) {
+    io::Json list = io::Json::array();
+    for (const SegmentReport& g : segments) {
+      list.push_back({{"start_s", g.start_s},
+                      {"end_s", g.end_s},
+                      {"samples", g.samples},
+                      {"tau1_s", g.tau1_s},
+                      {"tau2_s", g.tau2_s},
+                      {"scr_count", g.scr_count}});
+    }
+    out["segments"] = list;
+  }
   return out;
 }
 

@@ -13,6 +13,20 @@ namespace saferoute::eda {
 struct Recording {
   std::vector<double> t_s, sc_uS;
   double rate_hz = 0.0;
+  // The first sample of each segment, ascending from 0: --resample splits a recording at
+  // the gaps longer than --max-gap, and each segment has its own grid t0 + k / rate_hz.
+  std::vector<std::size_t> segment_starts{0};
+};
+
+// The segments of a recording, each a recording of its own.
+std::vector<Recording> segments(const Recording& r);
+
+// One segment's span and its own decomposition's figures, for the report.
+struct SegmentReport {
+  double start_s = 0.0, end_s = 0.0;  // t_s of its first and last samples
+  std::size_t samples = 0;
+  double tau1_s = 0.0, tau2_s = 0.0;
+  std::size_t scr_count = 0;
 };
 
 // The sampling rate of uniform time stamps: from their whole span, and the nearest
@@ -45,7 +59,8 @@ struct ReadOptions {
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3
   double uS_per_sc_unit = 1.0;         // conductance in nS: 1e-3
   // > 0: time stamps with jitter or dropped samples are brought onto the grid
-  // t0 + k / resample_hz by linear interpolation; a step longer than max_gap_s is an error.
+  // t0 + k / resample_hz by linear interpolation; a step longer than max_gap_s splits the
+  // recording into segments (Recording::segment_starts), each on its own grid.
   double resample_hz = 0.0;
   double max_gap_s = 1.0;
 };
@@ -65,8 +80,9 @@ Recording read_recording(const std::string& path, const ReadOptions& options);
 // t_s, sc_uS, tonic_uS, phasic_uS, driver (uS/s).
 std::string decomposition_csv(const Recording& recording, const Decomposition& d);
 
-// The report: method, tau, criteria, the SCR list and the run's options.
+// The report: method, tau, criteria, the SCR list and the run's options; for a recording
+// split into segments, each segment's span, tau and SCR count.
 io::Json report_json(const std::string& method, const Recording& recording, const Decomposition& d,
-                     const io::Json& options);
+                     const io::Json& options, const std::vector<SegmentReport>& segments = {});
 
 }  // namespace saferoute::eda

@@ -214,7 +214,7 @@ rows = [(k / 100 + random.uniform(-0.003, 0.003) if 0 < k < len(values) - 1 else
 open(f"{sys.argv[2]}/jitter.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t:.6f},{v}\n" for t, v in rows))
 kept = [(k / 100, v) for k, v in enumerate(values) if k not in (5000, 7000, 7001)]
 open(f"{sys.argv[2]}/dropped.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t:.2f},{v}\n" for t, v in kept))
-gap = [(k / 100, v) for k, v in enumerate(values) if not 5000 <= k < 5200]
+gap = [(k / 100, v) for k, v in enumerate(values) if not 7000 <= k < 7600]
 open(f"{sys.argv[2]}/gap.csv", "w").write("t_s,sc_uS\n" + "".join(f"{t:.2f},{v}\n" for t, v in gap))
 PYEOF
 for f in jitter dropped; do
@@ -233,9 +233,49 @@ assert r > 0.999, (sys.argv[3], r)
 PYEOF
   checks=$((checks + 1))
 done
-expect 65 "gap.csv:[0-9]+:1: a gap of 2.01 s, more than --max-gap 1 s" "$E" "$TMP/gap.csv" --resample 100 -o "$TMP/x.csv"
-expect 0 "" "$E" "$TMP/gap.csv" --resample 100 --max-gap 3 -q -o /dev/null
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# A gap over --max-gap splits the recording: each segment is decomposed on its own, exactly
+# as the same samples alone; a segment under 10 s between two gaps is left out; an event
+# in a gap is left out with a warning, the others measured in their segments, in order.
+"$PY" - "$TMP" <<'PYEOF'
+import csv, sys
+rows = list(csv.DictReader(open(f"{sys.argv[1]}/gap.csv")))
+def write(name, part):
+    open(f"{sys.argv[1]}/{name}.csv", "w").write("t_s,sc_uS\n" + "".join(f"{r['t_s']},{r['sc_uS']}\n" for r in part))
+write("first", [r for r in rows if float(r["t_s"]) < 71])
+write("second", [r for r in rows if float(r["t_s"]) > 71])
+write("islet", [r for r in rows if not 140 <= float(r["t_s"]) < 142])
+open(f"{sys.argv[1]}/gap-events.csv", "w").write("onset_s,label\n20,a\n71,gap\n100,b\n30,c\n")
+PYEOF
+expect 0 "split into 2 segments at the gaps longer than --max-gap 1 s" "$E" "$TMP/gap.csv" --resample 100 --report "$TMP/gap.json" \
+  --events "$TMP/gap-events.csv" --measures "$TMP/gap-m.csv" -o "$TMP/gap-out.csv"
+grep -q "event at 71 s (gap) lies in no segment of the recording: left out" "$TMP/err" || fail "the event in the gap is named"
+validate eda-report.schema.json "$TMP/gap.json"
+for part in first second; do
+  "$E" "$TMP/$part.csv" --resample 100 -q --report "$TMP/$part.json" -o "$TMP/$part-out.csv" || fail "$part alone"
+done
+"$PY" - "$TMP" <<'PYEOF' || fail "segments: each one's decomposition alone"
+import csv, json, sys
+d = sys.argv[1]
+whole = list(csv.DictReader(open(f"{d}/gap-out.csv")))
+parts = [list(csv.DictReader(open(f"{d}/{p}-out.csv"))) for p in ("first", "second")]
+assert whole == parts[0] + parts[1], "the split output is the two segments' outputs joined"
+report = json.load(open(f"{d}/gap.json"))
+alone = [json.load(open(f"{d}/{p}.json")) for p in ("first", "second")]
+segments = report["segments"]
+assert [(s["start_s"], s["end_s"], s["samples"]) for s in segments] == [(0.0, 69.99, 7000), (76.0, 149.99, 7400)], segments
+for s, a in zip(segments, alone):
+    assert (s["tau1_s"], s["tau2_s"], s["scr_count"]) == (a["tau1_s"], a["tau2_s"], len(a["scrs"])), (s, a["tau1_s"])
+assert (report["tau1_s"], report["tau2_s"]) == (alone[1]["tau1_s"], alone[1]["tau2_s"]), "tau: the longest segment's"
+assert len(report["scrs"]) == len(alone[0]["scrs"]) + len(alone[1]["scrs"])
+measures = list(csv.DictReader(open(f"{d}/gap-m.csv")))
+assert [m["label"] for m in measures] == ["a", "b", "c"], measures
+PYEOF
+checks=$((checks + 1))
+expect 0 "the segment from 142 to 149.99 s is shorter than the 60 s that cda needs: left out" \
+  "$E" "$TMP/islet.csv" --resample 100 -o /dev/null
+expect 0 "" "$E" "$TMP/gap.csv" --resample 100 --max-gap 7 -q -o "$TMP/bridged.csv"
+check "--max-gap 7 bridges the 6 s gap: one grid" test "$(wc -l < "$TMP/bridged.csv")" -eq 15001
 # EDF through libbiosig: a file written from the EDF specification by a test script gives
 # the decomposition of its physical samples read from CSV, bit for bit; BDF and GDF written
 # from it by biosig-tools' save2gdf (which requantises: within one 16-bit step, 6.1e-4 uS)

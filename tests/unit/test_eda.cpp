@@ -3,6 +3,7 @@
 // two real recordings (tests/data/eda, see its README).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "eda/cda.hpp"
@@ -12,6 +13,7 @@
 #include "eda/filters.hpp"
 #include "eda/highpass.hpp"
 #include "eda/ledalab.hpp"
+#include "eda/process.hpp"
 #include "eda/recording.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -547,4 +549,50 @@ TEST_CASE("Event windows follow Ledalab's rules: its counts and amplitude sums o
   INFO("cvx " << spikes.scrs.size() << " SCRs, cda " << fitted.scrs.size());
   CHECK(static_cast<double>(spikes.scrs.size()) <= 1.5 * static_cast<double>(fitted.scrs.size()));
   CHECK(static_cast<double>(fitted.scrs.size()) <= 1.5 * static_cast<double>(spikes.scrs.size()));
+}
+
+TEST_CASE("A gap longer than --max-gap splits a recording; each segment is decomposed alone",
+          "[eda][input]") {
+  // 200 s at 10 Hz, the samples from 100 s to 110 s missing.
+  std::string csv = "t_s,sc_uS\n";
+  std::vector<double> t, sc;
+  for (int k = 0; k < 2000; ++k) {
+    if (k >= 1000 && k < 1100) continue;
+    t.push_back(k / 10.0);
+    sc.push_back(5.0 + 0.5 * std::sin(k / 37.0) + 0.001 * k);
+    csv += io::format_fixed(t.back(), 2) + "," + io::format_fixed(sc.back(), 6) + "\n";
+  }
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "saferoute-test-gap.csv").string();
+  io::write_text(path, csv);
+  ReadOptions reading;
+  reading.resample_hz = 10.0;
+  reading.max_gap_s = 1.0;
+  const Recording r = read_recording(path, reading);
+  REQUIRE(r.segment_starts == std::vector<std::size_t>{0, 1000});
+  const std::vector<Recording> parts = segments(r);
+  REQUIRE(parts.size() == 2);
+  CHECK(parts[1].t_s.front() == Approx(110.0));
+  CHECK(parts[1].t_s.size() == 900);
+
+  ProcessOptions o;
+  o.method = Method::highpass;
+  o.reading = reading;
+  const std::string events =
+      (std::filesystem::temp_directory_path() / "saferoute-test-gap-events.csv").string();
+  io::write_text(events, "onset_s,label\n150,late\n102,in the gap\n20,early\n");
+  const Processed p = process_recording(path, events, o);
+  std::vector<double> joined;
+  for (const Recording& part : parts) {
+    const Decomposition d = highpass(part.sc_uS, part.rate_hz, o.highpass);
+    joined.insert(joined.end(), d.driver.begin(), d.driver.end());
+  }
+  CHECK(p.decomposition.driver == joined);
+  REQUIRE(p.segments.size() == 2);
+  CHECK(p.segments[0].samples == 1000);
+  REQUIRE(p.measures.size() == 2);  // the event in the gap is left out, the order kept
+  CHECK(p.measures[0].event.label == "late");
+  CHECK(p.measures[1].event.label == "early");
+  std::filesystem::remove(path);
+  std::filesystem::remove(events);
 }

@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
       ->check(cli::within(io::range::eda_rate));
   app.add_option("--max-gap", max_gap,
                  "With --resample: the longest step in s that is interpolated over, 0 to 3600; a "
-                 "longer one is an error")
+                 "longer one splits the recording into segments, decomposed separately (each "
+                 "segment's tau and SCR count in the report; segments under 10 s left out)")
       ->type_name("S")
       ->check(cli::real(0.0, 3600.0, true))
       ->capture_default_str();
@@ -260,11 +261,15 @@ int main(int argc, char** argv) {
                           " SCRs",
                       recording, d, event_file.events, window);
     }
-    if (!report.empty()) io::write_json(report, eda::report_json(method, recording, d, options));
+    if (!report.empty())
+      io::write_json(report, eda::report_json(method, recording, d, options, processed.segments));
     if (!measures.empty())
       io::write_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
     io::write_text(output, eda::decomposition_csv(recording, d));
     io::info(method + ": tau " + io::format_general(d.tau1_s, 4) + ", " +
-             io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs");
+             io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs" +
+             (processed.segments.empty() ? ""
+                                         : " in " + std::to_string(processed.segments.size()) +
+                                               " segments (tau: the longest's)"));
   });
 }
