@@ -93,20 +93,6 @@ struct Screening {
   int iterations = 0;
   double ratio = 0.0, infeasibility = 0.0;
   int infeasible_iterations = 0;
-  std::optional<int> preview;  // stop after this many iterations, whatever the costs
-
-  // Whether a start standing at this iterate after `iterations` iterations is dropped.
-  bool drops(double cost, bool nearly_feasible) const {
-    return incumbent && nearly_feasible && cost > ratio * *incumbent;
-  }
-};
-
-// Where a solve stood at its last iteration: its cost (s, the objective Ipopt sees times
-// the reference time) and whether it was nearly feasible (scaled violation within the
-// screening's, in Ipopt's regular mode).
-struct Standing {
-  double cost = INFINITY;
-  bool nearly_feasible = false;
 };
 
 // The formulation as Ipopt's TNLP. Ipopt's arrays are wrapped, not copied, where Eigen can.
@@ -133,7 +119,6 @@ class PlanningNlp : public Ipopt::TNLP {
   const Eigen::VectorXd& solution() const { return solution_; }
   bool abandoned() const { return abandoned_; }
   bool abandoned_infeasible() const { return abandoned_infeasible_; }
-  const Standing& standing() const { return standing_; }
   double evaluation_time_s() const { return evaluation_s_; }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_hess,
@@ -240,16 +225,13 @@ class PlanningNlp : public Ipopt::TNLP {
                              Number infeasibility, Number, Number, Number, Number, Number, Number,
                              Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
-    standing_ = {objective * f_.reference_time(),
-                 infeasibility <= screening_.infeasibility && mode == Ipopt::RegularMode};
-    if (screening_.preview) return iteration < *screening_.preview;
     if (!screening_.incumbent) return true;
-    if (!standing_.nearly_feasible) {
+    if (infeasibility > screening_.infeasibility || mode != Ipopt::RegularMode) {
       abandoned_ = abandoned_infeasible_ = iteration >= screening_.infeasible_iterations;
       return !abandoned_;
     }
     if (iteration < screening_.iterations) return true;
-    abandoned_ = screening_.drops(standing_.cost, true);
+    abandoned_ = objective * f_.reference_time() > screening_.ratio * *screening_.incumbent;
     return !abandoned_;
   }
 
@@ -294,7 +276,6 @@ class PlanningNlp : public Ipopt::TNLP {
   bool exact_hessian_;
   Screening screening_;
   bool abandoned_ = false, abandoned_infeasible_ = false;
-  Standing standing_;
   Eigen::VectorXd solution_;
   double evaluation_s_ = 0.0;
   bool has_duals_ = false;
@@ -397,14 +378,9 @@ Termination termination_of(Ipopt::ApplicationReturnStatus status, bool meets_con
   }
 }
 
-std::string dropped_note(const SolveOptions& o) {
-  return "above " + io::format_general(o.screening_ratio, 3) + " times the best cost after " +
-         std::to_string(o.screening_iterations) + " iterations";
-}
-
 Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Eigen::VectorXd& x0,
                     int start, const SolveOptions& options, const Screening& screening,
-                    const Duals* duals = nullptr, Standing* standing = nullptr) {
+                    const Duals* duals = nullptr) {
   Ipopt::SmartPtr<PlanningNlp> nlp = new PlanningNlp(f, x0, options, screening, duals);
   set_option(app, "warm_start_init_point", duals != nullptr ? "yes" : "no");
   const auto began = std::chrono::steady_clock::now();
@@ -418,7 +394,6 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   a.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   a.evaluation_time_s = nlp->evaluation_time_s();
   a.duals = nlp->duals();
-  if (standing != nullptr) *standing = nlp->standing();
   if (Ipopt::IsValid(app.Statistics())) a.iterations = app.Statistics()->IterationCount();
   a.trajectory = f.unpack(nlp->solution());
   a.cost = f.cost(f.pack(a.trajectory));  // the trajectory's own cost by the rule
@@ -432,7 +407,9 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
                  std::to_string(options.screening_infeasible_iterations) +
                  " iterations with a solution found";
   else if (nlp->abandoned())
-    a.message += ", " + dropped_note(options);
+    a.message += ", above " + io::format_general(options.screening_ratio, 3) +
+                 " times the best cost after " + std::to_string(options.screening_iterations) +
+                 " iterations";
   a.message += ")";
   return a;
 }
@@ -662,15 +639,20 @@ void first_formulation(Session& session, const std::vector<Trajectory>& guesses)
 }
 
 // The order in which to try the guesses: the problem's own first, then the others from the
-// least violation of any constraint (scaled) to the most, ties by cost. A guess that meets
+// least violation of any constraint (scaled; within `tolerance`, none) to the most, ties by
+// cost. A guess that meets
 // every limit mostly converges in a few iterations and gives the screening its incumbent
 // early; the straight line through an obstacle is tried last.
 std::vector<int> screening_order(const Formulation& f, const std::vector<Trajectory>& guesses,
-                                 bool own_first) {
+                                 bool own_first, double tolerance) {
   std::vector<std::pair<double, double>> keys;
   for (const Trajectory& g : guesses) {
     const Eigen::VectorXd x = f.pack(g);
-    keys.emplace_back(violation(f, x), f.cost(x).total);
+    // Violations within the feasibility tolerance are rounding (1e-13 on the intersection's
+    // guesses): they tie, and the cost decides (sorted by them, the guess of cost 3.5e5 went
+    // first and wandered for 141 iterations to the optimum the straight line reaches in 13).
+    const double v = violation(f, x);
+    keys.emplace_back(v <= tolerance ? 0.0 : v, f.cost(x).total);
   }
   std::vector<int> order(guesses.size());
   std::iota(order.begin(), order.end(), 0);
@@ -679,82 +661,18 @@ std::vector<int> screening_order(const Formulation& f, const std::vector<Traject
   return order;
 }
 
-// Every start's first SolveOptions::screening_iterations iterations, and where each stood
-// then (a start that converged within them stands at its cost).
-struct Preview {
-  Attempt attempt;
-  Standing standing;
-};
-std::vector<Preview> preview_starts(Session& session, const std::vector<Trajectory>& guesses,
-                                    const std::vector<int>& order) {
-  const SolveOptions& o = session.options;
-  Screening look;
-  look.preview = o.screening_iterations;
-  look.infeasibility = o.screening_infeasibility;
-  std::vector<Preview> previews;
-  for (int g : order) {
-    Preview p;
-    p.attempt = run_attempt(*session.cold, *session.f, session.f->pack(guesses[g]), g, o, look,
-                            nullptr, &p.standing);
-    if (p.attempt.usable()) p.standing = {p.attempt.cost.total, true};
-    previews.push_back(std::move(p));
-  }
-  // The nearly feasible first, by cost; stable, so ties keep the screening order.
-  std::stable_sort(previews.begin(), previews.end(), [](const Preview& a, const Preview& b) {
-    return std::pair(!a.standing.nearly_feasible, a.standing.cost) <
-           std::pair(!b.standing.nearly_feasible, b.standing.cost);
-  });
-  return previews;
-}
-
-// One start, given its preview: done if it converged within it; dropped without a solve
-// if the screening would drop it at the preview's iterate (a solve from the same start
-// repeats the same iterations); else solved, its effort counting the preview's.
-Attempt finish_start(Session& session, const Trajectory& guess, Preview p,
-                     const Screening& screening) {
-  if (p.attempt.usable()) return std::move(p.attempt);
-  if (screening.drops(p.standing.cost, p.standing.nearly_feasible)) {
-    p.attempt.termination = Termination::abandoned;
-    p.attempt.message = std::string(termination_name(Termination::abandoned)) + " (previewed, " +
-                        dropped_note(session.options) + ")";
-    return std::move(p.attempt);
-  }
-  Attempt a = session.attempt(*session.f, guess, p.attempt.start, screening, false);
-  add_effort(a, p.attempt);
-  return a;
-}
-
-// Every start; the usable one of least cost is the best. The problem's own guess (the
-// neighbour's optimum in a sweep, mostly) is solved first; the others are previewed and
-// solved from the best standing to the worst, so that the first solve sets the incumbent
-// that drops the rest early (on the intersection sample problem, the start with the least
-// violation wandered for 141 iterations to the optimum that the straight line reaches in
-// 13). An iterate's cost after the preview can still fall by more than the screening's
-// ratio (from an initial guess at b_a = 3: 21.96 after 10 iterations, 16.00 at the end),
-// so the preview orders and drops only the generated starts.
+// Every start; the usable one of least cost is the best.
 void run_starts(Session& session, const std::vector<Trajectory>& guesses,
                 const std::optional<Attempt>& kept) {
   const SolveOptions& o = session.options;
-  Screening screening{std::nullopt,
-                      o.screening_iterations,
-                      o.screening_ratio,
-                      o.screening_infeasibility,
-                      o.screening_infeasible_iterations,
-                      std::nullopt};
+  Screening screening{std::nullopt, o.screening_iterations, o.screening_ratio,
+                      o.screening_infeasibility, o.screening_infeasible_iterations};
   if (kept) screening.incumbent = kept->cost.total;
   Summary& s = session.summary;
-  const std::vector<int> order =
-      screening_order(*session.f, guesses, session.problem.initial_guess.has_value());
-  const std::size_t own = session.problem.initial_guess ? 1 : 0;
-  std::vector<Preview> previews;
-  if (order.size() > own + 1)
-    previews = preview_starts(session, guesses, std::vector<int>(order.begin() + own, order.end()));
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    Attempt a = i < own || previews.empty()
-                    ? session.attempt(*session.f, guesses[order[i]], order[i], screening, false)
-                    : finish_start(session, guesses[previews[i - own].attempt.start],
-                                   std::move(previews[i - own]), screening);
-    a = session.complete_working_set(session.f, std::move(a));
+  for (int g : screening_order(*session.f, guesses, session.problem.initial_guess.has_value(),
+                               o.feasibility_tolerance)) {
+    Attempt a = session.complete_working_set(
+        session.f, session.attempt(*session.f, guesses[g], g, screening, false));
     session.record(a);
     if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
       s.best = a;
