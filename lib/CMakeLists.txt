@@ -1,5 +1,6 @@
 # Modules, bottom first; dependencies point down only (docs/architecture.md).
 add_subdirectory(io)
+add_subdirectory(formats)
 add_subdirectory(random)
 add_subdirectory(signal)
 add_subdirectory(features)

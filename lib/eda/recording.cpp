@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "experiment/recordings.hpp"
+#include "formats/xdf.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/json.hpp"
@@ -14,11 +15,8 @@
 #include "signal/resample.hpp"
 
 #include <biosig.h>
-#include <xdf.h>
 
-#include <iostream>
 #include <mutex>
-#include <sstream>
 
 namespace saferoute::eda {
 namespace {
@@ -179,9 +177,8 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
 // label is the options' column (else the first saying skin conductance), in
 // physical units, at its own rate, from the recording's start (t = 0). Its samples go
 // into the table as exact decimal text (17 digits), line k + 1 holding sample k.
-// libbiosig and libxdf keep global state (two EDF files read at once corrupt the heap, and
-// libxdf's messages are kept off stdout by swapping std::cout's buffer): one reader at a
-// time, for --batch's threads.
+// libbiosig keeps global state (two EDF files read at once corrupt the heap): one reader at
+// a time, for --batch's threads.
 std::mutex& library_reader() {
   static std::mutex m;
   return m;
@@ -239,58 +236,35 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   return {io::CsvTable::parse(text, source, {false, 0}), "EDA", 0.0, rate};
 }
 
-// XDF through libxdf (which prints its progress on stdout: that is kept off the data).
+// XDF (formats::read_xdf): the stream named or typed --stream, else the first saying skin
+// conductance; its channel by label.
 Loaded load_xdf(const std::string& path, const ReadOptions& o) {
-  const std::lock_guard<std::mutex> one_at_a_time(library_reader());
   const std::string source = io::display_name(path);
-  if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
-  Xdf xdf;
-  int rc = 0;
-  {
-    std::ostringstream quiet;
-    std::streambuf* saved = std::cout.rdbuf(quiet.rdbuf());
-    try {
-      rc = xdf.load_xdf(path);
-    } catch (...) {
-      rc = -1;
-    }
-    std::cout.rdbuf(saved);
-  }
-  if (rc != 0 || xdf.streams.empty()) io::fail_data("not an XDF file libxdf can read", {source});
-  const Xdf::Stream* stream = nullptr;
-  std::string names;
-  for (const Xdf::Stream& s : xdf.streams) {
-    names += (names.empty() ? "" : ", ") + s.info.name + " (" + s.info.type + ")";
-    const bool named = !o.stream.empty() && (s.info.name == o.stream || s.info.type == o.stream);
-    const bool guessed = o.stream.empty() && (says_eda(s.info.name) || says_eda(s.info.type));
-    if (stream == nullptr && (named || guessed) && !s.time_series.empty()) stream = &s;
-  }
+  const std::vector<formats::XdfStream> streams = formats::read_xdf(path);
+  const formats::XdfStream* stream = formats::find_stream(
+      streams, o.stream,
+      [](const formats::XdfStream& s) { return says_eda(s.name) || says_eda(s.type); });
   if (stream == nullptr) {
     io::fail_data(
         "no stream " +
             (o.stream.empty() ? std::string("saying skin conductance") : "'" + o.stream + "'") +
-            " (streams: " + names + "; choose one with --stream)",
+            " (streams: " + formats::describe_streams(streams) + "; choose one with --stream)",
         {source});
   }
-  if (!(stream->info.nominal_srate > 0.0))
-    io::fail_data("stream '" + stream->info.name + "' has no nominal rate", {source});
-  std::vector<std::string> labels;
-  for (std::size_t c = 0; c < stream->info.channels.size() && c < stream->time_series.size(); ++c) {
-    const auto label = stream->info.channels[c].find("label");
-    labels.push_back(label == stream->info.channels[c].end() ? "" : label->second);
-  }
-  const auto found = choose_label(labels, o.column);
+  if (!(stream->nominal_rate_hz > 0.0))
+    io::fail_data("stream '" + stream->name + "' has no nominal rate", {source});
+  const auto found = choose_label(stream->labels, o.column);
   if (!found && o.column != ReadOptions{}.column)
-    io::fail_data("stream '" + stream->info.name + "' has no channel '" + o.column + "'", {source});
+    io::fail_data("stream '" + stream->name + "' has no channel '" + o.column + "'", {source});
   const std::size_t channel = found.value_or(0);  // an unlabelled stream's first channel
   std::string text = "EDA\n";
   char cell[40];
-  for (float v : stream->time_series[channel]) {
-    const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, static_cast<double>(v));
+  for (double v : stream->channels[channel]) {
+    const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, v);
     text.append(cell, end).push_back('\n');
   }
-  const double start = stream->time_stamps.empty() ? 0.0 : stream->time_stamps.front();
-  return {io::CsvTable::parse(text, source, {false, 0}), "EDA", start, stream->info.nominal_srate};
+  const double start = stream->time_s.empty() ? 0.0 : stream->time_s.front();
+  return {io::CsvTable::parse(text, source, {false, 0}), "EDA", start, stream->nominal_rate_hz};
 }
 
 Loaded load(const std::string& path, const ReadOptions& o) {

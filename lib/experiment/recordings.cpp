@@ -1,8 +1,11 @@
 #include "experiment/recordings.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 
+#include "formats/xdf.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
 #include "signal/resample.hpp"
@@ -39,8 +42,59 @@ void scale_time(TimeAxis& axis, double seconds_per_unit) {
 }
 }  // namespace
 
-PositionTrack read_position_track(const std::string& path, const FileUnits& units) {
-  const io::CsvTable table = io::CsvTable::read(path);
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The tracker stream of an XDF file as the project's track table (t_s, x_m, y_m, z_m), its
+// values as exact decimal text.
+io::CsvTable xdf_track(const std::string& path, const std::string& wanted,
+                       const std::string& role) {
+  const std::string source = io::display_name(path);
+  const std::vector<formats::XdfStream> streams = formats::read_xdf(path);
+  const formats::XdfStream* s =
+      formats::find_stream(streams, wanted, [&](const formats::XdfStream& x) {
+        return lower(x.name).find(role) != std::string::npos ||
+               lower(x.type).find(role) != std::string::npos;
+      });
+  if (s == nullptr) {
+    io::fail_data("no stream " + (wanted.empty() ? "holding '" + role + "'" : "'" + wanted + "'") +
+                      " (streams: " + formats::describe_streams(streams) + "; choose one with --" +
+                      role + "-stream)",
+                  {source});
+  }
+  if (s->channels.size() < 3)
+    io::fail_data("stream '" + s->name + "' has " + std::to_string(s->channels.size()) +
+                      " channels: a position needs 3 (x, y, z)",
+                  {source});
+  std::array<std::size_t, 3> axis = {0, 1, 2};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::string names[2] = {std::string(1, "xyz"[a]), std::string(1, "xyz"[a]) + "_m"};
+    for (std::size_t c = 0; c < s->labels.size(); ++c)
+      if (lower(s->labels[c]) == names[0] || lower(s->labels[c]) == names[1]) axis[a] = c;
+  }
+  std::string text = "t_s,x_m,y_m,z_m\n";
+  char cell[40];
+  const auto add = [&](double v, char end) {
+    const auto [last, ec] = std::to_chars(cell, cell + sizeof cell, v);
+    text.append(cell, last).push_back(end);
+  };
+  for (std::size_t i = 0; i < s->time_s.size(); ++i) {
+    add(s->time_s[i], ',');
+    for (std::size_t a = 0; a < 3; ++a) add(s->channels[axis[a]][i], a == 2 ? '\n' : ',');
+  }
+  return io::CsvTable::parse(text, source + " (stream '" + s->name + "')");
+}
+
+}  // namespace
+
+PositionTrack read_position_track(const std::string& path, const FileUnits& units,
+                                  const std::string& stream, const std::string& role) {
+  const io::CsvTable table =
+      path.ends_with(".xdf") ? xdf_track(path, stream, role) : io::CsvTable::read(path);
   PositionTrack track;
   track.time = read_time_axis(table);
   scale_time(track.time, units.seconds_per_time_unit);

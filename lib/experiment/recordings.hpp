@@ -56,8 +56,13 @@ struct FileUnits {
 inline constexpr double kPlausibleTrackerRateLow_Hz = 1.0, kPlausibleTrackerRateHigh_Hz = 2000.0;
 
 // Error(data), naming the option that fixes it, for time stamps that imply a rate outside
-// 1 Hz to 2 kHz (--time-unit).
-PositionTrack read_position_track(const std::string& path, const FileUnits& units = {});
+// 1 Hz to 2 kHz (--time-unit). A path ending in .xdf is a Lab Streaming Layer recording
+// (formats::read_xdf): the track is its stream named or typed `stream`, else (with `stream`
+// empty) the first whose name or type holds `role` (any case); its channels labelled x, y,
+// z (or x_m, y_m, z_m; any case), else its first three; its time stamps those of the file's
+// clock, as for every other stream of it.
+PositionTrack read_position_track(const std::string& path, const FileUnits& units = {},
+                                  const std::string& stream = "", const std::string& role = "");
 // The flights of a session: the project's flight, start_s, end_s, or BIDS's onset,
 // duration and trial_type (the flight's name). Sorted by start, start < end, no overlaps.
 std::vector<Event> read_events(const std::string& path, const FileUnits& units = {});

@@ -43,10 +43,10 @@ SessionInputs load_session(SessionPaths paths) {
 
   SessionInputs in;
   in.subject = paths.subject;
-  in.robot = read_position_track(paths.robot, paths.units);
+  in.robot = read_position_track(paths.robot, paths.units, paths.robot_stream, "robot");
   in.events = read_events(paths.events, paths.units);
   if (!paths.head.empty()) {
-    in.head = read_position_track(paths.head, paths.units);
+    in.head = read_position_track(paths.head, paths.units, paths.head_stream, "head");
   } else if (paths.head_position_m) {
     in.head_position_m = *paths.head_position_m;
   } else if (!paths.study.empty()) {

@@ -13,7 +13,8 @@ namespace saferoute::experiment {
 struct SessionPaths {
   std::string folder;  // participant folder, optional
   std::string robot, events, head, study;
-  std::string phasic;  // required; "-" for stdin
+  std::string robot_stream, head_stream;  // an .xdf track's stream (read_position_track)
+  std::string phasic;                     // required; "-" for stdin
   std::string phasic_column = "driver";
   std::optional<double> phasic_rate_hz;     // when the phasic file has no t_s column
   std::optional<Position> head_position_m;  // fixed head position instead of study.json

@@ -37,6 +37,26 @@ check "stdout = file" cmp "$TMP/a.csv" "$TMP/out"
 # Explicit paths instead of a folder.
 expect 0 '' "$fx" --robot "$P/robot.csv" --events "$P/events.csv" "${as_p01[@]}" -o "$TMP/c.csv"
 check "explicit paths = folder" cmp "$TMP/a.csv" "$TMP/c.csv"
+# Tracker streams from a Lab Streaming Layer recording (an XDF written from the format's
+# specification by a test script): the same samples as the same values read from CSV,
+# the robot's channels chosen by label, the head stream named; streams that are not there
+# are named in the message.
+"$PY" "$SRC/tests/tools/write_xdf_tracks.py" "$P/robot.csv" "$TMP/session.xdf" "$TMP/xdf-robot.csv" "$TMP/xdf-head.csv"
+expect 0 '' "$fx" --robot "$TMP/xdf-robot.csv" --head "$TMP/xdf-head.csv" --events "$P/events.csv" "${as_p01[@]}" -q -o "$TMP/xdf-csv.csv"
+expect 0 "" "$fx" --robot "$TMP/session.xdf" --robot-stream DroneMocap --head "$TMP/session.xdf" --head-stream HeadTracker \
+  --events "$P/events.csv" "${as_p01[@]}" -q -o "$TMP/xdf.csv"
+check "XDF tracks = the same values from CSV" cmp "$TMP/xdf-csv.csv" "$TMP/xdf.csv"
+expect 0 '' "$fx" --robot "$TMP/session.xdf" --robot-stream Mocap --head "$TMP/session.xdf" --head-stream Position \
+  --events "$P/events.csv" "${as_p01[@]}" -q -o "$TMP/xdf-typed.csv"
+check "XDF streams chosen by type" cmp "$TMP/xdf-csv.csv" "$TMP/xdf-typed.csv"
+expect 0 '' "$fx" --robot "$TMP/session.xdf" --robot-stream DroneMocap --head "$TMP/session.xdf" \
+  --events "$P/events.csv" "${as_p01[@]}" -q -o "$TMP/xdf-guessed.csv"
+check "the head stream found by its name (HeadTracker)" cmp "$TMP/xdf-csv.csv" "$TMP/xdf-guessed.csv"
+expect 65 "session.xdf: no stream 'EEG' \\(streams: Markers \\(Markers\\), DroneMocap \\(Mocap\\), HeadTracker \\(Position\\); choose one with --head-stream\\)" \
+  "$fx" --robot "$TMP/session.xdf" --robot-stream DroneMocap --head "$TMP/session.xdf" --head-stream EEG --events "$P/events.csv" "${as_p01[@]}" -o "$TMP/x.csv"
+expect 65 "session.xdf: no stream holding 'robot'" "$fx" --robot "$TMP/session.xdf" --events "$P/events.csv" "${as_p01[@]}" -o "$TMP/x.csv"
+expect 66 "nowhere.xdf: no such file" "$fx" --robot "$TMP/nowhere.xdf" --events "$P/events.csv" "${as_p01[@]}" -o "$TMP/x.csv"
+check "no output from the refused XDF runs" test ! -e "$TMP/x.csv"
 # Robot parked when absent: the whole session, or without the baseline.
 expect 0 '' "$fx" "$P" "${truth[@]}" --absent park -o "$TMP/park.csv"
 expect 0 '' "$fx" "$P" "${truth[@]}" --absent park --baseline drop -o "$TMP/nobase.csv"

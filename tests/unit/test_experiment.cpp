@@ -7,6 +7,7 @@
 #include "experiment/extract.hpp"
 #include "experiment/recordings.hpp"
 #include "experiment/study.hpp"
+#include "formats/xdf.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "support.hpp"
@@ -266,4 +267,23 @@ TEST_CASE("extraction: events that touch give each grid time once", "[experiment
   const Samples s = extract_samples(in, {});
   CHECK(s.t_s.size() == 201);
   for (std::size_t i = 1; i < s.t_s.size(); ++i) CHECK(s.t_s[i] > s.t_s[i - 1]);
+}
+
+TEST_CASE("An XDF stream is chosen by name or type, else by the guess, never without samples",
+          "[experiment][xdf]") {
+  using formats::XdfStream;
+  const std::vector<XdfStream> streams = {
+      {"Markers", "Markers", 0.0, {""}, {1.0}, {}},                 // strings: no values
+      {"Empty", "Mocap", 90.0, {"x", "y", "z"}, {}, {{}, {}, {}}},  // no samples
+      {"DroneMocap", "Mocap", 0.0, {"x", "y", "z"}, {0.0}, {{1.0}, {2.0}, {3.0}}},
+      {"HeadTracker", "Position", 50.0, {"", "", ""}, {0.0}, {{0.0}, {0.0}, {1.6}}}};
+  const auto never = [](const XdfStream&) { return false; };
+  CHECK(formats::find_stream(streams, "Mocap", never)->name == "DroneMocap");
+  CHECK(formats::find_stream(streams, "HeadTracker", never)->name == "HeadTracker");
+  CHECK(formats::find_stream(streams, "Markers", never) == nullptr);
+  CHECK(formats::find_stream(streams, "", [](const XdfStream& s) {
+          return s.type == "Position";
+        })->name == "HeadTracker");
+  CHECK(formats::describe_streams(streams) ==
+        "Markers (Markers), Empty (Mocap), DroneMocap (Mocap), HeadTracker (Position)");
 }

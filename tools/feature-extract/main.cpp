@@ -25,14 +25,25 @@ int main(int argc, char** argv) {
          "Participant folder: takes robot.csv, events.csv, head.csv (if present) from it and "
          "study.json from its parent; the options below override each")
       ->type_name("DIR");
-  app.add_option("--robot", paths.robot, "Robot track CSV: t_s, x_m, y_m, z_m")->type_name("FILE");
+  app.add_option("--robot", paths.robot,
+                 "Robot track: CSV (t_s, x_m, y_m, z_m), or a Lab Streaming Layer .xdf file "
+                 "holding it as a stream")
+      ->type_name("FILE");
+  app.add_option("--robot-stream", paths.robot_stream,
+                 "The .xdf robot stream's name or type (default: the first whose name or type "
+                 "contains 'robot', any case); its channels labelled x, y, z, else its first three")
+      ->type_name("NAME");
   app.add_option("--events", paths.events, "Flight events CSV: flight, start_s, end_s")
       ->type_name("FILE");
   app.add_option("--study", paths.study, "study.json: the head position of the participant")
       ->type_name("FILE");
   app.add_option("--head", paths.head,
-                 "Head track CSV (t_s, x_m, y_m, z_m); overrides the fixed head position")
+                 "Head track CSV (t_s, x_m, y_m, z_m) or .xdf file; overrides the fixed head "
+                 "position")
       ->type_name("FILE");
+  app.add_option("--head-stream", paths.head_stream,
+                 "The .xdf head stream's name or type (default: the first containing 'head')")
+      ->type_name("NAME");
   cli::add_position_option(app, "--head-position", head_position,
                            "Fixed head position in m, world frame (instead of study.json)");
   app.add_option("--phasic", paths.phasic,
