@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -39,15 +40,22 @@ void check_plot_path(const std::string& path) {
     io::fail_usage("--plot: the file must end in .png or .pdf: " + path);
 }
 
+std::string plot_title(const std::string& name, const std::string& method, const Decomposition& d) {
+  return name + ": " + method + ", tau " + io::format_general(d.tau1_s, 3) + ", " +
+         io::format_general(d.tau2_s, 3) + " s, " + std::to_string(d.scrs.size()) + " SCRs";
+}
+
 void write_plot(const std::string& path, const std::string& title, const Recording& r,
                 const Decomposition& d, const std::vector<Event>& events, const EventWindow& w) {
   check_plot_path(path);
   const std::string extension = fs::path(path).extension().string();
-  const fs::path folder = fs::temp_directory_path() / ("eda-plot." + std::to_string(::getpid()));
+  // A folder of its own per plot (--batch draws on several threads at once).
+  std::string name = (fs::temp_directory_path() / "eda-plot.XXXXXX").string();
+  if (::mkdtemp(name.data()) == nullptr)
+    throw io::Error(io::ExitCode::io,
+                    "cannot create a temporary folder in " + fs::temp_directory_path().string());
+  const fs::path folder = name;
   std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec)
-    throw io::Error(io::ExitCode::io, "cannot create " + folder.string() + ": " + ec.message());
   struct Cleanup {
     fs::path p;
     ~Cleanup() {
@@ -63,7 +71,9 @@ void write_plot(const std::string& path, const std::string& title, const Recordi
   }
   std::string scrs;
   for (const Scr& s : d.scrs) {
-    const auto i = std::min(r.t_s.size() - 1, static_cast<std::size_t>(s.peak_s * r.rate_hz + 0.5));
+    // By time, not by index: a recording in segments has gaps in t_s.
+    const auto at = std::lower_bound(r.t_s.begin(), r.t_s.end(), r.t_s.front() + s.peak_s);
+    const auto i = std::min(r.t_s.size() - 1, static_cast<std::size_t>(at - r.t_s.begin()));
     scrs += io::format_fixed(r.t_s.front() + s.peak_s, 4) + ' ' + io::format_fixed(d.driver[i], 6) +
             '\n';
   }

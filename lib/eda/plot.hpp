@@ -16,6 +16,9 @@ namespace saferoute::eda {
 // Error(usage) unless an empty path or one ending in .png or .pdf: checked before any work.
 void check_plot_path(const std::string& path);
 
+// "NAME: METHOD, tau T1, T2 s, N SCRs": the title eda-preprocess gives a plot.
+std::string plot_title(const std::string& name, const std::string& method, const Decomposition& d);
+
 // Error(usage) for another extension; Error(io) when gnuplot is missing or fails.
 void write_plot(const std::string& path, const std::string& title, const Recording& recording,
                 const Decomposition& d, const std::vector<Event>& events,

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "eda/plot.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
@@ -223,7 +224,8 @@ struct Outcome {
 }  // namespace
 
 std::string process_folder(const std::string& folder, const std::string& out_dir,
-                           const std::string& events_path, const ProcessOptions& o, int threads) {
+                           const std::string& events_path, const ProcessOptions& o, int threads,
+                           const std::string& plots) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
     throw io::Error(io::ExitCode::no_input, "no such folder", {folder});
@@ -241,12 +243,16 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
     try {
       out.processed = process_recording(files[i].string(), events_of(files[i], events_path), o);
       const fs::path base = fs::path(out_dir) / out.name;
-      io::write_text(base.string() + ".csv",
-                     decomposition_csv(out.processed.recording, out.processed.decomposition));
-      io::write_json(
-          base.string() + ".json",
-          report_json(method_name(o.method), out.processed.recording, out.processed.decomposition,
-                      method_options(o), out.processed.segments));
+      const Processed& p = out.processed;
+      if (!plots.empty()) {  // first: if gnuplot fails, nothing of the recording is written
+        write_plot(base.string() + "." + plots,
+                   plot_title(out.name, method_name(o.method), p.decomposition), p.recording,
+                   p.decomposition, p.events.events, o.window);
+      }
+      io::write_text(base.string() + ".csv", decomposition_csv(p.recording, p.decomposition));
+      io::write_json(base.string() + ".json",
+                     report_json(method_name(o.method), p.recording, p.decomposition,
+                                 method_options(o), p.segments));
     } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
       out.status = std::string("failed: ") + e.what();
       io::warn(files[i].string() + ": " + e.what() + " (skipped)");

@@ -51,13 +51,14 @@ Processed process_recording(const std::string& path, const std::string& events_p
 // .acq; files named *events* are events, not recordings) decomposed into out_dir as
 // <name>.csv and <name>.json, each with its events (BIDS's sibling *_events.tsv for a
 // *_physio file, else <name>_events.tsv or .csv beside it, else `events_path` for all).
-// On `threads` threads (0: all cores). A recording that fails is reported on stderr and in
-// the summary, and the others go on. Returns the summary: one row per recording and event
+// With `plots` "png" or "pdf", each recording is drawn into <name>.png or .pdf too
+// (write_plot). On `threads` threads (0: all cores). A recording that fails is reported on stderr
+// and in the summary, and the others go on. Returns the summary: one row per recording and event
 // (long format; one row with empty event cells for a recording without events):
 // recording, status, method, tau1_s, tau2_s, scr_count, then the event's onset_s, label,
 // scr_count_window, amplitude_sum_uS, iscr_uS, latency_s.
 std::string process_folder(const std::string& folder, const std::string& out_dir,
                            const std::string& events_path, const ProcessOptions& options,
-                           int threads = 0);
+                           int threads = 0, const std::string& plots = "");
 
 }  // namespace saferoute::eda

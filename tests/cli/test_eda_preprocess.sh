@@ -353,6 +353,11 @@ assert len(taus) == 1, taus
 PYEOF
 checks=$((checks + 1))
 expect 64 "--batch needs -o OUTDIR" "$E" --batch "$TMP/lab"
+# A plot of every recording of a folder: --plots beside each report (none for the damaged one).
+mkdir -p "$TMP/lab2" && cp "$TMP/lab/tsv0.tsv" "$TMP/lab/edf0.edf" "$TMP/lab/damaged.csv" "$TMP/lab2/"
+expect 0 "damaged.csv" "$E" --batch "$TMP/lab2" --plots png -o "$TMP/lab2-out"
+check "a PNG per recording" bash -c "head -c 8 '$TMP/lab2-out/tsv0.png' | od -An -c | grep -q 'P   N   G' && head -c 8 '$TMP/lab2-out/edf0.png' | od -An -c | grep -q 'P   N   G' && test ! -e '$TMP/lab2-out/damaged.png'"
+expect 64 "--plots goes with --batch" "$E" "$REAL" --rate 100 --plots png -o "$TMP/x.csv"
 # XDF through libxdf: a file written from the XDF specification by a test script (a marker
 # stream, then a 2-channel GSR stream with a clock offset): the decomposition of its EDA
 # channel's stored float32 samples in CSV, bit for bit, time from its first stamp with the

@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
                  "xdf: the stream's name or type (default: the first whose name or type says skin "
                  "conductance: SC, or holding EDA or GSR, any case)")
       ->type_name("NAME");
-  std::string plot, batch;
+  std::string plot, batch, plots;
   int threads = 0;
   app.add_option(
          "--batch", batch,
@@ -159,6 +159,10 @@ int main(int argc, char** argv) {
          "recording that fails is reported and skipped")
       ->type_name("DIR");
   cli::add_threads_option(app, threads);
+  app.add_option("--plots", plots,
+                 "With --batch: draw each recording into OUTDIR/<name>.png or .pdf as --plot does")
+      ->type_name("FORMAT")
+      ->check(CLI::IsMember({"png", "pdf"}));
   app.add_option("--plot", plot,
                  "Draw the recording (FILE.png or FILE.pdf, by gnuplot): SC and tonic, the phasic "
                  "driver with the SCRs of at least --scr-min at their peaks, and with --events the "
@@ -196,6 +200,8 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, argc, argv, [&] {
     if (batch.empty() && events.empty() != measures.empty())
       io::fail_usage("--events and --measures go together");
+    if (batch.empty() && !plots.empty())
+      io::fail_usage("--plots goes with --batch (one recording: --plot FILE)");
     if (!batch.empty() && (input != "-" || !measures.empty() || !report.empty() || !plot.empty()))
       io::fail_usage(
           "--batch takes a folder instead of a recording, and writes its own reports "
@@ -240,7 +246,8 @@ int main(int argc, char** argv) {
                                       window};
     if (!batch.empty()) {
       if (output == "-") io::fail_usage("--batch needs -o OUTDIR, the folder to write into");
-      const std::string summary = eda::process_folder(batch, output, events, process, threads);
+      const std::string summary =
+          eda::process_folder(batch, output, events, process, threads, plots);
       io::write_text((std::filesystem::path(output) / "summary.csv").string(), summary);
       io::info("processed the folder " + batch + " into " + output);
       return;
@@ -254,12 +261,10 @@ int main(int argc, char** argv) {
     const io::Json options = eda::method_options(process);
     // The plot first: if gnuplot fails, no other output is written.
     if (!plot.empty()) {
-      eda::write_plot(plot,
-                      (input == "-" ? std::string("stdin") : io::display_name(input)) + ": " +
-                          method + ", tau " + io::format_general(d.tau1_s, 3) + ", " +
-                          io::format_general(d.tau2_s, 3) + " s, " + std::to_string(d.scrs.size()) +
-                          " SCRs",
-                      recording, d, event_file.events, window);
+      eda::write_plot(
+          plot,
+          eda::plot_title(input == "-" ? std::string("stdin") : io::display_name(input), method, d),
+          recording, d, event_file.events, window);
     }
     if (!report.empty())
       io::write_json(report, eda::report_json(method, recording, d, options, processed.segments));
