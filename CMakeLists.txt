@@ -43,6 +43,7 @@ endif()
 add_compile_options(-ffp-contract=off)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
 # libbiosig (Debian's libbiosig-dev) reads EDF, BDF, GDF and AcqKnowledge recordings.
 find_library(BIOSIG_LIBRARY biosig REQUIRED)
 find_path(BIOSIG_INCLUDE_DIR biosig.h REQUIRED)

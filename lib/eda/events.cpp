@@ -37,7 +37,7 @@ EventFile read_events(const std::string& path) {
   }
   for (std::size_t i = 0; i < onsets.size(); ++i) {
     Event e{onsets[i], labels[i], {}};
-    for (std::size_t c : others) e.other.push_back(table.cell(i, c));
+    for (std::size_t c : others) e.other.emplace_back(table.cell(i, c));
     file.events.push_back(std::move(e));
   }
   return file;

@@ -33,11 +33,12 @@ void check_conductance(const io::CsvTable& table, const std::string& column,
   for (std::size_t i = 0; i < sc_uS.size(); ++i) {
     if (sc_uS[i] > range.highest && sc_uS[i] <= 1e8) {  // the size of nS and ADC counts
       io::fail_data(
-          "'" + column + "' = " + table.cell(i, col) + " is outside the " + range.describe() +
+          "'" + column + "' = " + std::string(table.cell(i, col)) + " is outside the " +
+              range.describe() +
               " (values in nS or mS? say so with --sc-unit; raw ADC counts? the tools expect uS)",
           table.location(i, col));
     }
-    io::check_range(range, sc_uS[i], column, table.location(i, col));
+    if (!range.contains(sc_uS[i])) io::check_range(range, sc_uS[i], column, table.location(i, col));
     if (sc_uS[i] < io::range::kSkinConductanceOff_uS && off++ == 0) first_off = i;
   }
   if (off > 0) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 
@@ -11,9 +12,13 @@
 namespace saferoute::io {
 namespace {
 
+// One field of a line: a view into the line, or for a quoted field its text unquoted.
 struct Field {
-  std::string text;
-  std::uint32_t column;  // 1-based
+  std::string_view text;
+  std::string unquoted;
+  bool quoted = false;
+  std::uint32_t column = 0;  // 1-based
+  std::string_view value() const { return quoted ? std::string_view(unquoted) : text; }
 };
 
 bool is_blank(char c, char delimiter = ',') {
@@ -35,22 +40,24 @@ char delimiter_of(std::string_view header) {
   return ',';
 }
 
-// Splits one line (without its newline) into fields.
-std::vector<Field> split_line(std::string_view line, const std::string& source, std::size_t line_no,
-                              char delimiter) {
-  std::vector<Field> fields;
+// Splits one line (without its newline) into `fields` (cleared first: the parser reuses one
+// vector for every line).
+void split_line(std::string_view line, const std::string& source, std::size_t line_no,
+                char delimiter, std::vector<Field>& fields) {
+  fields.clear();
   std::size_t pos = 0;
   while (true) {
     std::size_t start = pos;
     while (start < line.size() && is_blank(line[start], delimiter)) ++start;
-    Field field{{}, static_cast<std::uint32_t>(start + 1)};
+    Field field;
+    field.column = static_cast<std::uint32_t>(start + 1);
     if (start < line.size() && line[start] == '"') {
       std::size_t i = start + 1;
       bool closed = false;
       while (i < line.size()) {
         if (line[i] == '"') {
           if (i + 1 < line.size() && line[i + 1] == '"') {
-            field.text += '"';
+            field.unquoted += '"';
             i += 2;
             continue;
           }
@@ -58,8 +65,9 @@ std::vector<Field> split_line(std::string_view line, const std::string& source, 
           ++i;
           break;
         }
-        field.text += line[i++];
+        field.unquoted += line[i++];
       }
+      field.quoted = true;
       if (!closed) fail_data("unterminated quoted field", {source, line_no, start + 1});
       while (i < line.size() && is_blank(line[i], delimiter)) ++i;
       if (i < line.size() && line[i] != delimiter) {
@@ -69,18 +77,18 @@ std::vector<Field> split_line(std::string_view line, const std::string& source, 
     } else {
       const std::size_t comma = line.find(delimiter, pos);
       const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
-      field.text = std::string(trim(line.substr(pos, end - pos), delimiter));
+      field.text = trim(line.substr(pos, end - pos), delimiter);
       pos = end;
     }
     fields.push_back(std::move(field));
     if (pos >= line.size()) break;
     ++pos;                     // skip the comma
     if (pos == line.size()) {  // trailing comma: one more, empty field
-      fields.push_back({{}, static_cast<std::uint32_t>(pos + 1)});
+      fields.emplace_back();
+      fields.back().column = static_cast<std::uint32_t>(pos + 1);
       break;
     }
   }
-  return fields;
 }
 
 }  // namespace
@@ -92,6 +100,11 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
   const std::size_t first_line = options.first_line;
   std::size_t pos = 0;
   bool have_header = false;
+  std::vector<Field> fields;
+  // Room for every row at once: the lines counted, the header's fields on each.
+  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  table.row_line_.reserve(lines);
+  const std::size_t first_nul = text.find('\0');  // one search, not one per line
   while (pos < text.size()) {
     std::size_t newline = text.find('\n', pos);
     if (newline == std::string_view::npos) newline = text.size();
@@ -101,26 +114,28 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line_no == first_line && line.substr(0, 3) == "\xEF\xBB\xBF")
       line.remove_prefix(3);  // UTF-8 BOM
-    if (trim(line).empty() || line.front() == '#') continue;
-    if (line.find('\0') != std::string_view::npos) {
+    if (first_nul < newline)
       fail_data("binary data (NUL byte) in CSV", {table.source_, line_no, 0});
-    }
+    if (trim(line).empty() || line.front() == '#') continue;
     if (!have_header) {
       table.delimiter_ = delimiter_of(line);
       table.decimal_comma_ = table.delimiter_ == ';';
     }
-    std::vector<Field> fields = split_line(line, table.source_, line_no, table.delimiter_);
+    split_line(line, table.source_, line_no, table.delimiter_, fields);
     if (!have_header) {
       for (const Field& f : fields) {
-        if (f.text.empty())
+        const std::string name(f.value());
+        if (name.empty())
           fail_data("empty column name in header", {table.source_, line_no, f.column});
-        if (std::count(table.header_.begin(), table.header_.end(), f.text) > 0) {
-          fail_data("duplicate column '" + f.text + "' in header",
+        if (std::count(table.header_.begin(), table.header_.end(), name) > 0) {
+          fail_data("duplicate column '" + name + "' in header",
                     {table.source_, line_no, f.column});
         }
-        table.header_.push_back(f.text);
+        table.header_.push_back(name);
       }
       table.header_line_ = line_no;
+      table.cells_.reserve(lines * table.header_.size());
+      table.text_.reserve(text.size());
       have_header = true;
       continue;
     }
@@ -134,13 +149,15 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
     }
     if (options.allow_repeated_header &&
         std::equal(fields.begin(), fields.end(), table.header_.begin(),
-                   [](const Field& f, const std::string& h) { return f.text == h; })) {
+                   [](const Field& f, const std::string& h) { return f.value() == h; })) {
       continue;
     }
     table.row_line_.push_back(line_no);
-    for (Field& f : fields) {
-      table.cells_.push_back(std::move(f.text));
-      table.cell_column_.push_back(f.column);
+    for (const Field& f : fields) {
+      const std::string_view value = f.value();
+      table.cells_.push_back(
+          {table.text_.size(), static_cast<std::uint32_t>(value.size()), f.column});
+      table.text_.append(value);
     }
   }
   if (!have_header) fail_data("no header row (empty input)", {table.source_});
@@ -166,12 +183,13 @@ std::size_t CsvTable::column_index(std::string_view name) const {
   return static_cast<std::size_t>(it - header_.begin());
 }
 
-const std::string& CsvTable::cell(std::size_t row, std::size_t column) const {
-  return cells_.at(row * header_.size() + column);
+std::string_view CsvTable::cell(std::size_t row, std::size_t column) const {
+  const Cell& c = cells_.at(row * header_.size() + column);
+  return std::string_view(text_).substr(c.offset, c.size);
 }
 
 Location CsvTable::location(std::size_t row, std::size_t column) const {
-  return {source_, row_line_.at(row), cell_column_.at(row * header_.size() + column)};
+  return {source_, row_line_.at(row), cells_.at(row * header_.size() + column).column};
 }
 
 double parse_number(std::string_view field, const Location& where, bool allow_non_finite) {
@@ -191,17 +209,37 @@ double parse_number(std::string_view field, const Location& where, bool allow_no
   return value;
 }
 
+namespace {
+
+// The number a clean field holds, or nothing (then parse_number gives the message): a
+// field's location is built only for an error, as it copies the source's name.
+std::optional<double> clean_number(std::string_view field, bool allow_non_finite) {
+  const char* first = field.data();
+  const char* last = first + field.size();
+  if (first != last && *first == '+') ++first;
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(first, last, value);
+  if (field.empty() || ec != std::errc() || end != last ||
+      (!allow_non_finite && !std::isfinite(value)))
+    return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
 std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_finite) const {
   const std::size_t col = column_index(name);
   std::vector<double> out(rows());
+  std::string text;
   for (std::size_t r = 0; r < rows(); ++r) {
+    std::string_view field = cell(r, col);
     if (decimal_comma_) {  // "1,5" is 1.5 there
-      std::string text = cell(r, col);
+      text = field;
       std::replace(text.begin(), text.end(), ',', '.');
-      out[r] = parse_number(text, location(r, col), allow_non_finite);
-    } else {
-      out[r] = parse_number(cell(r, col), location(r, col), allow_non_finite);
+      field = text;
     }
+    const std::optional<double> value = clean_number(field, allow_non_finite);
+    out[r] = value ? *value : parse_number(field, location(r, col), allow_non_finite);
   }
   return out;
 }
@@ -209,15 +247,15 @@ std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_fini
 std::vector<double> CsvTable::numbers(std::string_view name, const Range& range) const {
   std::vector<double> out = numbers(name);
   const std::size_t col = column_index(name);
-  for (std::size_t r = 0; r < out.size(); ++r)
-    check_range(range, out[r], std::string(name), location(r, col));
+  for (std::size_t r = 0; r < out.size(); ++r)  // the message's strings only for a value outside
+    if (!range.contains(out[r])) check_range(range, out[r], std::string(name), location(r, col));
   return out;
 }
 
 std::vector<std::string> CsvTable::strings(std::string_view name) const {
   const std::size_t col = column_index(name);
   std::vector<std::string> out(rows());
-  for (std::size_t r = 0; r < rows(); ++r) out[r] = cell(r, col);
+  for (std::size_t r = 0; r < rows(); ++r) out[r] = std::string(cell(r, col));
   return out;
 }
 

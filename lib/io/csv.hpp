@@ -37,13 +37,14 @@ class CsvTable {
   const std::string& source() const { return source_; }
   const std::vector<std::string>& header() const { return header_; }
   std::size_t rows() const { return row_line_.size(); }
+  std::size_t line(std::size_t row) const { return row_line_.at(row); }  // 1-based input line
   std::size_t columns() const { return header_.size(); }
 
   bool has_column(std::string_view name) const;
   // Index of a column; Error(data) naming the header line if there is no such column.
   std::size_t column_index(std::string_view name) const;
 
-  const std::string& cell(std::size_t row, std::size_t column) const;
+  std::string_view cell(std::size_t row, std::size_t column) const;
   // Where a cell starts in the input (file, line, column).
   Location location(std::size_t row, std::size_t column) const;
   Location header_location() const { return {source_, header_line_, 0}; }
@@ -59,11 +60,17 @@ class CsvTable {
   std::string source_;
   std::vector<std::string> header_;
   std::size_t header_line_ = 0;
-  std::vector<std::string> cells_;          // row-major, rows() * columns()
-  std::vector<std::size_t> row_line_;       // 1-based input line of each row
-  std::vector<std::uint32_t> cell_column_;  // 1-based character column of each cell
-  char delimiter_ = ',';                    // ',', or '\t' or ';' (see parse)
-  bool decimal_comma_ = false;              // ';'-separated files write 1,5 for 1.5
+  // Every cell's text back to back (a string per cell cost a third of the parse), and
+  // each cell's place in it, row-major, rows() * columns().
+  struct Cell {
+    std::size_t offset;
+    std::uint32_t size, column;  // column: 1-based character column in its line
+  };
+  std::string text_;
+  std::vector<Cell> cells_;
+  std::vector<std::size_t> row_line_;  // 1-based input line of each row
+  char delimiter_ = ',';               // ',', or '\t' or ';' (see parse)
+  bool decimal_comma_ = false;         // ';'-separated files write 1,5 for 1.5
 };
 
 // Parses a whole field as a double; Error(data) at `where` if it is not one.
