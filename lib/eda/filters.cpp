@@ -16,18 +16,27 @@ std::vector<double> convolve_clamped(std::span<const double> x, std::span<const 
   const auto h = static_cast<std::ptrdiff_t>(window.size() / 2);
   std::vector<double> out(x.size());
   if (window.size() <= 257) {
+    // The ends, clamped.
     for (std::ptrdiff_t j = 0; j < n; ++j) {
+      if (j >= h && j + h < n) continue;
       double s = 0.0;
-      if (j >= h && j + h < n) {  // the interior: no clamping, the same sums
-        const double* base = x.data() + (j + h);
-        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-          s += window[static_cast<std::size_t>(k)] * base[-k];
-      } else {
-        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-          s += window[static_cast<std::size_t>(k)] *
-               x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
-      }
+      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+        s += window[static_cast<std::size_t>(k)] *
+             x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
       out[static_cast<std::size_t>(j)] = s;
+    }
+    // The interior, tap by tap over all outputs: each output still adds its terms in the
+    // order k = 0, 1, ... (the same bits), but the outputs are independent, so the inner
+    // loop vectorises (a sum per output ran at one add per latency).
+    if (n > 2 * h) {
+      double* o = out.data() + h;
+      const std::ptrdiff_t count = n - 2 * h;
+      std::fill(o, o + count, 0.0);
+      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k) {
+        const double wk = window[static_cast<std::size_t>(k)];
+        const double* base = x.data() + 2 * h - k;
+        for (std::ptrdiff_t j = 0; j < count; ++j) o[j] += wk * base[j];
+      }
     }
     return out;
   }

@@ -596,3 +596,24 @@ TEST_CASE("A gap longer than --max-gap splits a recording; each segment is decom
   std::filesystem::remove(path);
   std::filesystem::remove(events);
 }
+
+TEST_CASE("convolve_clamped is the clamped convolution's sum, term by term in its order",
+          "[eda][filters]") {
+  Rng rng(11);
+  std::vector<double> x(500);
+  for (double& v : x) v = rng.normal();
+  for (std::size_t width : {1, 3, 17, 161, 257}) {
+    std::vector<double> w(width);
+    for (double& v : w) v = rng.uniform();
+    const std::vector<double> out = convolve_clamped(x, w);
+    const auto n = static_cast<std::ptrdiff_t>(x.size()),
+               h = static_cast<std::ptrdiff_t>(width / 2);
+    for (std::ptrdiff_t j = 0; j < n; ++j) {
+      double s = 0.0;  // the definition, summed over k = 0, 1, ... as Ledalab's conv does
+      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+        s += w[static_cast<std::size_t>(k)] *
+             x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
+      REQUIRE(out[static_cast<std::size_t>(j)] == s);  // bit for bit
+    }
+  }
+}
