@@ -4,9 +4,9 @@
 
 namespace saferoute::model {
 
-PolynomialBasis::PolynomialBasis(std::size_t variables, int degree)
+PolynomialBasis::PolynomialBasis(std::size_t variables, int degree, const std::vector<bool>& used)
     : variables_(variables), degree_(degree) {
-  if (variables == 0 || degree < 0 || degree > 8) {
+  if (variables == 0 || degree < 0 || degree > 8 || (!used.empty() && used.size() != variables)) {
     throw std::invalid_argument("polynomial basis: need >= 1 variable and degree 0..8");
   }
   exponents_.push_back(std::vector<int>(variables, 0));
@@ -19,6 +19,7 @@ PolynomialBasis::PolynomialBasis(std::size_t variables, int degree)
   for (int d = 1; d <= degree; ++d) {
     for (std::size_t p = previous_begin; p < previous_end; ++p) {
       for (std::size_t v = (d == 1 ? 0 : last_variable[p]); v < variables; ++v) {
+        if (!used.empty() && !used[v]) continue;
         std::vector<int> e = exponents_[p];
         ++e[v];
         exponents_.push_back(std::move(e));

@@ -14,7 +14,8 @@ namespace saferoute::model {
 
 class PolynomialBasis {
  public:
-  PolynomialBasis(std::size_t variables, int degree);
+  // `used` (empty: all): the variables that may appear; the others are in no term.
+  PolynomialBasis(std::size_t variables, int degree, const std::vector<bool>& used = {});
 
   std::size_t size() const { return parent_.size(); }
   std::size_t variables() const { return variables_; }
@@ -37,16 +38,26 @@ class PolynomialBasis {
   std::vector<std::size_t> variable_;
 };
 
-// The features' training mean and standard deviation: z = (x - mean) / sd.
+// The features' training mean and standard deviation: z = (x - mean) / sd; a feature
+// `held` (its training spread below a physical floor: it carries no information there) is
+// held at its mean, z = 0, and is in no term of the basis.
 struct Standardisation {
   std::array<double, features::kFeatureCount> mean{};
   std::array<double, features::kFeatureCount> sd{};
+  std::array<bool, features::kFeatureCount> held{};
 
   template <typename Scalar>
   std::array<Scalar, features::kFeatureCount> apply(const Scalar* x) const {
     std::array<Scalar, features::kFeatureCount> z;
-    for (std::size_t i = 0; i < z.size(); ++i) z[i] = (x[i] - mean[i]) / sd[i];
+    for (std::size_t i = 0; i < z.size(); ++i)
+      z[i] = held[i] ? Scalar(0.0) : (x[i] - mean[i]) / sd[i];
     return z;
+  }
+  // The features that may appear in the basis.
+  std::vector<bool> used() const {
+    std::vector<bool> u(held.size());
+    for (std::size_t i = 0; i < held.size(); ++i) u[i] = !held[i];
+    return u;
   }
 };
 

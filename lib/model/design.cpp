@@ -10,7 +10,8 @@ constexpr std::size_t kBlock = 1024;  // samples per block of Phi
 constexpr std::size_t kLanes = 8;     // fixed partition: results do not depend on threads
 }  // namespace
 
-Standardisation standardisation_of(const Dataset& data) {
+Standardisation standardisation_of(const Dataset& data,
+                                   const std::array<double, features::kFeatureCount>& min_spread) {
   Standardisation s;
   const auto n = static_cast<double>(data.size());
   for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
@@ -19,6 +20,7 @@ Standardisation standardisation_of(const Dataset& data) {
     const double var = (row.array() - mean).square().sum() / n;
     s.mean[f] = mean;
     s.sd[f] = var > 0.0 ? std::sqrt(var) : 1.0;
+    s.held[f] = !(std::sqrt(var) >= min_spread[f]);
   }
   return s;
 }

@@ -12,7 +12,10 @@
 namespace saferoute::model {
 
 // The training features' mean and standard deviation (a constant feature keeps sd = 1).
-Standardisation standardisation_of(const Dataset& data);
+// The training mean and s.d. of each feature; a feature whose s.d. is below its
+// `min_spread` (empty: none) is held (Standardisation::held).
+Standardisation standardisation_of(
+    const Dataset& data, const std::array<double, features::kFeatureCount>& min_spread = {});
 
 struct LeastSquaresReport {
   std::size_t dropped_directions = 0;  // near-null directions of the weighted Gram matrix

@@ -67,8 +67,11 @@ void m_step(const MStepContext& c, const EStep& e, HmmParameters& p, Eigen::Vect
   const Eigen::VectorXd& w = e.p_attentive;
   const Eigen::ArrayXd w_dis = 1.0 - w.array();
   const auto& y = c.data.y;
-  // pi: the mean over subjects of gamma at each subject's first sample.
-  const double pi_att = e.initial_attentive / static_cast<double>(c.data.subject_count());
+  // pi: the mean over subjects of gamma at each subject's first sample, each state's at
+  // least the floor (the maximiser of Q on that set: EM still never lowers the likelihood).
+  const double floor = c.options.initial_floor;
+  const double pi_att = std::clamp(
+      e.initial_attentive / static_cast<double>(c.data.subject_count()), floor, 1.0 - floor);
   p.initial = {pi_att, 1.0 - pi_att};
   // A: expected transitions, normalised by row.
   for (std::size_t i = 0; i < 2; ++i) {
@@ -181,13 +184,18 @@ ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
   model.kind = o.kind;
   model.degree = o.degree;
   model.seed = o.seed;
-  model.standardisation = standardisation_of(data);
-  model.options = {{"degree", o.degree}, {"ridge", o.ridge}, {"variance_floor", o.variance_floor}};
+  model.standardisation = standardisation_of(data, o.min_spread);
+  model.options = {{"degree", o.degree},
+                   {"ridge", o.ridge},
+                   {"variance_floor", o.variance_floor},
+                   {"min_spread", o.min_spread}};
+
   if (o.kind == ModelKind::hmm) {
     model.options["components"] = o.components;
     model.options["tolerance"] = o.tolerance;
     model.options["max_iterations"] = o.max_iterations;
     model.options["restarts"] = o.restarts;
+    model.options["initial_floor"] = o.initial_floor;
   }
   model.fit.samples = data.size();
   model.fit.subjects = data.subject_count();
@@ -237,9 +245,9 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
   if (o.kind == ModelKind::hmm && (o.components < 1 || o.components > 16)) {
     io::fail_usage("--components must be 1 to 16");
   }
-  const PolynomialBasis basis(features::kFeatureCount, o.degree);
-  check_identifiable(data, o, basis.size());
   ArousalModel model = unfitted_model(data, o);
+  const PolynomialBasis basis = model.basis();
+  check_identifiable(data, o, basis.size());
   const Design design(data, basis, model.standardisation, o.threads);
   const double min_sd = std::sqrt(o.variance_floor * variance_of(data.y));
   if (o.kind == ModelKind::gaussian) return fit_gaussian(data, design, std::move(model), min_sd);

@@ -20,7 +20,18 @@ struct FitOptions {
   std::uint64_t seed = 1;
   double ridge = 0.0;            // on beta's non-constant terms, in Gram-matrix units
   double variance_floor = 1e-4;  // sigma^2 and sigma_k^2 >= floor * var(y)
-  int threads = 0;               // 0: all cores
+  // Each state's initial probability is at least this: fitted to studies whose every
+  // subject starts attentive, pi = (1, 0) gave a test subject who starts distracted
+  // probability zero, and moved the K = 1 model's test log-likelihood by 47.7 nats when
+  // pi became (1 - 1e-6, 1e-6).
+  double initial_floor = 1e-3;
+  // A feature whose training s.d. is below its floor (m for the distance and positions,
+  // m/s for the rates: 1 cm and 1 cm/s) is held at its mean and left out of the basis: a
+  // flight at constant altitude has z_m's s.d. at the tracker's noise (0.44 mm), and
+  // standardised by that the noise became z-scores up to 19 and terms up to 6.8e3.
+  std::array<double, features::kFeatureCount> min_spread{0.01, 0.01, 0.01, 0.01,
+                                                         0.01, 0.01, 0.01, 0.01};
+  int threads = 0;  // 0: all cores
   // Called after each EM iteration: (restart, iteration, log-likelihood, relative change).
   std::function<void(int, int, double, double)> progress;
 };

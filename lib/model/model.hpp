@@ -69,7 +69,9 @@ struct ArousalModel {
 
   bool has_likelihood() const { return kind != ModelKind::simulator_response; }
 
-  PolynomialBasis basis() const { return PolynomialBasis(features::kFeatureCount, degree); }
+  PolynomialBasis basis() const {
+    return PolynomialBasis(features::kFeatureCount, degree, standardisation.used());
+  }
   std::size_t components() const { return parameters.mixture.size(); }
   // f_beta(x) for one raw feature vector.
   double predict(const features::FeatureVector<double>& x) const;

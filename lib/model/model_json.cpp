@@ -118,6 +118,10 @@ io::Json model_to_json(const ArousalModel& m) {
   for (std::string_view n : features::kFeatureNames) names.push_back(std::string(n));
   doc["features"] = {
       {"names", names}, {"mean", m.standardisation.mean}, {"sd", m.standardisation.sd}};
+  io::Json held = io::Json::array();
+  for (std::size_t f = 0; f < features::kFeatureCount; ++f)
+    if (m.standardisation.held[f]) held.push_back(std::string(features::kFeatureNames[f]));
+  doc["features"]["held"] = held;
   doc["basis"] = {{"kind", "monomials"}, {"degree", m.degree}, {"exponents", basis.exponents()}};
   doc["beta"] = std::vector<double>(m.parameters.beta.data(),
                                     m.parameters.beta.data() + m.parameters.beta.size());
@@ -198,6 +202,17 @@ ArousalModel read_document(const io::Json& doc, const std::string& source) {
   for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
     m.standardisation.mean[i] = mean[i];
     m.standardisation.sd[i] = sd[i];
+  }
+  if (feats.contains("held")) {  // absent in models written before features could be held
+    const io::Json& held = feats["held"];
+    if (!held.is_array()) r.fail("/features/held", "must list feature names");
+    for (const io::Json& name : held) {
+      const auto* at = std::find(features::kFeatureNames.begin(), features::kFeatureNames.end(),
+                                 name.is_string() ? name.get<std::string>() : std::string());
+      if (at == features::kFeatureNames.end())
+        r.fail("/features/held", "names a feature that is not one of the 8");
+      m.standardisation.held[static_cast<std::size_t>(at - features::kFeatureNames.begin())] = true;
+    }
   }
   const io::Json& basis = r.member(doc, "basis", "");
   const io::Json& degree = r.member(basis, "degree", "/basis");

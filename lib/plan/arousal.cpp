@@ -154,8 +154,10 @@ ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
   Eigen::Matrix<double, kFeatures, 6> dz;
   for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
     const double sd = model_.standardisation.sd[i];
-    z[i] = (x[i].v - model_.standardisation.mean[i]) / sd;
-    dz.row(static_cast<Eigen::Index>(i)) = x[i].g.transpose() / sd;
+    const bool held = model_.standardisation.held[i];  // z = 0: in no term
+    z[i] = held ? 0.0 : (x[i].v - model_.standardisation.mean[i]) / sd;
+    dz.row(static_cast<Eigen::Index>(i)) =
+        held ? Eigen::Matrix<double, 1, 6>::Zero().eval() : (x[i].g.transpose() / sd).eval();
   }
   ArousalDerivatives d;
   Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
@@ -167,7 +169,8 @@ ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
   d.gradient = dz.transpose() * g_z;
   d.hessian = dz.transpose() * hessian_z * dz;
   for (std::size_t i = 0; i < features::kFeatureCount; ++i)
-    d.hessian += g_z(static_cast<Eigen::Index>(i)) / model_.standardisation.sd[i] * x[i].h;
+    if (!model_.standardisation.held[i])
+      d.hessian += g_z(static_cast<Eigen::Index>(i)) / model_.standardisation.sd[i] * x[i].h;
   return d;
 }
 

@@ -10,7 +10,7 @@ cat "$TMP"/P0*.csv > "$TMP/all.csv"  # concatenated: comment lines and repeated 
 
 expect 0 'subject-split: 4 training and 2 test subjects' "$BIN/subject-split" "$TMP/all.csv" --test-count 2 --train "$TMP/train.txt" --test "$TMP/test.txt"
 check "two test subjects" test "$(wc -l < "$TMP/test.txt")" -eq 2
-expect 0 'iteration 1: log-likelihood' "$BIN/hmm-fit" "$TMP/all.csv" --subjects "$TMP/train.txt" -K 2 --posteriors "$TMP/post.csv" -o "$TMP/hmm.json"
+expect 0 'z_m is held at its mean .*: its training s.d. .* is below --min-spread-position' "$BIN/hmm-fit" "$TMP/all.csv" --subjects "$TMP/train.txt" -K 2 --posteriors "$TMP/post.csv" -o "$TMP/hmm.json"
 check "stdout empty with -o" test ! -s "$TMP/out"
 validate model.schema.json "$TMP/hmm.json"
 expect 0 'basis directions are not determined' "$BIN/hmm-fit" "$TMP/all.csv" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"
@@ -20,7 +20,11 @@ import csv, json, sys
 m = json.load(open(sys.argv[1]))
 trace = m["fit"]["log_likelihood_trace"]
 assert all(b >= a - 1e-8 * abs(a) for a, b in zip(trace, trace[1:])), "EM lowered the likelihood"
-assert m["fit"]["converged"] and m["fit"]["free_parameters"] == 174
+# The flights keep their altitude: z and vz are held (below 1 cm, 1 cm/s), and the basis is
+# the 84 monomials of degree <= 3 in the other six features.
+assert m["features"]["held"] == ["z_m", "vz_mps"], m["features"]["held"]
+assert len(m["beta"]) == 84 and all(e[4] == 0 and e[7] == 0 for e in m["basis"]["exponents"])
+assert m["fit"]["converged"] and m["fit"]["free_parameters"] == 84 + 9
 assert [c["mean"] for c in m["mixture"]] == sorted(c["mean"] for c in m["mixture"])
 rows = list(csv.DictReader(open(sys.argv[2])))
 assert rows[0].keys() == {"subject", "t_s", "p_attentive"} and all(0 <= float(r["p_attentive"]) <= 1 for r in rows)
@@ -68,7 +72,11 @@ expect 65 "unknown column 'mood'" "$BIN/hmm-fit" "$TMP/extra.csv" -o "$TMP/bad.j
 head -2 "$TMP/p1.csv" > "$TMP/one.csv"
 expect 65 "only one sample" "$BIN/hmm-fit" "$TMP/one.csv" -o "$TMP/bad.json"
 head -100 "$TMP/p1.csv" > "$TMP/few.csv"
-expect 65 "only 99 samples for 174 free parameters" "$BIN/hmm-fit" "$TMP/few.csv" -o "$TMP/bad.json"
+expect 65 "only 99 samples for 174 free parameters" "$BIN/hmm-fit" "$TMP/few.csv" --min-spread-position 0 --min-spread-velocity 0 -o "$TMP/bad.json"
+# With the floors, the first 10 s of one flight along a road (far out, at constant speed)
+# hold six features: d and y are left, 10 terms, 19 parameters.
+expect 0 "vy_mps is held at its mean 7" "$BIN/hmm-fit" "$TMP/few.csv" -o "$TMP/few.json"
+check "six held" test "$("$PY" -c "import json,sys; print(len(json.load(open(sys.argv[1]))[\"features\"][\"held\"]))" "$TMP/few.json")" -eq 6
 awk -F, 'BEGIN { OFS = "," } NR > 1 { $NF = 0.5 } { print }' "$TMP/p1.csv" > "$TMP/flat.csv"
 expect 65 "the target y is constant" "$BIN/hmm-fit" "$TMP/flat.csv" --degree 1 -o "$TMP/bad.json"
 check "failed fits write nothing" test ! -e "$TMP/bad.json"

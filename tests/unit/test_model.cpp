@@ -1,6 +1,7 @@
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <numeric>
 #include <set>
@@ -419,4 +420,62 @@ TEST_CASE("samples files: every bad case is an error with its place", "[model][d
   CHECK(testing::error_message([&] { select_subjects(d, {"Z"}, "list.txt"); }) ==
         "list.txt: subject 'Z' is not in the samples");
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("A feature below its spread floor is held: in no term, at z = 0, recorded",
+          "[model][held]") {
+  Dataset d = draw(generator_parameters(), 3, 300, 5);
+  for (Eigen::Index i = 0; i < d.x.cols(); ++i)
+    d.x(4, i) = 1.6 + 1e-4 * std::sin(0.1 * static_cast<double>(i));
+  FitOptions o;
+  o.kind = ModelKind::gaussian;
+  o.degree = 3;
+  const FitOutput out = fit(d, o);
+  const ArousalModel& m = out.model;
+  CHECK(m.standardisation.held[4]);
+  CHECK(std::count(m.standardisation.held.begin(), m.standardisation.held.end(), true) == 1);
+  // The monomials of degree <= 3 in the other 7 features: C(10, 3) = 120.
+  const PolynomialBasis basis = m.basis();
+  REQUIRE(basis.size() == 120);
+  for (const auto& e : basis.exponents()) CHECK(e[4] == 0);
+  // The held feature has no effect on predictions; the model survives its JSON.
+  features::FeatureVector<double> x{};
+  for (std::size_t f = 0; f < 8; ++f) x[f] = m.standardisation.mean[f] + 0.3;
+  const double at = m.predict(x);
+  x[4] = 100.0;
+  CHECK(m.predict(x) == at);
+  const ArousalModel back = model_from_json(model_to_json(m), "test");
+  CHECK(back.standardisation.held == m.standardisation.held);
+  CHECK(back.predict(x) == at);
+  // Without floors, it is a feature like any other.
+  o.min_spread = {};
+  CHECK(fit(d, o).model.basis().size() == 165);
+}
+
+TEST_CASE("pi is floored: a 1e-6 change of pi moves no test log-likelihood, nor K = 1 against 2",
+          "[model][em]") {
+  // Every training subject starts attentive (the unfloored estimate: pi = (1, 0) or nearly),
+  // every test subject distracted.
+  HmmParameters g = generator_parameters();
+  g.initial = {1.0, 0.0};
+  const Dataset train = draw(g, 6, 300, 8);
+  g.initial = {0.0, 1.0};
+  const Dataset test = draw(g, 3, 300, 9);
+  FitOptions o;
+  o.degree = 1;
+  std::array<std::array<double, 2>, 2> ll{};  // [shift][model]
+  for (int k = 1; k <= 2; ++k) {
+    o.components = k;
+    const ArousalModel m = fit(train, o).model;
+    CHECK(m.parameters.initial[1] >= o.initial_floor);
+    for (std::size_t shift = 0; shift < 2; ++shift) {
+      ArousalModel moved = m;
+      const double by = shift == 0 ? 0.0 : 1e-6;
+      moved.parameters.initial = {m.parameters.initial[0] - by, m.parameters.initial[1] + by};
+      ll[shift][static_cast<std::size_t>(k - 1)] = evaluate(moved, test).log_likelihood;
+    }
+  }
+  // (Without the floor, initial_floor = 0: 38.4 and 65.5 nats, and 27.0 between them.)
+  for (std::size_t k = 0; k < 2; ++k) CHECK(std::abs(ll[1][k] - ll[0][k]) < 1e-2);
+  CHECK(std::abs((ll[1][1] - ll[1][0]) - (ll[0][1] - ll[0][0])) < 1e-2);
 }

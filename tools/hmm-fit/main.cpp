@@ -82,6 +82,24 @@ int main(int argc, char** argv) {
       ->type_name("X")
       ->check(cli::real(0.0, 1e12))
       ->capture_default_str();
+  double min_position = 0.01, min_velocity = 0.01;
+  app.add_option("--min-spread-position", min_position,
+                 "A distance or position feature (d_m, x_m, y_m, z_m) whose training s.d. is below "
+                 "this many m is held at its mean and left out of the basis (0: none)")
+      ->type_name("M")
+      ->check(cli::real(0.0, 1e3))
+      ->capture_default_str();
+  app.add_option("--min-spread-velocity", min_velocity,
+                 "The same for the rates (ddot_mps, vx_mps, vy_mps, vz_mps), in m/s")
+      ->type_name("MPS")
+      ->check(cli::real(0.0, 1e3))
+      ->capture_default_str();
+  app.add_option("--initial-floor", o.initial_floor,
+                 "Least initial probability of each attention state, 0 to 0.5 (so that a subject "
+                 "who starts distracted is not impossible)")
+      ->type_name("P")
+      ->check(cli::real(0.0, 0.5))
+      ->capture_default_str();
   app.add_option("--variance-floor", o.variance_floor,
                  "Floor of sigma^2 and every sigma_k^2, relative to var(y), above 0 and up to 1")
       ->type_name("X")
@@ -107,6 +125,10 @@ int main(int argc, char** argv) {
       "Example: hmm-fit samples.csv --subjects train.txt -K 2 -o hmm.json");
   return cli::run_tool(app, argc, argv, [&] {
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
+    for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
+      const bool rate = f == features::kDdot || f >= features::kVx;
+      o.min_spread[f] = rate ? min_velocity : min_position;
+    }
     const model::Dataset data = model::load_samples(inputs, subjects);
     o.progress = [](int restart, int iteration, double ll, double change) {
       io::info("restart " + std::to_string(restart + 1) + " iteration " +
@@ -119,6 +141,14 @@ int main(int argc, char** argv) {
       return;
     }
     const model::FitOutput fitted = model::fit(data, o);
+    const model::Standardisation& s = fitted.model.standardisation;
+    for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
+      if (s.held[f])
+        io::info(std::string(features::kFeatureNames[f]) + " is held at its mean " +
+                 io::format_general(s.mean[f], 4) + ": its training s.d. " +
+                 io::format_general(s.sd[f], 3) + " is below --min-spread-" +
+                 (f == features::kDdot || f >= features::kVx ? "velocity" : "position"));
+    }
     for (const std::string& note : fitted.model.fit.notes) io::warn(note);
     if (!fitted.model.fit.converged) {
       io::warn("not converged after " + std::to_string(fitted.model.fit.iterations) +
