@@ -106,7 +106,7 @@ $(WORK)/plan/scores.csv: $(PLANS) $(TRUTH_MODEL) $(BIN)/path-eval
 SCORES := $(if $(TRUTH_MODEL),$(WORK)/plan/scores.csv)
 
 # Figures: the data each plot needs, then gnuplot (PNG for the README, PDF for papers).
-FIGURE_NAMES := flights eda phasic likelihood prediction hulls paths em-trace $(if $(HAS_TRUTH),attention) \
+FIGURE_NAMES := flights eda phasic likelihood prediction hulls paths em-trace extrapolation $(if $(HAS_TRUTH),attention) \
   $(if $(TRUTH_MODEL),front)
 FIGURE_FILES := $(foreach f,$(FIGURE_NAMES),$(FIGURES)/$(f).png $(FIGURES)/$(f).pdf)
 figures: $(FIGURE_FILES)
@@ -117,6 +117,10 @@ $(WORK)/plot/.done: $(HERE)figure-data $(WORK)/eda/$(SHOWN).csv $(WORK)/session/
 	$(PY) $(HERE)figure-data --study $(STUDY) --work $(WORK) --shown $(SHOWN) --k-plan $(K_PLAN) \
 	  --b-a "$(B_A)" --problem $(PROBLEM) --planners "$(PLANNERS)" --out $(@D)
 	touch $@
+$(WORK)/plot/extrapolation.dat: $(HERE)extrapolation-data $(WORK)/model/hmm$(K_PLAN).json $(BIN)/arousal-eval
+	@mkdir -p $(@D)
+	$(PY) $(HERE)extrapolation-data --model $(WORK)/model/hmm$(K_PLAN).json --bin $(BIN) --out $(@D)
+$(FIGURES)/extrapolation.png $(FIGURES)/extrapolation.pdf: $(WORK)/plot/extrapolation.dat
 $(FIGURES)/%.png $(FIGURES)/%.pdf &: $(HERE)figures/%.gp $(HERE)figures/style.gp $(WORK)/plot/.done
 	@mkdir -p $(@D)
 	for format in png pdf; do \

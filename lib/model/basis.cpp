@@ -1,5 +1,6 @@
 #include "model/basis.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace saferoute::model {
@@ -31,6 +32,24 @@ PolynomialBasis::PolynomialBasis(std::size_t variables, int degree, const std::v
     previous_begin = previous_end;
     previous_end = exponents_.size();
   }
+}
+
+Clipped soft_clip(double u, double low, double high, double width) {
+  if (!(width > 0.0) || (u >= low && u <= high)) return {u, 1.0, 0.0};
+  const double side = u > high ? 1.0 : -1.0;  // beyond high, or below low
+  const double edge = u > high ? high : low;
+  const double t = std::tanh(side * (u - edge) / width);
+  const double slope = 1.0 - t * t;
+  return {edge + side * width * t, slope, -2.0 * side * t * slope / width};
+}
+
+Clipped Standardisation::z_of(std::size_t i, double x) const {
+  if (held[i]) return {0.0, 0.0, 0.0};
+  const double scale = 1.0 / sd[i], u = (x - mean[i]) * scale;
+  if (!bounded) return {u, scale, 0.0};
+  const double low = (min[i] - mean[i]) * scale, high = (max[i] - mean[i]) * scale;
+  const Clipped c = soft_clip(u, low, high, margin * (high - low));
+  return {c.value, c.first * scale, c.second * scale * scale};
 }
 
 }  // namespace saferoute::model

@@ -38,19 +38,38 @@ class PolynomialBasis {
   std::vector<std::size_t> variable_;
 };
 
+// A value and its first two derivatives.
+struct Clipped {
+  double value, first, second;
+};
+
+// u inside [low, high] as it is; outside, pulled smoothly into the range widened by `width`
+// on each side: low - w tanh((low - u) / w) below, high + w tanh((u - high) / w) above,
+// which meet the identity with the same first and second derivatives (C2). With its
+// derivatives with respect to u.
+Clipped soft_clip(double u, double low, double high, double width);
+
 // The features' training mean and standard deviation: z = (x - mean) / sd; a feature
 // `held` (its training spread below a physical floor: it carries no information there) is
-// held at its mean, z = 0, and is in no term of the basis.
+// held at its mean, z = 0, and is in no term of the basis. With `bounded`, z outside the
+// training range [min, max] is pulled smoothly into the range widened by `margin` (a
+// fraction of the range) on each side: identity inside, then low - m tanh((low - u) / m) or
+// high + m tanh((u - high) / m), which meets the identity with the same first and second
+// derivatives (C2, as the planner's Hessian needs). A polynomial of z then takes outside
+// the data no value it does not take on that widened box.
 struct Standardisation {
   std::array<double, features::kFeatureCount> mean{};
   std::array<double, features::kFeatureCount> sd{};
   std::array<bool, features::kFeatureCount> held{};
+  bool bounded = false;
+  std::array<double, features::kFeatureCount> min{}, max{};  // training range, raw units
+  double margin = 0.1;
 
-  template <typename Scalar>
-  std::array<Scalar, features::kFeatureCount> apply(const Scalar* x) const {
-    std::array<Scalar, features::kFeatureCount> z;
-    for (std::size_t i = 0; i < z.size(); ++i)
-      z[i] = held[i] ? Scalar(0.0) : (x[i] - mean[i]) / sd[i];
+  // z of feature i at raw value x, with dz/dx and d2z/dx2.
+  Clipped z_of(std::size_t i, double x) const;
+  std::array<double, features::kFeatureCount> apply(const double* x) const {
+    std::array<double, features::kFeatureCount> z;
+    for (std::size_t i = 0; i < z.size(); ++i) z[i] = z_of(i, x[i]).value;
     return z;
   }
   // The features that may appear in the basis.

@@ -19,6 +19,8 @@ Standardisation standardisation_of(const Dataset& data,
     const double mean = row.sum() / n;
     const double var = (row.array() - mean).square().sum() / n;
     s.mean[f] = mean;
+    s.min[f] = row.minCoeff();
+    s.max[f] = row.maxCoeff();
     s.sd[f] = var > 0.0 ? std::sqrt(var) : 1.0;
     s.held[f] = !(std::sqrt(var) >= min_spread[f]);
   }

@@ -12,8 +12,9 @@
 namespace saferoute::model {
 
 // The training features' mean and standard deviation (a constant feature keeps sd = 1).
-// The training mean and s.d. of each feature; a feature whose s.d. is below its
-// `min_spread` (empty: none) is held (Standardisation::held).
+// The training mean, s.d. and range of each feature (unbounded: Standardisation::bounded
+// is the fit's choice); a feature whose s.d. is below its `min_spread` (empty: none) is
+// held (Standardisation::held).
 Standardisation standardisation_of(
     const Dataset& data, const std::array<double, features::kFeatureCount>& min_spread = {});
 

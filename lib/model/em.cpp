@@ -142,6 +142,8 @@ FitOutput fit_gaussian(const Dataset& data, const Design& design, ArousalModel m
   model.parameters.beta =
       design.weighted_least_squares(ones, model.options.value("ridge", 0.0), &ls);
   const Eigen::VectorXd f = design.predict(model.parameters.beta);
+  model.prediction_min = f.minCoeff();
+  model.prediction_max = f.maxCoeff();
   model.parameters.sigma = std::sqrt((data.y - f).array().square().mean());
   if (model.parameters.sigma < min_sd) {
     model.parameters.sigma = min_sd;
@@ -185,10 +187,13 @@ ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
   model.degree = o.degree;
   model.seed = o.seed;
   model.standardisation = standardisation_of(data, o.min_spread);
+  model.standardisation.bounded = o.extrapolation_margin >= 0.0;
+  model.standardisation.margin = std::max(0.0, o.extrapolation_margin);
   model.options = {{"degree", o.degree},
                    {"ridge", o.ridge},
                    {"variance_floor", o.variance_floor},
-                   {"min_spread", o.min_spread}};
+                   {"min_spread", o.min_spread},
+                   {"extrapolation_margin", o.extrapolation_margin}};
 
   if (o.kind == ModelKind::hmm) {
     model.options["components"] = o.components;
@@ -264,6 +269,9 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
   }
   model.parameters = best->parameters;
   sort_components(model.parameters);
+  const Eigen::VectorXd f = design.predict(model.parameters.beta);
+  model.prediction_min = f.minCoeff();
+  model.prediction_max = f.maxCoeff();
   model.fit.log_likelihood = best->log_likelihood;
   model.fit.trace = best->trace;
   model.fit.iterations = best->iterations;
@@ -278,6 +286,7 @@ EmissionTable emission_table(const ArousalModel& model, const Dataset& data, int
   const Design design(data, model.basis(), model.standardisation, threads);
   EmissionTable t;
   t.f = design.predict(model.parameters.beta);
+  for (double& v : t.f) v = model.bounded_prediction(v).value;
   t.log_attentive.resize(t.f.size());
   t.log_distracted.resize(t.f.size());
   const EmissionModel emission(model.parameters);

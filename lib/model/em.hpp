@@ -25,6 +25,11 @@ struct FitOptions {
   // probability zero, and moved the K = 1 model's test log-likelihood by 47.7 nats when
   // pi became (1 - 1e-6, 1e-6).
   double initial_floor = 1e-3;
+  // Bounded extrapolation (Standardisation::bounded): each standardised feature clipped
+  // smoothly to its training range widened by this fraction of it on each side; below 0:
+  // unbounded, the polynomial as fitted everywhere (cubic models predicted +-100 and more
+  // tens of metres off the training routes).
+  double extrapolation_margin = 0.1;
   // A feature whose training s.d. is below its floor (m for the distance and positions,
   // m/s for the rates: 1 cm and 1 cm/s) is held at its mean and left out of the basis: a
   // flight at constant altitude has z_m's s.d. at the tracker's noise (0.44 mm), and

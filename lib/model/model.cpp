@@ -19,7 +19,7 @@ double ArousalModel::predict(const features::FeatureVector<double>& x) const {
   const auto z = standardisation.apply(x.data());
   Eigen::VectorXd phi(static_cast<Eigen::Index>(b.size()));
   b.evaluate(z.data(), phi.data());
-  return parameters.beta.dot(phi);
+  return bounded_prediction(parameters.beta.dot(phi)).value;
 }
 
 std::size_t free_parameters(ModelKind kind, std::size_t terms, std::size_t components) {

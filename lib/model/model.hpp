@@ -67,7 +67,19 @@ struct ArousalModel {
   io::Json options = io::Json::object();
   SimulatorResponse response;  // simulator_response only
 
+  // The range of f_beta over the training samples: with bounded extrapolation
+  // (standardisation.bounded) f_beta is clipped smoothly to it widened by the same margin,
+  // since clipping each feature to its own range still lets a cubic take values of 1e3 and
+  // more at combinations of features no sample had (measured on rays from the person).
+  double prediction_min = 0.0, prediction_max = 0.0;
+
   bool has_likelihood() const { return kind != ModelKind::simulator_response; }
+  // f_beta as every reader takes it, from the polynomial's value; with its derivatives.
+  Clipped bounded_prediction(double polynomial) const {
+    if (!standardisation.bounded) return {polynomial, 1.0, 0.0};
+    return soft_clip(polynomial, prediction_min, prediction_max,
+                     standardisation.margin * (prediction_max - prediction_min));
+  }
 
   PolynomialBasis basis() const {
     return PolynomialBasis(features::kFeatureCount, degree, standardisation.used());

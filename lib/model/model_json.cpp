@@ -27,6 +27,7 @@ constexpr io::Range kFeatureMean{"feature mean", "m or m/s", -4e5, 4e5};
 constexpr io::Range kFeatureSd{"feature standard deviation", "m or m/s", 1e-9, 4e5};
 constexpr io::Range kCoefficient{"coefficient", "arousal units", -1e30, 1e30};
 constexpr io::Range kSpread{"standard deviation", "arousal units", 1e-12, 1e6};
+constexpr io::Range kMargin{"extrapolation margin", "fraction of the range", 0.0, 10.0};
 // The simulator's response: as vr-simulate's own parameter checks allow.
 constexpr io::Range kDistanceScale{"distance scale", "m", 0.01, 1e4};
 constexpr io::Range kApproachGain{"approach gain", "", 0.0, 1e3};
@@ -122,6 +123,14 @@ io::Json model_to_json(const ArousalModel& m) {
   for (std::size_t f = 0; f < features::kFeatureCount; ++f)
     if (m.standardisation.held[f]) held.push_back(std::string(features::kFeatureNames[f]));
   doc["features"]["held"] = held;
+  doc["features"]["min"] = m.standardisation.min;
+  doc["features"]["max"] = m.standardisation.max;
+  doc["features"]["extrapolation"] = m.standardisation.bounded
+                                         ? io::Json{{"kind", "soft-clip"},
+                                                    {"margin", m.standardisation.margin},
+                                                    {"prediction_min", m.prediction_min},
+                                                    {"prediction_max", m.prediction_max}}
+                                         : io::Json{{"kind", "none"}};
   doc["basis"] = {{"kind", "monomials"}, {"degree", m.degree}, {"exponents", basis.exponents()}};
   doc["beta"] = std::vector<double>(m.parameters.beta.data(),
                                     m.parameters.beta.data() + m.parameters.beta.size());
@@ -202,6 +211,33 @@ ArousalModel read_document(const io::Json& doc, const std::string& source) {
   for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
     m.standardisation.mean[i] = mean[i];
     m.standardisation.sd[i] = sd[i];
+  }
+  // Absent in models written before extrapolation was bounded: unbounded, as fitted.
+  if (feats.contains("extrapolation")) {
+    const io::Json& e = feats["extrapolation"];
+    const io::Json& clip = r.member(e, "kind", "/features/extrapolation");
+    if (clip != "soft-clip" && clip != "none")
+      r.fail("/features/extrapolation/kind", "must be soft-clip or none");
+    m.standardisation.bounded = clip == "soft-clip";
+    if (m.standardisation.bounded) {
+      m.standardisation.margin = r.number(r.member(e, "margin", "/features/extrapolation"),
+                                          "/features/extrapolation/margin", kMargin);
+      const auto low = r.numbers(r.member(feats, "min", "/features"), "/features/min",
+                                 features::kFeatureCount, kFeatureMean);
+      const auto high = r.numbers(r.member(feats, "max", "/features"), "/features/max",
+                                  features::kFeatureCount, kFeatureMean);
+      m.prediction_min = r.number(r.member(e, "prediction_min", "/features/extrapolation"),
+                                  "/features/extrapolation/prediction_min", kCoefficient);
+      m.prediction_max = r.number(r.member(e, "prediction_max", "/features/extrapolation"),
+                                  "/features/extrapolation/prediction_max", kCoefficient);
+      if (!(m.prediction_min <= m.prediction_max))
+        r.fail("/features/extrapolation/prediction_min", "must not exceed prediction_max");
+      for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
+        if (!(low[i] <= high[i])) r.fail("/features/min", "must not exceed /features/max");
+        m.standardisation.min[i] = low[i];
+        m.standardisation.max[i] = high[i];
+      }
+    }
   }
   if (feats.contains("held")) {  // absent in models written before features could be held
     const io::Json& held = feats["held"];

@@ -134,7 +134,7 @@ double ArousalField::value(const Eigen::Vector3d& head, const Eigen::Vector3d& p
   const auto z = model_.standardisation.apply(x.data());
   Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
   basis_.evaluate(z.data(), phi.data());
-  return model_.parameters.beta.dot(phi);
+  return model_.bounded_prediction(model_.parameters.beta.dot(phi)).value;
 }
 
 ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
@@ -149,15 +149,15 @@ ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
       features::compute_features<Jet>(p, v, {head.x(), head.y(), head.z()});
   if (model_.kind == model::ModelKind::simulator_response)
     return response_derivatives(model_.response, x[features::kD], x[features::kDdot]);
-  // z = (x - mean) / sd; J: dx/dq, scaled to dz/dq.
+  // z_i = z(x_i) (standardised, clipped, or 0 if held), so dz/dq = z' g_i and
+  // d2z/dq2 = z'' g_i g_i' + z' h_i.
   std::array<double, features::kFeatureCount> z{};
+  std::array<model::Clipped, features::kFeatureCount> clipped{};
   Eigen::Matrix<double, kFeatures, 6> dz;
   for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
-    const double sd = model_.standardisation.sd[i];
-    const bool held = model_.standardisation.held[i];  // z = 0: in no term
-    z[i] = held ? 0.0 : (x[i].v - model_.standardisation.mean[i]) / sd;
-    dz.row(static_cast<Eigen::Index>(i)) =
-        held ? Eigen::Matrix<double, 1, 6>::Zero().eval() : (x[i].g.transpose() / sd).eval();
+    clipped[i] = model_.standardisation.z_of(i, x[i].v);
+    z[i] = clipped[i].value;
+    dz.row(static_cast<Eigen::Index>(i)) = clipped[i].first * x[i].g.transpose();
   }
   ArousalDerivatives d;
   Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
@@ -168,9 +168,15 @@ ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
   const Eigen::Map<const Eigen::Matrix<double, kFeatures, kFeatures>> hessian_z(h_z.data());
   d.gradient = dz.transpose() * g_z;
   d.hessian = dz.transpose() * hessian_z * dz;
-  for (std::size_t i = 0; i < features::kFeatureCount; ++i)
-    if (!model_.standardisation.held[i])
-      d.hessian += g_z(static_cast<Eigen::Index>(i)) / model_.standardisation.sd[i] * x[i].h;
+  for (std::size_t i = 0; i < features::kFeatureCount; ++i) {
+    const double g = g_z(static_cast<Eigen::Index>(i));
+    d.hessian += g * (clipped[i].first * x[i].h + clipped[i].second * x[i].g * x[i].g.transpose());
+  }
+  // f = b(P): b' times P's derivatives, and b'' times the gradient's outer product.
+  const model::Clipped b = model_.bounded_prediction(d.value);
+  d.value = b.value;
+  d.hessian = b.first * d.hessian + b.second * d.gradient * d.gradient.transpose();
+  d.gradient *= b.first;
   return d;
 }
 

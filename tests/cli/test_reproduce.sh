@@ -11,7 +11,7 @@ run() {
     PROBLEM="$SRC/sample_data/problems/intersection.json" K_RANGE="1 2" TEST_SUBJECTS=3 B_A="3 2" "$@"
 }
 run reproduce 2>"$TMP/make.err" || fail "reproduce failed: $(cat "$TMP/make.err")"
-for f in flights eda phasic likelihood prediction hulls paths em-trace attention front; do
+for f in flights eda phasic likelihood prediction hulls paths em-trace extrapolation attention front; do
   for ext in png pdf; do check "$f.$ext is written" test -s "$TMP/out/figures/$f.$ext"; done
 done
 check "PNG files are PNG" bash -c "file '$TMP/out/figures/paths.png' | grep -q 'PNG image'"

@@ -479,3 +479,81 @@ TEST_CASE("pi is floored: a 1e-6 change of pi moves no test log-likelihood, nor 
   for (std::size_t k = 0; k < 2; ++k) CHECK(std::abs(ll[1][k] - ll[0][k]) < 1e-2);
   CHECK(std::abs((ll[1][1] - ll[1][0]) - (ll[0][1] - ll[0][0])) < 1e-2);
 }
+
+TEST_CASE("soft_clip: the identity inside, C2 at the edges, inside the widened range outside",
+          "[model][extrapolation]") {
+  const double low = -1.0, high = 2.0, width = 0.3;
+  for (double u : {-1.0, 0.0, 1.5, 2.0}) {
+    const Clipped c = soft_clip(u, low, high, width);
+    CHECK(c.value == u);
+    CHECK(c.first == 1.0);
+    CHECK(c.second == 0.0);
+  }
+  for (double edge : {low, high}) {  // just outside: the identity's value and derivatives
+    const double u = edge + (edge == high ? 1e-7 : -1e-7);
+    const Clipped c = soft_clip(u, low, high, width);
+    CHECK(c.value == Approx(u).margin(1e-12));
+    CHECK(c.first == Approx(1.0).margin(1e-12));
+    CHECK(c.second == Approx(0.0).margin(1e-5));
+  }
+  for (double u : {-1e6, -10.0, -1.2, 2.1, 5.0, 1e9}) {
+    const Clipped c = soft_clip(u, low, high, width);
+    CHECK(c.value >= low - width);  // reached only where tanh rounds to 1
+    CHECK(c.value <= high + width);
+    const double h = 1e-6;  // the derivatives are those of the value
+    CHECK(c.first == Approx((soft_clip(u + h, low, high, width).value -
+                             soft_clip(u - h, low, high, width).value) /
+                            (2 * h))
+                         .margin(1e-6));
+    CHECK(c.second == Approx((soft_clip(u + h, low, high, width).first -
+                              soft_clip(u - h, low, high, width).first) /
+                             (2 * h))
+                          .margin(1e-5));
+  }
+}
+
+TEST_CASE(
+    "bounded extrapolation: f along rays out to 500 m, at up to 3 times the training "
+    "speeds, stays within the training range widened by the margin",
+    "[model][extrapolation]") {
+  // A cubic fitted to features that follow the geometry of a flight past a person.
+  Rng rng(21);
+  Dataset d;
+  const std::size_t n = 3000;
+  d.x.resize(Eigen::NoChange, static_cast<Eigen::Index>(n));
+  d.y.resize(static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = rng.uniform(2.0, 4.0), y = rng.uniform(-60.0, 60.0), z = 0.4;
+    const double vx = rng.normal(0.0, 0.05), vy = rng.uniform(5.0, 9.0), vz = 0.0;
+    const double dist = std::sqrt(x * x + y * y + z * z);
+    const auto col = static_cast<Eigen::Index>(i);
+    d.x.col(col) << dist, (x * vx + y * vy) / dist, x, y, z, vx, vy, vz;
+    d.y(col) = 3.0 * std::exp(-dist / 8.0) + rng.normal(0.0, 0.3);
+    d.t_s.push_back(0.1 * static_cast<double>(i));
+  }
+  d.subjects = {"S"};
+  d.offsets = {0};
+  FitOptions o;
+  o.kind = ModelKind::gaussian;
+  const ArousalModel bounded = fit(d, o).model;
+  o.extrapolation_margin = -1.0;
+  const ArousalModel unbounded = fit(d, o).model;
+  const double width = 0.1 * (bounded.prediction_max - bounded.prediction_min);
+  double worst_unbounded = 0.0;
+  for (int degrees = 0; degrees < 360; degrees += 10) {
+    const double a = degrees * M_PI / 180.0;
+    for (double speed : {0.0, 9.0, 27.0}) {
+      for (double r : {1.0, 10.0, 50.0, 150.0, 500.0}) {
+        const double x = r * std::cos(a), y = r * std::sin(a), z = 0.4;
+        const double vx = speed * std::cos(a), vy = speed * std::sin(a);
+        const double dist = std::sqrt(x * x + y * y + z * z);
+        const features::FeatureVector<double> f{dist, (x * vx + y * vy) / dist, x, y, z, vx, vy, 0};
+        const double value = bounded.predict(f);
+        CHECK(value >= bounded.prediction_min - width);
+        CHECK(value <= bounded.prediction_max + width);
+        worst_unbounded = std::max(worst_unbounded, std::abs(unbounded.predict(f)));
+      }
+    }
+  }
+  CHECK(worst_unbounded > 10.0 * bounded.prediction_max);  // what it bounds
+}

@@ -143,6 +143,24 @@ model::ArousalModel cubic_model(std::uint64_t seed) {
   return m;
 }
 
+// The cubic model with bounded extrapolation, its ranges narrow enough that most states
+// below are clipped in some feature and in f itself, and z_m held.
+model::ArousalModel bounded_model(std::uint64_t seed) {
+  model::ArousalModel m = cubic_model(seed);
+  model::Standardisation& s = m.standardisation;
+  s.held[4] = true;
+  m.parameters.beta = m.parameters.beta.head(static_cast<Eigen::Index>(m.basis().size())).eval();
+  s.bounded = true;
+  s.margin = 0.3;
+  for (std::size_t i = 0; i < 8; ++i) {
+    s.min[i] = s.mean[i] - 0.8 * s.sd[i];
+    s.max[i] = s.mean[i] + 1.2 * s.sd[i];
+  }
+  m.prediction_min = -0.4;
+  m.prediction_max = 0.5;
+  return m;
+}
+
 // The simulator's response with a study's typical offset and gain (units of y).
 model::ArousalModel response_model() {
   model::ArousalModel m;
@@ -158,7 +176,7 @@ TEST_CASE("the model's second derivatives equal central differences of its gradi
           "[plan][hessian]") {
   // The cubic model, and the simulator's response (through its softplus' curvature: the
   // states below have distance rates of either sign, most within a few widths of 0).
-  const model::ArousalModel m = GENERATE(cubic_model(4), response_model());
+  const model::ArousalModel m = GENERATE(cubic_model(4), bounded_model(5), response_model());
   const ArousalField field(m);
   Rng rng(9);
   for (int trial = 0; trial < 5; ++trial) {

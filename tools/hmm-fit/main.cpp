@@ -94,6 +94,21 @@ int main(int argc, char** argv) {
       ->type_name("MPS")
       ->check(cli::real(0.0, 1e3))
       ->capture_default_str();
+  std::string extrapolation = "soft-clip";
+  app.add_option("--extrapolation", extrapolation,
+                 "soft-clip: every reader clips each standardised feature smoothly (C2) to its "
+                 "training range widened by --extrapolation-margin, so that outside the data the "
+                 "model takes no value it does not take on that box; none: the polynomial as "
+                 "fitted everywhere")
+      ->type_name("soft-clip|none")
+      ->check(CLI::IsMember({"soft-clip", "none"}))
+      ->capture_default_str();
+  app.add_option("--extrapolation-margin", o.extrapolation_margin,
+                 "The widening of each feature's range on each side, a fraction of the range, 0 "
+                 "to 10")
+      ->type_name("F")
+      ->check(cli::real(0.0, 10.0))
+      ->capture_default_str();
   app.add_option("--initial-floor", o.initial_floor,
                  "Least initial probability of each attention state, 0 to 0.5 (so that a subject "
                  "who starts distracted is not impossible)")
@@ -125,6 +140,7 @@ int main(int argc, char** argv) {
       "Example: hmm-fit samples.csv --subjects train.txt -K 2 -o hmm.json");
   return cli::run_tool(app, argc, argv, [&] {
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
+    if (extrapolation == "none") o.extrapolation_margin = -1.0;
     for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
       const bool rate = f == features::kDdot || f >= features::kVx;
       o.min_spread[f] = rate ? min_velocity : min_position;
