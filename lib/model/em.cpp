@@ -83,7 +83,10 @@ void m_step(const MStepContext& c, const EStep& e, HmmParameters& p, Eigen::Vect
   if (w_sum > kEmptyMass) {
     p.beta = c.design.weighted_least_squares(w, c.options.ridge, &ls);
     f = c.design.predict(p.beta);
-    const double var = (w.array() * (y - f).array().square()).sum() / w_sum;
+    // With a ridge, sigma maximises Q minus the penalty ridge |beta'|^2 / (2 sigma^2) too
+    // (ridge_penalty): EM then never lowers the penalised log-likelihood.
+    const double penalty = c.options.ridge * p.beta.tail(p.beta.size() - 1).squaredNorm();
+    const double var = ((w.array() * (y - f).array().square()).sum() + penalty) / w_sum;
     p.sigma = std::sqrt(var);
     if (p.sigma < c.min_sd) {
       p.sigma = c.min_sd;
@@ -144,7 +147,12 @@ FitOutput fit_gaussian(const Dataset& data, const Design& design, ArousalModel m
   const Eigen::VectorXd f = design.predict(model.parameters.beta);
   model.prediction_min = f.minCoeff();
   model.prediction_max = f.maxCoeff();
-  model.parameters.sigma = std::sqrt((data.y - f).array().square().mean());
+  // The penalised maximiser, as the HMM's M-step (ridge_penalty).
+  model.parameters.sigma =
+      std::sqrt(((data.y - f).array().square().sum() +
+                 model.options.value("ridge", 0.0) *
+                     model.parameters.beta.tail(model.parameters.beta.size() - 1).squaredNorm()) /
+                static_cast<double>(data.size()));
   if (model.parameters.sigma < min_sd) {
     model.parameters.sigma = min_sd;
     model.fit.notes.push_back("variance floor bound: sigma");
@@ -207,10 +215,19 @@ ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
   return model;
 }
 
-// One EM run from a start to convergence (or the iteration cap).
+// The ridge's term of the penalised log-likelihood: ridge |beta'|^2 / (2 sigma^2), beta'
+// all of beta but the constant.
+double ridge_penalty(const HmmParameters& p, double ridge) {
+  if (ridge == 0.0 || p.beta.size() < 2) return 0.0;
+  return ridge * p.beta.tail(p.beta.size() - 1).squaredNorm() / (2.0 * p.sigma * p.sigma);
+}
+
+// One EM run from a start to convergence (or the iteration cap). The trace and the
+// convergence test use the penalised log-likelihood (the plain one without a ridge).
 struct EmRun {
   HmmParameters parameters;
   double log_likelihood = 0.0;
+  double objective = 0.0;  // penalised by the ridge
   std::vector<double> trace;
   int iterations = 0;
   bool converged = false;
@@ -225,21 +242,24 @@ EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
   run.parameters = std::move(start);
   Eigen::VectorXd f = c.design.predict(run.parameters.beta);
   EStep e = e_step(c.data, f, run.parameters, o.threads);
-  run.trace.push_back(e.log_likelihood);
+  double objective = e.log_likelihood - ridge_penalty(run.parameters, o.ridge);
+  run.trace.push_back(objective);
   while (run.iterations < o.max_iterations) {
     ++run.iterations;
     m_step(c, e, run.parameters, f, run.floored, run.least_squares);
-    const double previous = e.log_likelihood;
+    const double previous = objective;
     e = e_step(c.data, f, run.parameters, o.threads);
-    run.trace.push_back(e.log_likelihood);
-    const double change = (e.log_likelihood - previous) / std::abs(previous);
-    if (o.progress) o.progress(restart, run.iterations, e.log_likelihood, change);
+    objective = e.log_likelihood - ridge_penalty(run.parameters, o.ridge);
+    run.trace.push_back(objective);
+    const double change = (objective - previous) / std::abs(previous);
+    if (o.progress) o.progress(restart, run.iterations, objective, change);
     if (std::abs(change) < o.tolerance) {
       run.converged = true;
       break;
     }
   }
   run.log_likelihood = e.log_likelihood;
+  run.objective = objective;
   run.p_attentive = std::move(e.p_attentive);
   return run;
 }
@@ -265,7 +285,7 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
     const std::uint64_t seed = derive_seed(o.seed, static_cast<std::uint64_t>(r));
     EmRun run = run_em(context, initial_parameters(beta_ols, o.components, seed), r);
     model.fit.restart_log_likelihoods.push_back(run.log_likelihood);
-    if (!best || run.log_likelihood > best->log_likelihood) best = std::move(run);
+    if (!best || run.objective > best->objective) best = std::move(run);
   }
   model.parameters = best->parameters;
   sort_components(model.parameters);

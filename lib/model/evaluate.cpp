@@ -181,6 +181,47 @@ std::vector<FoldResult> cross_validate(const Dataset& data, const FitOptions& op
   return results;
 }
 
+std::vector<GridPoint> cross_validate_grid(const Dataset& data, const FitOptions& options,
+                                           std::size_t folds, std::uint64_t seed,
+                                           const std::vector<int>& components,
+                                           const std::vector<double>& ridges) {
+  std::vector<GridPoint> grid;
+  for (int k : components) {
+    for (double ridge : ridges) {
+      FitOptions o = options;
+      o.components = k;
+      o.ridge = ridge;
+      GridPoint point{k, ridge, 0.0, 0};
+      for (const FoldResult& f : cross_validate(data, o, folds, seed)) {
+        point.test_log_likelihood += f.test_log_likelihood;
+        point.test_samples += f.test_samples;
+      }
+      grid.push_back(point);
+    }
+  }
+  return grid;
+}
+
+std::string grid_csv(const std::vector<GridPoint>& grid) {
+  io::CsvWriter w({{"components", 0},
+                   {"ridge", 6},
+                   {"test_log_likelihood", 6},
+                   {"test_log_likelihood_per_sample", 6}});
+  const auto best = std::max_element(grid.begin(), grid.end(), [](const auto& a, const auto& b) {
+    return a.test_log_likelihood < b.test_log_likelihood;
+  });
+  if (best != grid.end()) {
+    w.comment("best by subject-wise cross-validated test log-likelihood: K = " +
+              std::to_string(best->components) + ", ridge " + io::format_general(best->ridge, 6));
+  }
+  for (const GridPoint& g : grid) {
+    w.add(static_cast<long long>(g.components)).add(g.ridge).add(g.test_log_likelihood);
+    w.add(g.test_log_likelihood / static_cast<double>(std::max<std::size_t>(1, g.test_samples)));
+    w.end_row();
+  }
+  return w.text();
+}
+
 std::string cross_validation_csv(const std::vector<FoldResult>& folds) {
   io::CsvWriter w({{"fold", 0},
                    {"test_subjects", 0},

@@ -59,6 +59,21 @@ std::vector<FoldResult> cross_validate(const Dataset& data, const FitOptions& op
                                        std::size_t folds, std::uint64_t seed);
 std::string cross_validation_csv(const std::vector<FoldResult>& folds);
 
+// The choice of K and the ridge by subject-wise cross-validation: every pair of the grids
+// on the same folds, each with its total test log-likelihood.
+struct GridPoint {
+  int components = 0;
+  double ridge = 0.0;
+  double test_log_likelihood = 0.0;
+  std::size_t test_samples = 0;
+};
+std::vector<GridPoint> cross_validate_grid(const Dataset& data, const FitOptions& options,
+                                           std::size_t folds, std::uint64_t seed,
+                                           const std::vector<int>& components,
+                                           const std::vector<double>& ridges);
+// components, ridge, test_log_likelihood, per sample; a comment line names the best.
+std::string grid_csv(const std::vector<GridPoint>& grid);
+
 struct NamedModel {
   std::string name;
   ArousalModel model;

@@ -54,6 +54,20 @@ PYEOF
 checks=$((checks + 1))
 expect 0 '' "$BIN/hmm-fit" "$TMP/all.csv" --cross-validate 3 --degree 1 --quiet -o "$TMP/cv.csv"
 check "3 folds" test "$(grep -vc '^#' "$TMP/cv.csv")" -eq 4
+# K and the ridge chosen by the same folds: one row per pair, the best named.
+expect 0 '' "$BIN/hmm-fit" "$TMP/all.csv" --cross-validate 3 --degree 1 --components-grid 1,2 \
+  --ridge-grid 0,1000 --quiet -o "$TMP/grid.csv"
+"$PY" - "$TMP/grid.csv" <<'PYEOF' || fail "the cross-validated grid"
+import csv, re, sys
+lines = open(sys.argv[1]).read().splitlines()
+rows = list(csv.DictReader(l for l in lines if not l.startswith("#")))
+assert [(r["components"], float(r["ridge"])) for r in rows] == [("1", 0.0), ("1", 1000.0), ("2", 0.0), ("2", 1000.0)], rows
+best = max(rows, key=lambda r: float(r["test_log_likelihood"]))
+named = re.search(r"K = (\d+), ridge (\S+)", lines[0])
+assert named and (named.group(1), float(named.group(2))) == (best["components"], float(best["ridge"])), lines[0]
+PYEOF
+checks=$((checks + 1))
+expect 64 "need --cross-validate" "$BIN/hmm-fit" "$TMP/all.csv" --ridge-grid 0,1 -o "$TMP/bad.json"
 
 # Independent check of the log-likelihood.
 mkdir -p "$TMP/sm"

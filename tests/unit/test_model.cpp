@@ -557,3 +557,22 @@ TEST_CASE(
   }
   CHECK(worst_unbounded > 10.0 * bounded.prediction_max);  // what it bounds
 }
+
+TEST_CASE("with a ridge, EM never lowers the penalised log-likelihood", "[model][em][ridge]") {
+  const Dataset d = draw(generator_parameters(), 4, 300, 12);
+  FitOptions o;
+  o.degree = 2;
+  for (double ridge : {1.0, 100.0}) {
+    o.ridge = ridge;
+    const FitOutput out = fit(d, o);
+    const std::vector<double>& trace = out.model.fit.trace;
+    REQUIRE(trace.size() > 3);
+    for (std::size_t i = 1; i < trace.size(); ++i)
+      CHECK(trace[i] >= trace[i - 1] - 1e-10 * std::abs(trace[i - 1]));
+    // The trace ends at the final parameters' penalised log-likelihood.
+    const HmmParameters& p = out.model.parameters;
+    const double penalty =
+        ridge * p.beta.tail(p.beta.size() - 1).squaredNorm() / (2.0 * p.sigma * p.sigma);
+    CHECK(trace.back() == Approx(out.model.fit.log_likelihood - penalty).epsilon(1e-12));
+  }
+}

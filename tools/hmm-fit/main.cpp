@@ -133,6 +133,19 @@ int main(int argc, char** argv) {
                  "log-likelihoods (CSV), 2 to 1000 folds")
       ->type_name("FOLDS")
       ->check(cli::integer(2, 1000));
+  std::vector<double> ridge_grid;
+  std::vector<int> components_grid;
+  app.add_option("--ridge-grid", ridge_grid,
+                 "With --cross-validate: the ridge values to compare (comma-separated, each 0 to "
+                 "1e12); writes one row per K and ridge, the best named in a comment line")
+      ->type_name("X,...")
+      ->delimiter(',')
+      ->check(cli::real(0.0, 1e12));
+  app.add_option("--components-grid", components_grid,
+                 "With --cross-validate: the K values to compare (comma-separated, 1 to 16)")
+      ->type_name("K,...")
+      ->delimiter(',')
+      ->check(cli::integer(1, 16));
   cli::add_output_option(app, output, "model.json (schemas/model.schema.json), or - for stdout");
   cli::add_common_options(
       app,
@@ -151,6 +164,16 @@ int main(int argc, char** argv) {
                std::to_string(iteration) + ": log-likelihood " + io::format_fixed(ll, 6) +
                ", change " + io::format_general(change, 3));
     };
+    const bool grid = !ridge_grid.empty() || !components_grid.empty();
+    if (grid && folds == 0)
+      io::fail_usage("--ridge-grid and --components-grid need --cross-validate");
+    if (grid) {
+      if (ridge_grid.empty()) ridge_grid = {o.ridge};
+      if (components_grid.empty()) components_grid = {o.components};
+      io::write_text(output, model::grid_csv(model::cross_validate_grid(
+                                 data, o, folds, o.seed, components_grid, ridge_grid)));
+      return;
+    }
     if (folds > 0) {
       io::write_text(output,
                      model::cross_validation_csv(model::cross_validate(data, o, folds, o.seed)));
