@@ -7,22 +7,7 @@ time stamps on an LSL clock starting at 5000 s with a clock offset of +0.25 s, a
 footer. Prints the EDA as the float32 values stored, one per line, for the comparison."""
 import struct, sys
 
-
-def varlen(n):
-    if n < 256:
-        return bytes([1]) + struct.pack("<B", n)
-    if n < 2 ** 32:
-        return bytes([4]) + struct.pack("<I", n)
-    return bytes([8]) + struct.pack("<Q", n)
-
-
-def chunk(tag, content):
-    body = struct.pack("<H", tag) + content
-    return varlen(len(body)) + body
-
-
-def header(stream_id, xml):
-    return chunk(2, struct.pack("<I", stream_id) + xml.encode())
+from xdf_writer import chunk, header, varlen
 
 
 values = [float(r) for r in open(sys.argv[1]).read().split("\n")[1:] if r]

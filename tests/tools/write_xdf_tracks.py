@@ -10,22 +10,7 @@ equals the CSV's, with a clock offset of 0 s (so the comparison is exact). Write
 values as stored (float32) to ROBOT_OUT.csv and HEAD_OUT.csv, for the comparison."""
 import csv, math, struct, sys
 
-
-def varlen(n):
-    if n < 256:
-        return bytes([1]) + struct.pack("<B", n)
-    if n < 2 ** 32:
-        return bytes([4]) + struct.pack("<I", n)
-    return bytes([8]) + struct.pack("<Q", n)
-
-
-def chunk(tag, content):
-    body = struct.pack("<H", tag) + content
-    return varlen(len(body)) + body
-
-
-def header(stream_id, xml):
-    return chunk(2, struct.pack("<I", stream_id) + xml.encode())
+from xdf_writer import chunk, header, varlen
 
 
 def f32(v):
