@@ -209,6 +209,7 @@ ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
     model.options["max_iterations"] = o.max_iterations;
     model.options["restarts"] = o.restarts;
     model.options["initial_floor"] = o.initial_floor;
+    model.options["acceleration"] = o.accelerate ? "squarem" : "none";
   }
   model.fit.samples = data.size();
   model.fit.subjects = data.subject_count();
@@ -236,31 +237,137 @@ struct EmRun {
   LeastSquaresReport least_squares;
 };
 
+// One point of the EM path: the parameters, f = Phi beta, the E-step there, and the
+// penalised log-likelihood.
+struct EmState {
+  HmmParameters parameters;
+  Eigen::VectorXd f;
+  EStep e;
+  double objective = 0.0;
+};
+
+EmState evaluated(const MStepContext& c, HmmParameters p) {
+  EmState s{std::move(p), {}, {}, 0.0};
+  s.f = c.design.predict(s.parameters.beta);
+  s.e = e_step(c.data, s.f, s.parameters, c.options.threads);
+  s.objective = s.e.log_likelihood - ridge_penalty(s.parameters, c.options.ridge);
+  return s;
+}
+
+// One EM iteration from `s`: the M-step, then the E-step at its parameters.
+EmState em_iteration(const MStepContext& c, const EmState& s, EmRun& run) {
+  EmState next{s.parameters, s.f, {}, 0.0};
+  m_step(c, s.e, next.parameters, next.f, run.floored, run.least_squares);
+  next.e = e_step(c.data, next.f, next.parameters, c.options.threads);
+  next.objective = next.e.log_likelihood - ridge_penalty(next.parameters, c.options.ridge);
+  return next;
+}
+
+// The parameters as one unconstrained vector for SQUAREM's extrapolation: beta, then the
+// logs of the s.d.s and weights and the logits of the probabilities, which map back to
+// valid parameters (within the floors) whatever the step.
+double logit(double p) {
+  return std::log(p / (1.0 - p));
+}
+double logistic(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
+Eigen::VectorXd to_vector(const HmmParameters& p) {
+  const auto m = p.beta.size();
+  const auto k = static_cast<Eigen::Index>(p.mixture.size());
+  Eigen::VectorXd x(m + 4 + 3 * k);
+  x.head(m) = p.beta;
+  x(m) = std::log(p.sigma);
+  x(m + 1) = logit(p.initial[0]);
+  x(m + 2) = logit(p.transition[0][0]);
+  x(m + 3) = logit(p.transition[1][1]);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const MixtureComponent& c = p.mixture[static_cast<std::size_t>(j)];
+    x.segment(m + 4 + 3 * j, 3) << std::log(c.weight), c.mean, std::log(c.sd);
+  }
+  return x;
+}
+HmmParameters from_vector(const Eigen::VectorXd& x, const HmmParameters& shape,
+                          const MStepContext& c) {
+  HmmParameters p = shape;
+  const auto m = p.beta.size();
+  const double floor = c.options.initial_floor;
+  p.beta = x.head(m);
+  p.sigma = std::max(std::exp(x(m)), c.min_sd);
+  const double pi = std::clamp(logistic(x(m + 1)), floor, 1.0 - floor);
+  p.initial = {pi, 1.0 - pi};
+  const double stay_attentive = logistic(x(m + 2)), stay_distracted = logistic(x(m + 3));
+  p.transition = {
+      {{stay_attentive, 1.0 - stay_attentive}, {1.0 - stay_distracted, stay_distracted}}};
+  double total = 0.0;
+  for (std::size_t j = 0; j < p.mixture.size(); ++j) {
+    const auto at = m + 4 + 3 * static_cast<Eigen::Index>(j);
+    p.mixture[j] = {std::max(std::exp(x(at)), 1e-12), x(at + 1),
+                    std::max(std::exp(x(at + 2)), c.min_sd)};
+    total += p.mixture[j].weight;
+  }
+  for (MixtureComponent& comp : p.mixture) comp.weight /= total;
+  return p;
+}
+
+bool converged(const EmState& before, const EmState& after, double tolerance) {
+  return std::abs((after.objective - before.objective) / std::abs(before.objective)) < tolerance;
+}
+
+// EM from a start to convergence (or the iteration cap), accelerated by SQUAREM (Varadhan
+// and Roland 2008, scheme S3) unless options.accelerate is off: after two EM iterations
+// theta1 = M(theta0), theta2 = M(theta1), the point theta0 - 2 a r + a^2 v with r = theta1 -
+// theta0, v = theta2 - 2 theta1 + theta0 and the steplength a = -|r| / |v| (at most -1) is
+// taken when its penalised log-likelihood is at least theta2's, else theta2: the accepted
+// points never go down, and a fixed point of EM is one of the accelerated iteration.
+// Iterations count EM iterations (M-steps).
 EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
   const FitOptions& o = c.options;
   EmRun run;
-  run.parameters = std::move(start);
-  Eigen::VectorXd f = c.design.predict(run.parameters.beta);
-  EStep e = e_step(c.data, f, run.parameters, o.threads);
-  double objective = e.log_likelihood - ridge_penalty(run.parameters, o.ridge);
-  run.trace.push_back(objective);
-  while (run.iterations < o.max_iterations) {
+  EmState s = evaluated(c, std::move(start));
+  run.trace.push_back(s.objective);
+  const auto step = [&](const EmState& from) {
+    EmState next = em_iteration(c, from, run);
     ++run.iterations;
-    m_step(c, e, run.parameters, f, run.floored, run.least_squares);
-    const double previous = objective;
-    e = e_step(c.data, f, run.parameters, o.threads);
-    objective = e.log_likelihood - ridge_penalty(run.parameters, o.ridge);
-    run.trace.push_back(objective);
-    const double change = (objective - previous) / std::abs(previous);
-    if (o.progress) o.progress(restart, run.iterations, objective, change);
-    if (std::abs(change) < o.tolerance) {
-      run.converged = true;
+    run.trace.push_back(next.objective);
+    if (o.progress)
+      o.progress(restart, run.iterations, next.objective,
+                 (next.objective - from.objective) / std::abs(from.objective));
+    return next;
+  };
+  while (run.iterations < o.max_iterations) {
+    EmState s1 = step(s);
+    run.converged = converged(s, s1, o.tolerance);
+    if (run.converged || run.iterations >= o.max_iterations) {
+      s = std::move(s1);
       break;
     }
+    EmState s2 = step(s1);
+    run.converged = converged(s1, s2, o.tolerance);
+    if (run.converged) {
+      s = std::move(s2);
+      break;
+    }
+    if (o.accelerate) {
+      const Eigen::VectorXd x0 = to_vector(s.parameters), x1 = to_vector(s1.parameters),
+                            x2 = to_vector(s2.parameters);
+      const Eigen::VectorXd r = x1 - x0, v = x2 - 2.0 * x1 + x0;
+      const double a = v.norm() > 0.0 ? std::min(-1.0, -r.norm() / v.norm()) : -1.0;
+      if (a < -1.0) {
+        EmState jump = evaluated(c, from_vector(x0 - 2.0 * a * r + a * a * v, s2.parameters, c));
+        if (std::isfinite(jump.objective) && jump.objective >= s2.objective) {
+          run.trace.push_back(jump.objective);
+          s = std::move(jump);
+          continue;
+        }
+      }
+    }
+    s = std::move(s2);
   }
-  run.log_likelihood = e.log_likelihood;
-  run.objective = objective;
-  run.p_attentive = std::move(e.p_attentive);
+  run.log_likelihood = s.e.log_likelihood;
+  run.objective = s.objective;
+  run.parameters = std::move(s.parameters);
+  run.p_attentive = std::move(s.e.p_attentive);
   return run;
 }
 

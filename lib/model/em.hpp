@@ -30,6 +30,9 @@ struct FitOptions {
   // unbounded, the polynomial as fitted everywhere (cubic models predicted +-100 and more
   // tens of metres off the training routes).
   double extrapolation_margin = 0.1;
+  // SQUAREM's acceleration of EM (run_em in em.cpp): the same stationary points in fewer
+  // iterations; off: plain EM, iteration by iteration.
+  bool accelerate = true;
   // A feature whose training s.d. is below its floor (m for the distance and positions,
   // m/s for the rates: 1 cm and 1 cm/s) is held at its mean and left out of the basis: a
   // flight at constant altitude has z_m's s.d. at the tracker's noise (0.44 mm), and

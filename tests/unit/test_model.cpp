@@ -576,3 +576,24 @@ TEST_CASE("with a ridge, EM never lowers the penalised log-likelihood", "[model]
     CHECK(trace.back() == Approx(out.model.fit.log_likelihood - penalty).epsilon(1e-12));
   }
 }
+
+TEST_CASE("SQUAREM: never down between accepted points, and at least plain EM's optimum",
+          "[model][em][squarem]") {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const Dataset d = draw(generator_parameters(), 4, 250, 30 + seed);
+    FitOptions o;
+    o.degree = 2;
+    o.seed = seed;
+    o.accelerate = false;
+    const FitOutput plain = fit(d, o);
+    o.accelerate = true;
+    const FitOutput fast = fit(d, o);
+    const std::vector<double>& trace = fast.model.fit.trace;
+    for (std::size_t i = 1; i < trace.size(); ++i)
+      CHECK(trace[i] >= trace[i - 1] - 1e-12 * std::abs(trace[i - 1]));
+    CHECK(fast.model.fit.converged);
+    CHECK(fast.model.fit.log_likelihood >=
+          plain.model.fit.log_likelihood - 1e-6 * std::abs(plain.model.fit.log_likelihood));
+    CHECK(fast.model.fit.iterations <= plain.model.fit.iterations);
+  }
+}

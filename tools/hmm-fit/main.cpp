@@ -109,6 +109,13 @@ int main(int argc, char** argv) {
       ->type_name("F")
       ->check(cli::real(0.0, 10.0))
       ->capture_default_str();
+  std::string acceleration = "squarem";
+  app.add_option("--acceleration", acceleration,
+                 "squarem: EM accelerated by SQUAREM (the same optimum in fewer iterations, never "
+                 "lowering the likelihood); none: plain EM")
+      ->type_name("squarem|none")
+      ->check(CLI::IsMember({"squarem", "none"}))
+      ->capture_default_str();
   app.add_option("--initial-floor", o.initial_floor,
                  "Least initial probability of each attention state, 0 to 0.5 (so that a subject "
                  "who starts distracted is not impossible)")
@@ -154,6 +161,7 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, argc, argv, [&] {
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
     if (extrapolation == "none") o.extrapolation_margin = -1.0;
+    o.accelerate = acceleration == "squarem";
     for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
       const bool rate = f == features::kDdot || f >= features::kVx;
       o.min_spread[f] = rate ? min_velocity : min_position;
