@@ -19,7 +19,7 @@ enum class ModelKind { hmm, gaussian, simulator_response };
 
 struct FitReport {
   double log_likelihood = 0.0;  // training log-likelihood of the final parameters
-  std::vector<double> trace;    // after initialisation, then after each EM iteration
+  std::vector<double> trace;    // after initialisation, each EM iteration and accepted jump
   int iterations = 0;
   bool converged = false;
   std::size_t samples = 0;
