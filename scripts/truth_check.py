@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""truth_check.py STUDY FEATURES PREDICTIONS HMM_NAME LS_NAME
+"""truth_check.py STUDY FEATURES PREDICTIONS HMM_NAME LS_NAME [OTHER_NAME...]
 
 Compares arousal-eval's predictions with a simulated study's hidden truth and prints JSON:
 - attention_agreement: share of samples whose Viterbi state (attentive_<HMM_NAME>) equals
@@ -29,12 +29,12 @@ def scale_of(path):
     return float(m.group(1))
 
 
-def compare(study, features, predictions, hmm, ls):
+def compare(study, features, predictions, hmm, ls, *others):
     """The measures above as a dict; predictions: a CSV path."""
     rows = list(csv.DictReader(open(predictions)))
     cache = {}
     agree = total = 0
-    sq = {hmm: 0.0, ls: 0.0}
+    sq = {name: 0.0 for name in (hmm, ls) + others}
     n_att = 0
     for r in rows:
         s = r["subject"]
@@ -54,16 +54,16 @@ def compare(study, features, predictions, hmm, ls):
             n_att += 1
             for name in sq:
                 sq[name] += (float(r[f"yhat_{name}"]) - target) ** 2
-    return {"samples": total, "attention_agreement": agree / total,
-            f"rmse_{hmm}": math.sqrt(sq[hmm] / n_att), f"rmse_{ls}": math.sqrt(sq[ls] / n_att),
-            "attentive_samples": n_att}
+    out = {"samples": total, "attention_agreement": agree / total, "attentive_samples": n_att}
+    out.update({f"rmse_{name}": math.sqrt(sq[name] / n_att) for name in sq})
+    return out
 
 
-def main(study, features, predictions, hmm, ls):
-    print(json.dumps(compare(study, features, predictions, hmm, ls)))
+def main(study, features, predictions, hmm, ls, *others):
+    print(json.dumps(compare(study, features, predictions, hmm, ls, *others)))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 6:
+    if len(sys.argv) < 6:
         raise SystemExit(__doc__)
     main(*sys.argv[1:])

@@ -314,6 +314,13 @@ bool converged(const EmState& before, const EmState& after, double tolerance) {
   return std::abs((after.objective - before.objective) / std::abs(before.objective)) < tolerance;
 }
 
+// SQUAREM's jumps start once an EM iteration changes the log-likelihood by less than this
+// (relative): earlier, a jump could leave the basin EM is in, and the fit end at another
+// stationary point, lower or higher (measured on the simulated study: K = 2 at 48442
+// against plain EM's 48640, K = 3 at 51519.6 against 51520.1; from 1e-4 on, plain EM's
+// optimum every time, in 44 against 57 and 61 against 104 iterations).
+constexpr double kAccelerateBelow = 1e-4;
+
 // EM from a start to convergence (or the iteration cap), accelerated by SQUAREM (Varadhan
 // and Roland 2008, scheme S3) unless options.accelerate is off: after two EM iterations
 // theta1 = M(theta0), theta2 = M(theta1), the point theta0 - 2 a r + a^2 v with r = theta1 -
@@ -348,7 +355,7 @@ EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
       s = std::move(s2);
       break;
     }
-    if (o.accelerate) {
+    if (o.accelerate && converged(s1, s2, kAccelerateBelow)) {
       const Eigen::VectorXd x0 = to_vector(s.parameters), x1 = to_vector(s1.parameters),
                             x2 = to_vector(s2.parameters);
       const Eigen::VectorXd r = x1 - x0, v = x2 - 2.0 * x1 + x0;

@@ -19,9 +19,16 @@ for k in "${components[@]}"; do
   "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" -K "$k" --quiet -o "$TMP/hmm$k.json"
   models+=(--model "$TMP/hmm$k.json")
 done
+# The model as hmm-fit made it before features were held, extrapolation bounded, pi
+# floored and EM accelerated: the truth decides between them.
+"$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" -K 2 --min-spread-position 0 --min-spread-velocity 0 \
+  --extrapolation none --initial-floor 0 --acceleration none --quiet -o "$TMP/bare2.json" 2>/dev/null
+"$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" -K 2 --min-spread-position 0 --min-spread-velocity 0 \
+  --quiet -o "$TMP/kept2.json" 2>/dev/null
+models+=(--model "$TMP/bare2.json" --model "$TMP/kept2.json")
 "$BIN/arousal-eval" "${models[@]}" "$samples" --subjects "$TMP/test.txt" --predictions "$TMP/pred.csv" --quiet -o "$TMP/table.csv"
 cat "$TMP/table.csv"
-"$PY" "$SRC/scripts/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss > "$TMP/truth.json"
+"$PY" "$SRC/scripts/truth_check.py" "$TMP/study" "$TMP/features" "$TMP/pred.csv" hmm2 gauss bare2 kept2 > "$TMP/truth.json"
 cat "$TMP/truth.json"
 "$PY" - "$TMP/table.csv" "$TMP/truth.json" "$margin" "${components[@]}" <<'PYEOF' || fail "the paper's findings do not hold on the simulated study"
 import csv, json, sys
@@ -36,6 +43,38 @@ for k in map(int, sys.argv[4:]):
     assert float(t[f"hmm{k}"]["p_value"]) < 0.01
 assert truth["attention_agreement"] >= 0.85, truth
 assert truth["rmse_hmm2"] < truth["rmse_gauss"], truth
+# Bounded, pi floored, accelerated, every feature kept: no worse than the bare model where
+# the data are (to 0.1%; measured 0.20371 against 0.20372 on the 56 participants). With z and
+# vz held (the default) 1.2% worse (0.2062): the tracker noise in z carried a little of
+# each flight's identity, which the 165-term model used.
+assert truth["rmse_kept2"] <= 1.001 * truth["rmse_bare2"], truth
+assert truth["rmse_hmm2"] <= 1.015 * truth["rmse_bare2"], truth
+PYEOF
+checks=$((checks + 1))
+# Off the routes (straight flights at 45 degrees to the roads, 5 to 60 m from the person,
+# at 7 m/s), against the simulator's own response there: better than the bare model.
+"$PY" - "$TMP/hmm2.json" "$TMP/offroute.csv" <<'PYEOF'
+import json, math, sys
+z = json.load(open(sys.argv[1]))["features"]["mean"][4]
+with open(sys.argv[2], "w") as f:
+    f.write("subject,t_s,d_m,ddot_mps,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,y\n")
+    for i, (offset, angle) in enumerate((o, a) for o in (5, 15, 30, 60) for a in (45, 135, 225, 315)):
+        ux, uy = math.cos(math.radians(angle)), math.sin(math.radians(angle))
+        for k in range(600):
+            s = -210 + 0.7 * k
+            x, y, vx, vy = -offset * uy + s * ux, offset * ux + s * uy, 7 * ux, 7 * uy
+            d = math.sqrt(x * x + y * y + z * z)
+            f.write(f"L{i:02d},{k / 10:.1f},{d},{(x * vx + y * vy) / d},{x},{y},{z},{vx},{vy},0,0\n")
+PYEOF
+"$BIN/arousal-eval" --model "$TMP/hmm2.json" --model "$TMP/bare2.json" --model "$TMP/study/truth-model.json" \
+  "$TMP/offroute.csv" --predictions "$TMP/offroute-pred.csv" --quiet -o /dev/null
+"$PY" - "$TMP/offroute-pred.csv" <<'PYEOF' || fail "off the routes, the bounded model is no better than the bare one"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+def rmse(name):
+    return math.sqrt(sum((float(r[f"yhat_{name}"]) - float(r["yhat_truth-model"])) ** 2 for r in rows) / len(rows))
+print("off the routes, RMSE to the truth: bounded", round(rmse("hmm2"), 3), "bare", round(rmse("bare2"), 3))
+assert rmse("hmm2") < rmse("bare2"), (rmse("hmm2"), rmse("bare2"))
 PYEOF
 checks=$((checks + 1))
 
