@@ -11,6 +11,7 @@
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/ranges.hpp"
+#include "model/parallel.hpp"
 #include "signal/bateman.hpp"
 #include "signal/resample.hpp"
 
@@ -304,21 +305,28 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
                {1, 2}, {1, 6}, {1, 8}, {0.5, 2}, {0.5, 4}, {0.5, 6}, {0.5, 8}})
         grid.push_back({t1, t2, 0.0});
     }
-    Fit best{o.tau1_s, o.tau2_s, INFINITY};
-    double best_judged = INFINITY;
-    std::vector<Fit> judged_already;
-    for (const Fit& start : grid) {
-      const Fit fit = nelder_mead(cost, start.tau1, start.tau2, out.evaluations);
-      // Starts that end at the same optimum (to 1e-4 s) are judged once.
-      const bool seen =
-          std::any_of(judged_already.begin(), judged_already.end(), [&](const Fit& f) {
-            return std::abs(f.tau1 - fit.tau1) < 1e-4 && std::abs(f.tau2 - fit.tau2) < 1e-4;
-          });
-      if (seen) continue;
-      judged_already.push_back(fit);
-      const double judged = judge(fit);
-      if (judged < best_judged) best = fit, best_judged = judged;
+    // Every start on its own lane; then the distinct optima (to 1e-4 s) judged, in start
+    // order, the first best kept: the same choice as one start after the other.
+    std::vector<Fit> fits(grid.size());
+    std::vector<int> evaluations(grid.size(), 0);
+    model::run_lanes(grid.size(), o.threads, [&](std::size_t i) {
+      fits[i] = nelder_mead(cost, grid[i].tau1, grid[i].tau2, evaluations[i]);
+    });
+    std::vector<Fit> distinct;
+    for (std::size_t i = 0; i < fits.size(); ++i) {
+      out.evaluations += evaluations[i];
+      const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const Fit& f) {
+        return std::abs(f.tau1 - fits[i].tau1) < 1e-4 && std::abs(f.tau2 - fits[i].tau2) < 1e-4;
+      });
+      if (!seen) distinct.push_back(fits[i]);
     }
+    std::vector<double> judged(distinct.size());
+    model::run_lanes(distinct.size(), o.threads,
+                     [&](std::size_t i) { judged[i] = judge(distinct[i]); });
+    const auto first_best =
+        static_cast<std::size_t>(std::min_element(judged.begin(), judged.end()) - judged.begin());
+    const Fit best =
+        judged[first_best] < INFINITY ? distinct[first_best] : Fit{o.tau1_s, o.tau2_s, INFINITY};
     out.tau1_s = best.tau1;
     out.tau2_s = best.tau2;
   }

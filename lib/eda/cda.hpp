@@ -38,6 +38,9 @@ struct CdaOptions {
   // an impulse (for the tonic estimate). Ledalab's threshold grows with the sampling rate.
   double impulse_threshold = 0.3;
   ScrRule scr;  // which impulses are listed as SCRs
+  // The tau fit's starts run on this many threads (0: all cores); the result does not
+  // depend on it.
+  int threads = 0;
 };
 
 struct Criteria {

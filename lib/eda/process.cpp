@@ -237,11 +237,15 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
   fs::create_directories(out_dir, ec);
   if (ec) throw io::Error(io::ExitCode::io, "cannot create the folder: " + ec.message(), {out_dir});
   std::vector<Outcome> outcomes(files.size());
+  // The recordings are the lanes: each decomposition's own starts then run one by one.
+  ProcessOptions one_lane = o;
+  one_lane.cda.threads = 1;
   model::run_lanes(files.size(), threads, [&](std::size_t i) {
     Outcome& out = outcomes[i];
     out.name = stem_of(files[i]);
     try {
-      out.processed = process_recording(files[i].string(), events_of(files[i], events_path), o);
+      out.processed =
+          process_recording(files[i].string(), events_of(files[i], events_path), one_lane);
       const fs::path base = fs::path(out_dir) / out.name;
       const Processed& p = out.processed;
       if (!plots.empty()) {  // first: if gnuplot fails, nothing of the recording is written

@@ -617,3 +617,16 @@ TEST_CASE("convolve_clamped is the clamped convolution's sum, term by term in it
     }
   }
 }
+
+TEST_CASE("CDA's tau fit does not depend on its threads", "[eda][cda]") {
+  const std::vector<double> sc =
+      io::CsvTable::read(kData + "A_eventrelated_100hz.csv").numbers("sc_uS");
+  CdaOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const Decomposition a = cda(sc, 100.0, one), b = cda(sc, 100.0, two);
+  CHECK(a.tau1_s == b.tau1_s);
+  CHECK(a.tau2_s == b.tau2_s);
+  CHECK(a.evaluations == b.evaluations);
+  CHECK(a.driver == b.driver);
+}

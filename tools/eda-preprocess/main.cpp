@@ -229,6 +229,7 @@ int main(int argc, char** argv) {
     reading.resample_hz = resample;
     reading.max_gap_s = max_gap;
     cda.fit_tau = !fixed_tau;
+    cda.threads = threads;  // the tau fit's starts (with --batch, the recordings instead)
     cda.scr.min_amplitude_uS = cvx.scr.min_amplitude_uS = hp.scr.min_amplitude_uS =
         window.scr_min_uS;
     cda.scr.merge_gap_s = cvx.scr.merge_gap_s = hp.scr.merge_gap_s = scr_gap_s;
