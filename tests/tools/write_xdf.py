@@ -7,17 +7,13 @@ time stamps on an LSL clock starting at 5000 s with a clock offset of +0.25 s, a
 footer. Prints the EDA as the float32 values stored, one per line, for the comparison."""
 import struct, sys
 
-from xdf_writer import chunk, header, varlen
+from xdf_writer import chunk, file_start, header, varlen
 
 
 values = [float(r) for r in open(sys.argv[1]).read().split("\n")[1:] if r]
 stored = [struct.unpack("<f", struct.pack("<f", v))[0] for v in values]
 out = open(sys.argv[2], "wb")
-out.write(b"XDF:")
-out.write(chunk(1, b'<?xml version="1.0"?><info><version>1.0</version></info>'))
-out.write(header(1, '<?xml version="1.0"?><info><name>Markers</name><type>Markers</type>'
-                    '<channel_count>1</channel_count><nominal_srate>0</nominal_srate>'
-                    '<channel_format>string</channel_format></info>'))
+out.write(file_start())
 out.write(header(2, '<?xml version="1.0"?><info><name>Shimmer</name><type>GSR</type>'
                     '<channel_count>2</channel_count><nominal_srate>100</nominal_srate>'
                     '<channel_format>float32</channel_format><desc><channels>'

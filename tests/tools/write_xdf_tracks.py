@@ -10,7 +10,7 @@ equals the CSV's, with a clock offset of 0 s (so the comparison is exact). Write
 values as stored (float32) to ROBOT_OUT.csv and HEAD_OUT.csv, for the comparison."""
 import csv, math, struct, sys
 
-from xdf_writer import chunk, header, varlen
+from xdf_writer import chunk, file_start, header, varlen
 
 
 def f32(v):
@@ -36,11 +36,7 @@ for k in range(int((t1 - t0) * 50) + 1):
     t = t0 + k / 50
     head.append((t, 0.03 * math.sin(t / 3), 0.02 * math.cos(t / 5), 1.6 + 0.01 * math.sin(t)))
 out = open(sys.argv[2], "wb")
-out.write(b"XDF:")
-out.write(chunk(1, b'<?xml version="1.0"?><info><version>1.0</version></info>'))
-out.write(header(1, '<?xml version="1.0"?><info><name>Markers</name><type>Markers</type>'
-                    '<channel_count>1</channel_count><nominal_srate>0</nominal_srate>'
-                    '<channel_format>string</channel_format></info>'))
+out.write(file_start())
 out.write(header(2, '<?xml version="1.0"?><info><name>DroneMocap</name><type>Mocap</type>'
                     '<channel_count>3</channel_count><nominal_srate>0</nominal_srate>'
                     '<channel_format>float32</channel_format><desc><channels>'

@@ -21,3 +21,11 @@ def chunk(tag, content):
 def header(stream_id, xml):
     """A StreamHeader chunk (tag 2)."""
     return chunk(2, struct.pack("<I", stream_id) + xml.encode())
+
+
+def file_start(markers_id=1):
+    """The magic number, the FileHeader chunk and the header of a string "Markers" stream."""
+    return (b"XDF:" + chunk(1, b'<?xml version="1.0"?><info><version>1.0</version></info>') +
+            header(markers_id, '<?xml version="1.0"?><info><name>Markers</name><type>Markers</type>'
+                               '<channel_count>1</channel_count><nominal_srate>0</nominal_srate>'
+                               '<channel_format>string</channel_format></info>'))
