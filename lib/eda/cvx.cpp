@@ -392,6 +392,7 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
       // Rounding has taken over the Newton matrix: accept the point if it meets cvxopt's
       // test, whose relative gap is against the objective without the constant 0.5 y'y.
       out.converged = feasible && out.gap <= o.tolerance * (std::abs(objective) + constant);
+      out.rounding_stopped = !out.converged;
       break;
     }
     // One Newton direction for the complementarity target rc (= the wanted s o z change).
@@ -453,9 +454,15 @@ Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOption
     solution.driver = signal::interpolate_linear(t, solution.driver, q);
     solution.tonic = signal::interpolate_linear(t, solution.tonic, q);
   }
-  if (!solution.converged)
-    io::fail_data("cvx: the QP did not converge in " + std::to_string(o.max_iterations) +
-                  " iterations");
+  if (!solution.converged) {
+    io::fail_data(solution.rounding_stopped
+                      ? "cvx: the QP did not converge: rounding took over its Newton matrix at "
+                        "iteration " +
+                            std::to_string(solution.iterations) + " (duality gap " +
+                            io::format_general(solution.gap, 3) + ")"
+                      : "cvx: the QP did not converge in " + std::to_string(o.max_iterations) +
+                            " iterations");
+  }
   Decomposition d;
   d.tau1_s = std::min(o.tau0_s, o.tau1_s);
   d.tau2_s = std::max(o.tau0_s, o.tau1_s);

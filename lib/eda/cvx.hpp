@@ -44,6 +44,7 @@ struct CvxSolution {
   double gap = 0.0;            // the duality gap at the end
   int iterations = 0;
   bool converged = false;
+  bool rounding_stopped = false;  // the Newton matrix lost definiteness before convergence
 };
 
 CvxSolution cvx_solve(const std::vector<double>& y, double rate_hz, const CvxOptions& options);
