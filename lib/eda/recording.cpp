@@ -177,7 +177,7 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
 // EDF, BDF, GDF, AcqKnowledge and the other formats libbiosig reads: the channel whose
 // label is the options' column (else the first saying skin conductance), in
 // physical units, at its own rate, from the recording's start (t = 0). Its samples go
-// into the table as exact decimal text (17 digits), line k + 1 holding sample k.
+// into the table (CsvTable::of_numbers), line k + 1 holding sample k.
 // libbiosig keeps global state (two EDF files read at once corrupt the heap): one reader at
 // a time, for --batch's threads.
 std::mutex& library_reader() {
@@ -227,14 +227,9 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   if (serror2(hdr) != 0 || read == 0) io::fail_data("cannot read its data", {source});
   const std::size_t rows = hdr->data.size[0];
   io::check_sample_count(static_cast<double>(rows / step), "the recording", {source});
-  std::string text = "EDA\n";
-  char cell[40];
-  for (std::size_t i = 0; i < rows; i += step) {
-    const double v = hdr->data.block[i] * scale;
-    const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, v);
-    text.append(cell, end).push_back('\n');
-  }
-  return {io::CsvTable::parse(text, source, {false, 0}), "EDA", 0.0, rate};
+  std::vector<double> values;
+  for (std::size_t i = 0; i < rows; i += step) values.push_back(hdr->data.block[i] * scale);
+  return {io::CsvTable::of_numbers({"EDA"}, {values}, source, {false, 0}), "EDA", 0.0, rate};
 }
 
 // XDF (formats::read_xdf): the stream named or typed --stream, else the first saying skin
@@ -258,14 +253,9 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
   if (!found && o.column != ReadOptions{}.column)
     io::fail_data("stream '" + stream->name + "' has no channel '" + o.column + "'", {source});
   const std::size_t channel = found.value_or(0);  // an unlabelled stream's first channel
-  std::string text = "EDA\n";
-  char cell[40];
-  for (double v : stream->channels[channel]) {
-    const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, v);
-    text.append(cell, end).push_back('\n');
-  }
   const double start = stream->time_s.empty() ? 0.0 : stream->time_s.front();
-  return {io::CsvTable::parse(text, source, {false, 0}), "EDA", start, stream->nominal_rate_hz};
+  return {io::CsvTable::of_numbers({"EDA"}, {stream->channels[channel]}, source, {false, 0}), "EDA",
+          start, stream->nominal_rate_hz};
 }
 
 Loaded load(const std::string& path, const ReadOptions& o) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 
 #include "formats/xdf.hpp"
@@ -38,20 +37,17 @@ TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name) {
 }
 
 namespace {
+
 void scale_time(TimeAxis& axis, double seconds_per_unit) {
   for (double& t : axis.t_s) t *= seconds_per_unit;
 }
-}  // namespace
-
-namespace {
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
-// The tracker stream of an XDF file as the project's track table (t_s, x_m, y_m, z_m), its
-// values as exact decimal text.
+// The tracker stream of an XDF file as the project's track table (t_s, x_m, y_m, z_m).
 io::CsvTable xdf_track(const std::string& path, const std::string& wanted,
                        const std::string& role) {
   const std::string source = io::display_name(path);
@@ -77,17 +73,10 @@ io::CsvTable xdf_track(const std::string& path, const std::string& wanted,
     for (std::size_t c = 0; c < s->labels.size(); ++c)
       if (lower(s->labels[c]) == names[0] || lower(s->labels[c]) == names[1]) axis[a] = c;
   }
-  std::string text = "t_s,x_m,y_m,z_m\n";
-  char cell[40];
-  const auto add = [&](double v, char end) {
-    const auto [last, ec] = std::to_chars(cell, cell + sizeof cell, v);
-    text.append(cell, last).push_back(end);
-  };
-  for (std::size_t i = 0; i < s->time_s.size(); ++i) {
-    add(s->time_s[i], ',');
-    for (std::size_t a = 0; a < 3; ++a) add(s->channels[axis[a]][i], a == 2 ? '\n' : ',');
-  }
-  return io::CsvTable::parse(text, source + " (stream '" + s->name + "')");
+  return io::CsvTable::of_numbers(
+      {"t_s", "x_m", "y_m", "z_m"},
+      {s->time_s, s->channels[axis[0]], s->channels[axis[1]], s->channels[axis[2]]},
+      source + " (stream '" + s->name + "')");
 }
 
 }  // namespace

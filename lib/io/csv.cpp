@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <optional>
 #include <stdexcept>
 #include <system_error>
 
@@ -168,6 +167,23 @@ CsvTable CsvTable::read(const std::string& path, CsvOptions options) {
   return parse(read_text(path), display_name(path), options);
 }
 
+CsvTable CsvTable::of_numbers(const std::vector<std::string>& header,
+                              const std::vector<std::vector<double>>& columns, std::string source,
+                              CsvOptions options) {
+  std::string text;
+  for (std::size_t c = 0; c < header.size(); ++c) text += (c == 0 ? "" : ",") + header[c];
+  text += '\n';
+  const std::size_t rows = columns.empty() ? 0 : columns.front().size();
+  char cell[40];
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const auto [end, ec] = std::to_chars(cell, cell + sizeof cell, columns[c][r]);
+      text.append(cell, end).push_back(c + 1 < columns.size() ? ',' : '\n');
+    }
+  }
+  return parse(text, std::move(source), options);
+}
+
 bool CsvTable::has_column(std::string_view name) const {
   return std::find(header_.begin(), header_.end(), name) != header_.end();
 }
@@ -192,40 +208,33 @@ Location CsvTable::location(std::size_t row, std::size_t column) const {
   return {source_, row_line_.at(row), cells_.at(row * header_.size() + column).column};
 }
 
+namespace {
+
+// The whole field as a double, a leading '+' allowed (from_chars takes none): std::errc()
+// on success, result_out_of_range, or invalid_argument for anything else.
+std::errc read_double(std::string_view field, double& value) {
+  const char* first = field.data();
+  const char* last = first + field.size();
+  if (first != last && *first == '+') ++first;
+  const auto [end, ec] = std::from_chars(first, last, value);
+  if (ec != std::errc()) return ec;
+  return end == last ? std::errc() : std::errc::invalid_argument;
+}
+
+}  // namespace
+
 double parse_number(std::string_view field, const Location& where, bool allow_non_finite) {
   if (field.empty()) fail_data("empty field where a number is expected", where);
   double value = 0.0;
-  const char* first = field.data();
-  const char* last = field.data() + field.size();
-  if (*first == '+') ++first;  // from_chars does not take a leading '+'
-  const auto [end, ec] = std::from_chars(first, last, value);
+  const std::errc ec = read_double(field, value);
   if (ec == std::errc::result_out_of_range)
     fail_data("number out of range: '" + std::string(field) + "'", where);
-  if (ec != std::errc() || end != last)
-    fail_data("not a number: '" + std::string(field) + "'", where);
+  if (ec != std::errc()) fail_data("not a number: '" + std::string(field) + "'", where);
   if (!allow_non_finite && !std::isfinite(value)) {
     fail_data("non-finite value '" + std::string(field) + "'", where);
   }
   return value;
 }
-
-namespace {
-
-// The number a clean field holds, or nothing (then parse_number gives the message): a
-// field's location is built only for an error, as it copies the source's name.
-std::optional<double> clean_number(std::string_view field, bool allow_non_finite) {
-  const char* first = field.data();
-  const char* last = first + field.size();
-  if (first != last && *first == '+') ++first;
-  double value = 0.0;
-  const auto [end, ec] = std::from_chars(first, last, value);
-  if (field.empty() || ec != std::errc() || end != last ||
-      (!allow_non_finite && !std::isfinite(value)))
-    return std::nullopt;
-  return value;
-}
-
-}  // namespace
 
 std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_finite) const {
   const std::size_t col = column_index(name);
@@ -238,8 +247,11 @@ std::vector<double> CsvTable::numbers(std::string_view name, bool allow_non_fini
       std::replace(text.begin(), text.end(), ',', '.');
       field = text;
     }
-    const std::optional<double> value = clean_number(field, allow_non_finite);
-    out[r] = value ? *value : parse_number(field, location(r, col), allow_non_finite);
+    // The location (a copy of the source's name) is built only for the message.
+    double value = 0.0;
+    const bool clean =
+        read_double(field, value) == std::errc() && (allow_non_finite || std::isfinite(value));
+    out[r] = clean ? value : parse_number(field, location(r, col), allow_non_finite);
   }
   return out;
 }

@@ -33,6 +33,12 @@ class CsvTable {
   static CsvTable parse(std::string_view text, std::string source, CsvOptions options = {});
   // Reads `path` ("-" for stdin) and parses it.
   static CsvTable read(const std::string& path, CsvOptions options = {});
+  // The table of samples a reader of a binary format has decoded (columns of equal
+  // length under `header`), each cell the shortest text that reads back as the same
+  // double, so that every check on a table applies to them unchanged.
+  static CsvTable of_numbers(const std::vector<std::string>& header,
+                             const std::vector<std::vector<double>>& columns, std::string source,
+                             CsvOptions options = {});
 
   const std::string& source() const { return source_; }
   const std::vector<std::string>& header() const { return header_; }

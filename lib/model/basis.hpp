@@ -52,11 +52,9 @@ Clipped soft_clip(double u, double low, double high, double width);
 // The features' training mean and standard deviation: z = (x - mean) / sd; a feature
 // `held` (its training spread below a physical floor: it carries no information there) is
 // held at its mean, z = 0, and is in no term of the basis. With `bounded`, z outside the
-// training range [min, max] is pulled smoothly into the range widened by `margin` (a
-// fraction of the range) on each side: identity inside, then low - m tanh((low - u) / m) or
-// high + m tanh((u - high) / m), which meets the identity with the same first and second
-// derivatives (C2, as the planner's Hessian needs). A polynomial of z then takes outside
-// the data no value it does not take on that widened box.
+// training range [min, max] is pulled into that range widened by `margin` (a fraction of
+// it) on each side by soft_clip (C2, as the planner's Hessian needs): a polynomial of z
+// then takes outside the data no value it does not take on that widened box.
 struct Standardisation {
   std::array<double, features::kFeatureCount> mean{};
   std::array<double, features::kFeatureCount> sd{};

@@ -16,6 +16,19 @@ namespace {
 // Below this much posterior mass a state or component is "empty": its parameters stay.
 constexpr double kEmptyMass = 1e-10;
 
+// ridge |beta'|^2, beta' all of beta but the constant: the weighted least squares'
+// penalty, which the variance and the penalised log-likelihood carry too.
+double ridge_term(const Eigen::VectorXd& beta, double ridge) {
+  if (ridge == 0.0 || beta.size() < 2) return 0.0;
+  return ridge * beta.tail(beta.size() - 1).squaredNorm();
+}
+
+// The range of f_beta over the training samples (ArousalModel::prediction_min, max).
+void set_prediction_range(ArousalModel& model, const Eigen::VectorXd& f) {
+  model.prediction_min = f.minCoeff();
+  model.prediction_max = f.maxCoeff();
+}
+
 struct EStep {
   double log_likelihood = 0.0;
   Eigen::VectorXd p_attentive;
@@ -85,8 +98,9 @@ void m_step(const MStepContext& c, const EStep& e, HmmParameters& p, Eigen::Vect
     f = c.design.predict(p.beta);
     // With a ridge, sigma maximises Q minus the penalty ridge |beta'|^2 / (2 sigma^2) too
     // (ridge_penalty): EM then never lowers the penalised log-likelihood.
-    const double penalty = c.options.ridge * p.beta.tail(p.beta.size() - 1).squaredNorm();
-    const double var = ((w.array() * (y - f).array().square()).sum() + penalty) / w_sum;
+    const double var =
+        ((w.array() * (y - f).array().square()).sum() + ridge_term(p.beta, c.options.ridge)) /
+        w_sum;
     p.sigma = std::sqrt(var);
     if (p.sigma < c.min_sd) {
       p.sigma = c.min_sd;
@@ -145,13 +159,11 @@ FitOutput fit_gaussian(const Dataset& data, const Design& design, ArousalModel m
   model.parameters.beta =
       design.weighted_least_squares(ones, model.options.value("ridge", 0.0), &ls);
   const Eigen::VectorXd f = design.predict(model.parameters.beta);
-  model.prediction_min = f.minCoeff();
-  model.prediction_max = f.maxCoeff();
-  // The penalised maximiser, as the HMM's M-step (ridge_penalty).
+  set_prediction_range(model, f);
+  // The penalised maximiser, as the HMM's M-step (ridge_term).
   model.parameters.sigma =
       std::sqrt(((data.y - f).array().square().sum() +
-                 model.options.value("ridge", 0.0) *
-                     model.parameters.beta.tail(model.parameters.beta.size() - 1).squaredNorm()) /
+                 ridge_term(model.parameters.beta, model.options.value("ridge", 0.0))) /
                 static_cast<double>(data.size()));
   if (model.parameters.sigma < min_sd) {
     model.parameters.sigma = min_sd;
@@ -202,7 +214,6 @@ ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
                    {"variance_floor", o.variance_floor},
                    {"min_spread", o.min_spread},
                    {"extrapolation_margin", o.extrapolation_margin}};
-
   if (o.kind == ModelKind::hmm) {
     model.options["components"] = o.components;
     model.options["tolerance"] = o.tolerance;
@@ -216,11 +227,9 @@ ArousalModel unfitted_model(const Dataset& data, const FitOptions& o) {
   return model;
 }
 
-// The ridge's term of the penalised log-likelihood: ridge |beta'|^2 / (2 sigma^2), beta'
-// all of beta but the constant.
+// The ridge's term of the penalised log-likelihood: ridge |beta'|^2 / (2 sigma^2).
 double ridge_penalty(const HmmParameters& p, double ridge) {
-  if (ridge == 0.0 || p.beta.size() < 2) return 0.0;
-  return ridge * p.beta.tail(p.beta.size() - 1).squaredNorm() / (2.0 * p.sigma * p.sigma);
+  return ridge_term(p.beta, ridge) / (2.0 * p.sigma * p.sigma);
 }
 
 // One EM run from a start to convergence (or the iteration cap). The trace and the
@@ -233,6 +242,7 @@ struct EmRun {
   int iterations = 0;
   bool converged = false;
   Eigen::VectorXd p_attentive;
+  Eigen::VectorXd f;  // Phi beta at the final parameters
   std::set<std::string> floored;
   LeastSquaresReport least_squares;
 };
@@ -375,6 +385,7 @@ EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
   run.objective = s.objective;
   run.parameters = std::move(s.parameters);
   run.p_attentive = std::move(s.e.p_attentive);
+  run.f = std::move(s.f);
   return run;
 }
 
@@ -402,10 +413,8 @@ FitOutput fit(const Dataset& data, const FitOptions& o) {
     if (!best || run.objective > best->objective) best = std::move(run);
   }
   model.parameters = best->parameters;
-  sort_components(model.parameters);
-  const Eigen::VectorXd f = design.predict(model.parameters.beta);
-  model.prediction_min = f.minCoeff();
-  model.prediction_max = f.maxCoeff();
+  sort_components(model.parameters);  // the mixture only: f stays the run's
+  set_prediction_range(model, best->f);
   model.fit.log_likelihood = best->log_likelihood;
   model.fit.trace = best->trace;
   model.fit.iterations = best->iterations;
