@@ -1,9 +1,13 @@
 #include "plan/solver.hpp"
 
+#include <time.h>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <IpUtils.hpp>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -16,7 +20,36 @@
 #include "plan/refinement.hpp"
 #include "plan/verify.hpp"
 
+namespace {
+std::atomic<std::uint64_t> ipopt_clock_reads{0};
+}
+
+// Ipopt 3.11 times every step of every iteration (its TimedTask, inline in its headers)
+// with CpuTime() and SysTime(), two getrusage system calls each: 28% of a rest-to-rest
+// solve's time at N = 5 in a profile, more than the KKT factorisation. Ipopt 3.14 made that
+// timing optional for this reason; 3.11 calls both through its PLT, so these definitions
+// take their place in any program linked with this library. CpuTime reads the monotonic
+// clock (a vDSO call, no system call) and SysTime is 0: the planner reads none of Ipopt's
+// timings (it times solves itself), and Ipopt's max_cpu_time, never set here, becomes a
+// wall-clock limit.
+namespace Ipopt {
+Number CpuTime() {
+  ipopt_clock_reads.fetch_add(1, std::memory_order_relaxed);
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<Number>(now.tv_sec) + 1e-9 * static_cast<Number>(now.tv_nsec);
+}
+Number SysTime() {
+  return 0.0;
+}
+}  // namespace Ipopt
+
 namespace saferoute::plan {
+
+std::uint64_t ipopt_clock_reads() {
+  return ::ipopt_clock_reads.load(std::memory_order_relaxed);
+}
+
 namespace {
 
 using Ipopt::Index;

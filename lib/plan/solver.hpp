@@ -4,6 +4,7 @@
 // out. Ipopt's own status codes stay inside solver.cpp.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -160,5 +161,9 @@ std::vector<Trajectory> initial_guesses(const Problem& problem, int count,
 // reported penalty is the dense rule's (and the arousal cap holds between nodes).
 Summary solve(const Problem& problem, const model::ArousalModel* model,
               const SolveOptions& options);
+
+// How often Ipopt has read its clock through this library's CpuTime (see solver.cpp): it
+// grows during a solve when the library's cheap clock has replaced Ipopt's own.
+std::uint64_t ipopt_clock_reads();
 
 }  // namespace saferoute::plan

@@ -572,3 +572,12 @@ TEST_CASE("hulls after subdivision contain the curve and shrink onto it", "[plan
   CHECK(std::count(csv.begin(), csv.end(), '\n') >= 1 + 8 * 4);
   CHECK(csv.rfind("piece,vertex,x_m,y_m\n", 0) == 0);
 }
+
+TEST_CASE("Ipopt reads the library's clock, not getrusage", "[plan][ipopt]") {
+  Problem p = parse(line_problem(10.0, R"({"max_acceleration_mps2": 1})"));
+  p.degree = 6;
+  const std::uint64_t before = ipopt_clock_reads();
+  solved(p);
+  // Ipopt times each step of each iteration: hundreds of reads for one solve.
+  CHECK(ipopt_clock_reads() > before + 50);
+}
