@@ -30,6 +30,32 @@ Eigen::VectorXd basis_values(int n, double t) {
 
 }  // namespace
 
+Eigen::VectorXd evaluate_by_basis(const Points& points, double t) {
+  const int n = static_cast<int>(points.rows()) - 1;
+  constexpr int kStackPoints = 64;
+  if (t == 0.0 || t == 1.0) return points.row(t == 0.0 ? 0 : n).transpose();  // exactly
+  if (n + 1 > kStackPoints) return points.transpose() * basis_values(n, t);
+  double b[kStackPoints];
+  // b_k = C(n, k) t^k (1 - t)^(n - k): the binomials and powers of t upwards, then the
+  // powers of 1 - t downwards.
+  double binomial_nk = 1.0, power_t = 1.0;
+  for (int k = 0; k <= n; ++k) {
+    b[k] = binomial_nk * power_t;
+    binomial_nk = binomial_nk * (n - k) / (k + 1);
+    power_t *= t;
+  }
+  double power_u = 1.0;
+  for (int k = n; k >= 0; --k, power_u *= 1.0 - t) b[k] *= power_u;
+  Eigen::VectorXd out(points.cols());
+  for (Eigen::Index axis = 0; axis < points.cols(); ++axis) {
+    const double* column = points.col(axis).data();
+    double sum = 0.0;
+    for (int k = 0; k <= n; ++k) sum += b[k] * column[k];
+    out(axis) = sum;
+  }
+  return out;
+}
+
 double evaluate(const Coefficients& c, double t) {
   return evaluate(Eigen::MatrixXd(c), t)(0);
 }

@@ -32,6 +32,11 @@ Eigen::Matrix<typename Derived::Scalar, 1, Eigen::Dynamic> evaluate(
   return work.row(0);
 }
 double evaluate(const Coefficients& c, double t);
+// The same curve at t as sum_k b_k^n(t) P_k, the basis values by running products of t and
+// 1 - t: O(n) per axis against de Casteljau's O(n^2), for evaluations by the thousand.
+// Every weight is non-negative, so the rounding error stays within a few ulps of
+// max |P_k| as de Casteljau's does (tested to degree 60).
+Eigen::VectorXd evaluate_by_basis(const Points& points, double t);
 
 // The n x (n + 1) matrix D with derivative control points = D * points (degree n - 1):
 // n (c_{k+1} - c_k). In time units, divide by the duration t_f.

@@ -241,21 +241,25 @@ class ClearanceBlock : public ConstraintBlock {
     }
   }
   // d coefficient_i / dQ_a = 2 W(a, i - a) e_{i-a}; by P: S' times that.
+  // Per piece and axis, the rows' derivatives by Q form one (2N + 1) x (N + 1) matrix, and
+  // one product with S gives those by P.
   void jacobian(const Point& x, const JacobianSink& sink) const override {
     const int n = degree_;
-    int row = 0;
+    int first_row = 0;
+    Eigen::MatrixXd d_q(2 * n + 1, n + 1);
     for (const Eigen::MatrixXd& piece : pieces_) {
       const Eigen::MatrixXd e = offsets(piece, x);
-      for (int i = 0; i <= 2 * n; ++i, ++row) {
-        Eigen::MatrixXd d_q = Eigen::MatrixXd::Zero(n + 1, e.cols());
-        for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
-          d_q.row(a) = 2.0 * weights_(a, i - a) * e.row(i - a);
-        const Eigen::MatrixXd d_p = piece.transpose() * d_q;
-        for (int k = 0; k <= n; ++k)
-          for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax)
-            sink(row, column(k, keep_out_.axes[ax], dimension_),
-                 d_p(k, static_cast<Eigen::Index>(ax)) * scale_);
+      for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
+        d_q.setZero();
+        for (int i = 0; i <= 2 * n; ++i)
+          for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
+            d_q(i, a) = 2.0 * weights_(a, i - a) * e(i - a, static_cast<Eigen::Index>(ax));
+        const Eigen::MatrixXd d_p = d_q * piece;
+        for (int i = 0; i <= 2 * n; ++i)
+          for (int k = 0; k <= n; ++k)
+            sink(first_row + i, column(k, keep_out_.axes[ax], dimension_), d_p(i, k) * scale_);
       }
+      first_row += 2 * n + 1;
     }
   }
   // sum_i w_i 2 S' W_i S / r^2 on each constrained axis, with (sum_i w_i W_i)(a, b) =

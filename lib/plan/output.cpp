@@ -51,7 +51,7 @@ io::Json penalty_json(const Summary& r) {
   const Rule& rule = r.formulation->discretisation().penalty_rule;
   return {{"rule", "composite Legendre-Gauss-Lobatto"},
           {"panels", rule.panels()},
-          {"nodes_per_panel", rule.nodes_per_panel},
+          {"panel_nodes", rule.panel_nodes},
           {"nodes", rule.nodes.size()},
           {"agrees", r.penalty_agrees}};
 }

@@ -6,22 +6,29 @@
 
 namespace saferoute::plan {
 
-Rule composite_lgl(const std::vector<double>& breaks, int nodes_per_panel) {
-  const bernstein::Quadrature q = bernstein::legendre_gauss_lobatto(nodes_per_panel);
+Rule composite_lgl(const std::vector<double>& breaks, const std::vector<int>& panel_nodes) {
   const int panels = static_cast<int>(breaks.size()) - 1;
-  const int count = panels * (nodes_per_panel - 1) + 1;
-  Rule r{Eigen::VectorXd::Zero(count), Eigen::VectorXd::Zero(count), breaks, nodes_per_panel};
+  int count = 1;
+  for (int p = 0; p < panels; ++p) count += panel_nodes[static_cast<std::size_t>(p)] - 1;
+  Rule r{Eigen::VectorXd::Zero(count), Eigen::VectorXd::Zero(count), breaks, panel_nodes};
+  int first = 0;  // the index of the panel's first node
   for (int p = 0; p < panels; ++p) {
+    const int n = panel_nodes[static_cast<std::size_t>(p)];
+    const bernstein::Quadrature q = bernstein::legendre_gauss_lobatto(n);
     const double a = breaks[static_cast<std::size_t>(p)];
     const double width = breaks[static_cast<std::size_t>(p) + 1] - a;
-    for (int i = 0; i < nodes_per_panel; ++i) {
-      const int at = p * (nodes_per_panel - 1) + i;
-      r.nodes(at) = a + width * (q.nodes(i) + 1.0) / 2.0;
-      r.weights(at) += width * q.weights(i) / 2.0;
+    for (int i = 0; i < n; ++i) {
+      r.nodes(first + i) = a + width * (q.nodes(i) + 1.0) / 2.0;
+      r.weights(first + i) += width * q.weights(i) / 2.0;
     }
+    first += n - 1;
   }
   r.nodes(count - 1) = breaks.back();  // exactly, whatever the rounding of the last panel
   return r;
+}
+
+Rule composite_lgl(const std::vector<double>& breaks, int nodes_per_panel) {
+  return composite_lgl(breaks, std::vector<int>(breaks.size() - 1, nodes_per_panel));
 }
 
 namespace {

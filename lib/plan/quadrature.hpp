@@ -12,13 +12,15 @@ namespace saferoute::plan {
 // Nodes (ascending, in [0, 1]) and weights summing to 1, of a composite rule on panels.
 struct Rule {
   Eigen::VectorXd nodes, weights;
-  std::vector<double> breaks;  // the panels' ends, from 0 to 1
-  int nodes_per_panel = 0;
+  std::vector<double> breaks;    // the panels' ends, from 0 to 1
+  std::vector<int> panel_nodes;  // the nodes of each panel, its ends included
   int panels() const { return static_cast<int>(breaks.size()) - 1; }
 };
 
-// LGL with `nodes_per_panel` nodes on each panel [breaks[i], breaks[i + 1]]; nodes shared by
+// LGL with panel_nodes[i] >= 2 nodes on panel [breaks[i], breaks[i + 1]]; nodes shared by
 // neighbouring panels are merged (their weights add). breaks: ascending, from 0 to 1.
+Rule composite_lgl(const std::vector<double>& breaks, const std::vector<int>& panel_nodes);
+// The same number of nodes on every panel.
 Rule composite_lgl(const std::vector<double>& breaks, int nodes_per_panel);
 
 // The integral of f over [a, b] by Gauss-Kronrod 7-15 on adaptive bisection of

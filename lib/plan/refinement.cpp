@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
@@ -80,6 +81,50 @@ std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
     previous = current;
   }
   return kinks;
+}
+
+// The fewest nodes of a panel made by a split at a kink: LGL with 10 nodes integrates
+// polynomials of degree 17 exactly, and between two kinks the integrand is smooth.
+constexpr int kMinPanelNodes = 10;
+
+// Panels that end at the kinks (the earlier ends stay, so a bump that moves back is still
+// resolved). Each part of a split panel keeps the panel's density of nodes, at least
+// kMinPanelNodes: the integrand is smooth between kinks, and the parts where it is zero
+// need no more nodes than before (a rule with the whole panel's count on each part made
+// the re-solve's arousal rows three times as many on the sample problem). With no new
+// kink, every panel is halved and each half keeps the panel's count.
+Rule split_at_kinks(const Rule& rule, const std::vector<double>& kinks,
+                    const std::function<bool(double)>& active) {
+  const std::vector<double>& breaks = rule.breaks;
+  std::vector<double> added;
+  for (double kink : kinks) {
+    const bool known = std::any_of(breaks.begin(), breaks.end(),
+                                   [&](double b) { return std::abs(b - kink) < 1e-9; });
+    if (!known) added.push_back(kink);
+  }
+  const bool halve = added.empty();
+  std::vector<double> next{0.0};
+  std::vector<int> counts;
+  for (int p = 0; p < rule.panels(); ++p) {
+    const double a = breaks[static_cast<std::size_t>(p)],
+                 b = breaks[static_cast<std::size_t>(p) + 1];
+    const int n = rule.panel_nodes[static_cast<std::size_t>(p)];
+    std::vector<double> inside;
+    for (double k : added)
+      if (k > a && k < b) inside.push_back(k);
+    if (halve) inside.push_back((a + b) / 2.0);
+    std::sort(inside.begin(), inside.end());
+    inside.push_back(b);
+    double from = a;
+    for (double to : inside) {
+      const int share = static_cast<int>(std::ceil(n * (to - from) / (b - a)));
+      const bool keeps = halve || active((from + to) / 2.0);
+      counts.push_back(keeps ? n : std::min(n, std::max(kMinPanelNodes, share)));
+      next.push_back(to);
+      from = to;
+    }
+  }
+  return composite_lgl(next, counts);
 }
 
 bool penalty_checked(const Formulation& f) {
@@ -234,25 +279,13 @@ Discretisation refined(const Formulation& f, const Attempt& a, const Refinement&
                        const SolveOptions& o) {
   const Problem& p = f.problem();
   Discretisation d = f.discretisation();
-  const std::vector<double>& breaks = d.penalty_rule.breaks;
   d.speed_breaks = split_loose(a.trajectory, 1, d.speed_breaks, p.max_speed_mps, o);
   d.acceleration_breaks =
       split_loose(a.trajectory, 2, d.acceleration_breaks, p.max_acceleration_mps2, o);
   if (p.gamma > 0.0 && !penalty_rules_agree(r, o)) {
-    // Panels end where the integrand switches on or off; the earlier ends stay, so a bump
-    // that moves back is still resolved. A pass that finds no new kink halves every panel.
-    std::vector<double> next = breaks;
-    for (double kink : penalty_kinks(f, a.trajectory)) {
-      const bool known = std::any_of(next.begin(), next.end(),
-                                     [&](double b) { return std::abs(b - kink) < 1e-9; });
-      if (!known) next.push_back(kink);
-    }
-    if (next.size() == breaks.size()) {
-      for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
-        next.push_back((breaks[i] + breaks[i + 1]) / 2.0);
-    }
-    std::sort(next.begin(), next.end());
-    d.penalty_rule = composite_lgl(next, d.penalty_rule.nodes_per_panel);
+    const StateEvaluator states(a.trajectory);
+    d.penalty_rule = split_at_kinks(d.penalty_rule, penalty_kinks(f, a.trajectory),
+                                    [&](double s) { return f.penalty_integrand(states, s) > 0.0; });
   }
   if (p.max_arousal) {
     for (const Peak& peak : arousal_peaks(f, a.trajectory, *p.max_arousal))

@@ -24,9 +24,11 @@ struct State {
 };
 // The states of one trajectory at normalised times s in [0, 1]: the derivative control
 // points are built once, not per state (the dense checks evaluate thousands of states).
+// The acceleration only when asked for (the arousal model needs position and velocity);
+// else State::acceleration is empty.
 class StateEvaluator {
  public:
-  explicit StateEvaluator(const Trajectory& trajectory);
+  explicit StateEvaluator(const Trajectory& trajectory, bool with_acceleration = false);
   State at(double s) const;
 
  private:

@@ -198,3 +198,18 @@ TEST_CASE("the value matrix maps control points to values at the nodes", "[berns
   const Coefficients c = p.col(0);
   CHECK(0.5 * q.weights.dot(value_matrix(10, t) * c) == Approx(integral(c)).epsilon(1e-12));
 }
+
+TEST_CASE("evaluation by the basis agrees with de Casteljau to rounding", "[bernstein]") {
+  Rng rng(7);
+  for (int n : {1, 2, 5, 10, 24, 40, 60}) {
+    const Points p = random_points(rng, n, 3);
+    for (double t : {0.0, 1e-9, 0.013, 0.25, 0.5, 0.71, 0.999, 1.0}) {
+      const Eigen::VectorXd by_basis = evaluate_by_basis(p, t);
+      const Eigen::VectorXd casteljau = evaluate(p, t).transpose();
+      INFO("n = " << n << ", t = " << t);
+      CHECK((by_basis - casteljau).cwiseAbs().maxCoeff() <= 64 * 2.2e-16 * p.cwiseAbs().maxCoeff());
+    }
+    CHECK(evaluate_by_basis(p, 0.0).transpose() == p.row(0));
+    CHECK(evaluate_by_basis(p, 1.0).transpose() == p.row(n));
+  }
+}
