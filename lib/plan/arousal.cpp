@@ -71,6 +71,28 @@ std::map<std::vector<int>, Eigen::Index> term_index(const model::PolynomialBasis
 
 constexpr int kFeatures = static_cast<int>(features::kFeatureCount);
 
+// Room for a basis's values: on the stack for the models a planner meets (degree 3 in 8
+// features: 165 terms), on the heap beyond. The planner evaluates the model thousands of
+// times per solve; a heap vector per evaluation was a tenth of its time (measured).
+class BasisValues {
+ public:
+  explicit BasisValues(const model::PolynomialBasis& basis, const double* z)
+      : size_(static_cast<Eigen::Index>(basis.size())),
+        heap_(basis.size() > kStack ? basis.size() : 0) {
+    basis.evaluate(z, data());
+  }
+  Eigen::Map<const Eigen::VectorXd> vector() const {
+    return {heap_.empty() ? stack_ : heap_.data(), size_};
+  }
+
+ private:
+  double* data() { return heap_.empty() ? stack_ : heap_.data(); }
+  static constexpr std::size_t kStack = 512;
+  Eigen::Index size_;
+  double stack_[kStack];
+  std::vector<double> heap_;
+};
+
 // The simulator's response f = offset + gain r(d, ddot): the chain rule through the two
 // features' own jets.
 ArousalDerivatives response_derivatives(const model::SimulatorResponse& s, const Jet& d,
@@ -118,10 +140,11 @@ ArousalField::ArousalField(const model::ArousalModel& model)
   }
 }
 
-Eigen::VectorXd ArousalField::evaluate(const Table& table, const double* z) const {
-  Eigen::VectorXd phi(static_cast<Eigen::Index>(table.basis.size()));
-  table.basis.evaluate(z, phi.data());
-  return table.coefficients * phi;
+template <int Rows>
+Eigen::Matrix<double, Rows, 1> ArousalField::evaluate(const Table& table, const double* z) {
+  Eigen::Matrix<double, Rows, 1> out;
+  out.noalias() = table.coefficients * BasisValues(table.basis, z).vector();
+  return out;
 }
 
 double ArousalField::value(const Eigen::Vector3d& head, const Eigen::Vector3d& position,
@@ -132,9 +155,9 @@ double ArousalField::value(const Eigen::Vector3d& head, const Eigen::Vector3d& p
   if (model_.kind == model::ModelKind::simulator_response)
     return model_.response.at(x[features::kD], x[features::kDdot]);
   const auto z = model_.standardisation.apply(x.data());
-  Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
-  basis_.evaluate(z.data(), phi.data());
-  return model_.bounded_prediction(model_.parameters.beta.dot(phi)).value;
+  return model_
+      .bounded_prediction(model_.parameters.beta.dot(BasisValues(basis_, z.data()).vector()))
+      .value;
 }
 
 ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
@@ -160,11 +183,10 @@ ArousalDerivatives ArousalField::derivatives(const Eigen::Vector3d& head,
     dz.row(static_cast<Eigen::Index>(i)) = clipped[i].first * x[i].g.transpose();
   }
   ArousalDerivatives d;
-  Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
-  basis_.evaluate(z.data(), phi.data());
-  d.value = model_.parameters.beta.dot(phi);
-  const Eigen::VectorXd g_z = evaluate(gradient_table_, z.data());
-  const Eigen::VectorXd h_z = evaluate(hessian_table_, z.data());
+  d.value = model_.parameters.beta.dot(BasisValues(basis_, z.data()).vector());
+  const Eigen::Matrix<double, kFeatures, 1> g_z = evaluate<kFeatures>(gradient_table_, z.data());
+  const Eigen::Matrix<double, kFeatures * kFeatures, 1> h_z =
+      evaluate<kFeatures * kFeatures>(hessian_table_, z.data());
   const Eigen::Map<const Eigen::Matrix<double, kFeatures, kFeatures>> hessian_z(h_z.data());
   d.gradient = dz.transpose() * g_z;
   d.hessian = dz.transpose() * hessian_z * dz;

@@ -42,7 +42,8 @@ class ArousalField {
     model::PolynomialBasis basis;
     Eigen::MatrixXd coefficients;  // rows: derivative components, columns: basis terms
   };
-  Eigen::VectorXd evaluate(const Table& table, const double* z) const;
+  template <int Rows>
+  static Eigen::Matrix<double, Rows, 1> evaluate(const Table& table, const double* z);
 
   model::ArousalModel model_;
   model::PolynomialBasis basis_;

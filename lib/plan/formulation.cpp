@@ -429,8 +429,18 @@ double straight_line_time(const Problem& p, double length_m) {
 
 Formulation::Formulation(const Problem& problem, const model::ArousalModel* model,
                          Discretisation discretisation)
+    : Formulation(problem,
+                  model != nullptr ? std::make_shared<const ArousalField>(*model) : nullptr,
+                  std::move(discretisation)) {}
+
+Formulation::Formulation(const Formulation& like, Discretisation discretisation)
+    : Formulation(like.problem_, like.arousal_, std::move(discretisation)) {}
+
+Formulation::Formulation(const Problem& problem, std::shared_ptr<const ArousalField> arousal,
+                         Discretisation discretisation)
     : problem_(problem),
       discretisation_(std::move(discretisation)),
+      arousal_(std::move(arousal)),
       degree_(problem.degree),
       dimension_(problem.dimension),
       variables_((problem.degree - 1) * problem.dimension + 1),
@@ -438,9 +448,7 @@ Formulation::Formulation(const Problem& problem, const model::ArousalModel* mode
           straight_line_time(problem, (problem.goal.position - problem.start.position).norm())),
       length_scale_(std::max(1.0, (problem.goal.position - problem.start.position).norm())),
       origin_((problem.start.position + problem.goal.position) / 2.0) {
-  if (model != nullptr) {
-    arousal_.emplace(*model);
-  } else if (problem.needs_model() || problem.max_arousal) {
+  if (!arousal_ && (problem.needs_model() || problem.max_arousal)) {
     io::fail_usage("the problem has humans and a penalty gamma > 0 or a cap: it needs a model");
   }
   Discretisation& d = discretisation_;

@@ -141,6 +141,9 @@ class Formulation {
   // also serves the verification's arousal figures when gamma is 0.
   Formulation(const Problem& problem, const model::ArousalModel* model,
               Discretisation discretisation = {});
+  // The problem and model of `like` (its model's derivative tables shared, not rebuilt) on
+  // another discretisation: the solver's refinement builds one per pass.
+  Formulation(const Formulation& like, Discretisation discretisation);
   ~Formulation();
   // The blocks refer to the formulation's own problem and model: it stays where it is built.
   Formulation(const Formulation&) = delete;
@@ -213,9 +216,11 @@ class Formulation {
   double predicted_arousal(const Human& human, const Eigen::VectorXd& position,
                            const Eigen::VectorXd& velocity) const;
   double predicted_arousal(const Human& human, const StateEvaluator& trajectory, double s) const;
-  const std::optional<ArousalField>& arousal() const { return arousal_; }
+  const ArousalField* arousal() const { return arousal_.get(); }
 
  private:
+  Formulation(const Problem& problem, std::shared_ptr<const ArousalField> arousal,
+              Discretisation discretisation);
   int index(int control_point, int axis) const;
   int duration_index() const { return (degree_ - 1) * dimension_; }
   int excess_count() const { return excess_per_human_ * static_cast<int>(problem_.humans.size()); }
@@ -231,7 +236,7 @@ class Formulation {
 
   Problem problem_;
   Discretisation discretisation_;
-  std::optional<ArousalField> arousal_;
+  std::shared_ptr<const ArousalField> arousal_;
   int degree_, dimension_, variables_, constraints_ = 0;
   int excess_per_human_ = 0;
   int first_excess_block_ = 0;        // blocks_ index of human 1's excess rows

@@ -16,6 +16,7 @@ io::Json optional_number(const std::optional<double>& v) {
 
 io::Json attempt_json(const Attempt& a) {
   return {{"start", a.start},
+          {"degree", a.degree},
           {"status", termination_name(a.termination)},
           {"message", a.message},
           {"usable", a.usable()},

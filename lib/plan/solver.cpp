@@ -578,7 +578,7 @@ struct Session {
   bool found = false;  // a start converged
 
   std::shared_ptr<const Formulation> formulation(const Discretisation& d) const {
-    return std::make_shared<const Formulation>(problem, model, d);
+    return std::make_shared<const Formulation>(*f, d);
   }
   void record(const Attempt& a) {
     summary.solve_time_s += a.solve_time_s;
@@ -773,10 +773,10 @@ void refine(Session& session) {
   }
 }
 
-}  // namespace
-
-Summary solve(const Problem& problem, const model::ArousalModel* model,
-              const SolveOptions& options) {
+// One solve at the problem's own degree: the starts, the initial guess kept if no start
+// beats it, the refinement.
+Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model,
+                        const SolveOptions& options) {
   Discretisation plain;
   plain.margin = options.constraint_margin;
   SolveOptions patient = options;
@@ -818,7 +818,51 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   s.termination = s.best.termination;
   s.message = s.best.message;
   s.formulation = session.f;
+  for (Attempt& a : s.attempts) a.degree = problem.degree;
+  s.best.degree = problem.degree;
   return std::move(s);
+}
+
+// `later` with the attempts and times of `earlier` before its own.
+void prepend_effort(Summary& later, const Summary& earlier) {
+  later.attempts.insert(later.attempts.begin(), earlier.attempts.begin(), earlier.attempts.end());
+  later.solve_time_s += earlier.solve_time_s;
+  later.evaluation_time_s += earlier.evaluation_time_s;
+}
+
+bool continues_from_lower_degree(const Problem& p, const SolveOptions& o) {
+  return o.continuation_degree > 0 && p.degree >= 2 * o.continuation_degree && !p.initial_guess &&
+         p.needs_model();
+}
+
+}  // namespace
+
+Summary solve(const Problem& problem, const model::ArousalModel* model,
+              const SolveOptions& options) {
+  if (!continues_from_lower_degree(problem, options))
+    return solve_at_degree(problem, model, options);
+  // The starts at the lower degree, then one start at the problem's degree from its
+  // optimum as the initial guess (elevated: the same curve, so the result is never worse);
+  // if either fails, every start at the problem's degree.
+  Problem lower = problem;
+  lower.degree = options.continuation_degree;
+  const Summary coarse = solve_at_degree(lower, model, options);
+  if (coarse.usable()) {
+    SolveOptions one = options;
+    one.starts = 1;
+    Problem finer = problem;
+    finer.initial_guess =
+        InitialGuess{coarse.best.trajectory.control_points, coarse.best.trajectory.duration_s};
+    Summary fine = solve_at_degree(finer, model, one);
+    prepend_effort(fine, coarse);
+    if (fine.usable()) return fine;
+    Summary direct = solve_at_degree(problem, model, options);
+    prepend_effort(direct, fine);
+    return direct;
+  }
+  Summary direct = solve_at_degree(problem, model, options);
+  prepend_effort(direct, coarse);
+  return direct;
 }
 
 }  // namespace saferoute::plan

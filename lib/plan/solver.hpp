@@ -94,6 +94,16 @@ struct SolveOptions {
   // (Speed and acceleration rows are always imposed: a working set there was measured to
   // cost more re-solves than it saves.)
   double clearance_window = 3.0;
+  // Continuation in the degree: a problem with a penalty or cap (and no initial guess of
+  // its own) of at least twice this degree is solved first at this degree from every
+  // start, then at its own from that optimum as its initial guess (elevated: the same
+  // curve, so never worse), with every start only if that fails. The exact Hessian through
+  // the arousal model is most indefinite far from an optimum: on the intersection problem
+  // with the HMM, the straight-line start wandered for 186 iterations at N = 40 and hit
+  // the iteration cap at N = 32 and 45; from the degree-10 optimum N = 20 to 50 converge in
+  // 29 to 44 iterations (measured). Below twice this degree the direct solve is as fast
+  // (N = 15: 31 iterations against 74 in all). 0: off.
+  int continuation_degree = 10;
 };
 
 enum class Termination {
@@ -116,7 +126,8 @@ struct Attempt {
   double evaluation_time_s = 0.0;  // of it, in the formulation's cost and constraints
   Cost cost;
   Trajectory trajectory;
-  Duals duals;  // the solution's multipliers (empty for the initial guess itself)
+  Duals duals;     // the solution's multipliers (empty for the initial guess itself)
+  int degree = 0;  // of the curve solved for (lower than the problem's in a continuation)
   bool usable() const;
 };
 

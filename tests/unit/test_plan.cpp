@@ -369,7 +369,21 @@ TEST_CASE("three trees and a person: tight guarantees, and N = 30 from any start
   const Summary twenty = solve(p, &m, SolveOptions{});
   REQUIRE(twenty.usable());
   p.degree = 30;
-  CHECK(solve(p, &m, SolveOptions{}).usable());
+  // By default through the continuation: every start at degree 10, then one at 30 from
+  // that optimum, never worse than it; and directly from every start.
+  const Summary thirty = solve(p, &m, SolveOptions{});
+  REQUIRE(thirty.usable());
+  CHECK(thirty.attempts.front().degree == 10);
+  CHECK(thirty.best.degree == 30);
+  double coarse_best = INFINITY;
+  for (const Attempt& a : thirty.attempts)
+    if (a.degree == 10 && a.usable()) coarse_best = std::min(coarse_best, a.cost.total);
+  CHECK(thirty.best.cost.total <= coarse_best * (1.0 + 1e-9));
+  SolveOptions direct;
+  direct.continuation_degree = 0;
+  const Summary thirty_direct = solve(p, &m, direct);
+  CHECK(thirty_direct.usable());
+  CHECK(thirty_direct.attempts.front().degree == 30);
   p.initial_guess =
       InitialGuess{twenty.best.trajectory.control_points, twenty.best.trajectory.duration_s};
   const Summary continued = solve(p, &m, one);

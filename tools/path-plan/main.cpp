@@ -112,6 +112,14 @@ int main(int argc, char** argv) {
       ->type_name("K")
       ->check(cli::integer(1, 50))
       ->capture_default_str();
+  app.add_option("--continuation-degree", options.continuation_degree,
+                 "With humans and a penalty or cap and no --initial: a problem of at least twice "
+                 "this degree is solved at this degree first, from every start, then at its own "
+                 "from that optimum (never worse than it); 0: every start at the problem's "
+                 "degree; 0 to 30")
+      ->type_name("N")
+      ->check(cli::integer(0, 30))
+      ->capture_default_str();
   app.add_option("--max-iterations", options.max_iterations,
                  "Ipopt iterations per start, 1 to 100000")
       ->type_name("N")
