@@ -25,9 +25,13 @@ struct NodeMaps {
   const Eigen::MatrixXd& values;       // B
   const Eigen::MatrixXd& derivatives;  // D (d/ds)
 };
+// A node's (p, v) Hessian of the planning space: 4 x 4 in 2-D, 6 x 6 in 3-D, kept inline
+// (no heap allocation per node).
+using PlanarMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+using PlanarVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 
 void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velocities,
-                    const Eigen::MatrixXd& g, const std::vector<Eigen::MatrixXd>& h,
+                    const Eigen::MatrixXd& g, const std::vector<PlanarMatrix>& h,
                     Eigen::MatrixXd& hessian) {
   const int d = static_cast<int>(velocities.cols());
   const Eigen::Index points = maps.values.cols(), tf_col = points * d;
@@ -38,7 +42,7 @@ void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velo
   double tt = 0.0;
   for (Eigen::Index j = 0; j < m; ++j) {
     const Eigen::VectorXd v = velocities.row(j).transpose();
-    const Eigen::MatrixXd& hj = h[static_cast<std::size_t>(j)];
+    const PlanarMatrix& hj = h[static_cast<std::size_t>(j)];
     const Eigen::VectorXd hvv_v = hj.bottomRightCorner(d, d) * v;
     r1.row(j) = (hj.topRightCorner(d, d) * v).transpose();
     r2.row(j) = g.row(j).tail(d) + hvv_v.transpose();
@@ -76,13 +80,13 @@ NodeStates node_states(const NodeMaps& maps, const Point& point) {
 }
 
 // The planning-space part (position and velocity axes) of the model's 6-d derivatives.
-Eigen::VectorXd planar(const StateVector& g, int d) {
-  Eigen::VectorXd out(2 * d);
+PlanarVector planar(const StateVector& g, int d) {
+  PlanarVector out(2 * d);
   out << g.head(d), g.segment(3, d);
   return out;
 }
-Eigen::MatrixXd planar(const StateMatrix& h, int d) {
-  Eigen::MatrixXd out(2 * d, 2 * d);
+PlanarMatrix planar(const StateMatrix& h, int d) {
+  PlanarMatrix out(2 * d, 2 * d);
   out << h.topLeftCorner(d, d), h.block(0, 3, d, d), h.block(3, 0, d, d), h.block(3, 3, d, d);
   return out;
 }
@@ -344,7 +348,8 @@ class ArousalNodesBlock : public ConstraintBlock {
     const std::vector<ArousalDerivatives>& f = node_derivatives(x, states);
     const int d = problem_.dimension;
     Eigen::MatrixXd g(values_.rows(), 2 * d);
-    std::vector<Eigen::MatrixXd> h;
+    std::vector<PlanarMatrix> h;
+    h.reserve(static_cast<std::size_t>(values_.rows()));
     for (Eigen::Index j = 0; j < values_.rows(); ++j) {
       const ArousalDerivatives& fj = f[static_cast<std::size_t>(j)];
       g.row(j) = weights(j) * planar(fj.gradient, d).transpose();
@@ -359,8 +364,8 @@ class ArousalNodesBlock : public ConstraintBlock {
             const JacobianSink& sink) const {
     const int d = problem_.dimension, points = problem_.degree + 1;
     for (Eigen::Index j = 0; j < values_.rows(); ++j) {
-      const Eigen::VectorXd g = f != nullptr ? planar((*f)[static_cast<std::size_t>(j)].gradient, d)
-                                             : Eigen::VectorXd::Zero(2 * d);
+      const PlanarVector g = f != nullptr ? planar((*f)[static_cast<std::size_t>(j)].gradient, d)
+                                          : PlanarVector::Zero(2 * d);
       for (int k = 0; k < points; ++k)
         for (int a = 0; a < d; ++a)
           sink(static_cast<int>(j), column(k, a, d),

@@ -379,12 +379,15 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
 
 // A re-solve after refinement starts at the last solution, which is feasible and nearly
 // optimal: a small fixed barrier parameter and push keep Ipopt from walking away from it
-// first (the adaptive strategy ignores mu_init: measured 50 iterations against 9).
-void set_warm_start(Ipopt::IpoptApplication& app) {
-  set_option(app, "mu_strategy", "monotone");
-  set_option(app, "mu_init", 1e-6);
-  set_option(app, "bound_push", 1e-6);
-  set_option(app, "bound_frac", 1e-6);
+// first (the adaptive strategy ignores mu_init: measured 50 iterations against 9). A
+// start from a guess has Ipopt's adaptive barrier and its default push. One application
+// serves both, its options set before each solve: setting one up cost 3% of a solve.
+void set_barrier_start(Ipopt::IpoptApplication& app, bool from_solution) {
+  set_option(app, "mu_strategy", from_solution ? "monotone" : "adaptive");
+  set_option(app, "mu_init", from_solution ? 1e-6 : 0.1);
+  set_option(app, "bound_push", from_solution ? 1e-6 : 0.01);
+  set_option(app, "bound_frac", from_solution ? 1e-6 : 0.01);
+  if (!from_solution) return;
   // From the last solution's multipliers (warm_start_init_point, set per solve): kept as
   // they are, not pushed into the interior.
   set_option(app, "warm_start_bound_push", 1e-9);
@@ -569,10 +572,10 @@ struct Session {
   const Problem& problem;
   const model::ArousalModel* model;
   const SolveOptions& options;
-  // Applications are reused: setting one up costs about as much as a small solve. `cold`
-  // and `warm` (from a solution: working set, polish, refinement) use the options'
-  // Hessian; `fallback` is the limited-memory one.
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> cold, warm, fallback;
+  // Applications are reused: setting one up costs about as much as a small solve. `app`
+  // has the options' Hessian (set_barrier_start before each solve); `fallback` is the
+  // limited-memory one.
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app, fallback;
   std::shared_ptr<const Formulation> f;  // the current discretisation
   Summary summary;
   bool found = false;  // a start converged
@@ -607,8 +610,9 @@ void add_effort(Attempt& later, const Attempt& earlier) {
 // of `make bench`).
 Attempt Session::attempt(const Formulation& on, const Trajectory& from, int start,
                          const Screening& screening, bool from_solution, const Duals* duals) {
-  Attempt a = run_attempt(from_solution ? *warm : *cold, on, on.pack(from), start, options,
-                          screening, from_solution ? duals : nullptr);
+  set_barrier_start(*app, from_solution);
+  Attempt a = run_attempt(*app, on, on.pack(from), start, options, screening,
+                          from_solution ? duals : nullptr);
   if (a.usable() || a.termination == Termination::abandoned ||
       !PlanningNlp::uses_exact_hessian(options))
     return a;
@@ -782,13 +786,9 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
   SolveOptions patient = options;
   if (PlanningNlp::uses_exact_hessian(options))
     patient.max_iterations = std::min(options.max_iterations, options.exact_hessian_patience);
-  Session session{problem,
-                  model,
-                  options,
-                  make_application(patient),
-                  make_application(patient),
-                  {},
-                  std::make_shared<const Formulation>(problem, model, plain),
+  Session session{problem, model,
+                  options, make_application(patient),
+                  {},      std::make_shared<const Formulation>(problem, model, plain),
                   {}};
   check_cap_at_endpoints(*session.f);
   const std::vector<Trajectory> guesses =
@@ -810,7 +810,6 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
                    guesses.front(),
                    {}};
   }
-  set_warm_start(*session.warm);
   run_starts(session, guesses, kept);
   if (kept) keep_or_polish(session, *kept);
   if (session.summary.best.usable()) refine(session);
