@@ -216,6 +216,8 @@ class Qp {
   }
 
   Eigen::Index nc() const { return basis_.size(); }
+  // |[f_q; f_c]|: the linear term, by which cvxopt makes the dual residual relative.
+  double linear_norm() const { return std::sqrt(fq_.squaredNorm() + fc_.squaredNorm()); }
   const Band3& a() const { return a_; }
   const Band3& m() const { return m_; }
   const TonicBasis& basis() const { return basis_; }
@@ -390,8 +392,17 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
     const VectorXd w = qp.constraint_rows(z.cwiseQuotient(s));
     if (!qp.factor(w)) {
       // Rounding has taken over the Newton matrix: accept the point if it meets cvxopt's
-      // test, whose relative gap is against the objective without the constant 0.5 y'y.
-      out.converged = feasible && out.gap <= o.tolerance * (std::abs(objective) + constant);
+      // own tests (coneqp, as cvxEDA runs it): residuals in 2-norm, the dual one relative
+      // to the linear term's norm, both within its feastol; the gap within its abstol, or
+      // relative to its objective, which lacks the constant 0.5 y'y, within reltol. (The
+      // tests above are stricter: on a 1228 s recording at 1000 Hz rounding stopped the
+      // QP at iteration 23 with a dual residual of 8.2e-6 against their 7.1e-6, which is
+      // cvxopt's 3e-9 against 1e-7.)
+      const double dual =
+          std::sqrt(rd.squaredNorm() + gc.squaredNorm()) / std::max(1.0, qp.linear_norm());
+      const bool cvxopt_feasible = dual <= kFeasibility && rp.norm() <= kFeasibility;
+      out.converged = cvxopt_feasible && (out.gap <= kAbsoluteGap ||
+                                          out.gap <= o.tolerance * std::abs(objective - constant));
       out.rounding_stopped = !out.converged;
       break;
     }

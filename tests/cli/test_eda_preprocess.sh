@@ -372,4 +372,16 @@ expect 65 "a.xdf: no stream 'ECG' \\(streams: Markers \\(Markers\\), Shimmer \\(
   "$E" "$TMP/a.xdf" --stream ECG -o "$TMP/x.csv"
 expect 65 "a.xdf: stream 'Shimmer' has no channel 'temp'" "$E" "$TMP/a.xdf" --column temp -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# cvx on a long recording at a lab's rate: two simulated 1000 Hz sessions joined end to end
+# (1228 s, a step in the conductance at the join). Rounding stops the QP one iteration short
+# of this tool's own stopping test; the point meets cvxopt's, as cvxEDA would accept it.
+"$BIN/vr-simulate" --subjects 2 --rate 1000 --quiet -o "$TMP/khz"
+"$PY" - "$TMP/khz" <<'PYEOF'
+import sys
+d = sys.argv[1]
+rows = [open(f"{d}/{p}/eda.csv").read().splitlines()[1:] for p in ("P01", "P02")]
+open(f"{d}/joined.csv", "w").write("sc_uS\n" + "\n".join(r.split(",")[1] for r in rows[0] + rows[1]) + "\n")
+PYEOF
+expect 0 "cvx: tau 0.7, 2 s" "$E" "$TMP/khz/joined.csv" --rate 1000 --method cvx --report "$TMP/khz/r.json" -o /dev/null
+validate eda-report.schema.json "$TMP/khz/r.json"
 done_testing
