@@ -13,7 +13,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SAFEROUTE_WERROR "Treat compiler warnings as errors" ON)
 option(SAFEROUTE_BENCHMARKS "Build the Google Benchmark kernels" ON)
-option(SAFEROUTE_NATIVE "Use the build machine's vector instructions (-march=native)" ON)
+# Off by default, so that an installed binary runs on any x86-64; the Makefile's own
+# build (make, make test, make bench) turns it on.
+option(SAFEROUTE_NATIVE "Use the build machine's vector instructions (-march=native)" OFF)
 option(SAFEROUTE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SAFEROUTE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 
@@ -30,7 +32,7 @@ endif()
 
 # The weighted Gram matrix of an EM fit is 2.5x faster with the build machine's vector
 # instructions. It applies to every target: Eigen's memory alignment must agree across all
-# translation units. Turn it off for binaries that must run on other processors.
+# translation units. Off for binaries that must run on other processors (make install).
 if(SAFEROUTE_NATIVE)
   add_compile_options(-march=native)
   # GCC 12's own avx512fintrin.h trips -Wmaybe-uninitialized wherever Eigen's AVX-512 code
@@ -55,7 +57,8 @@ find_path(XDF_INCLUDE_DIR xdf.h REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(Catch2 2 REQUIRED)
+# Boost.Math (headers only): the chi-square distribution of the likelihood-ratio test.
+find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt>=3.11)
 
@@ -73,13 +76,22 @@ if(SAFEROUTE_WERROR)
   target_compile_options(saferoute_warnings INTERFACE -Werror)
 endif()
 
-enable_testing()
+# BUILD_TESTING (CTest's option, on by default): the tests, and Catch2 with them.
+include(CTest)
+include(GNUInstallDirs)
 add_subdirectory(lib)
 add_subdirectory(tools)
-add_subdirectory(tests)
+add_subdirectory(docs/man)
+if(BUILD_TESTING)
+  find_package(Catch2 2 REQUIRED)
+  add_subdirectory(tests)
+endif()
 if(SAFEROUTE_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 if(SAFEROUTE_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The schemas of every document the tools read and write.
+install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/saferoute/schemas)

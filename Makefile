@@ -14,13 +14,16 @@ SEED ?= 1
 TEST_SUBJECTS ?= 18
 SAMPLE_STUDY := sample_data/study
 
-.PHONY: all deps configure build test bench fuzz sanitize sample-data simulate clean figures reproduce docs-figures
+.PHONY: all deps configure build test bench install fuzz sanitize sample-data simulate clean figures reproduce docs-figures
 
 deps:
 	@scripts/install-deps
 
+# This build (make, make test, make bench) uses the machine's vector instructions
+# (NATIVE=ON); make install builds a portable copy of its own.
+NATIVE ?= ON
 $(BUILD)/CMakeCache.txt: CMakeLists.txt | deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSAFEROUTE_NATIVE=$(NATIVE)
 
 configure: $(BUILD)/CMakeCache.txt
 
@@ -32,6 +35,15 @@ test: build
 
 bench: build
 	scripts/bench $(BUILD) bench/results.md
+
+# The tools, their man pages and bash completions, and the schemas under PREFIX (DESTDIR
+# for packagers), from a portable build (no -march=native, no tests) in build-install.
+PREFIX ?= /usr/local
+install: deps
+	cmake -S . -B build-install -DCMAKE_BUILD_TYPE=Release -DSAFEROUTE_NATIVE=OFF \
+	  -DBUILD_TESTING=OFF -DSAFEROUTE_BENCHMARKS=OFF -DCMAKE_INSTALL_PREFIX=$(PREFIX)
+	cmake --build build-install -j$(JOBS)
+	cmake --install build-install
 
 # libFuzzer on the CSV and JSON readers and every document reader (clang, ASan + UBSan), each
 # target for FUZZ_SECONDS; see scripts/fuzz.
@@ -99,4 +111,4 @@ sample-data: build
 	$(BIN)/vr-simulate --subjects 3 --seed 2024 --force -o $(SAMPLE_STUDY)
 
 clean:
-	rm -rf $(BUILD) $(OUT)
+	rm -rf $(BUILD) build-install $(OUT)

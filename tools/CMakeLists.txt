@@ -3,6 +3,8 @@ function(saferoute_tool name)
   add_executable(${name} ${name}/main.cpp)
   target_link_libraries(${name} PRIVATE saferoute_cli ${ARGN} saferoute_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  set_property(GLOBAL APPEND PROPERTY SAFEROUTE_TOOLS ${name})
 endfunction()
 
 saferoute_tool(vr-simulate saferoute_sim)

@@ -51,7 +51,8 @@ int parse_failure(CLI::App& app, const CLI::ParseError& e) {
 
 void add_common_options(CLI::App& app, const std::string& footer) {
   app.add_flag("-q,--quiet", g_quiet, "Print no progress messages on stderr (warnings still show)");
-  app.set_version_flag("--version", std::string("saferoute ") + kVersion);
+  app.set_version_flag("--version",
+                       app.get_name() + " saferoute " + kVersion + " (" + kCommit + ")");
   app.get_formatter()->column_width(28);
   app.footer(footer + (footer.empty() ? "" : "\n\n") +
              "Exit status: 0 success, 64 usage error, 65 bad input data, 66 input missing,\n"

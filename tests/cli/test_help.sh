@@ -17,7 +17,7 @@ for tool in "$BIN"/*; do
     END { if (pending) print pending }')
   [ -z "$missing" ] || fail "$name: options without a description: $missing"
   expect 0 - "$tool" --version
-  check "$name --version" grep -q "^saferoute " "$TMP/out"
+  check "$name --version: the tool, saferoute and its version" grep -qE "^$name saferoute [0-9]+\.[0-9]+\.[0-9]+ \(" "$TMP/out"
   expect 64 "^$name: .*\(see --help\)" "$tool" --no-such-option
 done
 done_testing

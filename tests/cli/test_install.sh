@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installed as a user installs it: the tools, man pages, bash completions and schemas under a
+# prefix (cmake --install of this build, the rules make install uses), each tool reporting
+# its name, version and commit; every man page renders without a warning and lists the
+# same options as --help; the completion of each tool offers its options and their values.
+source "$(dirname "$0")/lib.sh"
+BUILD=$(dirname "$BIN")
+PREFIX="$TMP/prefix"
+cmake --install "$BUILD" --prefix "$PREFIX" >/dev/null
+tools=(vr-simulate eda-preprocess feature-extract hmm-fit arousal-eval subject-split path-plan path-eval)
+version=$(sed -nE 's/^project\(saferoute VERSION ([0-9.]+).*/\1/p' "$SRC/CMakeLists.txt")
+check "the schemas are installed" test -f "$PREFIX/share/saferoute/schemas/path.schema.json"
+# The options of the option lines of a text (an indented line that starts with a dash),
+# --long spellings only (short ones are aliases of long ones).
+options_of() {
+  { grep -E '^ +-' || true; } | grep -oE -- '(^|[ ,])--[a-z][a-z0-9-]*' | tr -d ' ,' | sort -u
+}
+for t in "${tools[@]}"; do
+  expect 0 - "$PREFIX/bin/$t" --version
+  check "$t --version: name, version, commit" grep -qE "^$t saferoute $version \([0-9a-z-]+\)$" "$TMP/out"
+  page="$PREFIX/share/man/man1/$t.1"
+  check "$t has a man page" test -f "$page"
+  MANWIDTH=1000 MAN_KEEP_FORMATTING= man --warnings -E UTF-8 -l "$page" 2>"$TMP/man-err" |
+    col -b >"$TMP/man.txt"
+  check "man $t renders without warnings" test ! -s "$TMP/man-err"
+  for section in NAME SYNOPSIS DESCRIPTION OPTIONS "EXIT STATUS" FILES EXAMPLES; do
+    check "man $t has $section" grep -q "^$section" "$TMP/man.txt"
+  done
+  "$PREFIX/bin/$t" --help | options_of >"$TMP/help-options"
+  options_of <"$TMP/man.txt" >"$TMP/man-options"
+  check "man $t lists the options of --help" diff "$TMP/help-options" "$TMP/man-options"
+  completion="$PREFIX/share/bash-completion/completions/$t"
+  check "$t has a completion" test -f "$completion"
+  # Complete "TOOL --" in a bash session with the installed script loaded.
+  bash -c "source '$completion'; COMP_WORDS=($t --); COMP_CWORD=1; _saferoute_${t//-/_};
+           printf '%s\n' \"\${COMPREPLY[@]}\"" | sort -u >"$TMP/completed"
+  check "$t -- completes every option of --help" bash -c "comm -23 '$TMP/help-options' '$TMP/completed' | (! grep -q .)"
+done
+bash -c "source '$PREFIX/share/bash-completion/completions/eda-preprocess'
+         COMP_WORDS=(eda-preprocess --method c); COMP_CWORD=2; _saferoute_eda_preprocess
+         printf '%s\n' \"\${COMPREPLY[@]}\"" >"$TMP/completed"
+check "--method c completes to cda and cvx" test "$(sort "$TMP/completed" | tr '\n' ' ')" = "cda cvx "
+done_testing
