@@ -1,5 +1,6 @@
 #include "cli/tool.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <exception>
@@ -39,6 +40,23 @@ std::string real_failure(const std::string& text, double lowest, double highest,
   return "";
 }
 
+// The first argument that looks like an option (a dash and a letter, or two dashes) but is
+// none of the app's, or "": CLI11 checks required options before unknown ones, so that
+// `--phasc X` would be reported as a missing --phasic.
+std::string unknown_option(const CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view word(argv[i]);
+    if (word == "--") break;  // the rest are positional
+    const bool long_form = word.starts_with("--") && word.size() > 2;
+    const bool short_form = !long_form && word.size() == 2 && word[0] == '-' &&
+                            std::isalpha(static_cast<unsigned char>(word[1]));
+    if (!long_form && !short_form) continue;
+    const std::string name(word.substr(0, word.find('=')));
+    if (app.get_option_no_throw(name) == nullptr && name != "--help" && name != "-h") return name;
+  }
+  return "";
+}
+
 int parse_failure(CLI::App& app, const CLI::ParseError& e) {
   if (e.get_exit_code() == 0) {  // --help, --version: print to stdout, succeed
     app.exit(e);
@@ -48,6 +66,21 @@ int parse_failure(CLI::App& app, const CLI::ParseError& e) {
   return code(io::ExitCode::usage);
 }
 }  // namespace
+
+void check_one_stdout(const std::vector<Output>& outputs) {
+  std::vector<std::string> to_stdout;
+  for (const Output& o : outputs)
+    if (o.file == "-") to_stdout.push_back(o.option);
+  if (to_stdout.size() < 2) return;
+  std::string names = to_stdout[0];
+  for (std::size_t i = 1; i < to_stdout.size(); ++i)
+    names += (i + 1 == to_stdout.size() ? " and " : ", ") + to_stdout[i];
+  const bool two = to_stdout.size() == 2;
+  throw io::Error(io::ExitCode::usage,
+                  names + (two ? " both" : " all") +
+                      " write to stdout (-), where their data would mix: give " +
+                      (two ? "one" : "all but one") + " of them a file");
+}
 
 void add_common_options(CLI::App& app, const std::string& footer) {
   app.add_flag("-q,--quiet", g_quiet, "Print no progress messages on stderr (warnings still show)");
@@ -118,6 +151,12 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() != 0) {
+      if (const std::string name = unknown_option(app, argc, argv); !name.empty()) {
+        io::error("unknown option " + name + " (see --help)");
+        return code(io::ExitCode::usage);
+      }
+    }
     return parse_failure(app, e);
   }
   io::set_quiet(g_quiet);

@@ -16,6 +16,14 @@ namespace saferoute::cli {
 // 0 ok (also for --help), 64 usage, 65 bad data, 66 missing input, 74 I/O, 70 internal.
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body);
 
+// Fails with a usage error when more than one of a tool's outputs (option name, file) is
+// stdout ("-"): their data would be mixed.
+struct Output {
+  std::string option;
+  const std::string& file;
+};
+void check_one_stdout(const std::vector<Output>& outputs);
+
 // Adds the options every tool has (--quiet, --version) and the help footer on exit codes.
 // `footer` comes first in the footer: formats of inputs and outputs, examples.
 void add_common_options(CLI::App& app, const std::string& footer = "");

@@ -118,6 +118,13 @@ bool gzipped(const std::string& data) {
 
 std::string read_text(const std::string& path) {
   if (path == "-") {
+    // A terminal on stdin means no input was given: say so instead of waiting for typing.
+    if (isatty(STDIN_FILENO) == 1) {
+      throw Error(ExitCode::usage,
+                  "no input: standard input is a terminal; give an input file, or pipe the "
+                  "data in",
+                  {"<stdin>"});
+    }
     std::ostringstream buffer;
     buffer << std::cin.rdbuf();
     if (std::cin.bad()) throw Error(ExitCode::io, "cannot read", {"<stdin>"});

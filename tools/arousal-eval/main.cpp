@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
       "is only approximate: the baseline lies on the boundary of the HMM's parameter space.\n"
       "Example: arousal-eval --model gauss.json --model hmm.json samples.csv --subjects test.txt");
   return cli::run_tool(app, argc, argv, [&] {
+    cli::check_one_stdout({{"-o", output}, {"--predictions", predictions}});
     std::vector<model::NamedModel> models;
     const std::vector<std::string> names = cli::stem_names(model_files, "models");
     for (std::size_t m = 0; m < model_files.size(); ++m)

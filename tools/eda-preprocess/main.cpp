@@ -198,6 +198,7 @@ int main(int argc, char** argv) {
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "
                           "P01/eda-report.json --events P01/events.csv --measures P01/scr.csv");
   return cli::run_tool(app, argc, argv, [&] {
+    cli::check_one_stdout({{"-o", output}, {"--report", report}, {"--measures", measures}});
     if (batch.empty() && events.empty() != measures.empty())
       io::fail_usage("--events and --measures go together");
     if (batch.empty() && !plots.empty())

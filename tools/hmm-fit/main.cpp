@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
       "Progress (iteration, log-likelihood, relative change) goes to stderr; --quiet silences it.\n"
       "Example: hmm-fit samples.csv --subjects train.txt -K 2 -o hmm.json");
   return cli::run_tool(app, argc, argv, [&] {
+    cli::check_one_stdout({{"-o", output}, {"--posteriors", posteriors}});
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
     if (extrapolation == "none") o.extrapolation_margin = -1.0;
     o.accelerate = acceleration == "squarem";

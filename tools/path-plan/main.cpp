@@ -154,6 +154,8 @@ int main(int argc, char** argv) {
       "Example: path-plan --problem problem.json --model hmm.json -o path.json --samples 500 \\\n"
       "           --samples-out path.csv");
   return cli::run_tool(app, argc, argv, [&] {
+    cli::check_one_stdout(
+        {{"-o", output}, {"--samples-out", samples_out}, {"--hulls-out", hulls_out}});
     options.derivatives =
         derivatives == "exact" ? plan::Derivatives::exact : plan::Derivatives::finite_differences;
     options.hessian = hessian == "exact" ? plan::Hessian::exact : plan::Hessian::limited_memory;
