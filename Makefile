@@ -76,7 +76,7 @@ all: build
 	mkdir -p $(OUT)/model
 	$(BIN)/subject-split $(OUT)/study-features/samples.csv --test-count $(TEST_SUBJECTS) --seed $(SEED) \
 	  --train $(OUT)/model/train.txt --test $(OUT)/model/test.txt
-	$(BIN)/hmm-fit $(OUT)/study-features/samples.csv --subjects $(OUT)/model/train.txt --model gaussian \
+	$(BIN)/hmm-fit $(OUT)/study-features/samples.csv --subjects $(OUT)/model/train.txt --kind gaussian \
 	  --quiet -o $(OUT)/model/ls.json
 	$(BIN)/hmm-fit $(OUT)/study-features/samples.csv --subjects $(OUT)/model/train.txt -K 2 --quiet \
 	  --posteriors $(OUT)/model/posteriors.csv -o $(OUT)/model/hmm.json
@@ -91,7 +91,8 @@ all: build
 # own (scripts/reproduce.mk): `make -j` parallelises them, and nothing unchanged is redone.
 STUDY ?=
 REPRODUCE = $(MAKE) --no-print-directory -j$(JOBS) -f scripts/reproduce.mk BIN=$(BIN) OUT=$(OUT) \
-  STUDY=$(or $(STUDY),$(OUT)/study) SEED=$(SEED) TEST_SUBJECTS=$(TEST_SUBJECTS)
+  STUDY=$(or $(STUDY),$(OUT)/study) SEED=$(SEED) \
+  $(if $(filter command line environment,$(origin TEST_SUBJECTS)),TEST_SUBJECTS=$(TEST_SUBJECTS))
 figures reproduce: build
 	$(if $(STUDY),,$(MAKE) --no-print-directory $(OUT)/study/study.json)
 	$(REPRODUCE) $@

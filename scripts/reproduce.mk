@@ -17,7 +17,6 @@ FIGURES := $(OUT)/figures
 K_RANGE ?= 1 2 3 4 5
 EDA_METHOD ?= cda
 K_PLAN ?= $(if $(filter 2,$(K_RANGE)),2,$(lastword $(K_RANGE)))
-TEST_SUBJECTS ?= 18
 SEED ?= 1
 B_A ?= 3 2.5 2 1.5 1
 PROBLEM ?= sample_data/problems/intersection.json
@@ -33,6 +32,11 @@ $(error K_PLAN ($(K_PLAN)) must be one of K_RANGE ($(K_RANGE)): the HMM that pla
 endif
 IDS := $(shell $(PY) -c 'import json,sys; print(" ".join(p["id"] for p in json.load(open(sys.argv[1]))["participants"]))' $(STUDY)/study.json)
 SHOWN := $(firstword $(IDS))
+# The test set: a third of the participants (at least 1; the paper's 18 of 56) unless given.
+ifeq ($(TEST_SUBJECTS),)
+TEST_SUBJECTS := $(shell n=$(words $(IDS)); t=$$((n / 3)); echo $$((t > 0 ? t : 1)))
+$(info reproduce: test subjects: $(TEST_SUBJECTS) of the $(words $(IDS)) participants (a third; TEST_SUBJECTS=N to choose))
+endif
 # Figures that compare with the simulator's truth only when the study has truth.csv files;
 # the oracle, and every path scored under the truth, when it has truth-model.json.
 HAS_TRUTH := $(if $(wildcard $(STUDY)/$(SHOWN)/truth.csv),yes,)
@@ -65,7 +69,7 @@ $(WORK)/model/train.txt $(WORK)/model/test.txt &: $(WORK)/samples.csv $(BIN)/sub
 	$(BIN)/subject-split $< --test-count $(TEST_SUBJECTS) --seed $(SEED) --quiet \
 	  --train $(WORK)/model/train.txt --test $(WORK)/model/test.txt
 $(WORK)/model/gauss.json: $(WORK)/samples.csv $(WORK)/model/train.txt $(BIN)/hmm-fit
-	$(TIMED) hmm-fit-gauss $(BIN)/hmm-fit $< --subjects $(WORK)/model/train.txt --model gaussian --quiet -o $@
+	$(TIMED) hmm-fit-gauss $(BIN)/hmm-fit $< --subjects $(WORK)/model/train.txt --kind gaussian --quiet -o $@
 $(WORK)/model/hmm%.json: $(WORK)/samples.csv $(WORK)/model/train.txt $(BIN)/hmm-fit
 	$(TIMED) hmm-fit-K$* $(BIN)/hmm-fit $< --subjects $(WORK)/model/train.txt -K $* --seed $(SEED) --quiet -o $@
 MODELS := $(WORK)/model/gauss.json $(K_RANGE:%=$(WORK)/model/hmm%.json)

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <new>
 #include <set>
 
@@ -57,6 +58,23 @@ std::string unknown_option(const CLI::App& app, int argc, char** argv) {
   return "";
 }
 
+// CLI11's help without its bookkeeping: the type and default, "..." for a list and
+// REQUIRED, but not "x 2" for a pair (the type name says FROM,TO) nor the options an option
+// needs or excludes (the descriptions say it in words).
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    if (!opt->get_option_text().empty()) return " " + opt->get_option_text();
+    if (opt->get_type_size() == 0) return "";
+    std::string out;
+    if (!opt->get_type_name().empty()) out += " " + get_label(opt->get_type_name());
+    if (!opt->get_default_str().empty()) out += "=" + opt->get_default_str();
+    if (opt->get_expected_max() == CLI::detail::expected_max_vector_size) out += " ...";
+    if (opt->get_required()) out += " " + get_label("REQUIRED");
+    return out;
+  }
+};
+
 int parse_failure(CLI::App& app, const CLI::ParseError& e) {
   if (e.get_exit_code() == 0) {  // --help, --version: print to stdout, succeed
     app.exit(e);
@@ -86,6 +104,7 @@ void add_common_options(CLI::App& app, const std::string& footer) {
   app.add_flag("-q,--quiet", g_quiet, "Print no progress messages on stderr (warnings still show)");
   app.set_version_flag("--version",
                        app.get_name() + " saferoute " + kVersion + " (" + kCommit + ")");
+  app.formatter(std::make_shared<HelpFormatter>());
   app.get_formatter()->column_width(28);
   app.footer(footer + (footer.empty() ? "" : "\n\n") +
              "Exit status: 0 success, 64 usage error, 65 bad input data, 66 input missing,\n"

@@ -190,7 +190,8 @@ Signal read_signal(const std::string& path, const std::string& column,
     scale_time(signal.time, units.seconds_per_time_unit);
   } else {
     if (!rate_hz) {
-      io::fail_data("no t_s column: give the sampling rate (--rate)", table.header_location());
+      io::fail_data("no t_s column: give the sampling rate of this signal",
+                    table.header_location());
     }
     io::check_range(io::range::rate, *rate_hz, "sampling rate");
     signal.time.source = table.source();

@@ -363,4 +363,8 @@ void CsvWriter::end_row() {
   ++rows_;
 }
 
+std::string count_of(std::size_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 }  // namespace saferoute::io

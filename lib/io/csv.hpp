@@ -94,6 +94,8 @@ struct CsvColumn {
 
 // Shortest general notation with `significant` digits ("1.5e-12", "0.25").
 std::string format_general(double value, int significant);
+// "1 subject", "2 subjects": a count with its noun, plural by appending "s".
+std::string count_of(std::size_t n, const std::string& noun);
 
 // Builds CSV text row by row; write it with write_text().
 class CsvWriter {

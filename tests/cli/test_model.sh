@@ -13,8 +13,13 @@ check "two test subjects" test "$(wc -l < "$TMP/test.txt")" -eq 2
 expect 0 'z_m is held at its mean .*: its training s.d. .* is below --min-spread-position' "$BIN/hmm-fit" "$TMP/all.csv" --subjects "$TMP/train.txt" -K 2 --posteriors "$TMP/post.csv" -o "$TMP/hmm.json"
 check "stdout empty with -o" test ! -s "$TMP/out"
 validate model.schema.json "$TMP/hmm.json"
-expect 0 'basis directions are not determined' "$BIN/hmm-fit" "$TMP/all.csv" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"
+expect 0 'basis directions are not determined' "$BIN/hmm-fit" "$TMP/all.csv" --subjects "$TMP/train.txt" --kind gaussian --quiet -o "$TMP/gauss.json"
 validate model.schema.json "$TMP/gauss.json"
+# The old spelling --model KIND: the same model, with a deprecation warning.
+expect 0 '--model KIND is deprecated: it is --kind KIND' "$BIN/hmm-fit" "$TMP/all.csv" \
+  --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss-old.json"
+check "--model gaussian is --kind gaussian" cmp "$TMP/gauss.json" "$TMP/gauss-old.json"
+expect 64 "" "$BIN/hmm-fit" "$TMP/all.csv" --model gaussian --kind hmm -o "$TMP/x.json"
 "$PY" - "$TMP/hmm.json" "$TMP/post.csv" <<'PYEOF' || fail "model.json or posteriors"
 import csv, json, sys
 m = json.load(open(sys.argv[1]))

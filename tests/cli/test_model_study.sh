@@ -13,7 +13,7 @@ fi
 bash "$SRC/scripts/extract-study" "$BIN" "$TMP/study" "$TMP/features" truth 2>/dev/null
 samples="$TMP/features/samples.csv"
 "$BIN/subject-split" "$samples" --test-count "$test_count" --seed 1 --train "$TMP/train.txt" --test "$TMP/test.txt" --quiet
-"$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" --model gaussian --quiet -o "$TMP/gauss.json"
+"$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" --kind gaussian --quiet -o "$TMP/gauss.json"
 models=(--model "$TMP/gauss.json")
 for k in "${components[@]}"; do
   "$BIN/hmm-fit" "$samples" --subjects "$TMP/train.txt" -K "$k" --quiet -o "$TMP/hmm$k.json"

@@ -1,6 +1,7 @@
 // arousal-eval: fitted models on (held-out) subjects: log-likelihood, fit, and the
 // likelihood-ratio test against the first model.
 #include "cli/tool.hpp"
+#include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
 #include "model/dataset.hpp"
@@ -58,8 +59,8 @@ int main(int argc, char** argv) {
     if (!predictions.empty())
       io::write_text(predictions, model::predictions_csv(models, evals, data));
     io::write_text(output, model::comparison_csv(models, evals, data));
-    io::info("evaluated " + std::to_string(models.size()) + " models on " +
-             std::to_string(data.size()) + " samples of " + std::to_string(data.subject_count()) +
-             " subjects");
+    io::info("evaluated " + io::count_of(models.size(), "model") + " on " +
+             io::count_of(data.size(), "sample") + " of " +
+             io::count_of(data.subject_count(), "subject"));
   });
 }

@@ -41,11 +41,16 @@ int main(int argc, char** argv) {
                  "Samples CSV files (subject, t_s, 8 features, y), or - for stdin")
       ->required()
       ->type_name("FILE");
-  app.add_option("--model", kind,
-                 "hmm (the paper's model) or gaussian (its least-squares baseline)")
+  app.add_option("--kind", kind, "hmm (the paper's model) or gaussian (its least-squares baseline)")
       ->type_name("hmm|gaussian")
       ->check(cli::quiet(CLI::IsMember({"hmm", "gaussian"})))
       ->capture_default_str();
+  // --model names a model file in arousal-eval and path-plan; here it was the kind.
+  std::string deprecated_kind;
+  app.add_option("--model", deprecated_kind, "Deprecated spelling of --kind (a warning says so)")
+      ->type_name("hmm|gaussian")
+      ->check(cli::quiet(CLI::IsMember({"hmm", "gaussian"})))
+      ->excludes("--kind");
   app.add_option("-K,--components", o.components,
                  "Gaussian components K of the distracted source, 1 to 16")
       ->type_name("K")
@@ -159,6 +164,12 @@ int main(int argc, char** argv) {
       "Progress (iteration, log-likelihood, relative change) goes to stderr; --quiet silences it.\n"
       "Example: hmm-fit samples.csv --subjects train.txt -K 2 -o hmm.json");
   return cli::run_tool(app, argc, argv, [&] {
+    if (!deprecated_kind.empty()) {
+      io::warn(
+          "--model KIND is deprecated: it is --kind KIND (--model names a model file in "
+          "arousal-eval and path-plan)");
+      kind = deprecated_kind;
+    }
     cli::check_one_stdout({{"-o", output}, {"--posteriors", posteriors}});
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
     if (extrapolation == "none") o.extrapolation_margin = -1.0;
@@ -204,9 +215,10 @@ int main(int argc, char** argv) {
     }
     if (!posteriors.empty()) io::write_text(posteriors, posteriors_csv(data, fitted.p_attentive));
     io::write_json(output, model::model_to_json(fitted.model));
-    io::info(std::string(model::kind_name(o.kind)) + " fitted to " + std::to_string(data.size()) +
-             " samples of " + std::to_string(data.subject_count()) + " subjects: log-likelihood " +
+    io::info(std::string(model::kind_name(o.kind)) + " fitted to " +
+             io::count_of(data.size(), "sample") + " of " +
+             io::count_of(data.subject_count(), "subject") + ": log-likelihood " +
              io::format_fixed(fitted.model.fit.log_likelihood, 4) + " after " +
-             std::to_string(fitted.model.fit.iterations) + " iterations");
+             io::count_of(static_cast<std::size_t>(fitted.model.fit.iterations), "iteration"));
   });
 }

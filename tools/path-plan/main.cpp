@@ -68,21 +68,25 @@ int main(int argc, char** argv) {
                  "its degree may be lower (it is elevated)")
       ->type_name("FILE");
   cli::add_output_option(app, output, "The path document (JSON), or - for stdout");
-  app.add_option("--samples", samples, "Rows of the dense sampling written to --samples-out")
+  app.add_option("--samples", samples,
+                 "Rows of the dense sampling written to --samples-out (both or neither), 2 to "
+                 "10000000")
       ->type_name("N")
       ->check(cli::integer(2, 10000000))
       ->needs(app.add_option("--samples-out", samples_out,
                              "Write t_s, position (m), velocity (m/s), acceleration (m/s^2), "
-                             "speed, and per human distance (m) and predicted arousal (CSV)")
+                             "speed, and per human distance (m) and predicted arousal (CSV); with "
+                             "--samples")
                   ->type_name("FILE"));
   app.get_option("--samples-out")->needs("--samples");
   app.add_option("--hulls", hulls,
-                 "Levels of de Casteljau subdivision (2^L pieces) for --hulls-out, 0 to 12")
+                 "Levels of de Casteljau subdivision (2^L pieces) for --hulls-out (both or "
+                 "neither), 0 to 12")
       ->type_name("L")
       ->check(cli::integer(0, 12))
       ->needs(app.add_option("--hulls-out", hulls_out,
                              "Write the (x, y) convex hull of each piece's control points: "
-                             "piece, vertex, x_m, y_m (CSV)")
+                             "piece, vertex, x_m, y_m (CSV); with --hulls")
                   ->type_name("FILE"));
   app.get_option("--hulls-out")->needs("--hulls");
   app.add_option("--threshold", overrides.threshold,

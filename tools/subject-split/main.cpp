@@ -1,6 +1,7 @@
 // subject-split: the paper's protocol, a seeded random partition of subjects into a
 // training and a test set.
 #include "cli/tool.hpp"
+#include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
 #include "model/dataset.hpp"
@@ -46,6 +47,6 @@ int main(int argc, char** argv) {
     io::write_text(train, model::subject_list_text(split.train));
     io::write_text(test, model::subject_list_text(split.test));
     io::info(std::to_string(split.train.size()) + " training and " +
-             std::to_string(split.test.size()) + " test subjects");
+             io::count_of(split.test.size(), "test subject"));
   });
 }
