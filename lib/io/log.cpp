@@ -1,6 +1,8 @@
 #include "io/log.hpp"
 
 #include <iostream>
+#include <mutex>
+#include <set>
 
 namespace saferoute::io {
 namespace {
@@ -25,7 +27,15 @@ void set_quiet(bool quiet) {
 void info(std::string_view message) {
   if (!g_quiet) emit("", message);
 }
+// With --quiet a warning is printed once however often it recurs (a fit over many starts,
+// a batch over many recordings); without it, every time, where it happened.
 void warn(std::string_view message) {
+  if (g_quiet) {
+    static std::mutex mutex;
+    static std::set<std::string, std::less<>> printed;
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!printed.emplace(message).second) return;
+  }
   emit("warning: ", message);
 }
 void error(std::string_view message) {

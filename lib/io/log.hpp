@@ -11,7 +11,8 @@ namespace saferoute::io {
 void set_program_name(std::string_view name);
 const std::string& program_name();
 
-// Quiet mode silences info() but never warn() or error().
+// Quiet mode silences info(), and repeats of a warn() (each warning is printed once); never
+// error().
 void set_quiet(bool quiet);
 
 void info(std::string_view message);

@@ -1,9 +1,12 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/tool.hpp"
+#include "io/log.hpp"
 
 using namespace saferoute;
 
@@ -56,4 +59,29 @@ TEST_CASE("unit options: the chosen unit's factor, the first by default, others 
   parse({"--time-unit", "ms"}, factor);
   CHECK(factor == 1e-3);
   CHECK_THROWS_AS(parse({"--time-unit", "h"}, factor), CLI::ValidationError);
+}
+
+TEST_CASE("with --quiet a warning is printed once, without it every time", "[cli][log]") {
+  std::ostringstream captured;
+  std::streambuf* const saved = std::cerr.rdbuf(captured.rdbuf());
+  io::set_quiet(true);
+  io::warn("the same thing");
+  io::warn("the same thing");
+  io::warn("another thing");
+  io::info("progress");
+  io::set_quiet(false);
+  io::warn("a loud thing");
+  io::warn("a loud thing");
+  std::cerr.rdbuf(saved);
+  const std::string text = captured.str();
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+      ++n;
+    return n;
+  };
+  CHECK(count("the same thing") == 1);
+  CHECK(count("another thing") == 1);
+  CHECK(count("progress") == 0);
+  CHECK(count("a loud thing") == 2);
 }
