@@ -38,6 +38,11 @@ foreach(script ${cli_tests})
     TIMEOUT ${cli_timeout})
 endforeach()
 
+# Layers: the library names no flag and no exit status (tests/style/check_lib_names_no_flag.py).
+add_test(NAME "style: library without flags" COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/style/check_lib_names_no_flag.py)
+set_tests_properties("style: library without flags" PROPERTIES ENVIRONMENT "SRC=${PROJECT_SOURCE_DIR}")
+
 # Style: the sources follow .clang-format.
 add_test(NAME "style: clang-format" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/style/check_format.sh)
 set_tests_properties("style: clang-format" PROPERTIES ENVIRONMENT "SRC=${PROJECT_SOURCE_DIR}"

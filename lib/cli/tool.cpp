@@ -165,8 +165,10 @@ CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::ve
       ->check(within(io::range::position));
 }
 
-int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body,
+             std::map<std::string, std::string, std::less<>> spellings) {
   io::set_program_name(app.get_name());
+  io::set_option_spellings(std::move(spellings));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,10 @@ namespace saferoute::cli {
 
 // Runs `body` after `app` parsed argv. Returns the process exit code:
 // 0 ok (also for --help), 64 usage, 65 bad data, 66 missing input, 74 I/O, 70 internal.
-int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body);
+// `spellings`: the tool's own flag for a setting the library names by key (io::option),
+// where it is not "--" and the key (feature-extract: {"rate", "--phasic-rate"}).
+int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body,
+             std::map<std::string, std::string, std::less<>> spellings = {});
 
 // Fails with a usage error when more than one of a tool's outputs (option name, file) is
 // stdout ("-"): their data would be mixed.

@@ -10,6 +10,7 @@
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::eda {
 namespace {
@@ -37,7 +38,7 @@ void check_plot_path(const std::string& path) {
   if (path.empty()) return;
   const std::string extension = fs::path(path).extension().string();
   if (extension != ".png" && extension != ".pdf")
-    io::fail_usage("--plot: the file must end in .png or .pdf: " + path);
+    io::fail_usage(io::option("plot") + ": the file must end in .png or .pdf: " + path);
 }
 
 std::string plot_title(const std::string& name, const std::string& method, const Decomposition& d) {

@@ -114,7 +114,7 @@ std::vector<Recording> decomposable(Recording& whole, const ProcessOptions& o) {
   if (kept.empty())
     io::fail_data("no segment between the gaps is as long as the " +
                   io::format_general(minimum_s(o), 4) + " s that " + method_name(o.method) +
-                  " needs (a longer --max-gap bridges the gaps)");
+                  " needs (a longer " + io::option("max-gap") + " bridges the gaps)");
   whole = std::move(joined);
   return kept;
 }
@@ -258,7 +258,7 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
                      report_json(method_name(o.method), p.recording, p.decomposition,
                                  method_options(o), p.segments));
     } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
-      out.status = std::string("failed: ") + e.what();
+      out.status = "failed: " + io::spelled(e.what());
       io::warn(files[i].string() + ": " + e.what() + " (skipped)");
     }
   });

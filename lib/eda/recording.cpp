@@ -32,11 +32,10 @@ void check_conductance(const io::CsvTable& table, const std::string& column,
   std::size_t off = 0, first_off = 0;
   for (std::size_t i = 0; i < sc_uS.size(); ++i) {
     if (sc_uS[i] > range.highest && sc_uS[i] <= 1e8) {  // the size of nS and ADC counts
-      io::fail_data(
-          "'" + column + "' = " + std::string(table.cell(i, col)) + " is outside the " +
-              range.describe() +
-              " (values in nS or mS? say so with --sc-unit; raw ADC counts? the tools expect uS)",
-          table.location(i, col));
+      io::fail_data("'" + column + "' = " + std::string(table.cell(i, col)) + " is outside the " +
+                        range.describe() + " (values in nS or mS? say so with " +
+                        io::option("sc-unit") + "; raw ADC counts? the tools expect uS)",
+                    table.location(i, col));
     }
     if (!range.contains(sc_uS[i])) io::check_range(range, sc_uS[i], column, table.location(i, col));
     if (sc_uS[i] < io::range::kSkinConductanceOff_uS && off++ == 0) first_off = i;
@@ -144,9 +143,9 @@ std::optional<std::size_t> choose_label(const std::vector<std::string>& labels,
                                 const std::vector<std::string>& labels, const io::Location& where) {
   std::string listed;
   for (const std::string& label : labels) listed += (listed.empty() ? "" : ", ") + label;
-  io::fail_data(
-      "no " + what + " '" + column + "' (" + what + "s: " + listed + "; choose one with --column)",
-      where);
+  io::fail_data("no " + what + " '" + column + "' (" + what + "s: " + listed +
+                    "; choose one with " + io::option("column") + ")",
+                where);
 }
 
 // BIDS physio: the sidecar names the columns and states the rate and start.
@@ -244,7 +243,8 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
     io::fail_data(
         "no stream " +
             (o.stream.empty() ? std::string("saying skin conductance") : "'" + o.stream + "'") +
-            " (streams: " + formats::describe_streams(streams) + "; choose one with --stream)",
+            " (streams: " + formats::describe_streams(streams) + "; choose one with " +
+            io::option("stream") + ")",
         {source});
   }
   if (!(stream->nominal_rate_hz > 0.0))
@@ -286,7 +286,8 @@ Loaded load(const std::string& path, const ReadOptions& o) {
 // own grid, at every step longer than the gap allowed (interpolating over it would invent
 // the data).
 Recording resampled(const Recording& r, const ReadOptions& o) {
-  const double rate = io::check_range(io::range::eda_rate, o.resample_hz, "--resample rate");
+  const double rate =
+      io::check_range(io::range::eda_rate, o.resample_hz, io::option("resample") + " rate");
   std::vector<std::size_t> cuts{0};
   for (std::size_t i = 1; i < r.t_s.size(); ++i)
     if (r.t_s[i] - r.t_s[i - 1] > o.max_gap_s) cuts.push_back(i);
@@ -309,8 +310,8 @@ Recording resampled(const Recording& r, const ReadOptions& o) {
   }
   if (out.segment_starts.size() > 1)
     io::info("split into " + std::to_string(out.segment_starts.size()) +
-             " segments at the gaps longer than --max-gap " + io::format_general(o.max_gap_s, 4) +
-             " s");
+             " segments at the gaps longer than " + io::option("max-gap") + " " +
+             io::format_general(o.max_gap_s, 4) + " s");
   return out;
 }
 
@@ -321,14 +322,18 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   const io::CsvTable& table = loaded.table;
   const std::string& column = loaded.column;
   if (!table.has_column(column)) {
-    io::fail_data("no column '" + column + "' (choose one with --column)", table.header_location());
+    io::fail_data("no column '" + column + "' (choose one with " + io::option("column") + ")",
+                  table.header_location());
   }
   if (o.rate_hz > 0.0 && table.has_column("t_s") && !o.ignore_time) {
     io::fail_usage(io::display_name(path) +
-                   " has a t_s column, which gives the rate: --rate is for files without one "
-                   "(add --ignore-time to replace its time stamps by i / rate)");
+                   " has a t_s column, which gives the rate: " + io::option("rate") +
+                   " is for files without one "
+                   "(add " +
+                   io::option("ignore-time") + " to replace its time stamps by i / rate)");
   }
-  if (o.ignore_time && !(o.rate_hz > 0.0)) io::fail_usage("--ignore-time needs --rate");
+  if (o.ignore_time && !(o.rate_hz > 0.0))
+    io::fail_usage(io::option("ignore-time") + " needs " + io::option("rate"));
   Recording r;
   r.sc_uS = table.numbers(column);
   for (double& v : r.sc_uS) v *= o.uS_per_sc_unit;
@@ -342,8 +347,8 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   }
   if (loaded.rate_hz) {  // the file states its own rate and start
     if (o.rate_hz > 0.0 && !o.ignore_time)
-      io::fail_usage(io::display_name(path) +
-                     " states its own rate: --rate is for files without one");
+      io::fail_usage(io::display_name(path) + " states its own rate: " + io::option("rate") +
+                     " is for files without one");
     r.rate_hz = o.rate_hz > 0.0 ? o.rate_hz : *loaded.rate_hz;
     for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
       r.t_s.push_back(*loaded.start_s + static_cast<double>(i) / r.rate_hz);
@@ -356,7 +361,8 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     return r;
   }
   if (!table.has_column("t_s")) {
-    io::fail_data("no t_s column: give the sampling rate with --rate", table.header_location());
+    io::fail_data("no t_s column: give the sampling rate with " + io::option("rate"),
+                  table.header_location());
   }
   // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
   r.t_s = experiment::read_time_axis(table).t_s;
@@ -367,8 +373,8 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     const double here = r.t_s[i] - r.t_s[i - 1];
     if (std::abs(here - step) > 0.01 * step) {
       io::fail_data("t_s is not uniform: step " + io::format_general(here, 6) + " s, expected " +
-                        io::format_general(step, 6) +
-                        " s (a gap or a jitter over 1%: --resample HZ brings them onto a grid)",
+                        io::format_general(step, 6) + " s (a gap or a jitter over 1%: " +
+                        io::option("resample") + " HZ brings them onto a grid)",
                     table.location(i, table.column_index("t_s")));
     }
   }
@@ -376,7 +382,8 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   if (!(implied >= kPlausibleRateLow_Hz && implied <= kPlausibleRateHigh_Hz)) {
     io::fail_data("t_s implies a sampling rate of " + io::format_general(implied, 4) +
                       " Hz, outside the 1 Hz to 10 kHz of skin conductance: are the time stamps "
-                      "in ms or us? (say so with --time-unit ms or us)",
+                      "in ms or us? (say so with " +
+                      io::option("time-unit") + " ms or us)",
                   table.location(1, table.column_index("t_s")));
   }
   r.rate_hz = implied;

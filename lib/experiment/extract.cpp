@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "io/csv.hpp"
+#include "io/log.hpp"
 #include "signal/resample.hpp"
 
 namespace saferoute::experiment {
@@ -135,8 +136,8 @@ void check_features(const features::FeatureVector<double>& x, double t_s,
   if (x[features::kD] > kPlausibleDistance_m) {
     io::fail_data("at t = " + io::format_fixed(t_s, 3) + " s the robot is " +
                       io::format_general(x[features::kD], 6) +
-                      " m from the head: are the positions in mm or cm? (say so with "
-                      "--length-unit mm or cm)",
+                      " m from the head: are the positions in mm or cm? (say so with " +
+                      io::option("length-unit") + " mm or cm)",
                   {source});
   }
   for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
@@ -161,7 +162,7 @@ void check_head_frame(const PositionTrack& head) {
   if (std::abs(height_z) < 0.3 && height_y > 0.8 && height_y < 2.2) {
     io::fail_data("the head is tracked at z = " + io::format_general(height_z, 3) +
                       " m and y = " + io::format_general(height_y, 3) +
-                      " m: is the tracker's frame y-up? (say so with --up y)",
+                      " m: is the tracker's frame y-up? (say so with " + io::option("up") + " y)",
                   {head.time.source});
   }
 }

@@ -100,7 +100,8 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
         io::fail_data("'" + std::string(names[a]) +
                           "' = " + io::format_general(raw[a][i] / units.metres_per_length_unit, 6) +
                           " is outside the " + io::range::position.describe() +
-                          " (positions in mm or cm? say so with --length-unit mm or cm)",
+                          " (positions in mm or cm? say so with " + io::option("length-unit") +
+                          " mm or cm)",
                       table.location(i, col));
       }
     }
@@ -141,7 +142,8 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
     if (!(rate >= kPlausibleTrackerRateLow_Hz && rate <= kPlausibleTrackerRateHigh_Hz)) {
       io::fail_data("t_s implies a tracker rate of " + io::format_general(rate, 4) +
                         " Hz, outside 1 Hz to 2 kHz: are the time stamps in ms or us? (say so "
-                        "with --time-unit ms or us)",
+                        "with " +
+                        io::option("time-unit") + " ms or us)",
                     table.location(1, table.column_index("t_s")));
     }
   }
@@ -190,7 +192,7 @@ Signal read_signal(const std::string& path, const std::string& column,
     scale_time(signal.time, units.seconds_per_time_unit);
   } else {
     if (!rate_hz) {
-      io::fail_data("no t_s column: give the sampling rate of this signal",
+      io::fail_data("no t_s column: give the sampling rate with " + io::option("rate"),
                     table.header_location());
     }
     io::check_range(io::range::rate, *rate_hz, "sampling rate");

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "io/file.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::experiment {
 namespace fs = std::filesystem;
@@ -31,14 +32,16 @@ SessionInputs load_session(SessionPaths paths) {
   default_path(paths.head, folder, "head.csv", true);
   default_path(paths.study, folder.empty() ? fs::path() : folder.parent_path(), "study.json", true);
   if (paths.robot.empty() || paths.events.empty()) {
-    io::fail_usage("give a participant folder, or both --robot and --events");
+    io::fail_usage("give a participant folder, or both " + io::option("robot") + " and " +
+                   io::option("events"));
   }
   if (paths.subject.empty()) {
     paths.subject =
         (folder.empty() ? fs::path(paths.robot).lexically_normal().parent_path() : folder)
             .filename()
             .string();
-    if (paths.subject.empty()) io::fail_usage("cannot tell the subject id: give --subject");
+    if (paths.subject.empty())
+      io::fail_usage("cannot tell the subject id: give " + io::option("subject"));
   }
 
   SessionInputs in;
@@ -52,7 +55,8 @@ SessionInputs load_session(SessionPaths paths) {
   } else if (!paths.study.empty()) {
     in.head_position_m = head_position_of(read_study(paths.study), in.subject, paths.study);
   } else {
-    io::fail_usage("no head position: give --study, --head or --head-position");
+    io::fail_usage("no head position: give " + io::option("study") + ", " + io::option("head") +
+                   " or " + io::option("head-position"));
   }
   in.phasic = read_signal(paths.phasic, paths.phasic_column, paths.phasic_rate_hz, paths.units);
   return in;

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "io/error.hpp"
+#include "io/log.hpp"
 #include "model/design.hpp"
 #include "model/parallel.hpp"
 #include "random/random.hpp"
@@ -147,7 +148,7 @@ void check_identifiable(const Dataset& data, const FitOptions& o, std::size_t te
   const std::size_t free = free_parameters(o.kind, terms, k);
   if (data.size() <= free) {
     io::fail_data("only " + std::to_string(data.size()) + " samples for " + std::to_string(free) +
-                  " free parameters (lower --degree or give more data)");
+                  " free parameters (lower " + io::option("degree") + " or give more data)");
   }
   if (!(variance_of(data.y) > 0.0)) io::fail_data("the target y is constant: nothing to fit");
 }
@@ -393,7 +394,7 @@ EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
 
 FitOutput fit(const Dataset& data, const FitOptions& o) {
   if (o.kind == ModelKind::hmm && (o.components < 1 || o.components > 16)) {
-    io::fail_usage("--components must be 1 to 16");
+    io::fail_usage(io::option("components") + " must be 1 to 16");
   }
   ArousalModel model = unfitted_model(data, o);
   const PolynomialBasis basis = model.basis();

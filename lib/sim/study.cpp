@@ -7,6 +7,7 @@
 #include "experiment/study.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/log.hpp"
 #include "io/version.hpp"
 #include "model/model_json.hpp"
 #include "sim/truth.hpp"
@@ -116,7 +117,8 @@ void write_simulated_study(const std::string& folder, const StudyOptions& o, boo
   const fs::path target = fs::path(folder).lexically_normal();
   std::error_code ec;
   if (fs::exists(target, ec) && !replace) {
-    throw io::Error(io::ExitCode::usage, "output folder exists (use --force to replace it)",
+    throw io::Error(io::ExitCode::usage,
+                    "output folder exists (use " + io::option("force") + " to replace it)",
                     {folder});
   }
   if (!target.parent_path().empty()) make_folder(target.parent_path());

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "io/error.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::testing {
 
@@ -17,7 +18,7 @@ inline std::string error_message(const std::function<void()>& f,
     f();
   } catch (const io::Error& e) {
     CHECK(static_cast<int>(e.code()) == static_cast<int>(code));
-    return e.what();
+    return io::spelled(e.what());  // as the tool prints it (options spelled "--key")
   }
   FAIL("no error thrown");
   return {};

@@ -123,27 +123,31 @@ int main(int argc, char** argv) {
       "A '#' comment line before the header records the normalisation.\n"
       "Example: feature-extract study/P01 --phasic study/P01/truth.csv --phasic-column "
       "driver_true");
-  return cli::run_tool(app, argc, argv, [&] {
-    if (!park.empty()) options.park_position_m = {park[0], park[1], park[2]};
-    if (!head_position.empty())
-      paths.head_position_m =
-          experiment::Position{head_position[0], head_position[1], head_position[2]};
-    if (phasic_rate > 0.0) paths.phasic_rate_hz = phasic_rate;
-    paths.units.up = up == "y" ? experiment::UpAxis::y : experiment::UpAxis::z;
-    options.absent =
-        absent == "park" ? experiment::AbsentRobot::park : experiment::AbsentRobot::drop;
-    options.keep_baseline = baseline == "keep";
-    options.normalise =
-        normalise == "none" ? experiment::Normalisation::none : experiment::Normalisation::std_dev;
-    const experiment::SessionInputs session = experiment::load_session(paths);
-    const experiment::Samples samples = experiment::extract_samples(session, options);
-    if (samples.uncovered > 0) {
-      io::warn(std::to_string(samples.uncovered) +
-               " grid points in flights are outside the phasic signal (" +
-               session.phasic.time.source + ") and were left out");
-    }
-    io::write_text(output, experiment::samples_to_csv(samples));
-    io::info("wrote " + std::to_string(samples.t_s.size()) + " samples of " + samples.subject +
-             " to " + io::display_name(output, true));
-  });
+  return cli::run_tool(
+      app, argc, argv,
+      [&] {
+        if (!park.empty()) options.park_position_m = {park[0], park[1], park[2]};
+        if (!head_position.empty())
+          paths.head_position_m =
+              experiment::Position{head_position[0], head_position[1], head_position[2]};
+        if (phasic_rate > 0.0) paths.phasic_rate_hz = phasic_rate;
+        paths.units.up = up == "y" ? experiment::UpAxis::y : experiment::UpAxis::z;
+        options.absent =
+            absent == "park" ? experiment::AbsentRobot::park : experiment::AbsentRobot::drop;
+        options.keep_baseline = baseline == "keep";
+        options.normalise = normalise == "none" ? experiment::Normalisation::none
+                                                : experiment::Normalisation::std_dev;
+        const experiment::SessionInputs session = experiment::load_session(paths);
+        const experiment::Samples samples = experiment::extract_samples(session, options);
+        if (samples.uncovered > 0) {
+          io::warn(std::to_string(samples.uncovered) +
+                   " grid points in flights are outside the phasic signal (" +
+                   session.phasic.time.source + ") and were left out");
+        }
+        io::write_text(output, experiment::samples_to_csv(samples));
+        io::info("wrote " + std::to_string(samples.t_s.size()) + " samples of " + samples.subject +
+                 " to " + io::display_name(output, true));
+      },
+      // The phasic signal's rate, in the library's words the signal's "rate".
+      {{"rate", "--phasic-rate"}});
 }
