@@ -199,7 +199,7 @@ class Qp {
         n_(y.size()),
         basis_(y.size(), std::max<Eigen::Index>(1, std::lround(o.knot_spacing_s / delta))),
         gamma_(o.gamma) {
-    const double a1 = 1.0 / std::min(o.tau0_s, o.tau1_s), a0 = 1.0 / std::max(o.tau0_s, o.tau1_s);
+    const double a1 = 1.0 / std::min(o.tau2_s, o.tau1_s), a0 = 1.0 / std::max(o.tau2_s, o.tau1_s);
     const double scale = (a1 - a0) * delta * delta;
     a_.c = {(a1 * delta + 2.0) * (a0 * delta + 2.0) / scale,
             (2.0 * a1 * a0 * delta * delta - 8.0) / scale,
@@ -358,7 +358,7 @@ double step_to_boundary(const VectorXd& v, const VectorXd& dv) {
 }  // namespace
 
 CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const CvxOptions& o) {
-  if (!(o.tau0_s > 0.0 && o.tau1_s > 0.0 && o.tau0_s != o.tau1_s))
+  if (!(o.tau2_s > 0.0 && o.tau1_s > 0.0 && o.tau2_s != o.tau1_s))
     io::fail_usage("cvx: the two time constants must be positive and different");
   const Eigen::Index n = static_cast<Eigen::Index>(y_in.size());
   if (n < 3) io::fail_data("cvx needs at least 3 samples");
@@ -475,8 +475,8 @@ Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOption
                             " iterations");
   }
   Decomposition d;
-  d.tau1_s = std::min(o.tau0_s, o.tau1_s);
-  d.tau2_s = std::max(o.tau0_s, o.tau1_s);
+  d.tau1_s = std::min(o.tau2_s, o.tau1_s);
+  d.tau2_s = std::max(o.tau2_s, o.tau1_s);
   const double area = d.tau2_s - d.tau1_s;
   d.driver.resize(sc.size());
   d.tonic_uS.resize(sc.size());

@@ -18,8 +18,8 @@
 namespace saferoute::eda {
 
 struct CvxOptions {
-  double tau0_s = 2.0;  // slow time constant of the response
-  double tau1_s = 0.7;  // fast time constant
+  double tau1_s = 0.7;  // rise (the fast time constant of the response), as CdaOptions
+  double tau2_s = 2.0;  // decay (the slow one)
   double knot_spacing_s = 10.0;
   double alpha = 8e-4;      // sparsity weight of the driver
   double gamma = 1e-2;      // ridge weight of the spline coefficients
@@ -36,7 +36,7 @@ struct CvxOptions {
 // The QP's solution on a signal y in whatever units it is given (cvxEDA expects z-scores).
 struct CvxSolution {
   std::vector<double> phasic;  // r = M q
-  std::vector<double> driver;  // p = A q >= 0, per s, for the response of area tau0 - tau1
+  std::vector<double> driver;  // p = A q >= 0, per s, for the response of area tau2 - tau1
   std::vector<double> tonic;   // B l + C d
   std::vector<double> spline;  // l
   std::vector<double> drift;   // d: constant, slope per recording length
@@ -51,7 +51,7 @@ CvxSolution cvx_solve(const std::vector<double>& y, double rate_hz, const CvxOpt
 
 // The decomposition of skin conductance in uS: z-scored, solved, and brought back to uS.
 // As for every method, phasic = SC - tonic: cvxEDA's phasic part M q plus its residual.
-// The driver is rescaled to the unit-area response (times tau0 - tau1) so that it means
+// The driver is rescaled to the unit-area response (times tau2 - tau1) so that it means
 // what CDA's driver means: uS/s of conductance change per unit area of the response.
 Decomposition cvx(const std::vector<double>& sc_uS, double rate_hz, const CvxOptions& options);
 // The shortest recording cvx decomposes (s): two knot spacings.

@@ -214,9 +214,9 @@ int main(int argc, char** argv) {
     }
     if (method == "cvx") {
       if (app.count("--tau1") != 0) cvx.tau1_s = cda.tau1_s;
-      if (app.count("--tau2") != 0) cvx.tau0_s = cda.tau2_s;
+      if (app.count("--tau2") != 0) cvx.tau2_s = cda.tau2_s;
     }
-    if (!(method == "cvx" ? cvx.tau1_s < cvx.tau0_s : cda.tau1_s < cda.tau2_s))
+    if (!(method == "cvx" ? cvx.tau1_s < cvx.tau2_s : cda.tau1_s < cda.tau2_s))
       io::fail_usage("--tau1 must be below --tau2");
     reading.column = column;
     reading.format = format == "csv"      ? eda::RecordingFormat::csv
