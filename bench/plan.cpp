@@ -81,10 +81,16 @@ int main(int argc, char** argv) {
   const Problem base = read_problem(argv[2]);
   SolveOptions one;
   one.starts = 1;
+  // A warm process, as a planner that replans is: the first solves of a cold one ran 1.7
+  // times slower (22.5 ms against 13.5 ms for the same problem later in the same run).
+  for (const auto began = std::chrono::steady_clock::now();
+       std::chrono::steady_clock::now() - began < std::chrono::seconds(1);)
+    solve(base, &m, one);
 
   std::printf(
       "### The benchmark problem: degree 10, 2-D, one human (HMM, %zu terms), 3 obstacles, M = "
-      "40\n\n",
+      "40\n\nAfter a 1 s warm-up of the same solve (the process is warm, as a replanning one "
+      "is).\n\n",
       m.basis().size());
   header("solve");
   row("exact Hessian, 1 start", time_solve(base, &m, one));
