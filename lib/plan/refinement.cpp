@@ -278,8 +278,8 @@ bool hulls_tight(const Refinement& r) {
   return !r.hulls_refinable;
 }
 
-// Splits the panels that carry the disagreement (each keeps the rule's nodes per panel)
-// and adds a cap node at every local maximum of f_beta above the cap.
+// Splits the derivative pieces that are loose and the panels that carry the disagreement (at
+// the kinks: split_at_kinks), and adds a cap node at every local maximum of f_beta above the cap.
 Discretisation refined(const Formulation& f, const Attempt& a, const Refinement& r,
                        const SolveOptions& o) {
   const Problem& p = f.problem();
