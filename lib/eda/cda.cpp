@@ -14,6 +14,7 @@
 #include "model/parallel.hpp"
 #include "signal/bateman.hpp"
 #include "signal/resample.hpp"
+#include "signal/statistics.hpp"
 
 namespace saferoute::eda {
 
@@ -63,7 +64,7 @@ std::vector<bool> impulse_mask(const std::vector<double>& d, double threshold) {
 }
 
 double mean(const std::vector<double>& x) {
-  return std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(x.size());
+  return signal::mean_and_sd(x).mean;
 }
 
 double median(std::vector<double> x) {

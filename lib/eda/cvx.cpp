@@ -11,6 +11,7 @@
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "signal/resample.hpp"
+#include "signal/statistics.hpp"
 
 namespace saferoute::eda {
 namespace {
@@ -447,10 +448,7 @@ Decomposition cvx(const std::vector<double>& sc, double rate_hz, const CvxOption
     io::fail_data("the recording is too short for cvx: at least two knot spacings (" +
                   io::format_general(cvx_minimum_s(o), 4) + " s) are needed");
   }
-  const double mean = std::accumulate(sc.begin(), sc.end(), 0.0) / n;
-  double sum_squares = 0.0;
-  for (double v : sc) sum_squares += (v - mean) * (v - mean);
-  const double sd = std::sqrt(sum_squares / n);
+  const auto [mean, sd] = signal::mean_and_sd(sc);
   if (!(sd > 0.0)) io::fail_data("the conductance is a flat line: nothing to decompose");
   std::vector<double> z(sc.size());
   for (std::size_t i = 0; i < sc.size(); ++i) z[i] = (sc[i] - mean) / sd;

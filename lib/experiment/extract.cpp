@@ -7,6 +7,7 @@
 #include "io/csv.hpp"
 #include "io/log.hpp"
 #include "signal/resample.hpp"
+#include "signal/statistics.hpp"
 
 namespace saferoute::experiment {
 namespace {
@@ -169,12 +170,7 @@ void check_head_frame(const PositionTrack& head) {
 
 void normalise(Samples& s, Normalisation how) {
   if (how == Normalisation::none) return;
-  double mean = 0.0;
-  for (double v : s.y) mean += v;
-  mean /= static_cast<double>(s.y.size());
-  double ss = 0.0;
-  for (double v : s.y) ss += (v - mean) * (v - mean);
-  const double sd = std::sqrt(ss / static_cast<double>(s.y.size()));
+  const double sd = signal::mean_and_sd(s.y).sd;
   if (!(sd > 0.0))
     io::fail_data("the phasic signal is constant over the samples: cannot normalise it");
   s.y_scale = sd;

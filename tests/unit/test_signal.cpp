@@ -2,9 +2,11 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "signal/local_polynomial.hpp"
 #include "signal/resample.hpp"
+#include "signal/statistics.hpp"
 
 using namespace saferoute::signal;
 
@@ -133,4 +135,14 @@ TEST_CASE("local polynomial fit widens its window across gaps", "[signal]") {
   const std::vector<double> few_t{0.0, 1.0, 2.0}, few_x{0, 1, 2};
   CHECK_THROWS_AS(local_polynomial_fit(few_t, few_x, std::vector<double>{1.0}, {5.0, 2}),
                   std::invalid_argument);
+}
+
+TEST_CASE("mean and population standard deviation, summed in order", "[signal][statistics]") {
+  const std::vector<double> x = {2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0};
+  const MeanSd m = mean_and_sd(x);
+  CHECK(m.mean == 5.0);
+  CHECK(m.sd == 2.0);
+  const std::vector<double> constant(5, 3.25);
+  CHECK(mean_and_sd(constant).sd == 0.0);
+  CHECK(mean_and_sd(constant).mean == 3.25);
 }
