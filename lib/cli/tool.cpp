@@ -18,7 +18,6 @@
 
 namespace saferoute::cli {
 namespace {
-bool g_quiet = false;
 
 int code(io::ExitCode c) {
   return static_cast<int>(c);
@@ -101,7 +100,9 @@ void check_one_stdout(const std::vector<Output>& outputs) {
 }
 
 void add_common_options(CLI::App& app, const std::string& footer) {
-  app.add_flag("-q,--quiet", g_quiet, "Print no progress messages on stderr (warnings still show)");
+  app.add_flag_callback(
+      "-q,--quiet", [] { io::set_quiet(true); },
+      "Print no progress messages on stderr, and each warning once (warnings still show)");
   app.set_version_flag("--version",
                        app.get_name() + " saferoute " + kVersion + " (" + kCommit + ")");
   app.formatter(std::make_shared<HelpFormatter>());
@@ -169,6 +170,7 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
              std::map<std::string, std::string, std::less<>> spellings) {
   io::set_program_name(app.get_name());
   io::set_option_spellings(std::move(spellings));
+  io::set_quiet(false);  // until --quiet is parsed
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -180,7 +182,6 @@ int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& 
     }
     return parse_failure(app, e);
   }
-  io::set_quiet(g_quiet);
   try {
     body();
     std::cout.flush();
