@@ -5,12 +5,12 @@
 #include <cmath>
 #include <optional>
 
-#include "experiment/recordings.hpp"
 #include "formats/xdf.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/json.hpp"
 #include "io/log.hpp"
+#include "io/time_axis.hpp"
 #include "io/version.hpp"
 #include "signal/resample.hpp"
 
@@ -365,7 +365,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
                   table.header_location());
   }
   // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
-  r.t_s = experiment::read_time_axis(table).t_s;
+  r.t_s = io::read_time_axis(table).t_s;
   for (double& t : r.t_s) t *= o.seconds_per_time_unit;
   if (o.resample_hz > 0.0) return resampled(r, o);
   const double step = signal::median_step(r.t_s);

@@ -12,16 +12,13 @@
 #include <vector>
 
 #include "io/csv.hpp"
+#include "io/time_axis.hpp"
 
 namespace saferoute::experiment {
 
-// Time stamps with the input line of each, for messages about them later.
-struct TimeAxis {
-  std::string source;
-  std::vector<double> t_s;
-  std::vector<std::size_t> line;
-  io::Location location(std::size_t i) const { return {source, line.at(i), 1}; }
-};
+// Time stamps with the input line of each (io/time_axis.hpp), for messages about them later.
+using io::read_time_axis;
+using io::TimeAxis;
 
 struct PositionTrack {
   TimeAxis time;
@@ -38,9 +35,6 @@ struct Signal {
   TimeAxis time;
   std::vector<double> value;
 };
-
-// Time stamps from column `name` of `table`; Error(data) unless strictly increasing.
-TimeAxis read_time_axis(const io::CsvTable& table, const std::string& name = "t_s");
 
 // The units and the axis convention of a lab's files, where they differ from the project's
 // (s, m, z up). A y-up tracker frame is Unity's (x right, y up, z forward, left-handed):
