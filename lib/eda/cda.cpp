@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "eda/filters.hpp"
+#include "eda/scr.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/ranges.hpp"
@@ -52,9 +53,7 @@ std::vector<bool> impulse_mask(const std::vector<double>& d, double threshold) {
       ++i;
       continue;
     }
-    std::size_t left = i, right = i;
-    while (left > 0 && d[left - 1] <= d[left]) --left;
-    while (right + 1 < d.size() && d[right + 1] <= d[right]) ++right;
+    const auto [left, right] = falling_away(d, i, -INFINITY);
     if (d[i] - std::min(d[left], d[right]) > threshold)
       std::fill(in.begin() + static_cast<long>(left) + 1, in.begin() + static_cast<long>(right),
                 true);

@@ -22,9 +22,7 @@ std::vector<Impulse> impulses(const std::vector<double>& d, double quiet) {
       ++i;
       continue;
     }
-    std::size_t left = i, right = i;
-    while (left > 0 && d[left - 1] <= d[left] && d[left - 1] > quiet) --left;
-    while (right + 1 < d.size() && d[right + 1] <= d[right] && d[right + 1] > quiet) ++right;
+    const auto [left, right] = falling_away(d, i, quiet);
     out.push_back({left, i, right});
     i = right + 1;
   }
@@ -43,6 +41,13 @@ double reconvolved_peak(const std::vector<double>& d, std::size_t left, std::siz
 }
 
 }  // namespace
+
+Extent falling_away(const std::vector<double>& d, std::size_t peak, double floor) {
+  std::size_t left = peak, right = peak;
+  while (left > 0 && d[left - 1] <= d[left] && d[left - 1] > floor) --left;
+  while (right + 1 < d.size() && d[right + 1] <= d[right] && d[right + 1] > floor) ++right;
+  return {left, right};
+}
 
 std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate, double tau1, double tau2,
                            const ScrRule& rule) {

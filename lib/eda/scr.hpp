@@ -8,6 +8,7 @@
 // stays above the quiet level between responses, so its impulses are not merged.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 namespace saferoute::eda {
@@ -22,6 +23,14 @@ struct ScrRule {
   double merge_gap_s = 0.5;
   double quiet_uS_s = 1e-3;
 };
+
+// The samples around a local maximum at `peak` down to where d stops falling away from it,
+// or stops being above `floor` (-infinity: down to the troughs): [left, right], inclusive.
+// One definition of an impulse's extent for the SCR list and for CDA's impulse mask.
+struct Extent {
+  std::size_t left, right;
+};
+Extent falling_away(const std::vector<double>& d, std::size_t peak, double floor);
 
 std::vector<Scr> find_scrs(const std::vector<double>& driver, double rate_hz, double tau1_s,
                            double tau2_s, const ScrRule& rule);
