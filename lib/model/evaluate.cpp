@@ -320,6 +320,17 @@ std::string comparison_csv(const std::vector<NamedModel>& models,
   return w.text();
 }
 
+std::string posteriors_csv(const Dataset& data, const Eigen::VectorXd& p_attentive) {
+  io::CsvWriter w({{"subject", 0}, {"t_s", 6}, {"p_attentive", 6}});
+  for (std::size_t s = 0; s < data.subject_count(); ++s) {
+    for (std::size_t i = data.begin(s); i < data.end(s); ++i) {
+      w.add(data.subjects[s]).add(data.t_s[i]).add(p_attentive(static_cast<Eigen::Index>(i)));
+      w.end_row();
+    }
+  }
+  return w.text();
+}
+
 std::string predictions_csv(const std::vector<NamedModel>& models,
                             const std::vector<Evaluation>& evals, const Dataset& data) {
   std::vector<io::CsvColumn> columns{{"subject", 0}, {"t_s", 6}, {"y", 6}};

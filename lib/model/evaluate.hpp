@@ -88,5 +88,7 @@ std::string comparison_csv(const std::vector<NamedModel>& models,
 // and attentive_<name> (Viterbi).
 std::string predictions_csv(const std::vector<NamedModel>& models,
                             const std::vector<Evaluation>& evals, const Dataset& data);
+// Per sample: subject, t_s and the posterior probability of attention of a fit.
+std::string posteriors_csv(const Dataset& data, const Eigen::VectorXd& p_attentive);
 
 }  // namespace saferoute::model

@@ -10,27 +10,12 @@
 
 using namespace saferoute;
 
-namespace {
-
-std::string posteriors_csv(const model::Dataset& data, const Eigen::VectorXd& p) {
-  io::CsvWriter w({{"subject", 0}, {"t_s", 6}, {"p_attentive", 6}});
-  for (std::size_t s = 0; s < data.subject_count(); ++s) {
-    for (std::size_t i = data.begin(s); i < data.end(s); ++i) {
-      w.add(data.subjects[s]).add(data.t_s[i]).add(p(static_cast<Eigen::Index>(i)));
-      w.end_row();
-    }
-  }
-  return w.text();
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{
       "Fit the paper's arousal model to feature-extract's samples: a two-state hidden Markov\n"
       "chain of attention; attentive, y = beta' phi(x) + N(0, sigma^2) with phi all monomials of\n"
       "the standardised features up to --degree; distracted, y from a K-component Gaussian\n"
-      "mixture. EM over all subjects (each an independent sequence). --model gaussian fits the\n"
+      "mixture. EM over all subjects (each an independent sequence). --kind gaussian fits the\n"
       "paper's baseline, least squares with i.i.d. Gaussian noise, into the same format.",
       "hmm-fit"};
   std::vector<std::string> inputs;
@@ -213,7 +198,8 @@ int main(int argc, char** argv) {
       io::warn("not converged after " + std::to_string(fitted.model.fit.iterations) +
                " iterations (raise --max-iter)");
     }
-    if (!posteriors.empty()) io::write_text(posteriors, posteriors_csv(data, fitted.p_attentive));
+    if (!posteriors.empty())
+      io::write_text(posteriors, model::posteriors_csv(data, fitted.p_attentive));
     io::write_json(output, model::model_to_json(fitted.model));
     io::info(std::string(model::kind_name(o.kind)) + " fitted to " +
              io::count_of(data.size(), "sample") + " of " +
