@@ -734,8 +734,8 @@ void keep_or_polish(Session& session, const Attempt& kept) {
   s.best = better ? polished : kept;
   if (!better) {
     io::warn(
-        std::string(session.found ? "every start ended worse than" : "no start converged from") +
-        " the feasible initial guess: returning the guess itself");
+        std::string(session.found ? "every start ended worse than " : "no start converged from ") +
+        session.options.initial_guess_name + ": returning it itself");
   }
 }
 
@@ -802,7 +802,7 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
       feasible_everywhere(*session.f, guess, options.feasibility_tolerance)) {
     kept = Attempt{-1,
                    Termination::kept_initial_guess,
-                   "the feasible initial guess",
+                   options.initial_guess_name,
                    0,
                    0.0,
                    0.0,
@@ -849,6 +849,8 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   if (coarse.usable()) {
     SolveOptions one = options;
     one.starts = 1;
+    one.initial_guess_name =
+        "the degree-" + std::to_string(options.continuation_degree) + " optimum (elevated)";
     Problem finer = problem;
     finer.initial_guess =
         InitialGuess{coarse.best.trajectory.control_points, coarse.best.trajectory.duration_s};

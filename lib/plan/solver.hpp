@@ -104,6 +104,8 @@ struct SolveOptions {
   // 29 to 44 iterations (measured). Below twice this degree the direct solve is as fast
   // (N = 15: 31 iterations against 74 in all). 0: off.
   int continuation_degree = 10;
+  // What the problem's own initial guess is, in the messages about it.
+  std::string initial_guess_name = "the feasible initial guess";
 };
 
 enum class Termination {
