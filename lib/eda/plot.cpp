@@ -50,7 +50,7 @@ void write_plot(const std::string& path, const std::string& title, const Recordi
                 const Decomposition& d, const std::vector<Event>& events, const EventWindow& w) {
   check_plot_path(path);
   const std::string extension = fs::path(path).extension().string();
-  // A folder of its own per plot (--batch draws on several threads at once).
+  // A folder of its own per plot (a folder run draws on several threads at once).
   std::string name = (fs::temp_directory_path() / "eda-plot.XXXXXX").string();
   if (::mkdtemp(name.data()) == nullptr)
     throw io::Error(io::ExitCode::io,

@@ -53,7 +53,7 @@ double rate_of(const std::vector<double>& t_s) {
   const double rate =
       static_cast<double>(t_s.size() - 1) / (t_s.back() - t_s.front());  // the whole span's
   // Time stamps written with a few decimals (k / 100 as 0.01, 0.02, ...) give a rate a few
-  // 1e-14 off: the round value it stands for, so that t_s and --rate give the same result.
+  // 1e-14 off: the round value it stands for, so that t_s and a given rate give the same result.
   const double round = std::round(rate * 1000.0) / 1000.0;
   return std::abs(rate - round) <= 1e-9 * round ? round : rate;
 }
@@ -128,7 +128,7 @@ bool says_eda(std::string label) {
          label.find("gsr") != std::string::npos;
 }
 
-// The label that is `column`; while no --column was given, else the first saying skin
+// The label that is `column`; while no column was named, else the first saying skin
 // conductance.
 std::optional<std::size_t> choose_label(const std::vector<std::string>& labels,
                                         const std::string& column) {
@@ -178,7 +178,7 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
 // physical units, at its own rate, from the recording's start (t = 0). Its samples go
 // into the table (CsvTable::of_numbers), line k + 1 holding sample k.
 // libbiosig keeps global state (two EDF files read at once corrupt the heap): one reader at
-// a time, for --batch's threads.
+// a time, for a folder run's threads.
 std::mutex& library_reader() {
   static std::mutex m;
   return m;
@@ -231,7 +231,7 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   return {io::CsvTable::of_numbers({"EDA"}, {values}, source, {false, 0}), "EDA", 0.0, rate};
 }
 
-// XDF (formats::read_xdf): the stream named or typed --stream, else the first saying skin
+// XDF (formats::read_xdf): the stream named or typed as `stream` says, else the first saying skin
 // conductance; its channel by label.
 Loaded load_xdf(const std::string& path, const ReadOptions& o) {
   const std::string source = io::display_name(path);

@@ -13,8 +13,8 @@ namespace saferoute::eda {
 struct Recording {
   std::vector<double> t_s, sc_uS;
   double rate_hz = 0.0;
-  // The first sample of each segment, ascending from 0: --resample splits a recording at
-  // the gaps longer than --max-gap, and each segment has its own grid t0 + k / rate_hz.
+  // The first sample of each segment, ascending from 0: resampling (resample_hz) splits a recording
+  // at the gaps longer than max_gap_s, and each segment has its own grid t0 + k / rate_hz.
   std::vector<std::size_t> segment_starts{0};
 };
 
@@ -40,12 +40,12 @@ double rate_of(const std::vector<double>& t_s);
 // recording (*_physio.tsv[.gz], no header row, with its *_physio.json sidecar giving
 // SamplingFrequency, StartTime and Columns). automatic: BIDS by the name, E4 by its two
 // numeric first rows, else CSV.
-// Without --column, BIDS, biosig and xdf take the first column, channel or stream saying skin
+// Without a column name, BIDS, biosig and xdf take the first column, channel or stream saying skin
 // conductance (named SC, or holding EDA or GSR, any case).
 // biosig: EDF, BDF, GDF, BIOPAC AcqKnowledge and the other formats of libbiosig, the channel
 // chosen by label (automatic: by the extensions .edf, .bdf, .gdf, .acq).
-// xdf: Lab Streaming Layer recordings through libxdf: the stream named or typed --stream
-// (else the first whose name or type says skin conductance), its channel labelled --column
+// xdf: Lab Streaming Layer recordings through libxdf: the stream named or typed as `stream` says
+// (else the first whose name or type says skin conductance), its channel labelled `column`
 // (else the first saying skin conductance, else the first); time from the stream's first time
 // stamp, clock offsets applied, at its nominal rate.
 enum class RecordingFormat { automatic, csv, e4, bids, biosig, xdf };
@@ -73,8 +73,8 @@ inline constexpr double kPlausibleRateLow_Hz = 1.0, kPlausibleRateHigh_Hz = 1e4;
 // naming the line) or, with a rate, no time column. Exports such as NeuroKit's have an
 // EDA column and no time. Error(usage) for a rate given with a t_s column (unless
 // ignore_time: then t = i / rate); Error(data), naming the option that fixes it, for a
-// rate the time stamps imply outside 1 Hz to 10 kHz (--time-unit) or a conductance
-// outside 0 to 100 uS (--sc-unit).
+// rate the time stamps imply outside 1 Hz to 10 kHz (a time unit to state) or a conductance
+// outside 0 to 100 uS (a conductance unit to state).
 Recording read_recording(const std::string& path, const ReadOptions& options);
 
 // t_s, sc_uS, tonic_uS, phasic_uS, driver (uS/s).

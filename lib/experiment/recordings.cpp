@@ -83,7 +83,7 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
   }
   if (table.rows() == 0) io::fail_data("no samples", table.header_location());
   // Frames a tracker lost (NaN in any coordinate) are left out: the samples around them
-  // bridge them as any gap, within --max-gap.
+  // bridge them as any gap, within the largest gap allowed.
   std::size_t kept = 0, lost = 0;
   for (std::size_t i = 0; i < table.rows(); ++i) {
     if (std::isnan(raw[0][i]) || std::isnan(raw[1][i]) || std::isnan(raw[2][i])) {

@@ -50,9 +50,9 @@ struct FileUnits {
 inline constexpr double kPlausibleTrackerRateLow_Hz = 1.0, kPlausibleTrackerRateHigh_Hz = 2000.0;
 
 // Error(data), naming the option that fixes it, for time stamps that imply a rate outside
-// 1 Hz to 2 kHz (--time-unit). A path ending in .xdf is a Lab Streaming Layer recording
-// (formats::read_xdf): the track is its stream named or typed `stream`, else (with `stream`
-// empty) the first whose name or type holds `role` (any case); its channels labelled x, y,
+// 1 Hz to 2 kHz (FileUnits::seconds_per_time_unit). A path ending in .xdf is a Lab Streaming Layer
+// recording (formats::read_xdf): the track is its stream named or typed `stream`, else (with
+// `stream` empty) the first whose name or type holds `role` (any case); its channels labelled x, y,
 // z (or x_m, y_m, z_m; any case), else its first three; its time stamps those of the file's
 // clock, as for every other stream of it.
 PositionTrack read_position_track(const std::string& path, const FileUnits& units = {},

@@ -56,7 +56,7 @@ void set_quiet(bool quiet) {
 void info(std::string_view message) {
   if (!g_quiet) emit("", message);
 }
-// With --quiet a warning is printed once however often it recurs (a fit over many starts,
+// In quiet mode a warning is printed once however often it recurs (a fit over many starts,
 // a batch over many recordings); without it, every time, where it happened.
 void warn(std::string_view message) {
   if (g_quiet) {

@@ -1,5 +1,5 @@
 // The physical ranges every reader checks its numbers against, in one table. A value
-// outside its range is bad data (exit 65, with the file, line and column); NaN and
+// outside its range is bad data (io::ExitCode::data, with the file, line and column); NaN and
 // infinities are never in range. The bounds are far outside any real study, so they only
 // catch wrong units and corrupt values, and they keep every computation finite: squares of
 // positions, products of rates and durations.

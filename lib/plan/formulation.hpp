@@ -28,7 +28,7 @@
 //   clearance <name>    every Bernstein coefficient of |p(t) - q|^2 (+ the height offset),
 //                       on each of `clearance_pieces` pieces, >= r^2 (scaled by 1 / r^2);
 //   arousal excess <h>  f_beta(x(s_j)) - e_hj <= b_a at the penalty rule's nodes;
-//   arousal cap <name>  f_beta(x(t_j)) <= A at the cap nodes t_j (with --max-arousal).
+//   arousal cap <name>  f_beta(x(t_j)) <= A at the cap nodes t_j (with Problem::max_arousal).
 // The region box is a bound on the variables, not a block: Ipopt keeps bounds exactly.
 #pragma once
 

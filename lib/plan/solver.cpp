@@ -331,7 +331,7 @@ void set_option(Ipopt::IpoptApplication& app, const std::string& name, int value
 }
 
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& options) {
-  // No console journal: Ipopt must write nothing to stdout. With --verbose its log goes
+  // No console journal: Ipopt must write nothing to stdout. With SolveOptions::verbose its log goes
   // to a journal on stderr.
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
   if (options.verbose) app->Jnlst()->AddFileJournal("stderr", "stderr", Ipopt::J_ITERSUMMARY);

@@ -1,6 +1,6 @@
 // Every parameter of the simulated VR study, with its default. They are written into
 // study.json ("simulation.parameters") and can be overridden with a JSON file of the same
-// shape (vr-simulate --params). Units are in the names.
+// shape (the parameter file vr-simulate reads). Units are in the names.
 #pragma once
 
 #include <array>

@@ -16,7 +16,7 @@ model::ParticipantResponse participant_response(const SimulationParameters& p,
   paths.phasic_column = "driver_true";
   paths.head_position_m = p.scene.head_position_m;
   // feature-extract's default options; below 3 Hz (EDA or tracker) a sample period exceeds
-  // its default --max-gap of 0.5 s, and the gap allowed is 1.5 periods.
+  // its default largest gap of 0.5 s, and the gap allowed is 1.5 periods.
   experiment::ExtractOptions options;
   options.max_gap_s =
       std::max(options.max_gap_s, 1.5 / std::min(p.eda.rate_hz, p.tracking.robot_rate_hz));

@@ -14,10 +14,10 @@
 namespace saferoute::sim {
 
 // A participant's response: the simulator's draws, and the scale s of y that
-//   feature-extract FOLDER --phasic FOLDER/truth.csv --phasic-column driver_true
-// gives (its default options: the standard deviation of the true driver over the
-// samples it keeps; --max-gap 1.5 sample periods where a rate is below 3 Hz), read back from the
-// participant's written files so that it is that command's figure exactly.
+// feature-extract gives with the folder's truth.csv as the phasic signal (its driver_true
+// column) and its default options: the standard deviation of the true driver over the
+// samples it keeps (a largest gap of 1.5 sample periods where a rate is below 3 Hz), read
+// back from the participant's written files so that it is that command's figure exactly.
 model::ParticipantResponse participant_response(const SimulationParameters& p,
                                                 const ParticipantRecording& r,
                                                 const std::string& folder);
