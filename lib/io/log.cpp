@@ -9,7 +9,7 @@ namespace {
 std::string g_program = "saferoute";
 bool g_quiet = false;
 std::map<std::string, std::string, std::less<>> g_spellings;
-// A placeholder is the key between two control characters that no message holds.
+// An option reference is the key between two control characters that no message holds.
 constexpr char kOpen = '\x01', kClose = '\x02';
 
 void emit(std::string_view prefix, std::string_view message) {

@@ -17,12 +17,12 @@ const std::string& program_name();
 void set_quiet(bool quiet);
 
 // The library names no command-line flag: where a message tells the user which setting to
-// change, it writes option("sc-unit"), a placeholder that every message printed here shows
+// change, it writes option("sc-unit"), an option reference that every message printed here shows
 // as the running tool's spelling of it: the one set_option_spellings gave for the key
 // (feature-extract's sampling rate is its phasic rate), else two dashes and the key.
 std::string option(std::string_view key);
 void set_option_spellings(std::map<std::string, std::string, std::less<>> spellings);
-// `message` with every placeholder replaced by its spelling.
+// `message` with every option reference replaced by its spelling.
 std::string spelled(std::string_view message);
 
 void info(std::string_view message);

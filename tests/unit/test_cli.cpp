@@ -86,7 +86,7 @@ TEST_CASE("with --quiet a warning is printed once, without it every time", "[cli
   CHECK(count("a loud thing") == 2);
 }
 
-TEST_CASE("the library's option placeholders are spelled as the running tool spells them",
+TEST_CASE("the library's option references are spelled as the running tool spells them",
           "[cli][log]") {
   const std::string message =
       "give the rate with " + io::option("rate") + " or use " + io::option("ignore-time");
@@ -95,5 +95,5 @@ TEST_CASE("the library's option placeholders are spelled as the running tool spe
   io::set_option_spellings({{"rate", "--phasic-rate"}});
   CHECK(io::spelled(message) == "give the rate with --phasic-rate or use --ignore-time");
   io::set_option_spellings({});
-  CHECK(io::spelled("no placeholder") == "no placeholder");
+  CHECK(io::spelled("no option named") == "no option named");
 }
