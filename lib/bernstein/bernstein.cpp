@@ -17,14 +17,24 @@ double binomial(int n, int k) {
 
 namespace {
 
-// b_k^n(t) for k = 0..n by running products of t and 1 - t (no pow: a planner builds these
-// matrices at every refinement).
+// b_k^n(t) = C(n, k) t^k (1 - t)^(n - k) for k = 0..n into b[0..n]: the binomials and the
+// powers of t upwards, then the powers of 1 - t downwards (no pow: a planner builds these
+// matrices at every refinement and evaluates curves by the thousand). The running
+// binomials are exact integers up to n = 50 at least.
+void fill_basis(int n, double t, double* b) {
+  double binomial_nk = 1.0, power_t = 1.0;
+  for (int k = 0; k <= n; ++k) {
+    b[k] = binomial_nk * power_t;
+    binomial_nk = binomial_nk * (n - k) / (k + 1);
+    power_t *= t;
+  }
+  double power_u = 1.0;
+  for (int k = n; k >= 0; --k, power_u *= 1.0 - t) b[k] *= power_u;
+}
+
 Eigen::VectorXd basis_values(int n, double t) {
   Eigen::VectorXd b(n + 1);
-  double power_t = 1.0;
-  for (int k = 0; k <= n; ++k, power_t *= t) b(k) = binomial(n, k) * power_t;
-  double power_u = 1.0;
-  for (int k = n; k >= 0; --k, power_u *= 1.0 - t) b(k) *= power_u;
+  fill_basis(n, t, b.data());
   return b;
 }
 
@@ -36,16 +46,7 @@ Eigen::VectorXd evaluate_by_basis(const Points& points, double t) {
   if (t == 0.0 || t == 1.0) return points.row(t == 0.0 ? 0 : n).transpose();  // exactly
   if (n + 1 > kStackPoints) return points.transpose() * basis_values(n, t);
   double b[kStackPoints];
-  // b_k = C(n, k) t^k (1 - t)^(n - k): the binomials and powers of t upwards, then the
-  // powers of 1 - t downwards.
-  double binomial_nk = 1.0, power_t = 1.0;
-  for (int k = 0; k <= n; ++k) {
-    b[k] = binomial_nk * power_t;
-    binomial_nk = binomial_nk * (n - k) / (k + 1);
-    power_t *= t;
-  }
-  double power_u = 1.0;
-  for (int k = n; k >= 0; --k, power_u *= 1.0 - t) b[k] *= power_u;
+  fill_basis(n, t, b);
   Eigen::VectorXd out(points.cols());
   for (Eigen::Index axis = 0; axis < points.cols(); ++axis) {
     const double* column = points.col(axis).data();

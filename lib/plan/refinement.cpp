@@ -50,10 +50,13 @@ std::vector<Peak> arousal_peaks(const Formulation& f, const Trajectory& t, doubl
   return peaks;
 }
 
+// A coarser scan than the verification's 4001 samples: the kinks only place panel ends, and
+// a bump narrower than 0.1% of the flight that the scan misses still shows in the dense
+// rule's disagreement, which halves every panel instead (the scan was 6% of a solve at 4001).
 constexpr int kKinkScanSamples = 1001;
 
 // Where the penalty's integrand switches on or off: the roots of max_h f_h(s) - b_a,
-// bracketed on the verification's samples and bisected to 1e-12. LGL on panels that end at
+// bracketed on kKinkScanSamples uniform samples and bisected to 1e-12. LGL on panels that end at
 // these kinks integrates a smooth function on each, instead of one with a kink inside.
 std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
   const Problem& p = f.problem();
@@ -67,9 +70,6 @@ std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
     return most;
   };
   std::vector<double> kinks;
-  // A coarser scan than the verification's: the kinks only place panel ends, and a bump
-  // narrower than 0.1% of the flight that the scan misses still shows in the dense rule's
-  // disagreement, which halves every panel instead (the scan was 6% of a solve at 4001).
   const int count = kKinkScanSamples;
   double previous = excess(0.0);
   for (int i = 1; i < count; ++i) {

@@ -735,7 +735,7 @@ void keep_or_polish(Session& session, const Attempt& kept) {
   if (!better) {
     io::warn(
         std::string(session.found ? "every start ended worse than " : "no start converged from ") +
-        session.options.initial_guess_name + ": returning it itself");
+        session.options.initial_guess_name + ": returning it");
   }
 }
 
@@ -845,24 +845,22 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   // if either fails, every start at the problem's degree.
   Problem lower = problem;
   lower.degree = options.continuation_degree;
-  const Summary coarse = solve_at_degree(lower, model, options);
-  if (coarse.usable()) {
+  Summary earlier = solve_at_degree(lower, model, options);
+  if (earlier.usable()) {
     SolveOptions one = options;
     one.starts = 1;
     one.initial_guess_name =
         "the degree-" + std::to_string(options.continuation_degree) + " optimum (elevated)";
     Problem finer = problem;
     finer.initial_guess =
-        InitialGuess{coarse.best.trajectory.control_points, coarse.best.trajectory.duration_s};
+        InitialGuess{earlier.best.trajectory.control_points, earlier.best.trajectory.duration_s};
     Summary fine = solve_at_degree(finer, model, one);
-    prepend_effort(fine, coarse);
+    prepend_effort(fine, earlier);
     if (fine.usable()) return fine;
-    Summary direct = solve_at_degree(problem, model, options);
-    prepend_effort(direct, fine);
-    return direct;
+    earlier = std::move(fine);
   }
   Summary direct = solve_at_degree(problem, model, options);
-  prepend_effort(direct, coarse);
+  prepend_effort(direct, earlier);
   return direct;
 }
 
