@@ -101,7 +101,7 @@ void check_one_stdout(const std::vector<Output>& outputs) {
 
 void add_common_options(CLI::App& app, const std::string& footer) {
   app.add_flag_callback(
-      "-q,--quiet", [] { io::set_quiet(true); },
+      "-q,--quiet", [] { io::logger().set_quiet(true); },
       "Print no progress messages on stderr, and each warning once (warnings still show)");
   app.set_version_flag("--version",
                        app.get_name() + " saferoute " + kVersion + " (" + kCommit + ")");
@@ -167,10 +167,10 @@ CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::ve
 }
 
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body,
-             std::map<std::string, std::string, std::less<>> spellings) {
-  io::set_program_name(app.get_name());
-  io::set_option_spellings(std::move(spellings));
-  io::set_quiet(false);  // until --quiet is parsed
+             io::Spellings spellings) {
+  // The run's messages: named after the tool, quiet once --quiet is parsed.
+  io::Logger logger(app.get_name(), std::move(spellings));
+  const io::Logger::Scope installed(logger);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

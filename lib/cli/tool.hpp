@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/log.hpp"
 #include "io/ranges.hpp"
 
 namespace saferoute::cli {
@@ -18,7 +19,7 @@ namespace saferoute::cli {
 // `spellings`: the tool's own flag for a setting the library names by key (io::option),
 // where it is not "--" and the key (feature-extract: {"rate", "--phasic-rate"}).
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body,
-             std::map<std::string, std::string, std::less<>> spellings = {});
+             io::Spellings spellings = {});
 
 // Fails with a usage error when more than one of a tool's outputs (option name, file) is
 // stdout ("-"): their data would be mixed.

@@ -64,14 +64,19 @@ TEST_CASE("unit options: the chosen unit's factor, the first by default, others 
 TEST_CASE("with --quiet a warning is printed once, without it every time", "[cli][log]") {
   std::ostringstream captured;
   std::streambuf* const saved = std::cerr.rdbuf(captured.rdbuf());
-  io::set_quiet(true);
-  io::warn("the same thing");
-  io::warn("the same thing");
-  io::warn("another thing");
-  io::info("progress");
-  io::set_quiet(false);
-  io::warn("a loud thing");
-  io::warn("a loud thing");
+  {
+    io::Logger logger("a-tool");
+    const io::Logger::Scope installed(logger);
+    logger.set_quiet(true);
+    io::warn("the same thing");
+    io::warn("the same thing");
+    io::warn("another thing");
+    io::info("progress");
+    logger.set_quiet(false);
+    io::warn("a loud thing");
+    io::warn("a loud thing");
+  }
+  io::warn("after the run");
   std::cerr.rdbuf(saved);
   const std::string text = captured.str();
   const auto count = [&](const std::string& what) {
@@ -80,20 +85,23 @@ TEST_CASE("with --quiet a warning is printed once, without it every time", "[cli
       ++n;
     return n;
   };
-  CHECK(count("the same thing") == 1);
+  CHECK(count("a-tool: warning: the same thing") == 1);
   CHECK(count("another thing") == 1);
   CHECK(count("progress") == 0);
   CHECK(count("a loud thing") == 2);
+  CHECK(count("saferoute: warning: after the run") == 1);  // the scope restored the default
 }
 
 TEST_CASE("the library's option references are spelled as the running tool spells them",
           "[cli][log]") {
   const std::string message =
       "give the rate with " + io::option("rate") + " or use " + io::option("ignore-time");
-  io::set_option_spellings({});
   CHECK(io::spelled(message) == "give the rate with --rate or use --ignore-time");
-  io::set_option_spellings({{"rate", "--phasic-rate"}});
-  CHECK(io::spelled(message) == "give the rate with --phasic-rate or use --ignore-time");
-  io::set_option_spellings({});
+  io::Logger logger("feature-extract", {{"rate", "--phasic-rate"}});
+  {
+    const io::Logger::Scope installed(logger);
+    CHECK(io::spelled(message) == "give the rate with --phasic-rate or use --ignore-time");
+  }
+  CHECK(io::spelled(message) == "give the rate with --rate or use --ignore-time");
   CHECK(io::spelled("no option named") == "no option named");
 }
