@@ -53,6 +53,31 @@ CLI::Validator seed();
 CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::vector<double>& value,
                                  const std::string& description);
 
+// An option that takes one of `choices` by name and sets `target` to its value: the help
+// shows NAME:{the names}=the name of `target`'s value on entry, the default.
+template <class T>
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name,
+                               const std::string& description,
+                               std::vector<std::pair<std::string, T>> choices, T& target) {
+  std::vector<std::string> names;
+  std::string default_name;
+  for (const auto& [choice, value] : choices) {
+    names.push_back(choice);
+    if (value == target) default_name = choice;
+  }
+  return app
+      .add_option_function<std::string>(
+          name,
+          [&target, choices](const std::string& chosen) {
+            for (const auto& [choice, value] : choices)
+              if (choice == chosen) target = value;
+          },
+          description)
+      ->type_name("NAME")
+      ->check(CLI::IsMember(names))
+      ->default_str(default_name);
+}
+
 // A unit option (--time-unit, --sc-unit, ...): the name, the description (the units are
 // appended), and each unit with its value in the project's unit; `factor` receives the
 // chosen unit's value (the first unit is the default).

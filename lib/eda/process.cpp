@@ -25,6 +25,18 @@ const char* method_name(Method m) {
   return "highpass";
 }
 
+void apply_shared(ProcessOptions& o, const SharedSettings& shared) {
+  if (shared.tau1_s) o.cda.tau1_s = o.cvx.tau1_s = *shared.tau1_s;
+  if (shared.tau2_s) o.cda.tau2_s = o.cvx.tau2_s = *shared.tau2_s;
+  o.highpass.tau1_s = o.cda.tau1_s;
+  o.highpass.tau2_s = o.cda.tau2_s;
+  o.cda.scr = o.cvx.scr = o.highpass.scr = shared.scr;
+  o.window.scr_min_uS = shared.scr.min_amplitude_uS;
+  const bool ordered =
+      o.method == Method::cvx ? o.cvx.tau1_s < o.cvx.tau2_s : o.cda.tau1_s < o.cda.tau2_s;
+  if (!ordered) io::fail_usage(io::option("tau1") + " must be below " + io::option("tau2"));
+}
+
 io::Json method_options(const ProcessOptions& o) {
   switch (o.method) {
     case Method::cda:

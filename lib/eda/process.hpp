@@ -1,8 +1,9 @@
 // One recording from file to results, as eda-preprocess does it, and a folder of them:
 // read (any format of eda/recording), decompose by the chosen method, measure the event
-// windows. The tool only turns its options into ProcessOptions.
+// windows. The tool only turns its options into ProcessOptions (and SharedSettings).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,18 @@ struct Processed {
   std::vector<EventMeasures> measures;  // with an events file, in its order
   std::vector<SegmentReport> segments;  // empty for a recording in one piece
 };
+
+// What eda-preprocess takes once for every method: the Bateman response's time constants
+// (s), where given (cda: the fit's starting values; else each method's defaults; the
+// high-pass driver takes cda's), and one SCR rule, whose smallest amplitude is also the
+// event windows' count threshold.
+struct SharedSettings {
+  std::optional<double> tau1_s, tau2_s;
+  ScrRule scr;
+};
+// `options` with `shared` set into every method's settings; a usage error unless the
+// chosen method's tau1 is below its tau2.
+void apply_shared(ProcessOptions& options, const SharedSettings& shared);
 
 const char* method_name(Method method);
 // The method's settings, as the report records them.

@@ -1,6 +1,7 @@
 #include "plan/output.hpp"
 
 #include "io/csv.hpp"
+#include "io/log.hpp"
 #include "io/version.hpp"
 
 namespace saferoute::plan {
@@ -79,6 +80,22 @@ io::Json refinements_json(const Summary& r) {
 }
 
 }  // namespace
+
+void report_failure(const Summary& r, const Verification& v) {
+  for (const Attempt& a : r.attempts) {
+    io::error("start " + std::to_string(a.start) + ": " + a.message + " after " +
+              std::to_string(a.iterations) + " iterations");
+  }
+  for (const std::string& what : v.violations) io::error("verification: " + what);
+}
+
+void warn_unsettled(const Summary& r) {
+  const std::string after = " after " + std::to_string(r.refinements.size() - 1) + " refinements";
+  if (!r.penalty_agrees)
+    io::warn("the penalty by the optimiser's rule and by the dense rule still differ" + after);
+  if (!r.hulls_tight)
+    io::warn("a speed or acceleration hull is still looser than 0.5% of its limit" + after);
+}
 
 io::Json path_to_json(const SolveOptions& options, const Summary& r, const Verification& v) {
   const Formulation& f = *r.formulation;

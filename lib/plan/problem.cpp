@@ -6,6 +6,7 @@
 #include "bernstein/bernstein.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/log.hpp"
 #include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
@@ -321,6 +322,18 @@ Problem read_problem(const std::string& path) {
 Eigen::Vector3d to_world(const Problem& p, const Eigen::VectorXd& point, bool velocity) {
   if (p.dimension == 3) return point;
   return {point(0), point(1), velocity ? 0.0 : p.altitude_m};
+}
+
+void apply_overrides(const Overrides& o, Problem& p) {
+  if (o.threshold) p.threshold = *o.threshold;
+  if (o.gamma) p.gamma = *o.gamma;
+  if (o.max_arousal) p.max_arousal = *o.max_arousal;
+  if (o.nodes) p.quadrature_nodes = *o.nodes;
+  if (o.degree) {
+    if (p.initial_guess && p.initial_guess->control_points.rows() > *o.degree + 1)
+      io::fail_usage(io::option("degree") + " is below the degree of the problem's initial guess");
+    p.degree = *o.degree;
+  }
 }
 
 }  // namespace saferoute::plan

@@ -117,6 +117,15 @@ InitialGuess path_trajectory(const io::Json& path, const std::string& source, in
 Problem problem_from_json(const io::Json& document, const std::string& source);
 Problem read_problem(const std::string& path);
 
+// Settings given on top of a problem document (path-plan's options): each one given
+// replaces the document's value.
+struct Overrides {
+  std::optional<double> threshold, gamma, max_arousal;
+  std::optional<int> degree, nodes;
+};
+// A usage error for a degree below that of the problem's initial guess.
+void apply_overrides(const Overrides& overrides, Problem& problem);
+
 // The robot's 3-D position and velocity from a point of the planning space.
 Eigen::Vector3d to_world(const Problem& problem, const Eigen::VectorXd& point, bool velocity);
 

@@ -597,6 +597,34 @@ TEST_CASE("A gap longer than --max-gap splits a recording; each segment is decom
   std::filesystem::remove(events);
 }
 
+TEST_CASE("the shared settings reach every method: given taus, else each method's defaults",
+          "[eda][process]") {
+  ProcessOptions o;
+  o.method = Method::cvx;
+  SharedSettings shared;
+  shared.scr.min_amplitude_uS = 0.05;
+  shared.scr.merge_gap_s = 2.0;
+  apply_shared(o, shared);
+  CHECK(o.cvx.tau1_s == CvxOptions{}.tau1_s);  // cvx keeps its own defaults, not cda's
+  CHECK(o.cvx.tau2_s == CvxOptions{}.tau2_s);
+  CHECK(o.highpass.tau1_s == o.cda.tau1_s);
+  CHECK(o.cda.scr.merge_gap_s == 2.0);
+  CHECK(o.cvx.scr.min_amplitude_uS == 0.05);
+  CHECK(o.highpass.scr.min_amplitude_uS == 0.05);
+  CHECK(o.window.scr_min_uS == 0.05);
+
+  shared.tau1_s = 0.5;
+  shared.tau2_s = 4.0;
+  apply_shared(o, shared);
+  CHECK(o.cvx.tau1_s == 0.5);
+  CHECK(o.cda.tau2_s == 4.0);
+  CHECK(o.highpass.tau2_s == 4.0);
+
+  shared.tau2_s = 0.4;  // below tau1: for cvx too, whose own default tau2 is 2
+  CHECK(testing::error_message([&] { apply_shared(o, shared); }, io::ExitCode::usage) ==
+        "--tau1 must be below --tau2");
+}
+
 TEST_CASE("convolve_clamped is the clamped convolution's sum, term by term in its order",
           "[eda][filters]") {
   Rng rng(11);

@@ -251,6 +251,28 @@ TEST_CASE("every block's Hessian and the cost's equal central differences of the
   }
 }
 
+TEST_CASE("overrides replace the document's values where given", "[plan]") {
+  Problem p = parse(R"({"start": {"position_m": [0, 0]}, "goal": {"position_m": [10, 0]},
+    "limits": {"max_speed_mps": 3}, "polynomial": {"degree": 8}})");
+  const double gamma = p.gamma;
+  Overrides o;
+  o.threshold = 2.5;
+  o.nodes = 33;
+  apply_overrides(o, p);
+  CHECK(p.threshold == 2.5);
+  CHECK(p.quadrature_nodes == 33);
+  CHECK(p.gamma == gamma);
+  CHECK(p.degree == 8);
+
+  p.initial_guess = InitialGuess{Eigen::MatrixXd::Zero(9, 2), 5.0};
+  o.degree = 7;
+  CHECK(testing::error_message([&] { apply_overrides(o, p); }, io::ExitCode::usage) ==
+        "--degree is below the degree of the problem's initial guess");
+  o.degree = 12;
+  apply_overrides(o, p);
+  CHECK(p.degree == 12);
+}
+
 TEST_CASE("constraint rows are named by their block", "[plan]") {
   const model::ArousalModel m = hand_model(1);
   Problem p = parse(kMixedProblem2d);

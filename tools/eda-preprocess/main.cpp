@@ -22,13 +22,14 @@ int main(int argc, char** argv) {
       "with a sparse non-negative driver; highpass, a zero-phase 0.05 Hz Butterworth split\n"
       "(NeuroKit2's default). The README lists every deviation from Ledalab and cvxEDA.",
       "eda-preprocess"};
-  std::string input = "-", output = "-", report, method = "cda", column = "sc_uS";
+  std::string input = "-", output = "-", report, column = "sc_uS";
   std::string events, measures;
   double rate = 0.0;
-  eda::CdaOptions cda;
-  eda::CvxOptions cvx;
-  eda::HighpassOptions hp;
-  eda::EventWindow window;
+  eda::ProcessOptions process;
+  eda::CdaOptions& cda = process.cda;
+  eda::CvxOptions& cvx = process.cvx;
+  eda::SharedSettings shared;
+  double tau1_s = cda.tau1_s, tau2_s = cda.tau2_s;
   bool fixed_tau = false;
   std::vector<double> window_s;
   app.add_option(
@@ -60,40 +61,43 @@ int main(int argc, char** argv) {
   bool ignore_time = false;
   app.add_flag("--ignore-time", ignore_time,
                "With --rate: replace the file's t_s column by i / rate instead of refusing it");
-  std::string format = "auto";
-  app.add_option(
-         "--format", format,
-         "The input's format: auto (BIDS by a *_physio.tsv[.gz] name, E4 by its two numeric "
-         "first rows, else CSV), csv (also TSV, ';' with decimal commas, .gz), e4 (Empatica "
-         "E4 EDA.csv: start in Unix s, rate, then the values), bids (a physio TSV with its "
-         "*_physio.json sidecar: SamplingFrequency, StartTime, Columns; --column picks "
-         "one, else the first saying skin conductance: SC, or holding EDA or GSR, any case), "
-         "biosig (EDF, BDF, GDF, AcqKnowledge .acq by libbiosig, told "
-         "by the extension: the channel labelled --column, else the first saying skin conductance; "
-         "t = 0 at its "
-         "start), xdf (Lab Streaming Layer by libxdf: the stream named or typed --stream, else "
-         "the first saying skin conductance; its channel labelled --column, else the first "
-         "saying skin conductance, else the first; time from "
-         "its first time stamp, clock offsets applied, at its nominal rate)")
-      ->type_name("NAME")
-      ->check(CLI::IsMember({"auto", "csv", "e4", "bids", "biosig", "xdf"}))
-      ->capture_default_str();
-  eda::ReadOptions reading;
+  eda::ReadOptions& reading = process.reading;
+  cli::add_choice_option<eda::RecordingFormat>(
+      app, "--format",
+      "The input's format: auto (BIDS by a *_physio.tsv[.gz] name, E4 by its two numeric "
+      "first rows, else CSV), csv (also TSV, ';' with decimal commas, .gz), e4 (Empatica "
+      "E4 EDA.csv: start in Unix s, rate, then the values), bids (a physio TSV with its "
+      "*_physio.json sidecar: SamplingFrequency, StartTime, Columns; --column picks "
+      "one, else the first saying skin conductance: SC, or holding EDA or GSR, any case), "
+      "biosig (EDF, BDF, GDF, AcqKnowledge .acq by libbiosig, told "
+      "by the extension: the channel labelled --column, else the first saying skin conductance; "
+      "t = 0 at its "
+      "start), xdf (Lab Streaming Layer by libxdf: the stream named or typed --stream, else "
+      "the first saying skin conductance; its channel labelled --column, else the first "
+      "saying skin conductance, else the first; time from "
+      "its first time stamp, clock offsets applied, at its nominal rate)",
+      {{"auto", eda::RecordingFormat::automatic},
+       {"csv", eda::RecordingFormat::csv},
+       {"e4", eda::RecordingFormat::e4},
+       {"bids", eda::RecordingFormat::bids},
+       {"biosig", eda::RecordingFormat::biosig},
+       {"xdf", eda::RecordingFormat::xdf}},
+      reading.format);
   cli::add_unit_option(app, "--time-unit", "Unit of the t_s column",
                        {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}, reading.seconds_per_time_unit);
   cli::add_unit_option(app, "--sc-unit", "Unit of the conductance column",
                        {{"uS", 1.0}, {"nS", 1e-3}, {"mS", 1e3}}, reading.uS_per_sc_unit);
-  app.add_option("--method", method, "cda, cvx or highpass")
-      ->type_name("NAME")
-      ->check(CLI::IsMember({"cda", "cvx", "highpass"}))
-      ->capture_default_str();
-  app.add_option("--tau1", cda.tau1_s,
+  cli::add_choice_option<eda::Method>(
+      app, "--method", "cda, cvx or highpass",
+      {{"cda", eda::Method::cda}, {"cvx", eda::Method::cvx}, {"highpass", eda::Method::highpass}},
+      process.method);
+  app.add_option("--tau1", tau1_s,
                  "Rise time constant of the Bateman response in s (cda: the starting value of the "
                  "fit; cvx default 0.7), 0.01 to 100")
       ->type_name("S")
       ->check(cli::real(0.01, 100.0))
       ->capture_default_str();
-  app.add_option("--tau2", cda.tau2_s,
+  app.add_option("--tau2", tau2_s,
                  "Decay time constant in s, > tau1, up to 100 (cda: the starting value; cvx "
                  "default 2)")
       ->type_name("S")
@@ -101,15 +105,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--fixed-tau", fixed_tau,
                "cda: use --tau1, --tau2 as given instead of fitting them");
-  std::string criterion = "ledalab";
-  app.add_option("--criterion", criterion,
-                 "cda: what the tau fit minimises: ledalab (Ledalab 3.4.9's own criterion, "
-                 "evaluated as Ledalab does: on its decimated copy, the optima compared at the "
-                 "full rate), or analysis (the same formula on this tool's own decomposition at "
-                 "its 25 Hz analysis rate: it measures the driver this tool writes)")
-      ->type_name("NAME")
-      ->check(CLI::IsMember({"ledalab", "analysis"}))
-      ->capture_default_str();
+  cli::add_choice_option<eda::FitCriterion>(
+      app, "--criterion",
+      "cda: what the tau fit minimises: ledalab (Ledalab 3.4.9's own criterion, evaluated as "
+      "Ledalab does: on its decimated copy, the optima compared at the full rate), or analysis "
+      "(the same formula on this tool's own decomposition at its 25 Hz analysis rate: it "
+      "measures the driver this tool writes)",
+      {{"ledalab", eda::FitCriterion::ledalab}, {"analysis", eda::FitCriterion::analysis}},
+      cda.criterion);
   app.add_option("--alpha", cvx.alpha,
                  "cvx: sparsity weight of the driver (z-scored units), 0 to 1e6")
       ->type_name("X")
@@ -125,7 +128,7 @@ int main(int argc, char** argv) {
       ->type_name("S")
       ->check(cli::real(0.1, 1e4))
       ->capture_default_str();
-  app.add_option("--cutoff", hp.cutoff_hz,
+  app.add_option("--cutoff", process.highpass.cutoff_hz,
                  "highpass: cutoff frequency in Hz, above 0 and up to 1000")
       ->type_name("HZ")
       ->check(cli::real(0.0, 1e3, true))
@@ -180,15 +183,14 @@ int main(int argc, char** argv) {
       ->check(cli::real(-3600.0, 3600.0))
       ->delimiter(',')
       ->expected(2);
-  app.add_option("--scr-min", window.scr_min_uS,
+  app.add_option("--scr-min", shared.scr.min_amplitude_uS,
                  "Smallest SCR amplitude (uS) listed in the report and counted in an event "
                  "window, every method: the peak of the impulse's reconvolved response (0.01 uS: "
                  "the field's usual threshold), 0 to 100")
       ->type_name("US")
       ->check(cli::real(0.0, 100.0))
       ->capture_default_str();
-  double scr_gap_s = eda::ScrRule{}.merge_gap_s;
-  app.add_option("--scr-gap", scr_gap_s,
+  app.add_option("--scr-gap", shared.scr.merge_gap_s,
                  "Driver impulses separated only by near-zero driver (|driver| <= 0.001 uS/s) "
                  "for less than this are one SCR (a burst of cvx's spikes), s, 0 to 60")
       ->type_name("S")
@@ -208,44 +210,21 @@ int main(int argc, char** argv) {
           "--batch takes a folder instead of a recording, and writes its own reports "
           "and summary into -o OUTDIR");
     if (!window_s.empty()) {
-      window.from_s = window_s[0];
-      window.to_s = window_s[1];
-      if (!(window.from_s < window.to_s)) io::fail_usage("--window: FROM must be below TO");
+      process.window.from_s = window_s[0];
+      process.window.to_s = window_s[1];
+      if (!(process.window.from_s < process.window.to_s))
+        io::fail_usage("--window: FROM must be below TO");
     }
-    if (method == "cvx") {
-      if (app.count("--tau1") != 0) cvx.tau1_s = cda.tau1_s;
-      if (app.count("--tau2") != 0) cvx.tau2_s = cda.tau2_s;
-    }
-    if (!(method == "cvx" ? cvx.tau1_s < cvx.tau2_s : cda.tau1_s < cda.tau2_s))
-      io::fail_usage("--tau1 must be below --tau2");
+    if (app.count("--tau1") != 0) shared.tau1_s = tau1_s;
+    if (app.count("--tau2") != 0) shared.tau2_s = tau2_s;
+    eda::apply_shared(process, shared);
     reading.column = column;
-    reading.format = format == "csv"      ? eda::RecordingFormat::csv
-                     : format == "e4"     ? eda::RecordingFormat::e4
-                     : format == "bids"   ? eda::RecordingFormat::bids
-                     : format == "biosig" ? eda::RecordingFormat::biosig
-                     : format == "xdf"    ? eda::RecordingFormat::xdf
-                                          : eda::RecordingFormat::automatic;
     reading.rate_hz = rate;
     reading.ignore_time = ignore_time;
     reading.resample_hz = resample;
     reading.max_gap_s = max_gap;
     cda.fit_tau = !fixed_tau;
     cda.threads = threads;  // the tau fit's starts (with --batch, the recordings instead)
-    cda.scr.min_amplitude_uS = cvx.scr.min_amplitude_uS = hp.scr.min_amplitude_uS =
-        window.scr_min_uS;
-    cda.scr.merge_gap_s = cvx.scr.merge_gap_s = hp.scr.merge_gap_s = scr_gap_s;
-    cda.criterion =
-        criterion == "ledalab" ? eda::FitCriterion::ledalab : eda::FitCriterion::analysis;
-    hp.tau1_s = cda.tau1_s;
-    hp.tau2_s = cda.tau2_s;
-    const eda::ProcessOptions process{method == "cvx"        ? eda::Method::cvx
-                                      : method == "highpass" ? eda::Method::highpass
-                                                             : eda::Method::cda,
-                                      cda,
-                                      cvx,
-                                      hp,
-                                      reading,
-                                      window};
     if (!batch.empty()) {
       if (output == "-") io::fail_usage("--batch needs -o OUTDIR, the folder to write into");
       const std::string summary =
@@ -260,16 +239,17 @@ int main(int argc, char** argv) {
     const eda::Decomposition& d = processed.decomposition;
     const eda::EventFile& event_file = processed.events;
     const std::vector<eda::EventMeasures>& per_event = processed.measures;
-    const io::Json options = eda::method_options(process);
+    const std::string method = eda::method_name(process.method);
     // The plot first: if gnuplot fails, no other output is written.
     if (!plot.empty()) {
       eda::write_plot(
           plot,
           eda::plot_title(input == "-" ? std::string("stdin") : io::display_name(input), method, d),
-          recording, d, event_file.events, window);
+          recording, d, event_file.events, process.window);
     }
     if (!report.empty())
-      io::write_json(report, eda::report_json(method, recording, d, options, processed.segments));
+      io::write_json(report, eda::report_json(method, recording, d, eda::method_options(process),
+                                              processed.segments));
     if (!measures.empty())
       io::write_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
     io::write_text(output, eda::decomposition_csv(recording, d));

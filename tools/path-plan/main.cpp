@@ -11,35 +11,6 @@
 
 using namespace saferoute;
 
-namespace {
-
-struct Overrides {
-  std::optional<double> threshold, gamma, max_arousal;
-  std::optional<int> degree, nodes;
-};
-
-void apply(const Overrides& o, plan::Problem& p) {
-  if (o.threshold) p.threshold = *o.threshold;
-  if (o.gamma) p.gamma = *o.gamma;
-  if (o.max_arousal) p.max_arousal = *o.max_arousal;
-  if (o.nodes) p.quadrature_nodes = *o.nodes;
-  if (o.degree) {
-    if (p.initial_guess && p.initial_guess->control_points.rows() > *o.degree + 1)
-      io::fail_usage("--degree is below the degree of the problem's initial guess");
-    p.degree = *o.degree;
-  }
-}
-
-void report_failure(const plan::Summary& r, const plan::Verification& v) {
-  for (const plan::Attempt& a : r.attempts) {
-    io::error("start " + std::to_string(a.start) + ": " + a.message + " after " +
-              std::to_string(a.iterations) + " iterations");
-  }
-  for (const std::string& what : v.violations) io::error("verification: " + what);
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{
       "Plan a drone trajectory: a Bernstein polynomial of degree N and its duration t_f that\n"
@@ -52,9 +23,8 @@ int main(int argc, char** argv) {
       "path-plan"};
   std::string problem_file, model_file, initial_file, output = "-", samples_out, hulls_out;
   int samples = 0, hulls = -1;
-  Overrides overrides;
+  plan::Overrides overrides;
   plan::SolveOptions options;
-  std::string derivatives = "exact", hessian = "exact";
   app.add_option("--problem", problem_file, "The problem (JSON, schemas/problem.schema.json), or -")
       ->required()
       ->type_name("FILE");
@@ -129,24 +99,27 @@ int main(int argc, char** argv) {
       ->type_name("N")
       ->check(cli::integer(1, 100000))
       ->capture_default_str();
-  app.add_option("--derivatives", derivatives,
-                 "exact, or finite-differences (forward differences as BeBOT uses; for "
-                 "comparison only, slower and less accurate)")
-      ->type_name("KIND")
-      ->check(CLI::IsMember({"exact", "finite-differences"}))
-      ->capture_default_str();
+  cli::add_choice_option<plan::Derivatives>(
+      app, "--derivatives",
+      "exact, or finite-differences (forward differences as BeBOT uses; for comparison only, "
+      "slower and less accurate)",
+      {{"exact", plan::Derivatives::exact},
+       {"finite-differences", plan::Derivatives::finite_differences}},
+      options.derivatives)
+      ->type_name("KIND");
   app.add_option("--max-refinements", options.max_refinements,
                  "Re-solves with a refined quadrature (or added arousal-cap nodes) until the "
                  "penalty agrees with the dense rule to 1%; 0 reports the disagreement instead")
       ->type_name("N")
       ->check(cli::integer(0, 100))
       ->capture_default_str();
-  app.add_option("--hessian", hessian,
-                 "exact (the Lagrangian's second derivatives), or limited-memory (Ipopt's "
-                 "L-BFGS, for comparison); finite-differences always uses limited-memory")
-      ->type_name("KIND")
-      ->check(CLI::IsMember({"exact", "limited-memory"}))
-      ->capture_default_str();
+  cli::add_choice_option<plan::Hessian>(
+      app, "--hessian",
+      "exact (the Lagrangian's second derivatives), or limited-memory (Ipopt's L-BFGS, for "
+      "comparison); finite-differences always uses limited-memory",
+      {{"exact", plan::Hessian::exact}, {"limited-memory", plan::Hessian::limited_memory}},
+      options.hessian)
+      ->type_name("KIND");
   app.add_flag("--verbose", options.verbose,
                "Ipopt's iteration log and each start's result on stderr");
   cli::add_common_options(
@@ -160,11 +133,8 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, argc, argv, [&] {
     cli::check_one_stdout(
         {{"-o", output}, {"--samples-out", samples_out}, {"--hulls-out", hulls_out}});
-    options.derivatives =
-        derivatives == "exact" ? plan::Derivatives::exact : plan::Derivatives::finite_differences;
-    options.hessian = hessian == "exact" ? plan::Hessian::exact : plan::Hessian::limited_memory;
     plan::Problem problem = plan::read_problem(problem_file);
-    apply(overrides, problem);
+    plan::apply_overrides(overrides, problem);
     if (!initial_file.empty()) {
       problem.initial_guess =
           plan::guess_from_path(io::read_json(initial_file), io::display_name(initial_file),
@@ -180,17 +150,10 @@ int main(int argc, char** argv) {
     const plan::Summary result = plan::solve(problem, model ? &*model : nullptr, options);
     const plan::Verification check = plan::verify(*result.formulation, result.best.trajectory);
     if (!result.usable() || !check.limits_hold) {
-      report_failure(result, check);
+      plan::report_failure(result, check);
       throw io::Error(io::ExitCode::no_path, "no path found");
     }
-    if (!result.penalty_agrees) {
-      io::warn("the penalty by the optimiser's rule and by the dense rule still differ after " +
-               std::to_string(result.refinements.size() - 1) + " refinements");
-    }
-    if (!result.hulls_tight) {
-      io::warn("a speed or acceleration hull is still looser than 0.5% of its limit after " +
-               std::to_string(result.refinements.size() - 1) + " refinements");
-    }
+    plan::warn_unsettled(result);
     const std::string document = io::json_text(plan::path_to_json(options, result, check), output);
     const plan::Formulation& formulation = *result.formulation;
     if (samples > 0)
