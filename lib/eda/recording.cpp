@@ -325,16 +325,17 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     io::fail_data("no column '" + column + "' (choose one with " + io::option("column") + ")",
                   table.header_location());
   }
-  if (o.rate_hz > 0.0 && table.has_column("t_s") && !o.ignore_time) {
-    io::fail_usage(io::display_name(path) +
-                   " has a t_s column, which gives the rate: " + io::option("rate") +
-                   " is for files without one "
-                   "(add " +
-                   io::option("ignore-time") + " to replace its time stamps by i / rate)");
-  }
-  if (o.ignore_time && !(o.rate_hz > 0.0))
-    io::fail_usage(io::option("ignore-time") + " needs " + io::option("rate"));
+  io::SampleClock clock;
+  if (o.rate_hz > 0.0) clock.rate_hz = o.rate_hz;
+  clock.seconds_per_unit = o.seconds_per_time_unit;
+  clock.rates = io::range::eda_rate;
+  clock.offers_replace_time = true;
+  clock.replace_time = o.ignore_time;
   Recording r;
+  // Sorted and without repeats, as every experiment file (then uniform, as CDA needs).
+  if (!loaded.rate_hz) r.t_s = io::read_sample_times(table, clock).t_s;
+  if (loaded.rate_hz && o.ignore_time && !clock.rate_hz)
+    io::fail_usage(io::option("ignore-time") + " needs " + io::option("rate"));
   r.sc_uS = table.numbers(column);
   for (double& v : r.sc_uS) v *= o.uS_per_sc_unit;
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
@@ -354,19 +355,10 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
       r.t_s.push_back(*loaded.start_s + static_cast<double>(i) / r.rate_hz);
     return r;
   }
-  if (o.rate_hz > 0.0) {
-    r.rate_hz = io::check_range(io::range::eda_rate, o.rate_hz, "sampling rate");
-    for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
-      r.t_s.push_back(static_cast<double>(i) / o.rate_hz);
+  if (clock.rate_hz) {
+    r.rate_hz = *clock.rate_hz;
     return r;
   }
-  if (!table.has_column("t_s")) {
-    io::fail_data("no t_s column: give the sampling rate with " + io::option("rate"),
-                  table.header_location());
-  }
-  // Sorted and without repeats, as every experiment file; then uniform, as CDA needs.
-  r.t_s = io::read_time_axis(table).t_s;
-  for (double& t : r.t_s) t *= o.seconds_per_time_unit;
   if (o.resample_hz > 0.0) return resampled(r, o);
   const double step = signal::median_step(r.t_s);
   for (std::size_t i = 1; i < r.t_s.size(); ++i) {

@@ -162,22 +162,10 @@ Signal read_signal(const std::string& path, const std::string& column,
   const io::CsvTable table = io::CsvTable::read(path);
   Signal signal;
   signal.value = table.numbers(column, io::range::phasic);
-  if (table.has_column("t_s") && !rate_hz) {
-    signal.time = read_time_axis(table);
-    scale_time(signal.time, units.seconds_per_time_unit);
-  } else {
-    if (!rate_hz) {
-      io::fail_data("no t_s column: give the sampling rate with " + io::option("rate"),
-                    table.header_location());
-    }
-    io::check_range(io::range::rate, *rate_hz, "sampling rate");
-    signal.time.source = table.source();
-    const std::size_t col = table.column_index(column);
-    for (std::size_t i = 0; i < table.rows(); ++i) {
-      signal.time.t_s.push_back(static_cast<double>(i) / *rate_hz);
-      signal.time.line.push_back(table.location(i, col).line);
-    }
-  }
+  io::SampleClock clock;
+  clock.rate_hz = rate_hz;
+  clock.seconds_per_unit = units.seconds_per_time_unit;
+  signal.time = io::read_sample_times(table, clock);
   if (signal.value.empty()) io::fail_data("no samples", table.header_location());
   return signal;
 }

@@ -61,7 +61,7 @@ PositionTrack read_position_track(const std::string& path, const FileUnits& unit
 // duration and trial_type (the flight's name). Sorted by start, start < end, no overlaps.
 std::vector<Event> read_events(const std::string& path, const FileUnits& units = {});
 // The values of `column`, timed by the t_s column, or by rate_hz (t = i / rate) when the
-// file has no t_s column (e.g. a Biopac or NeuroKit export).
+// file has no t_s column (e.g. a Biopac or NeuroKit export): io::read_sample_times.
 Signal read_signal(const std::string& path, const std::string& column,
                    std::optional<double> rate_hz = std::nullopt, const FileUnits& units = {});
 

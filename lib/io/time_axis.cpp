@@ -1,6 +1,6 @@
 #include "io/time_axis.hpp"
 
-#include "io/ranges.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::io {
 
@@ -25,6 +25,35 @@ TimeAxis read_time_axis(const CsvTable& table, const std::string& name) {
                     " (rows must be sorted by time)",
                 table.location(i, col));
     }
+  }
+  return axis;
+}
+
+TimeAxis read_sample_times(const CsvTable& table, const SampleClock& clock) {
+  const bool has_time = table.has_column("t_s");
+  if (clock.replace_time && !clock.rate_hz)
+    fail_usage(option("ignore-time") + " needs " + option("rate"));
+  if (clock.rate_hz && has_time && !clock.replace_time) {
+    fail_usage(table.source() + " has a t_s column, which gives the rate: " + option("rate") +
+               " is for files without one" +
+               (clock.offers_replace_time
+                    ? " (add " + option("ignore-time") + " to replace its time stamps by i / rate)"
+                    : ""));
+  }
+  if (!clock.rate_hz) {
+    if (!has_time)
+      fail_data("no t_s column: give the sampling rate with " + option("rate"),
+                table.header_location());
+    TimeAxis axis = read_time_axis(table);
+    for (double& t : axis.t_s) t *= clock.seconds_per_unit;
+    return axis;
+  }
+  const double rate = check_range(clock.rates, *clock.rate_hz, "sampling rate");
+  TimeAxis axis;
+  axis.source = table.source();
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    axis.t_s.push_back(static_cast<double>(i) / rate);
+    axis.line.push_back(table.line(i));
   }
   return axis;
 }

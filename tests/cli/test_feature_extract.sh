@@ -125,6 +125,8 @@ cut -d, -f3 "$P/truth.csv" > "$TMP/notime.csv"
 expect 65 'no t_s column: give the sampling rate' "$fx" "$P" --phasic "$TMP/notime.csv" --phasic-column driver_true
 expect 0 '' "$fx" "$P" --phasic "$TMP/notime.csv" --phasic-column driver_true --phasic-rate 32 -o "$TMP/r.csv"
 check "a rate instead of t_s gives the same samples" cmp "$TMP/a.csv" "$TMP/r.csv"
+expect 64 'has a t_s column, which gives the rate: --phasic-rate is for files without one$' \
+  "$fx" "$P" --phasic "$P/truth.csv" --phasic-column driver_true --phasic-rate 32
 # A lab's units and frame: refused with the option that fixes them; with it, the clean
 # files' samples (positions in mm, every time stamp in ms, a Unity y-up frame).
 mkdir -p "$TMP/mm" "$TMP/ms" "$TMP/unity"

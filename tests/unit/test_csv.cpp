@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "io/csv.hpp"
+#include "io/time_axis.hpp"
 #include "support.hpp"
 
 using saferoute::io::CsvTable;
@@ -124,4 +125,33 @@ TEST_CASE("CSV variants: tabs, semicolons with decimal commas", "[io][csv]") {
   CHECK(plain.strings("a") == std::vector<std::string>{"1;2"});
   // One column: nothing to tell, a comma file.
   CHECK(CsvTable::parse("x\n1\n", "d.csv").numbers("x") == std::vector<double>{1.0});
+}
+
+TEST_CASE("one reader times a signal: its t_s column, or a rate for a file without one",
+          "[io][csv][time]") {
+  using saferoute::io::read_sample_times;
+  using saferoute::io::SampleClock;
+  const CsvTable timed = CsvTable::parse("t_s,v\n0,1\n500,2\n1000,3\n", "timed.csv");
+  const CsvTable untimed = CsvTable::parse("v\n1\n2\n3\n", "untimed.csv");
+  SampleClock clock;
+  clock.seconds_per_unit = 1e-3;
+  CHECK(read_sample_times(timed, clock).t_s == std::vector<double>{0.0, 0.5, 1.0});
+  CHECK(error_message([&] { read_sample_times(untimed, clock); }) ==
+        "untimed.csv:1: no t_s column: give the sampling rate with --rate");
+
+  clock.rate_hz = 4.0;
+  const auto axis = read_sample_times(untimed, clock);
+  CHECK(axis.t_s == std::vector<double>{0.0, 0.25, 0.5});
+  CHECK(axis.line == std::vector<std::size_t>{2, 3, 4});
+  CHECK(error_message([&] { read_sample_times(timed, clock); }, ExitCode::usage) ==
+        "timed.csv has a t_s column, which gives the rate: --rate is for files without one");
+  clock.offers_replace_time = true;
+  CHECK(error_message([&] { read_sample_times(timed, clock); }, ExitCode::usage)
+            .find("(add --ignore-time to replace its time stamps by i / rate)") !=
+        std::string::npos);
+  clock.replace_time = true;
+  CHECK(read_sample_times(timed, clock).t_s == std::vector<double>{0.0, 0.25, 0.5});
+  clock.rate_hz.reset();
+  CHECK(error_message([&] { read_sample_times(timed, clock); }, ExitCode::usage) ==
+        "--ignore-time needs --rate");
 }
