@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "model/parallel.hpp"
+#include "signal/statistics.hpp"
 
 namespace saferoute::model {
 namespace {
@@ -13,16 +14,15 @@ constexpr std::size_t kLanes = 8;     // fixed partition: results do not depend 
 Standardisation standardisation_of(const Dataset& data,
                                    const std::array<double, features::kFeatureCount>& min_spread) {
   Standardisation s;
-  const auto n = static_cast<double>(data.size());
   for (std::size_t f = 0; f < features::kFeatureCount; ++f) {
     const auto row = data.x.row(static_cast<Eigen::Index>(f));
-    const double mean = row.sum() / n;
-    const double var = (row.array() - mean).square().sum() / n;
-    s.mean[f] = mean;
+    const std::vector<double> values(row.begin(), row.end());
+    const signal::MeanSd spread = signal::mean_and_sd(values);
+    s.mean[f] = spread.mean;
     s.min[f] = row.minCoeff();
     s.max[f] = row.maxCoeff();
-    s.sd[f] = var > 0.0 ? std::sqrt(var) : 1.0;
-    s.held[f] = !(std::sqrt(var) >= min_spread[f]);
+    s.sd[f] = spread.sd > 0.0 ? spread.sd : 1.0;
+    s.held[f] = !(spread.sd >= min_spread[f]);
   }
   return s;
 }

@@ -10,6 +10,7 @@
 #include "model/design.hpp"
 #include "model/parallel.hpp"
 #include "random/random.hpp"
+#include "signal/statistics.hpp"
 
 namespace saferoute::model {
 namespace {
@@ -139,8 +140,8 @@ void note_dropped_directions(const LeastSquaresReport& ls, FitReport& fit) {
 }
 
 double variance_of(const Eigen::VectorXd& y) {
-  const double mean = y.mean();
-  return (y.array() - mean).square().mean();
+  const double sd = signal::mean_and_sd({y.data(), static_cast<std::size_t>(y.size())}).sd;
+  return sd * sd;
 }
 
 void check_identifiable(const Dataset& data, const FitOptions& o, std::size_t terms) {
