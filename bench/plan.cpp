@@ -109,6 +109,18 @@ int main(int argc, char** argv) {
   fd.derivatives = Derivatives::finite_differences;
   row("forward differences (as BeBOT), 1 start", time_solve(base, &m, fd));
 
+  std::printf(
+      "\n### The penalty by the optimiser's rule and by the dense rule (adaptive Gauss-Kronrod), "
+      "per pass of the refinement (the same problem, 1 start)\n\n");
+  std::printf("| pass | panels | nodes | by its rule | dense | iterations |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|\n");
+  const Summary refined = solve(base, &m, one);
+  for (std::size_t pass = 0; pass < refined.refinements.size(); ++pass) {
+    const Refinement& r = refined.refinements[pass];
+    std::printf("| %zu | %d | %d | %.3g | %.3g | %d |\n", pass, r.panels, r.nodes,
+                r.quadrature_penalty, r.dense_penalty, r.iterations);
+  }
+
   std::printf("\n### Against the degree N (the same problem, M = max(40, 4N), 1 start)\n\n");
   header("N");
   for (int n : {5, 10, 15, 20, 25, 30, 40}) {
@@ -176,13 +188,19 @@ int main(int argc, char** argv) {
                        "detour"),
         "detour");
     a.degree = b.degree = c.degree = n;
-    const auto tf = [](const Problem& p, int starts) {
+    // max_refinements 0: the hulls of the whole velocity and acceleration curves bound them.
+    const auto tf = [](const Problem& p, int starts, bool refine = true) {
       SolveOptions o;
       o.starts = starts;
+      if (!refine) o.max_refinements = 0;
       const Summary res = solve(p, nullptr, o);
       return res.usable() ? res.best.trajectory.duration_s : NAN;
     };
     std::printf("| %d | %.4f | %.4f | %.4f |\n", n, tf(a, 1), tf(b, 1), tf(c, 3));
+    if (n == 10) {
+      std::printf("| 10, hulls of the whole curves | %.4f | %.4f | %.4f |\n", tf(a, 1, false),
+                  tf(b, 1, false), tf(c, 3, false));
+    }
   }
   return 0;
 }
