@@ -43,6 +43,11 @@ add_test(NAME "style: library without flags" COMMAND /usr/bin/python3
          ${CMAKE_CURRENT_SOURCE_DIR}/style/check_lib_names_no_flag.py)
 set_tests_properties("style: library without flags" PROPERTIES ENVIRONMENT "SRC=${PROJECT_SOURCE_DIR}")
 
+# The documentation's figures are measured ones (tests/style/check_doc_numbers.py).
+add_test(NAME "style: documented figures" COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/style/check_doc_numbers.py)
+set_tests_properties("style: documented figures" PROPERTIES ENVIRONMENT "SRC=${PROJECT_SOURCE_DIR}")
+
 # Style: the sources follow .clang-format.
 add_test(NAME "style: clang-format" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/style/check_format.sh)
 set_tests_properties("style: clang-format" PROPERTIES ENVIRONMENT "SRC=${PROJECT_SOURCE_DIR}"
