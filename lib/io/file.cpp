@@ -114,22 +114,17 @@ bool gzipped(const std::string& data) {
          static_cast<unsigned char>(data[1]) == 0x8b;
 }
 
-}  // namespace
-
-std::string read_text(const std::string& path) {
-  if (path == "-") {
-    // A terminal on stdin means no input was given: say so instead of waiting for typing.
-    if (isatty(STDIN_FILENO) == 1) {
-      throw Error(ExitCode::usage,
-                  "no input: standard input is a terminal; give an input file, or pipe the "
-                  "data in",
-                  {"<stdin>"});
-    }
-    std::ostringstream buffer;
-    buffer << std::cin.rdbuf();
-    if (std::cin.bad()) throw Error(ExitCode::io, "cannot read", {"<stdin>"});
-    return gzipped(buffer.str()) ? gunzip(buffer.str(), "<stdin>") : buffer.str();
+// A terminal on stdin means no input was given: say so instead of waiting for typing.
+void check_stdin_piped() {
+  if (isatty(STDIN_FILENO) == 1) {
+    throw Error(ExitCode::usage,
+                "no input: standard input is a terminal; give an input file, or pipe the "
+                "data in",
+                {"<stdin>"});
   }
+}
+
+std::ifstream open_input(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(ExitCode::no_input, "no such file", {path});
   if (fs::is_directory(path, ec)) throw Error(ExitCode::no_input, "is a directory", {path});
@@ -137,6 +132,28 @@ std::string read_text(const std::string& path) {
   if (!in) {
     throw Error(ExitCode::no_input, std::string("cannot open: ") + std::strerror(errno), {path});
   }
+  return in;
+}
+
+}  // namespace
+
+InputStream::InputStream(const std::string& path) : path_(path), stdin_(std::cin) {
+  if (path == "-")
+    check_stdin_piped();
+  else
+    file_ = open_input(path);
+}
+
+std::string read_text(const std::string& path) {
+  if (path == "-") {
+    check_stdin_piped();
+    std::ostringstream buffer;
+    buffer << std::cin.rdbuf();
+    if (std::cin.bad()) throw Error(ExitCode::io, "cannot read", {"<stdin>"});
+    return gzipped(buffer.str()) ? gunzip(buffer.str(), "<stdin>") : buffer.str();
+  }
+  std::ifstream in = open_input(path);
+  std::error_code ec;
   // In one read of the file's size (a character iterator took 0.1 s for 20 MB).
   std::string content(static_cast<std::size_t>(fs::file_size(path, ec)), '\0');
   if (ec) content.clear();

@@ -2,6 +2,8 @@
 // has to think about it (as htslib's hopen does).
 #pragma once
 
+#include <fstream>
+#include <iosfwd>
 #include <string>
 
 namespace saferoute::io {
@@ -12,6 +14,19 @@ std::string display_name(const std::string& path, bool output = false);
 // Reads a whole file (or stdin for "-"). Throws Error(no_input) if it does not exist or
 // cannot be opened, Error(io) if reading fails.
 std::string read_text(const std::string& path);
+
+// A file (or stdin for "-") read as it arrives, line by line, for live input: the same
+// checks as read_text (no such file, a folder, stdin a terminal), no gzip.
+class InputStream {
+ public:
+  explicit InputStream(const std::string& path);
+  std::istream& stream() { return path_ == "-" ? stdin_ : file_; }
+
+ private:
+  std::string path_;
+  std::ifstream file_;
+  std::istream& stdin_;
+};
 
 // Writes `content` to `path` atomically: to a temporary file in the same folder, flushed
 // and closed, then renamed over `path`. On failure nothing is left at `path` (an older

@@ -1,6 +1,7 @@
 #include "model/dataset.hpp"
 
 #include <algorithm>
+#include <istream>
 #include <set>
 
 #include "io/csv.hpp"
@@ -31,7 +32,7 @@ void check_columns(const io::CsvTable& table) {
 
 // Appends one table's rows to the dataset, extending the current subject if the table
 // continues it.
-void append(Dataset& data, const io::CsvTable& table, std::set<std::string>& finished) {
+void append(Dataset& data, const io::CsvTable& table, SubjectOrder& order) {
   check_columns(table);
   const std::vector<std::string> ids = table.strings("subject");
   const std::vector<double> t = table.numbers("t_s", io::range::time);
@@ -39,26 +40,16 @@ void append(Dataset& data, const io::CsvTable& table, std::set<std::string>& fin
   std::vector<std::vector<double>> columns;
   for (std::size_t f = 0; f < features::kFeatureCount; ++f)
     columns.push_back(table.numbers(features::kFeatureNames[f], features::feature_range(f)));
-  const std::size_t t_col = table.column_index("t_s");
+  const std::size_t id_col = table.column_index("subject"), t_col = table.column_index("t_s");
   const std::size_t first = data.size();
   data.t_s.resize(first + table.rows());
   data.x.conservativeResize(Eigen::NoChange, static_cast<Eigen::Index>(first + table.rows()));
   data.y.conservativeResize(static_cast<Eigen::Index>(first + table.rows()));
   for (std::size_t r = 0; r < table.rows(); ++r) {
     const std::size_t n = first + r;
-    if (data.subjects.empty() || ids[r] != data.subjects.back()) {
-      if (!data.subjects.empty()) finished.insert(data.subjects.back());
-      if (ids[r].empty()) io::fail_data("empty subject id", table.location(r, 0));
-      if (finished.count(ids[r])) {
-        io::fail_data(
-            "subject '" + ids[r] + "' appears again (the rows of a subject must be contiguous)",
-            table.location(r, table.column_index("subject")));
-      }
+    if (order.admit(ids[r], t[r], table.location(r, id_col), table.location(r, t_col))) {
       data.subjects.push_back(ids[r]);
       data.offsets.push_back(n);
-    } else if (!(t[r] > data.t_s[n - 1])) {
-      io::fail_data("time does not increase within subject '" + ids[r] + "'",
-                    table.location(r, t_col));
     }
     data.t_s[n] = t[r];
     data.y(static_cast<Eigen::Index>(n)) = y[r];
@@ -68,13 +59,69 @@ void append(Dataset& data, const io::CsvTable& table, std::set<std::string>& fin
   }
 }
 
+bool blank_or_comment(const std::string& line) {
+  const std::size_t first = line.find_first_not_of(" \t\r");
+  return first == std::string::npos || line[first] == '#';
+}
+
 }  // namespace
+
+bool SubjectOrder::admit(const std::string& id, double t_s, const io::Location& id_at,
+                         const io::Location& t_at) {
+  const bool starts = current_.empty() || id != current_;
+  if (starts) {
+    if (id.empty()) io::fail_data("empty subject id", id_at);
+    if (!current_.empty()) finished_.insert(current_);
+    if (finished_.count(id))
+      io::fail_data("subject '" + id + "' appears again (the rows of a subject must be contiguous)",
+                    id_at);
+    current_ = id;
+  } else if (!(t_s > last_t_s_)) {
+    io::fail_data("time does not increase within subject '" + id + "'", t_at);
+  }
+  last_t_s_ = t_s;
+  return starts;
+}
+
+SampleStream::SampleStream(std::istream& in, std::string source)
+    : in_(in), source_(std::move(source)) {
+  while (std::getline(in_, header_)) {
+    ++line_;
+    if (!blank_or_comment(header_)) break;
+  }
+  if (blank_or_comment(header_)) io::fail_data("no header row", {source_});
+  // The header's own checks (known and complete columns), before any sample arrives.
+  check_columns(io::CsvTable::parse(header_ + "\n", source_, {.first_line = line_}));
+}
+
+std::optional<SampleStream::Sample> SampleStream::next() {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_;
+    if (blank_or_comment(line) || line == header_) continue;
+    // The row parsed under the header, with this line's number in every message.
+    const io::CsvTable row =
+        io::CsvTable::parse(header_ + "\n" + line + "\n", source_, {.first_line = line_ - 1});
+    Dataset one;
+    append(one, row, order_);
+    Sample s;
+    s.subject = row.strings("subject").front();
+    s.new_subject = !one.subjects.empty();
+    s.t_s = one.t_s.front();
+    s.y = one.y(0);
+    for (std::size_t f = 0; f < features::kFeatureCount; ++f)
+      s.x[f] = one.x(static_cast<Eigen::Index>(f), 0);
+    return s;
+  }
+  if (in_.bad()) throw io::Error(io::ExitCode::io, "read failed", {source_});
+  return std::nullopt;
+}
 
 Dataset read_samples(const std::vector<std::string>& paths) {
   Dataset data;
-  std::set<std::string> finished;
+  SubjectOrder order;
   for (const std::string& path : paths) {
-    append(data, io::CsvTable::read(path, {.allow_repeated_header = true}), finished);
+    append(data, io::CsvTable::read(path, {.allow_repeated_header = true}), order);
   }
   if (data.size() == 0)
     io::fail_data("no samples in the input",

@@ -3,12 +3,30 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <iosfwd>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "features/features.hpp"
+#include "io/error.hpp"
 
 namespace saferoute::model {
+
+// The order read_samples requires of rows: a subject's rows contiguous (an id that comes
+// back after another is an error), its times increasing.
+class SubjectOrder {
+ public:
+  // Whether this row starts a new subject; Error(data) at `id_at` or `t_at` otherwise.
+  bool admit(const std::string& id, double t_s, const io::Location& id_at,
+             const io::Location& t_at);
+
+ private:
+  std::string current_;
+  double last_t_s_ = 0.0;
+  std::set<std::string> finished_;
+};
 
 struct Dataset {
   std::vector<std::string> subjects;
@@ -30,6 +48,32 @@ struct Dataset {
 // columns, non-finite values, a subject split across the input, a subject with fewer than
 // two samples, or no samples at all.
 Dataset read_samples(const std::vector<std::string>& paths);
+
+// feature-extract's samples one row at a time as they arrive (a pipe, a live extractor):
+// the header first, then each line when it is complete, with read_samples's checks on
+// every row. Memory does not grow with the stream (only the ids of finished subjects are
+// kept).
+class SampleStream {
+ public:
+  struct Sample {
+    std::string subject;
+    bool new_subject = false;  // the first sample of its subject
+    double t_s = 0.0;
+    features::FeatureVector<double> x{};
+    double y = 0.0;
+  };
+  // Reads the header (after any '#' comments and blank lines); `source` names the input.
+  SampleStream(std::istream& in, std::string source);
+  // The next sample, or nothing at the end of the input. A repeated header (concatenated
+  // files) is skipped.
+  std::optional<Sample> next();
+
+ private:
+  std::istream& in_;
+  std::string source_, header_;
+  std::size_t line_ = 0;
+  SubjectOrder order_;
+};
 
 // The subjects listed in `ids` (in the dataset's order); Error(data) for an id that the
 // dataset does not have (`source` names the list in messages).

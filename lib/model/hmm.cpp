@@ -11,16 +11,6 @@ namespace {
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 const double kLogSqrt2Pi = 0.5 * std::log(2.0 * std::numbers::pi);
 
-// Emission likelihoods of sample n scaled by their larger one (so that one of them is 1),
-// returning that log scale.
-double scaled_emissions(const Emissions& e, std::size_t n, double b[2]) {
-  const double la = e.attentive[n], ld = e.distracted[n];
-  const double top = std::max(la, ld);
-  b[0] = std::exp(la - top);
-  b[1] = ld == kNegInf ? 0.0 : std::exp(ld - top);
-  return top;
-}
-
 double safe_log(double p) {
   return p > 0.0 ? std::log(p) : kNegInf;
 }
@@ -67,30 +57,41 @@ double EmissionModel::log_distracted(double y, std::span<double> responsibilitie
   return top + std::log(sum);
 }
 
+ForwardFilter::Step ForwardFilter::step(double log_attentive, double log_distracted) {
+  // The emission likelihoods scaled by their larger one, so that one of them is 1.
+  const double top = std::max(log_attentive, log_distracted);
+  Step s{{std::exp(log_attentive - top),
+          log_distracted == kNegInf ? 0.0 : std::exp(log_distracted - top)},
+         0.0};
+  double a0, a1;
+  if (!started_) {
+    a0 = p_->initial[0] * s.emission[0];
+    a1 = p_->initial[1] * s.emission[1];
+    started_ = true;
+  } else {
+    a0 = (alpha_[0] * p_->transition[0][0] + alpha_[1] * p_->transition[1][0]) * s.emission[0];
+    a1 = (alpha_[0] * p_->transition[0][1] + alpha_[1] * p_->transition[1][1]) * s.emission[1];
+  }
+  s.scale = a0 + a1;
+  alpha_ = {a0 / s.scale, a1 / s.scale};
+  log_likelihood_ += std::log(s.scale) + top;
+  return s;
+}
+
 double forward_backward(const Emissions& e, const HmmParameters& p, std::span<double> p_attentive,
                         Matrix2& transitions) {
   const std::size_t n = e.size();
   // Scaled forward pass: alpha_n normalised to sum 1; c_n the normaliser of step n.
   std::vector<std::array<double, 2>> alpha(n), b(n);
   std::vector<double> scale(n);
-  double log_likelihood = 0.0;
+  ForwardFilter forward(p);
   for (std::size_t t = 0; t < n; ++t) {
-    double bt[2];
-    const double log_top = scaled_emissions(e, t, bt);
-    b[t] = {bt[0], bt[1]};
-    double a0, a1;
-    if (t == 0) {
-      a0 = p.initial[0] * bt[0];
-      a1 = p.initial[1] * bt[1];
-    } else {
-      const auto& prev = alpha[t - 1];
-      a0 = (prev[0] * p.transition[0][0] + prev[1] * p.transition[1][0]) * bt[0];
-      a1 = (prev[0] * p.transition[0][1] + prev[1] * p.transition[1][1]) * bt[1];
-    }
-    scale[t] = a0 + a1;
-    alpha[t] = {a0 / scale[t], a1 / scale[t]};
-    log_likelihood += std::log(scale[t]) + log_top;
+    const ForwardFilter::Step step = forward.step(e.attentive[t], e.distracted[t]);
+    b[t] = step.emission;
+    scale[t] = step.scale;
+    alpha[t] = forward.alpha();
   }
+  const double log_likelihood = forward.log_likelihood();
   // Scaled backward pass, with the posteriors and expected transitions.
   std::array<double, 2> beta{1.0, 1.0};
   p_attentive[n - 1] = alpha[n - 1][0];
@@ -110,20 +111,9 @@ double forward_backward(const Emissions& e, const HmmParameters& p, std::span<do
 }
 
 double forward_log_likelihood(const Emissions& e, const HmmParameters& p) {
-  double a0 = 0.0, a1 = 0.0, log_likelihood = 0.0;
-  for (std::size_t t = 0; t < e.size(); ++t) {
-    double bt[2];
-    const double log_top = scaled_emissions(e, t, bt);
-    const double n0 =
-        (t == 0 ? p.initial[0] : a0 * p.transition[0][0] + a1 * p.transition[1][0]) * bt[0];
-    const double n1 =
-        (t == 0 ? p.initial[1] : a0 * p.transition[0][1] + a1 * p.transition[1][1]) * bt[1];
-    const double c = n0 + n1;
-    a0 = n0 / c;
-    a1 = n1 / c;
-    log_likelihood += std::log(c) + log_top;
-  }
-  return log_likelihood;
+  ForwardFilter forward(p);
+  for (std::size_t t = 0; t < e.size(); ++t) forward.step(e.attentive[t], e.distracted[t]);
+  return forward.log_likelihood();
 }
 
 std::vector<std::uint8_t> viterbi(const Emissions& e, const HmmParameters& p) {

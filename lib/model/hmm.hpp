@@ -61,6 +61,34 @@ struct Emissions {
   std::size_t size() const { return attentive.size(); }
 };
 
+// The scaled forward recursion, one sample at a time: after each step the filtered
+// P(z_n = attentive | y_1 .. y_n) and the log-likelihood of the sequence so far, in O(1)
+// per sample. What a live tracker runs, and the forward pass of the recursions below.
+class ForwardFilter {
+ public:
+  explicit ForwardFilter(const HmmParameters& p) : p_(&p) {}
+  // A new sequence: pi applies at the next sample.
+  void restart() {
+    started_ = false;
+    log_likelihood_ = 0.0;
+  }
+  struct Step {
+    std::array<double, 2> emission;  // b_n, scaled so that its larger entry is 1
+    double scale;                    // c_n, the normaliser of the forward variables
+  };
+  // The next sample's emission log-densities, attentive and distracted.
+  Step step(double log_attentive, double log_distracted);
+  const std::array<double, 2>& alpha() const { return alpha_; }  // normalised to sum 1
+  double attentive() const { return alpha_[0]; }
+  double log_likelihood() const { return log_likelihood_; }
+
+ private:
+  const HmmParameters* p_;
+  bool started_ = false;
+  std::array<double, 2> alpha_{0.0, 0.0};
+  double log_likelihood_ = 0.0;
+};
+
 // Forward-backward on one sequence. Writes the posteriors gamma_n(attentive) into
 // `p_attentive` (gamma_n(distracted) = 1 - it), adds the expected transition counts
 // sum_n xi_n(i, j) to `transitions`, and returns the sequence's log-likelihood.

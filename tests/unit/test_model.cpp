@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <numeric>
 #include <set>
+#include <sstream>
 
 #include "io/file.hpp"
 #include "model/basis.hpp"
@@ -14,6 +15,7 @@
 #include "model/evaluate.hpp"
 #include "model/hmm.hpp"
 #include "model/model_json.hpp"
+#include "model/track.hpp"
 #include "random/random.hpp"
 #include "support.hpp"
 
@@ -196,6 +198,17 @@ TEST_CASE("forward-backward and Viterbi equal brute-force enumeration", "[model]
     CHECK(xi[0][0] + xi[0][1] + xi[1][0] + xi[1][1] ==
           Approx(static_cast<double>(n - 1)).epsilon(1e-12));
     CHECK(viterbi(e, p) == brute_path);
+    // The filter after t + 1 samples: the last posterior, and the likelihood, of that prefix.
+    ForwardFilter filter(p);
+    for (std::size_t t = 0; t < n; ++t) {
+      filter.step(la[t], ld[t]);
+      const std::vector<double> yp(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(t + 1));
+      const std::vector<double> fp(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(t + 1));
+      std::vector<double> prefix_posterior;
+      const double prefix = brute_force_log_likelihood(yp, fp, p, &prefix_posterior);
+      CHECK(filter.attentive() == Approx(prefix_posterior.back()).epsilon(1e-10));
+      CHECK(filter.log_likelihood() == Approx(prefix).epsilon(1e-10));
+    }
   }
 }
 
@@ -596,4 +609,85 @@ TEST_CASE("SQUAREM: never down between accepted points, and at least plain EM's 
           plain.model.fit.log_likelihood - 1e-6 * std::abs(plain.model.fit.log_likelihood));
     CHECK(fast.model.fit.iterations <= plain.model.fit.iterations);
   }
+}
+
+namespace {
+// The samples of a dataset as the live tracker receives them.
+SampleStream::Sample sample_of(const Dataset& d, std::size_t s, std::size_t i) {
+  SampleStream::Sample out;
+  out.subject = d.subjects[s];
+  out.new_subject = i == d.begin(s);
+  out.t_s = d.t_s[i];
+  out.y = d.y(static_cast<Eigen::Index>(i));
+  for (std::size_t f = 0; f < features::kFeatureCount; ++f)
+    out.x[f] = d.x(static_cast<Eigen::Index>(f), static_cast<Eigen::Index>(i));
+  return out;
+}
+}  // namespace
+
+TEST_CASE(
+    "live tracking: each subject's last filtered P(attentive) and likelihood are the offline ones",
+    "[model][track]") {
+  const Dataset d = draw(generator_parameters(), 3, 400, 21);
+  FitOptions o;
+  o.degree = 2;
+  for (const ModelKind kind : {ModelKind::hmm, ModelKind::gaussian}) {
+    o.kind = kind;
+    const ArousalModel m = fit(d, o).model;
+    const Evaluation offline = evaluate(m, d);
+    Tracker tracker(m);
+    double total = 0.0;
+    for (std::size_t s = 0; s < d.subject_count(); ++s) {
+      Tracker::Estimate e;
+      for (std::size_t i = d.begin(s); i < d.end(s); ++i) {
+        e = tracker.update(sample_of(d, s, i));
+        CHECK(e.predicted == Approx(offline.yhat(static_cast<Eigen::Index>(i))).epsilon(1e-12));
+        REQUIRE(e.p_attentive);
+        CHECK(*e.p_attentive >= 0.0);
+        CHECK(*e.p_attentive <= 1.0);
+      }
+      // At a sequence's end the filtered and the smoothed posterior are the same.
+      CHECK(*e.p_attentive ==
+            Approx(offline.p_attentive(static_cast<Eigen::Index>(d.end(s) - 1))).epsilon(1e-9));
+      total += *e.log_likelihood;
+    }
+    CHECK(total == Approx(offline.log_likelihood).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("a sample stream: row by row, with the samples file's checks and line numbers",
+          "[model][track][dataset]") {
+  std::string header = "subject,t_s";
+  for (std::string_view f : features::kFeatureNames) header += "," + std::string(f);
+  header += ",y\n";
+  const std::string row_tail = ",5,0,1,2,1.6,0,0,0,0.5\n";
+  std::istringstream text("# a comment\n" + header + "P1,0" + row_tail + "P1,0.1" + row_tail +
+                          header + "P2,0" + row_tail + "\nP2,0.1" + row_tail);
+  SampleStream stream(text, "live.csv");
+  std::vector<std::string> subjects;
+  std::vector<bool> starts;
+  while (const auto s = stream.next()) {
+    subjects.push_back(s->subject);
+    starts.push_back(s->new_subject);
+    CHECK(s->x[features::kD] == 5.0);
+    CHECK(s->y == 0.5);
+  }
+  CHECK(subjects == std::vector<std::string>{"P1", "P1", "P2", "P2"});
+  CHECK(starts == std::vector<bool>{true, false, true, false});
+
+  std::istringstream backwards(header + "P1,1" + row_tail + "P1,0.5" + row_tail);
+  SampleStream b(backwards, "live.csv");
+  b.next();
+  CHECK(testing::error_message([&] { b.next(); }) ==
+        "live.csv:3:4: time does not increase within subject 'P1'");
+  std::istringstream again(header + "P1,0" + row_tail + "P2,0" + row_tail + "P1,1" + row_tail);
+  SampleStream a(again, "live.csv");
+  a.next();
+  a.next();
+  CHECK(testing::error_message([&] { a.next(); }).find("subject 'P1' appears again") !=
+        std::string::npos);
+  std::istringstream unknown("subject,t_s,speed\n");
+  CHECK(testing::error_message([&] {
+          SampleStream u(unknown, "live.csv");
+        }).find("unknown column 'speed'") != std::string::npos);
 }
