@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "model/model.hpp"
+#include "plan/problem.hpp"
 
 namespace saferoute::plan {
 
@@ -50,5 +51,13 @@ class ArousalField {
   Table gradient_table_;  // 8 rows: dF/dz_a
   Table hessian_table_;   // 64 rows: d2F/dz_a dz_b, row 8 a + b
 };
+
+// f_beta for a person, seated or walking, at time t_s of the flight, with the robot at a
+// world position and velocity: the head where it is at t_s, the robot's velocity relative
+// to the head's (the features are those of the relative motion).
+inline double arousal_seen_by(const ArousalField& field, const Human& human, double t_s,
+                              const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
+  return field.value(human.head_at(t_s), position, velocity - human.velocity_mps);
+}
 
 }  // namespace saferoute::plan

@@ -21,6 +21,11 @@ int column(int control_point, int axis, int dimension) {
 //   d2/dP_k dP_l = B_k B_l H_pp + (B_k D_l H_pv + D_k B_l H_vp) / t_f + D_k D_l H_vv / t_f^2
 //   d2/dP_k dt_f = -B_k H_pv v / t_f - D_k (g_v + H_vv v) / t_f^2
 //   d2/dt_f^2    = sum (v' H_vv v + 2 g_v . v) / t_f^2
+// A walking person's head h(t) = h_0 + u t moves the relative position p - h(s t_f) with
+// t_f at the rate a = -u s per node (`position_rates`, M x d; none for a seated person),
+// which adds
+//   d2/dP_k dt_f += B_k H_pp a + D_k H_vp a / t_f
+//   d2/dt_f^2    += a' H_pp a - 2 a' H_pv v / t_f
 struct NodeMaps {
   const Eigen::MatrixXd& values;       // B
   const Eigen::MatrixXd& derivatives;  // D (d/ds)
@@ -32,7 +37,7 @@ using PlanarVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 
 void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velocities,
                     const Eigen::MatrixXd& g, const std::vector<PlanarMatrix>& h,
-                    Eigen::MatrixXd& hessian) {
+                    Eigen::MatrixXd& hessian, const Eigen::MatrixXd* position_rates = nullptr) {
   const int d = static_cast<int>(velocities.cols());
   const Eigen::Index points = maps.values.cols(), tf_col = points * d;
   const Eigen::MatrixXd& b = maps.values;
@@ -48,7 +53,20 @@ void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velo
     r2.row(j) = g.row(j).tail(d) + hvv_v.transpose();
     tt += v.dot(hvv_v) + 2.0 * g.row(j).tail(d).dot(v.transpose());
   }
-  const Eigen::MatrixXd pt = -(b.transpose() * r1) / tf - (dd.transpose() * r2) / (tf * tf);
+  Eigen::MatrixXd pt = -(b.transpose() * r1) / tf - (dd.transpose() * r2) / (tf * tf);
+  if (position_rates != nullptr) {
+    Eigen::MatrixXd r3(m, d), r4(m, d);  // rows: (H_pp a)', (H_vp a)'
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const Eigen::VectorXd a = position_rates->row(j).transpose();
+      const Eigen::VectorXd v = velocities.row(j).transpose();
+      const PlanarMatrix& hj = h[static_cast<std::size_t>(j)];
+      r3.row(j) = (hj.topLeftCorner(d, d) * a).transpose();
+      r4.row(j) = (hj.bottomLeftCorner(d, d) * a).transpose();
+      hessian(tf_col, tf_col) +=
+          a.dot(hj.topLeftCorner(d, d) * a) - 2.0 * a.dot(hj.topRightCorner(d, d) * v) / tf;
+    }
+    pt += b.transpose() * r3 + dd.transpose() * r4 / tf;
+  }
   Eigen::VectorXd w(m);
   for (int a = 0; a < d; ++a) {
     for (int c = 0; c < d; ++c) {
@@ -208,7 +226,11 @@ class DerivativeHullBlock : public ConstraintBlock {
 
 // Coefficient i of |Q(s) - q|^2 + offset on each piece Q = S P is offset + sum over the
 // constrained axes of e' W_i e with e = Q_axis - q_axis and W_i(a, b) = C(N,a) C(N,b) /
-// C(2N,a+b) where a + b = i; scaled by 1 / r^2, it must be >= 1.
+// C(2N,a+b) where a + b = i; scaled by 1 / r^2, it must be >= 1. A walking person's head
+// q(t) = q_0 + u t is, in normalised time, the line q_0 + u t_f s: its Bernstein
+// coefficients on a piece are q_0 + u t_f l with l = S (0, 1/N, ..., 1), so p(s) - q(s t_f)
+// is again a Bernstein polynomial, e = S P_axis - q_0 - u t_f l, linear in (P, t_f), and
+// the same coefficients bound the distance on the continuous curve.
 class ClearanceBlock : public ConstraintBlock {
  public:
   ClearanceBlock(const KeepOut& k, const Problem& p, double margin)
@@ -221,9 +243,12 @@ class ClearanceBlock : public ConstraintBlock {
         dimension_(p.dimension),
         scale_(1.0 / (k.radius_m * k.radius_m)) {
     const int n = degree_, s = p.clearance_pieces;
-    for (int i = 0; i < s; ++i)
+    const Eigen::VectorXd line = Eigen::VectorXd::LinSpaced(n + 1, 0.0, 1.0);
+    for (int i = 0; i < s; ++i) {
       pieces_.push_back(
           bernstein::piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
+      lines_.push_back(pieces_.back() * line);
+    }
     weights_.resize(n + 1, n + 1);
     for (int a = 0; a <= n; ++a)
       for (int b = 0; b <= n; ++b)
@@ -234,8 +259,8 @@ class ClearanceBlock : public ConstraintBlock {
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
     const int n = degree_;
     int row = 0;
-    for (const Eigen::MatrixXd& piece : pieces_) {
-      const Eigen::MatrixXd e = offsets(piece, x);
+    for (std::size_t s = 0; s < pieces_.size(); ++s) {
+      const Eigen::MatrixXd e = offsets(s, x);
       for (int i = 0; i <= 2 * n; ++i, ++row) {
         double coefficient = keep_out_.offset_m2;
         for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
@@ -248,11 +273,13 @@ class ClearanceBlock : public ConstraintBlock {
   // Per piece and axis, the rows' derivatives by Q form one (2N + 1) x (N + 1) matrix, and
   // one product with S gives those by P.
   void jacobian(const Point& x, const JacobianSink& sink) const override {
-    const int n = degree_;
+    const int n = degree_, tf = (n + 1) * dimension_;
     int first_row = 0;
     Eigen::MatrixXd d_q(2 * n + 1, n + 1);
-    for (const Eigen::MatrixXd& piece : pieces_) {
-      const Eigen::MatrixXd e = offsets(piece, x);
+    for (std::size_t s = 0; s < pieces_.size(); ++s) {
+      const Eigen::MatrixXd& piece = pieces_[s];
+      const Eigen::MatrixXd e = offsets(s, x);
+      Eigen::VectorXd d_tf = Eigen::VectorXd::Zero(2 * n + 1);
       for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
         d_q.setZero();
         for (int i = 0; i <= 2 * n; ++i)
@@ -262,16 +289,24 @@ class ClearanceBlock : public ConstraintBlock {
         for (int i = 0; i <= 2 * n; ++i)
           for (int k = 0; k <= n; ++k)
             sink(first_row + i, column(k, keep_out_.axes[ax], dimension_), d_p(i, k) * scale_);
+        if (keep_out_.moves())  // de / dt_f = -u l
+          d_tf -= d_q * lines_[s] * keep_out_.velocity(static_cast<Eigen::Index>(ax));
       }
+      if (keep_out_.moves())
+        for (int i = 0; i <= 2 * n; ++i) sink(first_row + i, tf, d_tf(i) * scale_);
       first_row += 2 * n + 1;
     }
   }
   // sum_i w_i 2 S' W_i S / r^2 on each constrained axis, with (sum_i w_i W_i)(a, b) =
   // w_{a+b} W(a, b).
+  // With a walking person, e is linear in t_f too (de/dt_f = -u l): the P-t_f entries
+  // 2 S' W (-u l) and the t_f-t_f entry 2 |u|^2 l' W l, W weighted as above.
   void add_hessian(const Point&, const Eigen::Ref<const Eigen::VectorXd>& weights,
                    Eigen::MatrixXd& hessian) const override {
-    const int n = degree_;
+    const int n = degree_, tf = (n + 1) * dimension_;
     Eigen::MatrixXd quadratic = Eigen::MatrixXd::Zero(n + 1, n + 1);
+    Eigen::VectorXd mixed = Eigen::VectorXd::Zero(n + 1);  // sum S' W l
+    double line_line = 0.0;                                // sum l' W l
     for (std::size_t s = 0; s < pieces_.size(); ++s) {
       Eigen::MatrixXd weighted(n + 1, n + 1);
       for (int a = 0; a <= n; ++a)
@@ -279,20 +314,37 @@ class ClearanceBlock : public ConstraintBlock {
           weighted(a, b) =
               weights(static_cast<Eigen::Index>(s) * (2 * n + 1) + a + b) * weights_(a, b);
       quadratic += pieces_[s].transpose() * weighted * pieces_[s];
+      if (keep_out_.moves()) {
+        const Eigen::VectorXd weighted_line = weighted * lines_[s];
+        mixed += pieces_[s].transpose() * weighted_line;
+        line_line += lines_[s].dot(weighted_line);
+      }
     }
     quadratic *= 2.0 * scale_;
-    for (int axis : keep_out_.axes)
+    for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
+      const int axis = keep_out_.axes[ax];
       hessian(Eigen::seqN(axis, n + 1, dimension_), Eigen::seqN(axis, n + 1, dimension_)) +=
           quadratic;
+      if (!keep_out_.moves()) continue;
+      const double u = keep_out_.velocity(static_cast<Eigen::Index>(ax));
+      for (int k = 0; k <= n; ++k) {
+        const double entry = -2.0 * scale_ * u * mixed(k);
+        hessian(column(k, axis, dimension_), tf) += entry;
+        hessian(tf, column(k, axis, dimension_)) += entry;
+      }
+      hessian(tf, tf) += 2.0 * scale_ * u * u * line_line;
+    }
   }
 
  private:
-  Eigen::MatrixXd offsets(const Eigen::MatrixXd& piece, const Point& x) const {
+  // e = S P_axis - q_0 - u t_f l on piece s, per constrained axis.
+  Eigen::MatrixXd offsets(std::size_t s, const Point& x) const {
     Eigen::MatrixXd e(degree_ + 1, static_cast<Eigen::Index>(keep_out_.axes.size()));
     for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
-      e.col(static_cast<Eigen::Index>(ax)) =
-          piece * x.control_points.col(keep_out_.axes[ax]) -
-          Eigen::VectorXd::Constant(degree_ + 1, keep_out_.center(static_cast<Eigen::Index>(ax)));
+      const auto a = static_cast<Eigen::Index>(ax);
+      e.col(a) = pieces_[s] * x.control_points.col(keep_out_.axes[ax]) -
+                 Eigen::VectorXd::Constant(degree_ + 1, keep_out_.center(a));
+      if (keep_out_.moves()) e.col(a) -= keep_out_.velocity(a) * x.duration_s * lines_[s];
     }
     return e;
   }
@@ -301,7 +353,8 @@ class ClearanceBlock : public ConstraintBlock {
   int degree_, dimension_;
   double scale_;
   std::vector<Eigen::MatrixXd> pieces_;
-  Eigen::MatrixXd weights_;  // W(a, b)
+  std::vector<Eigen::VectorXd> lines_;  // l = S (0, 1/N, ..., 1) per piece
+  Eigen::MatrixXd weights_;             // W(a, b)
 };
 
 // f_beta(x(t_j)) - e_j - bound <= 0 at nodes t_j, for one human: the arousal cap (bound A,
@@ -319,9 +372,10 @@ class ArousalNodesBlock : public ConstraintBlock {
         problem_(p),
         field_(field),
         bound_(bound),
-        first_excess_(first_excess) {
-    const Eigen::Map<const Eigen::VectorXd> s(nodes.data(),
-                                              static_cast<Eigen::Index>(nodes.size()));
+        first_excess_(first_excess),
+        nodes_(Eigen::Map<const Eigen::VectorXd>(nodes.data(),
+                                                 static_cast<Eigen::Index>(nodes.size()))) {
+    const Eigen::VectorXd& s = nodes_;
     values_ = bernstein::value_matrix(p.degree, s);
     derivatives_ =
         bernstein::value_matrix(p.degree - 1, s) * bernstein::derivative_matrix(p.degree);
@@ -330,7 +384,7 @@ class ArousalNodesBlock : public ConstraintBlock {
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
     for (Eigen::Index j = 0; j < out.size(); ++j)
-      out(j) = field_.value(human_.head_m, world_position(states, j), world_velocity(states, j)) -
+      out(j) = field_.value(head(x, j), world_position(states, j), relative_velocity(states, j)) -
                bound_ - excess(x, j);
   }
   void jacobian(const Point& x, const JacobianSink& sink) const override {
@@ -355,7 +409,12 @@ class ArousalNodesBlock : public ConstraintBlock {
       g.row(j) = weights(j) * planar(fj.gradient, d).transpose();
       h.push_back(weights(j) * planar(fj.hessian, d));
     }
-    add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, hessian);
+    if (!human_.moves()) {
+      add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, hessian);
+      return;
+    }
+    const Eigen::MatrixXd rates = position_rates();
+    add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, hessian, &rates);
   }
 
  private:
@@ -370,8 +429,12 @@ class ArousalNodesBlock : public ConstraintBlock {
         for (int a = 0; a < d; ++a)
           sink(static_cast<int>(j), column(k, a, d),
                values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
+      // t_f moves the velocity (v = D P / t_f) and a walking person's head (h(s_j t_f)).
+      double head_rate = 0.0;  // g_p . u
+      for (int a = 0; a < d; ++a) head_rate += g(a) * human_.velocity_mps(a);
       sink(static_cast<int>(j), points * d,
-           -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s);
+           -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s -
+               head_rate * nodes_(j));
       if (first_excess_ >= 0)  // the excess variables' columns follow t_f's
         sink(static_cast<int>(j), points * d + 1 + first_excess_ + static_cast<int>(j), -1.0);
     }
@@ -379,8 +442,17 @@ class ArousalNodesBlock : public ConstraintBlock {
   Eigen::Vector3d world_position(const NodeStates& states, Eigen::Index j) const {
     return to_world(problem_, states.positions.row(j).transpose(), false);
   }
-  Eigen::Vector3d world_velocity(const NodeStates& states, Eigen::Index j) const {
-    return to_world(problem_, states.velocities.row(j).transpose(), true);
+  // The robot's velocity relative to the head's: the features' velocity.
+  Eigen::Vector3d relative_velocity(const NodeStates& states, Eigen::Index j) const {
+    return to_world(problem_, states.velocities.row(j).transpose(), true) - human_.velocity_mps;
+  }
+  Eigen::Vector3d head(const Point& x, Eigen::Index j) const {
+    return human_.head_at(nodes_(j) * x.duration_s);
+  }
+  // d(p - h(s_j t_f)) / dt_f = -u s_j per node, in the planning space's axes.
+  Eigen::MatrixXd position_rates() const {
+    const int d = problem_.dimension;
+    return -nodes_ * human_.velocity_mps.head(d).transpose();
   }
   // f's derivatives at the nodes, kept for the last point: Ipopt asks for the Jacobian and
   // then the Hessian at the same point, and the derivatives are most of the cost of either.
@@ -392,8 +464,8 @@ class ArousalNodesBlock : public ConstraintBlock {
       cache_.duration_s = x.duration_s;
       cache_.derivatives.clear();
       for (Eigen::Index j = 0; j < values_.rows(); ++j)
-        cache_.derivatives.push_back(field_.derivatives(human_.head_m, world_position(states, j),
-                                                        world_velocity(states, j)));
+        cache_.derivatives.push_back(field_.derivatives(head(x, j), world_position(states, j),
+                                                        relative_velocity(states, j)));
     }
     return cache_.derivatives;
   }
@@ -406,6 +478,7 @@ class ArousalNodesBlock : public ConstraintBlock {
   const ArousalField& field_;
   double bound_;
   int first_excess_;
+  Eigen::VectorXd nodes_;  // normalised times s_j
   Eigen::MatrixXd values_, derivatives_;
   struct Cache {
     Eigen::MatrixXd control_points;
@@ -655,12 +728,15 @@ Eigen::VectorXd Formulation::node_excess(const Trajectory& t) const {
   const NodeStates states =
       node_states({node_values_, node_derivatives_}, {t.control_points, t.duration_s});
   const Eigen::Index m = excess_per_human_;
-  for (std::size_t h = 0; h < problem_.humans.size(); ++h)
-    for (Eigen::Index j = 0; j < m; ++j)
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const State at_node{states.positions.row(j).transpose(),
+                        states.velocities.row(j).transpose(),
+                        {},
+                        discretisation_.penalty_rule.nodes(j) * t.duration_s};
+    for (std::size_t h = 0; h < problem_.humans.size(); ++h)
       excess(static_cast<Eigen::Index>(h) * m + j) =
-          std::max(0.0, predicted_arousal(problem_.humans[h], states.positions.row(j).transpose(),
-                                          states.velocities.row(j).transpose()) -
-                            problem_.threshold);
+          std::max(0.0, predicted_arousal(problem_.humans[h], at_node) - problem_.threshold);
+  }
   return excess;
 }
 
@@ -706,22 +782,20 @@ Eigen::MatrixXd Formulation::cost_hessian(const Eigen::VectorXd& x) const {
   return h;
 }
 
-double Formulation::predicted_arousal(const Human& h, const Eigen::VectorXd& position,
-                                      const Eigen::VectorXd& velocity) const {
-  return arousal_->value(h.head_m, to_world(problem_, position, false),
-                         to_world(problem_, velocity, true));
+double Formulation::predicted_arousal(const Human& h, const State& state) const {
+  return arousal_seen_by(*arousal_, h, state.t_s, to_world(problem_, state.position, false),
+                         to_world(problem_, state.velocity, true));
 }
 
 double Formulation::predicted_arousal(const Human& h, const StateEvaluator& t, double s) const {
-  const State state = t.at(s);
-  return predicted_arousal(h, state.position, state.velocity);
+  return predicted_arousal(h, t.at(s));
 }
 
 double Formulation::penalty_integrand(const StateEvaluator& t, double s) const {
   const State state = t.at(s);
   double sum = 0.0;
   for (const Human& h : problem_.humans) {
-    const double excess = predicted_arousal(h, state.position, state.velocity) - problem_.threshold;
+    const double excess = predicted_arousal(h, state) - problem_.threshold;
     if (excess > 0.0) sum += excess * excess;
   }
   return sum;

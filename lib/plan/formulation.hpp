@@ -211,10 +211,9 @@ class Formulation {
   double penalty_integrand(const StateEvaluator& trajectory, double s) const;
   // gamma * the penalty integral by the dense rule (kDensePenaltyRule).
   double dense_penalty(const Trajectory& trajectory) const;
-  // f_beta of a human for the robot at a point and velocity of the planning space, and
-  // at normalised time s of a trajectory (needs the model).
-  double predicted_arousal(const Human& human, const Eigen::VectorXd& position,
-                           const Eigen::VectorXd& velocity) const;
+  // f_beta of a human for the robot in a state of the planning space (the head where it is
+  // at the state's time), and at normalised time s of a trajectory (needs the model).
+  double predicted_arousal(const Human& human, const State& state) const;
   double predicted_arousal(const Human& human, const StateEvaluator& trajectory, double s) const;
   const ArousalField* arousal() const { return arousal_.get(); }
 

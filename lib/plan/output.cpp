@@ -171,8 +171,8 @@ std::string samples_csv(const Formulation& f, const Trajectory& t, int count) {
       for (int a = 0; a < 3; ++a) w.add((*v)(a));
     w.add(velocity.norm());
     for (const Human& h : p.humans) {
-      w.add((position - h.head_m).norm());
-      if (f.arousal()) w.add(f.arousal()->value(h.head_m, position, velocity));
+      w.add((position - h.head_at(time)).norm());
+      if (f.arousal()) w.add(arousal_seen_by(*f.arousal(), h, time, position, velocity));
     }
     w.end_row();
   }

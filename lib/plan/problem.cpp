@@ -60,11 +60,13 @@ struct ProblemReader : io::JsonReader {
   }
 
   Human human(const Json& object, const std::string& pointer) const {
-    only_members(object, {"head_position_m", "clearance_m"}, pointer);
+    only_members(object, {"head_position_m", "clearance_m", "velocity_mps"}, pointer);
     Human h{point(object, "head_position_m", pointer, 3), 0.0};
     if (object.contains("clearance_m")) {
       h.clearance_m = number(object["clearance_m"], pointer + "/clearance_m", io::range::length);
     }
+    if (object.contains("velocity_mps"))
+      h.velocity_mps = point(object, "velocity_mps", pointer, 3, io::range::velocity);
     return h;
   }
 
@@ -144,6 +146,9 @@ void check_endpoints(const Problem& p, const ProblemReader& r) {
       r.fail(std::string("/") + name + "/position_m", "is outside the region");
     }
     for (const KeepOut& k : zones) {
+      // Where a walking person will be when the goal is reached depends on t_f: the
+      // clearance rows keep the curve away from them; the start is checked at t = 0.
+      if (k.moves() && e == &p.goal) continue;
       const double d = std::sqrt(squared_distance(k, e->position));
       if (d <= k.radius_m) {
         io::fail_data(std::string("the ") + name + " is inside " + k.name + " (" +
@@ -166,10 +171,11 @@ InitialGuess elevated(const InitialGuess& guess, int degree) {
           guess.duration_s};
 }
 
-double squared_distance(const KeepOut& k, const Eigen::VectorXd& point) {
+double squared_distance(const KeepOut& k, const Eigen::VectorXd& point, double t_s) {
+  const Eigen::VectorXd center = k.center_at(t_s);
   double sum = k.offset_m2;
   for (std::size_t i = 0; i < k.axes.size(); ++i) {
-    const double e = point(k.axes[i]) - k.center(static_cast<Eigen::Index>(i));
+    const double e = point(k.axes[i]) - center(static_cast<Eigen::Index>(i));
     sum += e * e;
   }
   return sum;
@@ -204,18 +210,19 @@ std::vector<KeepOut> keep_outs(const Problem& p) {
   std::vector<KeepOut> out;
   for (std::size_t i = 0; i < p.humans.size(); ++i) {
     const Human& h = p.humans[i];
-    KeepOut k{
-        h.head_m.head(p.dimension), {0, 1}, h.clearance_m, 0.0, "human " + std::to_string(i + 1)};
+    KeepOut k{h.head_m.head(p.dimension),       {0, 1}, h.clearance_m, 0.0,
+              "human " + std::to_string(i + 1), {}};
     if (p.dimension == 3) {
       k.axes = {0, 1, 2};
     } else {
       k.offset_m2 = (p.altitude_m - h.head_m.z()) * (p.altitude_m - h.head_m.z());
     }
+    if (h.moves()) k.velocity = h.velocity_mps.head(p.dimension);
     out.push_back(k);
   }
   for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
     const Obstacle& o = p.obstacles[i];
-    KeepOut k{o.center, {0, 1}, o.radius_m, 0.0, "obstacle " + std::to_string(i + 1)};
+    KeepOut k{o.center, {0, 1}, o.radius_m, 0.0, "obstacle " + std::to_string(i + 1), {}};
     if (o.shape == Shape::sphere) k.axes = {0, 1, 2};
     out.push_back(k);
   }
@@ -247,8 +254,13 @@ Problem read_document(const Json& doc, const std::string& source) {
     if (doc.contains(list) && !doc[list].is_array())
       r.fail(std::string("/") + list, "must be an array");
   }
-  for (std::size_t i = 0; doc.contains("humans") && i < doc["humans"].size(); ++i)
-    p.humans.push_back(r.human(doc["humans"][i], "/humans/" + std::to_string(i)));
+  for (std::size_t i = 0; doc.contains("humans") && i < doc["humans"].size(); ++i) {
+    const std::string pointer = "/humans/" + std::to_string(i);
+    p.humans.push_back(r.human(doc["humans"][i], pointer));
+    // In the plane the head's height difference is a constant of every distance.
+    if (p.dimension == 2 && p.humans.back().velocity_mps.z() != 0.0)
+      r.fail(pointer + "/velocity_mps", "must be 0 in z in a 2-D problem");
+  }
   for (std::size_t i = 0; doc.contains("obstacles") && i < doc["obstacles"].size(); ++i) {
     p.obstacles.push_back(
         r.obstacle(doc["obstacles"][i], "/obstacles/" + std::to_string(i), p.dimension));

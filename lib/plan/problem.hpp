@@ -26,9 +26,16 @@ struct Obstacle {
   double radius_m = 1.0;
 };
 
+// A person, seated or walking: the head at head_m when the flight starts (t = 0), moving
+// at a constant velocity_mps (zero: seated). Every use of the head (the features, the
+// penalty, the clearance, the verification) takes it at the same time t as the robot.
 struct Human {
   Eigen::Vector3d head_m;    // always 3-D: the model's features use the robot's height
   double clearance_m = 0.0;  // minimum distance from the head (m)
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+
+  Eigen::Vector3d head_at(double t_s) const { return head_m + velocity_mps * t_s; }
+  bool moves() const { return !velocity_mps.isZero(0.0); }
 };
 
 // A boundary condition: position (m) and velocity (m/s) in the planning space.
@@ -88,15 +95,21 @@ int default_quadrature_nodes(int degree);
 // horizontal position) and the squared height difference that the plane adds to every
 // distance from it.
 struct KeepOut {
-  Eigen::VectorXd center;
-  std::vector<int> axes;  // the coordinates of the planning space it constrains
+  Eigen::VectorXd center;  // at t = 0
+  std::vector<int> axes;   // the coordinates of the planning space it constrains
   double radius_m = 0.0;
-  double offset_m2 = 0.0;  // added to the squared distance (2-D humans: height^2)
-  std::string name;        // "human 1", "obstacle 2", for messages and output
+  double offset_m2 = 0.0;    // added to the squared distance (2-D humans: height^2)
+  std::string name;          // "human 1", "obstacle 2", for messages and output
+  Eigen::VectorXd velocity;  // over `axes` (m/s): a walking person's; empty: fixed
+
+  bool moves() const { return velocity.size() > 0 && !velocity.isZero(0.0); }
+  Eigen::VectorXd center_at(double t_s) const {
+    return moves() ? Eigen::VectorXd(center + velocity * t_s) : center;
+  }
 };
 std::vector<KeepOut> keep_outs(const Problem& problem);
-// |point - centre|^2 over the keep-out's axes, plus its offset (m^2).
-double squared_distance(const KeepOut& keep_out, const Eigen::VectorXd& point);
+// |point - centre(t)|^2 over the keep-out's axes, plus its offset (m^2), at time t_s.
+double squared_distance(const KeepOut& keep_out, const Eigen::VectorXd& point, double t_s = 0.0);
 
 // The same curve at a degree >= the guess's own, by degree elevation.
 InitialGuess elevated(const InitialGuess& guess, int degree);

@@ -65,7 +65,7 @@ std::vector<double> penalty_kinks(const Formulation& f, const Trajectory& t) {
     const State state = states.at(s);
     double most = -INFINITY;
     for (const Human& h : p.humans) {
-      most = std::max(most, f.predicted_arousal(h, state.position, state.velocity) - p.threshold);
+      most = std::max(most, f.predicted_arousal(h, state) - p.threshold);
     }
     return most;
   };
@@ -304,7 +304,10 @@ void check_cap_at_endpoints(const Formulation& f) {
   if (!p.max_arousal) return;
   for (std::size_t h = 0; h < p.humans.size(); ++h) {
     for (const auto& [name, e] : {std::pair{"start", &p.start}, std::pair{"goal", &p.goal}}) {
-      const double a = f.predicted_arousal(p.humans[h], e->position, e->velocity);
+      // A walking person's arousal at the goal depends on when it is reached (t_f): the
+      // cap's nodes and peaks check it there.
+      if (p.humans[h].moves() && e == &p.goal) continue;
+      const double a = f.predicted_arousal(p.humans[h], State{e->position, e->velocity, {}, 0.0});
       if (a > *p.max_arousal) {
         io::fail_data("the arousal cap " + io::format_general(*p.max_arousal, 6) +
                       " is below the predicted arousal of human " + std::to_string(h + 1) +

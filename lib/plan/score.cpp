@@ -21,8 +21,8 @@ struct ArousalAlong {
   const Human& human;
   double operator()(double s) const {
     const State x = states.at(s);
-    return field.value(human.head_m, to_world(problem, x.position, false),
-                       to_world(problem, x.velocity, true));
+    return arousal_seen_by(field, human, x.t_s, to_world(problem, x.position, false),
+                           to_world(problem, x.velocity, true));
   }
 };
 

@@ -24,7 +24,8 @@ State StateEvaluator::at(double s) const {
   s = std::clamp(s, 0.0, 1.0);
   State state{bernstein::evaluate_by_basis(trajectory_.control_points, s),
               bernstein::evaluate_by_basis(velocity_, s),
-              {}};
+              {},
+              s * trajectory_.duration_s};
   if (acceleration_.size() > 0) state.acceleration = bernstein::evaluate_by_basis(acceleration_, s);
   return state;
 }

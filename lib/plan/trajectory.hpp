@@ -21,6 +21,7 @@ struct Trajectory {
 
 struct State {
   Eigen::VectorXd position, velocity, acceleration;  // m, m/s, m/s^2
+  double t_s = 0.0;                                  // the time of the flight (s)
 };
 // The states of one trajectory at normalised times s in [0, 1]: the derivative control
 // points are built once, not per state (the dense checks evaluate thousands of states).

@@ -17,11 +17,21 @@ double exact_max_norm(const bernstein::Points& points) {
   return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
 }
 
-// |p(t) - q|^2 over the keep-out's axes, plus its offset, as a Bernstein polynomial.
-bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const bernstein::Points& p) {
+// |p(s) - q(s t_f)|^2 over the keep-out's axes, plus its offset, as a Bernstein
+// polynomial in s. A walking person's head q_0 + u t is the line q_0 + u t_f s, whose
+// Bernstein coefficients are q_0 + u t_f k / N: the curve relative to it has the control
+// points P_k - u t_f k / N.
+bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const Trajectory& t) {
+  const bernstein::Points& p = t.control_points;
+  const auto n = p.rows() - 1;
   bernstein::Points projected(p.rows(), static_cast<Eigen::Index>(k.axes.size()));
-  for (std::size_t a = 0; a < k.axes.size(); ++a)
-    projected.col(static_cast<Eigen::Index>(a)) = p.col(k.axes[a]);
+  for (std::size_t a = 0; a < k.axes.size(); ++a) {
+    const auto ax = static_cast<Eigen::Index>(a);
+    projected.col(ax) = p.col(k.axes[a]);
+    if (k.moves())
+      projected.col(ax) -=
+          k.velocity(ax) * t.duration_s * Eigen::VectorXd::LinSpaced(n + 1, 0.0, 1.0);
+  }
   return bernstein::squared_distance(projected, k.center).array() + k.offset_m2;
 }
 
@@ -54,7 +64,7 @@ std::vector<double> hull_gaps(const Trajectory& t, int order, const std::vector<
 }
 
 double exact_min_distance(const KeepOut& zone, const Trajectory& t) {
-  const double d2 = bernstein::minimum(squared_distance_polynomial(zone, t.control_points)).value;
+  const double d2 = bernstein::minimum(squared_distance_polynomial(zone, t)).value;
   return std::sqrt(std::max(0.0, d2));
 }
 
@@ -70,12 +80,13 @@ Verification verify(const Formulation& f, const Trajectory& t) {
     v.max_acceleration_mps2.sampled =
         std::max(v.max_acceleration_mps2.sampled, s.acceleration.norm());
     for (std::size_t z = 0; z < zones.size(); ++z) {
-      v.keep_outs[z].distance_m.sampled = std::min(
-          v.keep_outs[z].distance_m.sampled, std::sqrt(squared_distance(zones[z], s.position)));
+      v.keep_outs[z].distance_m.sampled =
+          std::min(v.keep_outs[z].distance_m.sampled,
+                   std::sqrt(squared_distance(zones[z], s.position, s.t_s)));
     }
     if (!f.arousal()) continue;
     for (std::size_t h = 0; h < p.humans.size(); ++h) {
-      const double a = f.predicted_arousal(p.humans[h], s.position, s.velocity);
+      const double a = f.predicted_arousal(p.humans[h], s);
       auto& best = v.keep_outs[h].max_arousal;
       best = best ? std::max(*best, a) : a;
     }

@@ -103,6 +103,30 @@ bad 'p["limits"]["max_speed_mps"] = 4' "'/start/velocity_mps' is faster than /li
 bad 'p["polynomial"]["degree"] = 2' "'/polynomial/degree' must be an integer 3 to 60"
 bad 'p["obstacles"][0]["radius_m"] = "big"' "'/obstacles/0/radius_m' must be a finite number"
 bad 'p["humans"][0]["head"] = [0, 0]' "'/humans/0/head' is not a known member"
+bad 'p["humans"][0]["velocity_mps"] = [0, 1, 0.5]' "'/humans/0/velocity_mps' must be 0 in z in a 2-D problem"
+
+# A person walking across the flight: the path document validates, the samples' distance
+# to the moving head stays above the clearance, and path-eval scores it with the head moving.
+cat > "$TMP/walking.json" <<'JSON'
+{"start": {"position_m": [-20, 0]}, "goal": {"position_m": [20, 0]},
+ "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
+ "humans": [{"head_position_m": [0, -10, 1.6], "velocity_mps": [0, 1.2, 0], "clearance_m": 3}],
+ "polynomial": {"degree": 10}}
+JSON
+validate problem.schema.json "$TMP/walking.json"
+expect 0 'converged' "$BIN/path-plan" --problem "$TMP/walking.json" -o "$TMP/walking-path.json" \
+  --samples 4001 --samples-out "$TMP/walking.csv"
+validate path.schema.json "$TMP/walking-path.json"
+check "the moving head's clearance on 4001 samples" "$PY" -c "
+import csv, sys
+d = min(float(r['d_h1_m']) for r in csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if d >= 3 * (1 - 1e-6) else 1)" "$TMP/walking.csv"
+expect 0 '' "$BIN/path-eval" "$TMP/walking-path.json" --problem "$TMP/walking.json" \
+  --model "$SRC/sample_data/models/approach.json" -o "$TMP/walking-scores.csv"
+check "path-eval's exact distance from the moving head" "$PY" -c "
+import csv, sys
+r = next(csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if float(r['min_distance_h1_m']) >= 3 * (1 - 1e-6) else 1)" "$TMP/walking-scores.csv"
 printf '{"start": {"position_m": [0, NaN]}}' > "$TMP/nan.json"
 expect 65 'nan.json:1:.*invalid JSON' "$BIN/path-plan" --problem "$TMP/nan.json"
 "$PY" -c "import json,sys; m=json.load(open(sys.argv[1])); m['features']['names'][0]='dist'; json.dump(m, open(sys.argv[2],'w'))" "$TMP/model.json" "$TMP/other.json"

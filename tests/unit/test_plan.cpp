@@ -81,6 +81,13 @@ const char* kMixedProblem3d = R"({
   "penalty": {"gamma": 3, "threshold": -20},
   "polynomial": {"degree": 6, "quadrature_nodes": 25, "clearance_pieces": 2}})";
 
+// The problem with its first person walking across it (in z too in 3-D): the features,
+// the penalty and the clearance then depend on t_f through the head's position.
+Problem with_walking_human(Problem p) {
+  p.humans.front().velocity_mps = {0.9, -0.6, p.dimension == 3 ? 0.3 : 0.0};
+  return p;
+}
+
 Trajectory solved(const Problem& p, int starts = 1, const model::ArousalModel* m = nullptr,
                   Hessian hessian = Hessian::exact) {
   SolveOptions options;
@@ -101,35 +108,37 @@ std::string line_problem(double length, const std::string& limits) {
 
 TEST_CASE("cost gradient and constraint Jacobian equal central differences", "[plan]") {
   const model::ArousalModel m = hand_model(7);
-  for (const char* text : {kMixedProblem2d, kMixedProblem3d}) {
-    const Problem p = parse(text);
-    const Formulation f(p, &m);
-    for (std::uint64_t seed : {1u, 2u, 3u}) {
-      const Eigen::VectorXd x = perturbed_guess(f, seed);
-      Eigen::VectorXd gradient;
-      const Cost c = f.cost(x, &gradient);
-      REQUIRE(c.penalty > 0.0);  // threshold -20: the penalty is active at every node
-      const auto cost = [&](const Eigen::VectorXd& at) {
-        return Eigen::VectorXd::Constant(1, f.cost(at).total);
-      };
-      const Eigen::RowVectorXd numeric = central_differences(cost, x, 1e-6);
-      // Central differences err by about h^2 |f'''| + eps |f| / h: below 1e-6 relative here.
-      for (Eigen::Index i = 0; i < x.size(); ++i)
-        CHECK(gradient(i) == Approx(numeric(i)).epsilon(1e-6).margin(1e-6 * c.total));
+  for (const char* text : {kMixedProblem2d, kMixedProblem3d})
+    for (const bool walking : {false, true}) {
+      const Problem p = walking ? with_walking_human(parse(text)) : parse(text);
+      INFO(text << (walking ? "\nthe human walking" : ""));
+      const Formulation f(p, &m);
+      for (std::uint64_t seed : {1u, 2u, 3u}) {
+        const Eigen::VectorXd x = perturbed_guess(f, seed);
+        Eigen::VectorXd gradient;
+        const Cost c = f.cost(x, &gradient);
+        REQUIRE(c.penalty > 0.0);  // threshold -20: the penalty is active at every node
+        const auto cost = [&](const Eigen::VectorXd& at) {
+          return Eigen::VectorXd::Constant(1, f.cost(at).total);
+        };
+        const Eigen::RowVectorXd numeric = central_differences(cost, x, 1e-6);
+        // Central differences err by about h^2 |f'''| + eps |f| / h: below 1e-6 relative here.
+        for (Eigen::Index i = 0; i < x.size(); ++i)
+          CHECK(gradient(i) == Approx(numeric(i)).epsilon(1e-6).margin(1e-6 * c.total));
 
-      Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(f.constraints(), f.variables());
-      const Eigen::VectorXd values = f.jacobian_values(x);
-      for (std::size_t e = 0; e < f.jacobian_structure().size(); ++e) {
-        const auto& entry = f.jacobian_structure()[e];
-        jacobian(entry.row, entry.column) += values(static_cast<Eigen::Index>(e));
+        Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(f.constraints(), f.variables());
+        const Eigen::VectorXd values = f.jacobian_values(x);
+        for (std::size_t e = 0; e < f.jacobian_structure().size(); ++e) {
+          const auto& entry = f.jacobian_structure()[e];
+          jacobian(entry.row, entry.column) += values(static_cast<Eigen::Index>(e));
+        }
+        const auto g = [&](const Eigen::VectorXd& at) { return f.constraint_values(at); };
+        const Eigen::MatrixXd numeric_jacobian = central_differences(g, x, 1e-6);
+        // Also a test of the declared structure: a nonzero outside it would show here.
+        CHECK((jacobian - numeric_jacobian).cwiseAbs().maxCoeff() <
+              1e-6 * std::max(1.0, numeric_jacobian.cwiseAbs().maxCoeff()));
       }
-      const auto g = [&](const Eigen::VectorXd& at) { return f.constraint_values(at); };
-      const Eigen::MatrixXd numeric_jacobian = central_differences(g, x, 1e-6);
-      // Also a test of the declared structure: a nonzero outside it would show here.
-      CHECK((jacobian - numeric_jacobian).cwiseAbs().maxCoeff() <
-            1e-6 * std::max(1.0, numeric_jacobian.cwiseAbs().maxCoeff()));
     }
-  }
 }
 
 // A degree-3 model (every Hessian table entry in use) with small random beta.
@@ -205,50 +214,51 @@ TEST_CASE("the model's second derivatives equal central differences of its gradi
 TEST_CASE("every block's Hessian and the cost's equal central differences of the gradient",
           "[plan][hessian]") {
   const model::ArousalModel m = cubic_model(7);
-  for (const char* text : {kMixedProblem2d, kMixedProblem3d}) {
-    Problem p = parse(text);
-    p.max_arousal = 1e3;  // adds the cap blocks; the value does not matter here
-    p.derivative_pieces = 3;
-    const Formulation f(p, &m);
-    const Eigen::VectorXd x = perturbed_guess(f, 5);
-    REQUIRE(f.cost(x).penalty > 0.0);
-    const double h = 1e-6;
-    // The cost: its Hessian against differences of its gradient.
-    const auto gradient = [&](const Eigen::VectorXd& at) {
-      Eigen::VectorXd g;
-      f.cost(at, &g);
-      return g;
-    };
-    const Eigen::MatrixXd cost_numeric = central_differences(gradient, x, h);
-    const Eigen::MatrixXd cost_exact = f.cost_hessian(x);
-    CHECK((cost_exact - cost_numeric).cwiseAbs().maxCoeff() <=
-          1e-6 * std::max(1.0, cost_numeric.cwiseAbs().maxCoeff()));
-    CHECK((cost_exact - cost_exact.transpose()).cwiseAbs().maxCoeff() <=
-          1e-12 * std::max(1.0, cost_exact.cwiseAbs().maxCoeff()));
-    // Each block alone: sum_i lambda_i Hess g_i against differences of J' lambda.
-    int offset = 0;
-    Rng rng(3);
-    for (const auto& block : f.blocks()) {
-      Eigen::VectorXd lambda = Eigen::VectorXd::Zero(f.constraints());
-      for (int r = 0; r < block->rows(); ++r) lambda(offset + r) = rng.uniform(-1.0, 1.0);
-      offset += block->rows();
-      const auto weighted_jacobian = [&](const Eigen::VectorXd& at) {
-        Eigen::MatrixXd j = Eigen::MatrixXd::Zero(f.constraints(), f.variables());
-        const Eigen::VectorXd values = f.jacobian_values(at);
-        for (std::size_t e = 0; e < f.jacobian_structure().size(); ++e) {
-          const auto& entry = f.jacobian_structure()[e];
-          j(entry.row, entry.column) += values(static_cast<Eigen::Index>(e));
-        }
-        return Eigen::VectorXd(j.transpose() * lambda);
+  for (const char* text : {kMixedProblem2d, kMixedProblem3d})
+    for (const bool walking : {false, true}) {
+      Problem p = walking ? with_walking_human(parse(text)) : parse(text);
+      p.max_arousal = 1e3;  // adds the cap blocks; the value does not matter here
+      p.derivative_pieces = 3;
+      const Formulation f(p, &m);
+      const Eigen::VectorXd x = perturbed_guess(f, 5);
+      REQUIRE(f.cost(x).penalty > 0.0);
+      const double h = 1e-6;
+      // The cost: its Hessian against differences of its gradient.
+      const auto gradient = [&](const Eigen::VectorXd& at) {
+        Eigen::VectorXd g;
+        f.cost(at, &g);
+        return g;
       };
-      const Eigen::MatrixXd numeric = central_differences(weighted_jacobian, x, h);
-      const Eigen::MatrixXd exact = f.lagrangian_hessian(x, 0.0, lambda);
-      INFO(text << "\nblock " << block->name());
-      CHECK((exact - numeric).cwiseAbs().maxCoeff() <=
-            1e-6 * std::max(1.0, numeric.cwiseAbs().maxCoeff()));
+      const Eigen::MatrixXd cost_numeric = central_differences(gradient, x, h);
+      const Eigen::MatrixXd cost_exact = f.cost_hessian(x);
+      CHECK((cost_exact - cost_numeric).cwiseAbs().maxCoeff() <=
+            1e-6 * std::max(1.0, cost_numeric.cwiseAbs().maxCoeff()));
+      CHECK((cost_exact - cost_exact.transpose()).cwiseAbs().maxCoeff() <=
+            1e-12 * std::max(1.0, cost_exact.cwiseAbs().maxCoeff()));
+      // Each block alone: sum_i lambda_i Hess g_i against differences of J' lambda.
+      int offset = 0;
+      Rng rng(3);
+      for (const auto& block : f.blocks()) {
+        Eigen::VectorXd lambda = Eigen::VectorXd::Zero(f.constraints());
+        for (int r = 0; r < block->rows(); ++r) lambda(offset + r) = rng.uniform(-1.0, 1.0);
+        offset += block->rows();
+        const auto weighted_jacobian = [&](const Eigen::VectorXd& at) {
+          Eigen::MatrixXd j = Eigen::MatrixXd::Zero(f.constraints(), f.variables());
+          const Eigen::VectorXd values = f.jacobian_values(at);
+          for (std::size_t e = 0; e < f.jacobian_structure().size(); ++e) {
+            const auto& entry = f.jacobian_structure()[e];
+            j(entry.row, entry.column) += values(static_cast<Eigen::Index>(e));
+          }
+          return Eigen::VectorXd(j.transpose() * lambda);
+        };
+        const Eigen::MatrixXd numeric = central_differences(weighted_jacobian, x, h);
+        const Eigen::MatrixXd exact = f.lagrangian_hessian(x, 0.0, lambda);
+        INFO(text << (walking ? "\nthe human walking" : "") << "\nblock " << block->name());
+        CHECK((exact - numeric).cwiseAbs().maxCoeff() <=
+              1e-6 * std::max(1.0, numeric.cwiseAbs().maxCoeff()));
+      }
+      CHECK(offset == f.constraints());
     }
-    CHECK(offset == f.constraints());
-  }
 }
 
 TEST_CASE("overrides replace the document's values where given", "[plan]") {
@@ -517,6 +527,50 @@ TEST_CASE("planned paths keep their limits and clearances on a dense sampling",
     CHECK(v.keep_outs[0].distance_m.exact <= v.keep_outs[0].distance_m.sampled + 1e-9);
   }
   CHECK(planned >= 10);
+}
+
+TEST_CASE("a person walking across the path: clearance from the moving head on the whole curve",
+          "[plan][walking]") {
+  // The fastest straight flight passes x = 0 after about 6 s, when the person, walking
+  // towards the line at 1.2 m/s, is 2.8 m from it: closer than the 3 m clearance.
+  const std::string text = R"({"start": {"position_m": [-20, 0]}, "goal": {"position_m": [20, 0]},
+    "altitude_m": 1.6, "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
+    "humans": [{"head_position_m": [0, -10, 1.6], "velocity_mps": [0, 1.2, 0],
+                "clearance_m": 3}],
+    "polynomial": {"degree": 10}})";
+  const Problem walking = parse(text);
+  const Summary r = solve(walking, nullptr, SolveOptions{});
+  INFO(r.brief_report());
+  REQUIRE(r.usable());
+  const Trajectory& t = r.best.trajectory;
+  const Verification v = verify(*r.formulation, t);
+  CHECK(v.limits_hold);
+  // Exact: the minimum over s of |p(s) - h(s t_f)|^2 by subdivision of the relative curve.
+  CHECK(v.keep_outs[0].distance_m.exact >= 3.0 * (1.0 - 1e-6));
+  // An independent check on 10,001 times, the head where it is at each.
+  const StateEvaluator states(t);
+  double closest = INFINITY;
+  for (int i = 0; i <= 10000; ++i) {
+    const State x = states.at(i / 10000.0);
+    const Eigen::Vector3d head = walking.humans[0].head_at(x.t_s);
+    closest = std::min(closest, (to_world(walking, x.position, false) - head).norm());
+  }
+  CHECK(closest >= 3.0 * (1.0 - 1e-6));
+  CHECK(v.keep_outs[0].distance_m.exact <= closest + 1e-9);
+
+  // The plan made for the person where they stand at t = 0 passes too close to them.
+  Problem seated = walking;
+  seated.humans[0].velocity_mps.setZero();
+  const Trajectory blind = solved(seated);
+  const StateEvaluator blind_states(blind);
+  double blind_closest = INFINITY;
+  for (int i = 0; i <= 10000; ++i) {
+    const State x = blind_states.at(i / 10000.0);
+    blind_closest =
+        std::min(blind_closest,
+                 (to_world(walking, x.position, false) - walking.humans[0].head_at(x.t_s)).norm());
+  }
+  CHECK(blind_closest < 3.0 * 0.99);
 }
 
 TEST_CASE("with gamma = 0 the planner is the pure minimum-time planner", "[plan]") {
