@@ -1,5 +1,7 @@
 #include "io/csv.hpp"
 
+#include <istream>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -365,6 +367,33 @@ void CsvWriter::end_row() {
 
 std::string count_of(std::size_t n, const std::string& noun) {
   return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
+namespace {
+bool blank_or_comment(const std::string& line) {
+  const std::size_t first = line.find_first_not_of(" \t\r");
+  return first == std::string::npos || line[first] == '#';
+}
+}  // namespace
+
+CsvStream::CsvStream(std::istream& in, std::string source) : in_(in), source_(std::move(source)) {
+  while (std::getline(in_, header_)) {
+    ++line_;
+    if (!blank_or_comment(header_)) break;
+  }
+  if (blank_or_comment(header_)) fail_data("no header row", {source_});
+  header_table_ = CsvTable::parse(header_ + "\n", source_, {.first_line = line_});
+}
+
+std::optional<CsvTable> CsvStream::next() {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_;
+    if (blank_or_comment(line) || line == header_) continue;
+    return CsvTable::parse(header_ + "\n" + line + "\n", source_, {.first_line = line_ - 1});
+  }
+  if (in_.bad()) throw Error(ExitCode::io, "read failed", {source_});
+  return std::nullopt;
 }
 
 }  // namespace saferoute::io

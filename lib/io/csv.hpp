@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -77,6 +78,24 @@ class CsvTable {
   std::vector<std::size_t> row_line_;  // 1-based input line of each row
   char delimiter_ = ',';               // ',', or '\t' or ';' (see parse)
   bool decimal_comma_ = false;         // ';'-separated files write 1,5 for 1.5
+};
+
+// A CSV input read row by row as its lines arrive (a pipe from a live process): the header
+// first, then each data line parsed under it as a one-row table that keeps the line's
+// number for messages. '#' comments, blank lines and repeated headers are skipped.
+class CsvStream {
+ public:
+  // Reads up to the header; Error(data) if the input has none.
+  CsvStream(std::istream& in, std::string source);
+  const CsvTable& header() const { return header_table_; }  // no rows
+  // The next data row, or nothing at the end of the input; Error(io) if reading fails.
+  std::optional<CsvTable> next();
+
+ private:
+  std::istream& in_;
+  std::string source_, header_;
+  std::size_t line_ = 0;
+  CsvTable header_table_;
 };
 
 // Parses a whole field as a double; Error(data) at `where` if it is not one.

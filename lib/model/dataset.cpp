@@ -59,11 +59,6 @@ void append(Dataset& data, const io::CsvTable& table, SubjectOrder& order) {
   }
 }
 
-bool blank_or_comment(const std::string& line) {
-  const std::size_t first = line.find_first_not_of(" \t\r");
-  return first == std::string::npos || line[first] == '#';
-}
-
 }  // namespace
 
 bool SubjectOrder::admit(const std::string& id, double t_s, const io::Location& id_at,
@@ -83,38 +78,23 @@ bool SubjectOrder::admit(const std::string& id, double t_s, const io::Location& 
   return starts;
 }
 
-SampleStream::SampleStream(std::istream& in, std::string source)
-    : in_(in), source_(std::move(source)) {
-  while (std::getline(in_, header_)) {
-    ++line_;
-    if (!blank_or_comment(header_)) break;
-  }
-  if (blank_or_comment(header_)) io::fail_data("no header row", {source_});
-  // The header's own checks (known and complete columns), before any sample arrives.
-  check_columns(io::CsvTable::parse(header_ + "\n", source_, {.first_line = line_}));
+SampleStream::SampleStream(std::istream& in, std::string source) : rows_(in, std::move(source)) {
+  check_columns(rows_.header());  // known and complete columns, before any sample arrives
 }
 
 std::optional<SampleStream::Sample> SampleStream::next() {
-  std::string line;
-  while (std::getline(in_, line)) {
-    ++line_;
-    if (blank_or_comment(line) || line == header_) continue;
-    // The row parsed under the header, with this line's number in every message.
-    const io::CsvTable row =
-        io::CsvTable::parse(header_ + "\n" + line + "\n", source_, {.first_line = line_ - 1});
-    Dataset one;
-    append(one, row, order_);
-    Sample s;
-    s.subject = row.strings("subject").front();
-    s.new_subject = !one.subjects.empty();
-    s.t_s = one.t_s.front();
-    s.y = one.y(0);
-    for (std::size_t f = 0; f < features::kFeatureCount; ++f)
-      s.x[f] = one.x(static_cast<Eigen::Index>(f), 0);
-    return s;
-  }
-  if (in_.bad()) throw io::Error(io::ExitCode::io, "read failed", {source_});
-  return std::nullopt;
+  const std::optional<io::CsvTable> row = rows_.next();
+  if (!row) return std::nullopt;
+  Dataset one;
+  append(one, *row, order_);
+  Sample s;
+  s.subject = row->strings("subject").front();
+  s.new_subject = !one.subjects.empty();
+  s.t_s = one.t_s.front();
+  s.y = one.y(0);
+  for (std::size_t f = 0; f < features::kFeatureCount; ++f)
+    s.x[f] = one.x(static_cast<Eigen::Index>(f), 0);
+  return s;
 }
 
 Dataset read_samples(const std::vector<std::string>& paths) {

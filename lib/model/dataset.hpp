@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "features/features.hpp"
+#include "io/csv.hpp"
 #include "io/error.hpp"
 
 namespace saferoute::model {
@@ -69,9 +70,7 @@ class SampleStream {
   std::optional<Sample> next();
 
  private:
-  std::istream& in_;
-  std::string source_, header_;
-  std::size_t line_ = 0;
+  io::CsvStream rows_;
   SubjectOrder order_;
 };
 

@@ -139,6 +139,7 @@ class PlanningNlp : public Ipopt::TNLP {
         derivatives_(options.derivatives),
         exact_hessian_(uses_exact_hessian(options)),
         screening_(screening),
+        deadline_(options.deadline),
         solution_(start) {
     if (duals != nullptr) {
       f_.multipliers(*duals, start, start_lambda_, start_lower_, start_upper_);
@@ -151,6 +152,7 @@ class PlanningNlp : public Ipopt::TNLP {
   }
   const Eigen::VectorXd& solution() const { return solution_; }
   bool abandoned() const { return abandoned_; }
+  bool out_of_time() const { return out_of_time_; }
   bool abandoned_infeasible() const { return abandoned_infeasible_; }
   double evaluation_time_s() const { return evaluation_s_; }
 
@@ -258,6 +260,10 @@ class PlanningNlp : public Ipopt::TNLP {
                              Number infeasibility, Number, Number, Number, Number, Number, Number,
                              Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
+    if (deadline_ && std::chrono::steady_clock::now() > *deadline_) {
+      out_of_time_ = true;
+      return false;
+    }
     if (!screening_.incumbent) return true;
     if (infeasibility > screening_.infeasibility || mode != Ipopt::RegularMode) {
       abandoned_ = abandoned_infeasible_ = iteration >= screening_.infeasible_iterations;
@@ -308,7 +314,8 @@ class PlanningNlp : public Ipopt::TNLP {
   Derivatives derivatives_;
   bool exact_hessian_;
   Screening screening_;
-  bool abandoned_ = false, abandoned_infeasible_ = false;
+  std::optional<std::chrono::steady_clock::time_point> deadline_;
+  bool abandoned_ = false, abandoned_infeasible_ = false, out_of_time_ = false;
   Eigen::VectorXd solution_;
   double evaluation_s_ = 0.0;
   bool has_duals_ = false;
@@ -434,7 +441,7 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   a.trajectory = f.unpack(nlp->solution());
   a.cost = f.cost(f.pack(a.trajectory));  // the trajectory's own cost by the rule
   const bool meets = feasible(f, nlp->solution(), options.feasibility_tolerance);
-  a.termination = termination_of(status, meets);
+  a.termination = nlp->out_of_time() ? Termination::time_limit : termination_of(status, meets);
   a.message = std::string(termination_name(a.termination)) + " (Ipopt " + ipopt_status_name(status);
   if ((status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level) && !meets)
     a.message += ", constraints not met";
@@ -472,6 +479,8 @@ const char* termination_name(Termination t) {
       return "iteration_limit";
     case Termination::abandoned:
       return "abandoned";
+    case Termination::time_limit:
+      return "time_limit";
     case Termination::failed:
       return "failed";
   }
@@ -614,7 +623,7 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
   Attempt a = run_attempt(*app, on, on.pack(from), start, options, screening,
                           from_solution ? duals : nullptr);
   if (a.usable() || a.termination == Termination::abandoned ||
-      !PlanningNlp::uses_exact_hessian(options))
+      a.termination == Termination::time_limit || !PlanningNlp::uses_exact_hessian(options))
     return a;
   SolveOptions limited = options;
   limited.hessian = Hessian::limited_memory;

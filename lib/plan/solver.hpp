@@ -4,6 +4,7 @@
 // out. Ipopt's own status codes stay inside solver.cpp.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -106,6 +107,9 @@ struct SolveOptions {
   int continuation_degree = 10;
   // What the problem's own initial guess is, in the messages about it.
   std::string initial_guess_name = "the feasible initial guess";
+  // A wall-clock deadline (a replanner's time budget): an Ipopt run still going then stops
+  // at its next iteration (Termination::time_limit), and so does every later one.
+  std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 
 enum class Termination {
@@ -115,6 +119,7 @@ enum class Termination {
   infeasible,            // Ipopt reports local infeasibility, or its point breaks a constraint
   iteration_limit,       // max_iterations reached
   abandoned,             // stopped by screening: clearly worse than an earlier start
+  time_limit,            // stopped at SolveOptions::deadline
   failed,                // any other Ipopt failure (restoration, numerical trouble)
 };
 const char* termination_name(Termination t);
