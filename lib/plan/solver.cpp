@@ -707,6 +707,11 @@ std::vector<int> screening_order(const Formulation& f, const std::vector<Traject
   return order;
 }
 
+// The problem's own guess solved with the warm barrier (SolveOptions::warm_initial_guess).
+bool own_guess_is_warm(const Session& session) {
+  return session.options.warm_initial_guess && session.problem.initial_guess.has_value();
+}
+
 // Every start; the usable one of least cost is the best.
 void run_starts(Session& session, const std::vector<Trajectory>& guesses,
                 const std::optional<Attempt>& kept) {
@@ -717,8 +722,9 @@ void run_starts(Session& session, const std::vector<Trajectory>& guesses,
   Summary& s = session.summary;
   for (int g : screening_order(*session.f, guesses, session.problem.initial_guess.has_value(),
                                o.feasibility_tolerance)) {
-    Attempt a = session.complete_working_set(
-        session.f, session.attempt(*session.f, guesses[g], g, screening, false));
+    Attempt a = session.complete_working_set(session.f,
+                                             session.attempt(*session.f, guesses[g], g, screening,
+                                                             g == 0 && own_guess_is_warm(session)));
     session.record(a);
     if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
       s.best = a;

@@ -110,6 +110,9 @@ struct SolveOptions {
   // A wall-clock deadline (a replanner's time budget): an Ipopt run still going then stops
   // at its next iteration (Termination::time_limit), and so does every later one.
   std::optional<std::chrono::steady_clock::time_point> deadline;
+  // The problem's own initial guess is nearly optimal (a replan from the rest of the last
+  // plan): solved with the warm barrier (small mu and push), not Ipopt's cold start.
+  bool warm_initial_guess = false;
 };
 
 enum class Termination {

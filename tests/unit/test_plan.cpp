@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "model/model_json.hpp"
+#include "plan/follow.hpp"
 #include "plan/formulation.hpp"
 #include "plan/output.hpp"
 #include "plan/solver.hpp"
@@ -670,4 +671,77 @@ TEST_CASE("Ipopt reads the library's clock, not getrusage", "[plan][ipopt]") {
   solved(p);
   // Ipopt times each step of each iteration: hundreds of reads for one solve.
   CHECK(ipopt_clock_reads() > before + 50);
+}
+
+namespace {
+// The drone flies path-follow's commands exactly (each period it is where the last command
+// put it) past the person of `walking` who walks as the problem says: the closed loop.
+std::vector<State> fly_closed_loop(const Problem& walking, double budget_s,
+                                   std::vector<Replan>* replans = nullptr) {
+  FollowOptions o;
+  o.period_s = 0.3;
+  o.budget_s = budget_s;
+  Follower follower(walking, nullptr, o);
+  Observation now{0.0, walking.start.position, walking.start.velocity, walking.humans};
+  std::vector<State> commands;
+  for (int step = 0; step < 200; ++step) {
+    const std::optional<Replan> r = follower.observe(now);
+    if (r && replans) replans->push_back(*r);
+    State c = follower.command(now.t_s + o.period_s);
+    c.t_s = now.t_s + o.period_s;
+    commands.push_back(c);
+    if ((c.position - walking.goal.position).norm() < 1e-9 && c.velocity.norm() < 1e-9) break;
+    now.t_s = c.t_s;
+    now.position = c.position;
+    now.velocity = c.velocity;
+    for (std::size_t h = 0; h < walking.humans.size(); ++h)
+      now.humans[h].head_m = walking.humans[h].head_at(now.t_s);
+  }
+  return commands;
+}
+}  // namespace
+
+TEST_CASE("replanning in a closed loop: limits, clearance, determinism, the budget's fallback",
+          "[plan][follow]") {
+  const Problem walking = parse(R"({"start": {"position_m": [-20, 0]},
+    "goal": {"position_m": [20, 0]}, "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
+    "humans": [{"head_position_m": [0, -10, 1.6], "velocity_mps": [0, 1.2, 0],
+                "clearance_m": 3}], "polynomial": {"degree": 10}})");
+  std::vector<Replan> replans;
+  // A budget no solve here reaches: the loop does not depend on the machine's speed.
+  const std::vector<State> flown = fly_closed_loop(walking, 30.0, &replans);
+  REQUIRE(flown.size() > 20);
+  CHECK((flown.back().position - walking.goal.position).norm() < 1e-9);  // it arrives
+  int adopted = 0;
+  for (const Replan& r : replans) adopted += r.adopted ? 1 : 0;
+  CHECK(adopted >= static_cast<int>(replans.size()) - 2);
+  for (const State& c : flown) {
+    INFO("t = " << c.t_s);
+    CHECK(c.velocity.norm() <= 4.0 * (1.0 + 1e-6));
+    CHECK(c.acceleration.norm() <= 2.0 * (1.0 + 1e-6));
+    const Eigen::Vector3d head = walking.humans[0].head_at(c.t_s);
+    CHECK((to_world(walking, c.position, false) - head).norm() >= 3.0 * (1.0 - 1e-6));
+  }
+  // The same inputs give the same commands, bit for bit.
+  const std::vector<State> again = fly_closed_loop(walking, 30.0);
+  REQUIRE(again.size() == flown.size());
+  for (std::size_t i = 0; i < flown.size(); ++i) {
+    CHECK(again[i].position == flown[i].position);
+    CHECK(again[i].velocity == flown[i].velocity);
+  }
+  // A budget too small for any solve: every replan keeps the first plan, which met every
+  // limit, and says so.
+  std::vector<Replan> starved;
+  const std::vector<State> fallback = fly_closed_loop(walking, 1e-9, &starved);
+  REQUIRE(!starved.empty());
+  for (const Replan& r : starved) {
+    CHECK_FALSE(r.adopted);
+    CHECK(r.outcome.find("kept the previous plan") == 0);
+  }
+  const Trajectory first = solved(walking, 3);
+  const StateEvaluator plan(first, true);
+  for (const State& c : fallback) {
+    CHECK(c.velocity.norm() <= 4.0 * (1.0 + 1e-6));
+    CHECK((c.position - plan.at(c.t_s / first.duration_s).position).norm() < 1e-9);
+  }
 }

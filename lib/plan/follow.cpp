@@ -1,0 +1,216 @@
+#include "plan/follow.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ostream>
+
+#include "bernstein/bernstein.hpp"
+#include "io/csv.hpp"
+#include "io/error.hpp"
+#include "plan/verify.hpp"
+
+namespace saferoute::plan {
+namespace {
+
+// A plan that Ipopt reached in time and whose every limit holds on the continuous curve.
+bool sound(const Summary& s) {
+  if (!s.usable()) return false;
+  for (const Attempt& a : s.attempts)
+    if (a.termination == Termination::time_limit) return false;
+  return verify(*s.formulation, s.best.trajectory).limits_hold;
+}
+
+int attempts_iterations(const Summary& s) {
+  int n = 0;
+  for (const Attempt& a : s.attempts) n += a.iterations;
+  return n;
+}
+
+}  // namespace
+
+Trajectory remaining(const Trajectory& t, double elapsed_s, const Eigen::VectorXd& position,
+                     const Eigen::VectorXd& velocity) {
+  const int n = t.degree();
+  const double s = std::clamp(elapsed_s / t.duration_s, 0.0, 1.0);
+  Trajectory rest{bernstein::split_matrices(n, s).right * t.control_points,
+                  t.duration_s * (1.0 - s)};
+  // The boundary conditions of the replan: P_0 = the position, N (P_1 - P_0) = v t_f.
+  rest.control_points.row(0) = position.transpose();
+  rest.control_points.row(1) = (position + velocity * rest.duration_s / n).transpose();
+  return rest;
+}
+
+Follower::Follower(Problem problem, const model::ArousalModel* model, FollowOptions options)
+    : base_(std::move(problem)), model_(model), options_(std::move(options)) {
+  const Summary first = solve(base_, model_, options_.solve);
+  if (!sound(first)) io::fail_data("no path for the problem: " + first.message);
+  adopt(first);
+}
+
+void Follower::adopt(const Summary& s) {
+  plan_ = s.best.trajectory;
+  if (!s.refinements.empty()) {
+    const Refinement& r = s.refinements.back();
+    pieces_ = std::min(options_.solve.max_derivative_pieces,
+                       std::max(r.speed_pieces, r.acceleration_pieces));
+  }
+}
+
+std::optional<Replan> Follower::observe(const Observation& o) {
+  if (!started_) {  // the plan's t = 0 is the first observation's time
+    started_ = true;
+    plan_start_s_ = last_replan_s_ = o.t_s;
+    return std::nullopt;
+  }
+  const double elapsed = o.t_s - plan_start_s_;
+  // Replans are due every period (to a nanosecond, as input clocks are decimal) until the
+  // flight's final part.
+  if (o.t_s - last_replan_s_ < options_.period_s - 1e-9 ||
+      plan_.duration_s - elapsed < std::max(options_.period_s, options_.final_s))
+    return std::nullopt;
+  last_replan_s_ = o.t_s;
+
+  Problem p = base_;
+  p.start = {o.position, o.velocity};
+  p.humans = o.humans;
+  // As many equal derivative pieces as the last plan ended with: the refinement need not
+  // find them again (it splits further where the new plan needs it).
+  p.derivative_pieces = pieces_;
+  const Trajectory rest = remaining(plan_, elapsed, o.position, o.velocity);
+  p.initial_guess = InitialGuess{rest.control_points, rest.duration_s};
+  SolveOptions solve_options = options_.solve;
+  solve_options.starts = 1;
+  solve_options.max_iterations = std::min(solve_options.max_iterations, options_.replan_iterations);
+  solve_options.warm_initial_guess = true;
+  solve_options.initial_guess_name = "the rest of the previous plan";
+  const auto began = std::chrono::steady_clock::now();
+  solve_options.deadline = began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                       std::chrono::duration<double>(options_.budget_s));
+
+  Replan r;
+  r.t_s = o.t_s;
+  try {
+    const Summary s = solve(p, model_, solve_options);
+    r.iterations = attempts_iterations(s);
+    r.adopted = sound(s);
+    if (r.adopted) {
+      adopt(s);
+      plan_start_s_ = o.t_s;
+      ++plans_;
+      r.outcome = "replanned";
+    } else {
+      r.outcome = "kept the previous plan: " + s.message;
+    }
+  } catch (const io::Error& e) {  // a state no plan can start from (inside a clearance)
+    r.outcome = std::string("kept the previous plan: ") + e.what();
+  }
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  if (r.adopted && r.solve_time_s > options_.budget_s) {
+    r.adopted = false;  // unreachable in practice: the deadline stops Ipopt first
+    r.outcome = "kept the previous plan: over the time budget";
+  }
+  r.duration_s = plan_.duration_s - (o.t_s - plan_start_s_);
+  return r;
+}
+
+State Follower::command(double t_s) const {
+  const StateEvaluator states(plan_, true);
+  return states.at((t_s - plan_start_s_) / plan_.duration_s);
+}
+
+namespace {
+
+// The columns of an observation row, checked once against the header.
+struct ObservationColumns {
+  int dimension;
+  std::vector<bool> tracked;  // per person: the row gives their head and velocity
+
+  ObservationColumns(const io::CsvTable& header, const Problem& p) : dimension(p.dimension) {
+    for (const std::string& name : state_names()) header.column_index(name);  // required
+    for (std::size_t h = 1; h <= p.humans.size(); ++h) {
+      const std::vector<std::string> names = human_names(h);
+      tracked.push_back(header.has_column(names.front()));
+      if (tracked.back())
+        for (const std::string& name : names) header.column_index(name);
+    }
+  }
+  std::vector<std::string> state_names() const {
+    if (dimension == 3) return {"t_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"};
+    return {"t_s", "x_m", "y_m", "vx_mps", "vy_mps"};
+  }
+  static std::vector<std::string> human_names(std::size_t h) {
+    const std::string p = "h" + std::to_string(h) + "_";
+    return {p + "x_m", p + "y_m", p + "z_m", p + "vx_mps", p + "vy_mps", p + "vz_mps"};
+  }
+
+  Observation read(const io::CsvTable& row, const Problem& p, double first_t_s) const {
+    const auto number = [&](const std::string& name, const io::Range& range) {
+      return row.numbers(name, range).front();
+    };
+    Observation o;
+    o.t_s = number("t_s", io::range::time);
+    o.position = Eigen::VectorXd(dimension);
+    o.velocity = Eigen::VectorXd(dimension);
+    const char* axes[] = {"x", "y", "z"};
+    for (int a = 0; a < dimension; ++a) {
+      o.position(a) = number(std::string(axes[a]) + "_m", io::range::position);
+      o.velocity(a) = number("v" + std::string(axes[a]) + "_mps", io::range::velocity);
+    }
+    for (std::size_t h = 0; h < p.humans.size(); ++h) {
+      Human person = p.humans[h];
+      if (tracked[h]) {
+        const std::vector<std::string> names = human_names(h + 1);
+        for (int a = 0; a < 3; ++a) {
+          person.head_m(a) = number(names[static_cast<std::size_t>(a)], io::range::position);
+          person.velocity_mps(a) =
+              number(names[static_cast<std::size_t>(3 + a)], io::range::velocity);
+        }
+        if (dimension == 2) person.velocity_mps.z() = 0.0;  // the plane's constant height
+      } else {
+        person.head_m = p.humans[h].head_at(o.t_s - first_t_s);  // the problem's walk
+      }
+      o.humans.push_back(person);
+    }
+    return o;
+  }
+};
+
+const std::vector<io::CsvColumn> kCommandColumns{
+    {"t_s", 6},    {"plan", 0},   {"replanned", 0}, {"x_m", 6},     {"y_m", 6},     {"z_m", 6},
+    {"vx_mps", 6}, {"vy_mps", 6}, {"vz_mps", 6},    {"ax_mps2", 6}, {"ay_mps2", 6}, {"az_mps2", 6}};
+
+}  // namespace
+
+std::size_t follow_stream(std::istream& in, const std::string& source, std::ostream& out,
+                          Follower& follower, const std::function<void(const Replan&)>& on_replan) {
+  const Problem& p = follower.problem();
+  io::CsvStream rows(in, source);
+  const ObservationColumns columns(rows.header(), p);
+  const double period = follower.period_s();
+  out << io::CsvWriter(kCommandColumns).text() << std::flush;
+  std::size_t count = 0;
+  double first_t_s = 0.0, last_t_s = 0.0;
+  while (const std::optional<io::CsvTable> row = rows.next()) {
+    if (count == 0) first_t_s = row->numbers("t_s", io::range::time).front();
+    const Observation o = columns.read(*row, p, first_t_s);
+    if (count > 0 && !(o.t_s > last_t_s))
+      io::fail_data("t_s does not increase", row->location(0, row->column_index("t_s")));
+    last_t_s = o.t_s;
+    const std::optional<Replan> replan = follower.observe(o);
+    if (replan) on_replan(*replan);
+    const State c = follower.command(o.t_s + period);
+    io::CsvWriter w(kCommandColumns, false);
+    w.add(o.t_s).add(follower.plans()).add(replan && replan->adopted ? 1 : 0);
+    for (const Eigen::VectorXd* v : {&c.position, &c.velocity, &c.acceleration}) {
+      const Eigen::Vector3d world = to_world(p, *v, v != &c.position);
+      for (int a = 0; a < 3; ++a) w.add(world(a));
+    }
+    w.end_row();
+    out << w.text() << std::flush;
+    if (!out) throw io::Error(io::ExitCode::io, "write failed", {"<stdout>"});
+    ++count;
+  }
+  return count;
+}
+
+}  // namespace saferoute::plan

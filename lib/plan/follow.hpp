@@ -1,0 +1,95 @@
+// Receding-horizon replanning, path-follow's loop: the drone flies the current plan while,
+// every period of the input's clock, a new plan is made from the drone's state and the
+// people's latest positions and velocities, warm-started from the rest of the previous
+// plan and solved within a wall-clock budget. A replan that overruns its budget or ends
+// without a usable, verified path leaves the previous plan in force (and says why), so
+// every commanded state comes from a plan that met every limit.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/model.hpp"
+#include "plan/problem.hpp"
+#include "plan/solver.hpp"
+#include "plan/trajectory.hpp"
+
+namespace saferoute::plan {
+
+struct FollowOptions {
+  double period_s = 0.2;   // input time between replans
+  double budget_s = 0.05;  // wall time per replan
+  // Ipopt iterations per replan solve: a bound on the work that, unlike the budget, does
+  // not depend on the machine (a warm replan of the tests' crossing takes a median of 26).
+  int replan_iterations = 100;
+  // The last part of the flight is flown on the plan in force: a replan of under a second
+  // gains little, and its problem is badly scaled (one at 0.6 s to go took 1200 iterations).
+  double final_s = 1.0;
+  SolveOptions solve;  // for every solve; replans take one start (the warm one)
+};
+
+// One input row: the time, the drone's state and each person's latest head and velocity.
+struct Observation {
+  double t_s = 0.0;
+  Eigen::VectorXd position, velocity;  // the drone, in the planning space (m, m/s)
+  std::vector<Human> humans;           // as the problem's, with head_m and velocity_mps now
+};
+
+// What a replan did.
+struct Replan {
+  double t_s = 0.0;
+  bool adopted = false;  // its path is the plan now
+  std::string outcome;   // "replanned", or why the previous plan stays
+  double solve_time_s = 0.0;
+  int iterations = 0;
+  double duration_s = 0.0;  // the plan's remaining flight time after it (s)
+};
+
+class Follower {
+ public:
+  // Plans the whole flight from the problem (no budget): Error(data) if there is no path.
+  Follower(Problem problem, const model::ArousalModel* model, FollowOptions options);
+
+  // The observation at t; replans when a period has passed since the last one (and the
+  // flight is not over). The returned replan is empty when none was due.
+  std::optional<Replan> observe(const Observation& observation);
+  // The commanded state at input time t (the plan's, clamped to its end), in world
+  // coordinates through State's fields.
+  State command(double t_s) const;
+  int plans() const { return plans_; }  // how many plans have been in force
+  const Problem& problem() const { return base_; }
+  double period_s() const { return options_.period_s; }
+
+ private:
+  Problem base_;
+  const model::ArousalModel* model_;
+  FollowOptions options_;
+  void adopt(const Summary& solved);
+
+  Trajectory plan_;
+  int pieces_ = 1;             // the plan's derivative pieces, where its refinement ended
+  double plan_start_s_ = 0.0;  // input time of the plan's t = 0
+  double last_replan_s_ = 0.0;
+  bool started_ = false;
+  int plans_ = 1;
+};
+
+// The rest of a trajectory from time `elapsed_s` on, as a trajectory of the same degree
+// (de Casteljau's split) that starts at `position` with `velocity`: its first two control
+// points moved to meet them (the drone is rarely exactly on its plan).
+Trajectory remaining(const Trajectory& t, double elapsed_s, const Eigen::VectorXd& position,
+                     const Eigen::VectorXd& velocity);
+
+// The replanner's stream: observations from `in` (CSV: t_s, the drone's x_m, y_m (z_m in
+// 3-D), vx_mps, vy_mps (vz_mps), then for each person h = 1, 2, ... of the problem
+// h<h>_x_m, h<h>_y_m, h<h>_z_m, h<h>_vx_mps, h<h>_vy_mps, h<h>_vz_mps; without a person's
+// columns, the problem's walk), and for each one row on `out`, flushed at once: t_s, plan,
+// replanned, the commanded position, velocity and acceleration at t_s + period (world
+// frame). Each replan goes to `on_replan` (the tool logs it). Returns the rows written.
+std::size_t follow_stream(std::istream& in, const std::string& source, std::ostream& out,
+                          Follower& follower, const std::function<void(const Replan&)>& on_replan);
+
+}  // namespace saferoute::plan

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# path-follow end to end: a closed loop through its pipes (the drone flies each command,
+# a person walks across), the same output again from the recorded stream, the budget's
+# fallback, and bad input.
+source "$(dirname "$0")/lib.sh"
+cat > "$TMP/walking.json" <<'JSON'
+{"start": {"position_m": [-20, 0]}, "goal": {"position_m": [20, 0]},
+ "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
+ "humans": [{"head_position_m": [0, -10, 1.6], "velocity_mps": [0, 1.2, 0], "clearance_m": 3}],
+ "polynomial": {"degree": 10}}
+JSON
+# A budget no replan here reaches: the loop's rows do not depend on the machine's speed.
+"$PY" "$SRC/tests/tools/closed_loop.py" "$BIN/path-follow" "$TMP/walking.json" "$TMP/states.csv" \
+  "$TMP/loop.csv" --period 0.3 --budget 30 || fail "the closed loop failed"
+checks=$((checks + 1))
+"$PY" - "$TMP/loop.csv" <<'PYEOF' || fail "the closed loop's flight"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) > 20, len(rows)
+assert int(rows[-1]["plan"]) > 10, rows[-1]["plan"]  # it replanned along the way
+for r in rows:
+    t = float(r["t_s"]) + 0.3  # the command is for the next period
+    head = (0.0, -10.0 + 1.2 * t)
+    d = math.hypot(float(r["x_m"]) - head[0], float(r["y_m"]) - head[1])
+    assert d >= 3 * (1 - 1e-6), (t, d)
+    assert math.hypot(float(r["vx_mps"]), float(r["vy_mps"])) <= 4 * (1 + 1e-6), r
+    assert math.hypot(float(r["ax_mps2"]), float(r["ay_mps2"])) <= 2 * (1 + 1e-6), r
+PYEOF
+checks=$((checks + 1))
+# The recorded stream, twice: byte-identical output, the closed loop's own.
+expect 0 'path-follow: followed [0-9]+ states: [0-9]+ replans' "$BIN/path-follow" --problem "$TMP/walking.json" \
+  "$TMP/states.csv" --period 0.3 --budget 30 --replans "$TMP/replans.csv" -o "$TMP/a.csv"
+expect 0 '' "$BIN/path-follow" --problem "$TMP/walking.json" --period 0.3 --budget 30 --quiet -o "$TMP/b.csv" < "$TMP/states.csv"
+check "two runs on the recorded stream are byte-identical" cmp "$TMP/a.csv" "$TMP/b.csv"
+check "and the closed loop's" cmp "$TMP/a.csv" "$TMP/loop.csv"
+check "each replan's solve time is reported" "$PY" -c "
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert rows and all(float(r['solve_time_ms']) > 0 for r in rows)" "$TMP/replans.csv"
+# A budget too small to converge: every replan keeps the first plan, says so, and no
+# command breaks a limit.
+expect 0 'kept the previous plan' "$BIN/path-follow" --problem "$TMP/walking.json" "$TMP/states.csv" \
+  --period 0.3 --budget 1e-6 -o "$TMP/starved.csv"
+check "only the first plan" test "$(cut -d, -f2 "$TMP/starved.csv" | tail -n +2 | sort -u)" = 1
+check "no command above the limits" "$PY" -c "
+import csv, math, sys
+for r in csv.DictReader(open(sys.argv[1])):
+    assert math.hypot(float(r['vx_mps']), float(r['vy_mps'])) <= 4 * (1 + 1e-6)
+    assert math.hypot(float(r['ax_mps2']), float(r['ay_mps2'])) <= 2 * (1 + 1e-6)" "$TMP/starved.csv"
+# Bad input.
+cut -d, -f1-3 "$TMP/states.csv" > "$TMP/novel.csv"
+expect 65 "novel.csv:1: missing column 'vx_mps'" "$BIN/path-follow" --problem "$TMP/walking.json" "$TMP/novel.csv"
+{ head -3 "$TMP/states.csv"; sed -n 2p "$TMP/states.csv"; } > "$TMP/back.csv"
+expect 65 'back.csv:4:1: t_s does not increase' "$BIN/path-follow" --problem "$TMP/walking.json" "$TMP/back.csv" -o "$TMP/back-out.csv"
+check "no output left by a failure" test ! -e "$TMP/back-out.csv"
+expect 64 'problem' "$BIN/path-follow" "$TMP/states.csv"
+done_testing

@@ -1,0 +1,105 @@
+// path-follow: receding-horizon replanning on a live stream of the drone's and the people's
+// states.
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "cli/tool.hpp"
+#include "io/csv.hpp"
+#include "io/file.hpp"
+#include "io/log.hpp"
+#include "model/model_json.hpp"
+#include "plan/follow.hpp"
+
+using namespace saferoute;
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Replan a flight as it goes: plan the problem's whole flight first, then read the drone's\n"
+      "state and the people's latest head positions and velocities as they arrive (a CSV\n"
+      "stream), and every period replan from where the drone is, warm-started from the rest\n"
+      "of the previous plan, within a wall-clock budget; a replan that overruns it or ends\n"
+      "without a verified path keeps the previous plan. For each input row, writes at once\n"
+      "the commanded state one period ahead.",
+      "path-follow"};
+  std::string problem_file, model_file, input = "-", output = "-", replans;
+  plan::FollowOptions options;
+  app.add_option("--problem", problem_file,
+                 "The problem (JSON, schemas/problem.schema.json): limits, obstacles, goal, the "
+                 "people as at the start; its start is the drone's at the first row")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--model", model_file,
+                 "The arousal model (hmm-fit's model.json or vr-simulate's truth-model.json); "
+                 "needed when the problem has people and gamma > 0 or a cap")
+      ->type_name("FILE");
+  app.add_option("states", input,
+                 "The stream (CSV): t_s (s), x_m, y_m (z_m in 3-D), vx_mps, vy_mps (vz_mps), "
+                 "and per person h = 1, 2, ...: h<h>_x_m, h<h>_y_m, h<h>_z_m, h<h>_vx_mps, "
+                 "h<h>_vy_mps, h<h>_vz_mps (without them, the problem's walk); - for stdin")
+      ->type_name("FILE")
+      ->capture_default_str();
+  app.add_option("--period", options.period_s, "Input time between replans in s, 0.001 to 3600")
+      ->type_name("S")
+      ->check(cli::real(1e-3, 3600.0))
+      ->capture_default_str();
+  app.add_option("--budget", options.budget_s,
+                 "Wall time per replan in s, 1e-6 to 3600: Ipopt stops at it and the previous "
+                 "plan stays")
+      ->type_name("S")
+      ->check(cli::real(1e-6, 3600.0))
+      ->capture_default_str();
+  app.add_option("--replans", replans,
+                 "Write each replan as CSV: t_s, adopted, solve_time_ms, iterations, "
+                 "remaining_s, outcome (solve times vary with the machine; stdout does not)")
+      ->type_name("FILE");
+  cli::add_output_option(app, output,
+                         "t_s, plan, replanned, the commanded x_m, y_m, z_m, vx_mps, vy_mps, "
+                         "vz_mps, ax_mps2, ay_mps2, az_mps2 at t_s + period (CSV); - streams "
+                         "each row as its input row is read");
+  cli::add_common_options(app,
+                          "Example: drone-state-source | path-follow --problem problem.json "
+                          "--model hmm.json --replans replans.csv | drone-controller");
+  return cli::run_tool(app, argc, argv, [&] {
+    cli::check_one_stdout({{"-o", output}, {"--replans", replans}});
+    const plan::Problem problem = plan::read_problem(problem_file);
+    std::optional<model::ArousalModel> model;
+    if (!model_file.empty()) model = model::read_model(model_file);
+    if (!model && problem.needs_model()) {
+      io::fail_usage(
+          "the problem has humans and gamma > 0 or an arousal cap: give the arousal model with "
+          "--model");
+    }
+    io::InputStream in(input);
+    plan::Follower follower(problem, model ? &*model : nullptr, options);
+    io::CsvWriter log({{"t_s", 6},
+                       {"adopted", 0},
+                       {"solve_time_ms", 3},
+                       {"iterations", 0},
+                       {"remaining_s", 6},
+                       {"outcome", 0}});
+    int kept = 0;
+    const auto on_replan = [&](const plan::Replan& r) {
+      log.add(r.t_s).add(r.adopted ? 1 : 0).add(r.solve_time_s * 1e3).add(r.iterations);
+      log.add(r.duration_s).add(r.outcome);
+      log.end_row();
+      if (!r.adopted) {
+        ++kept;
+        io::warn("t = " + io::format_general(r.t_s, 6) + " s: " + r.outcome);
+      }
+    };
+    std::size_t rows = 0;
+    if (output == "-") {
+      rows =
+          plan::follow_stream(in.stream(), io::display_name(input), std::cout, follower, on_replan);
+    } else {
+      std::ostringstream commands;
+      rows =
+          plan::follow_stream(in.stream(), io::display_name(input), commands, follower, on_replan);
+      io::write_text(output, commands.str());
+    }
+    if (!replans.empty()) io::write_text(replans, log.text());
+    io::info("followed " + io::count_of(rows, "state") + ": " + io::count_of(log.rows(), "replan") +
+             ", " + std::to_string(kept) + " kept the previous plan");
+  });
+}
