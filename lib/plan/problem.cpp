@@ -7,6 +7,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "model/model_json.hpp"
 #include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
@@ -346,6 +347,16 @@ void apply_overrides(const Overrides& o, Problem& p) {
       io::fail_usage(io::option("degree") + " is below the degree of the problem's initial guess");
     p.degree = *o.degree;
   }
+}
+
+std::optional<model::ArousalModel> read_model_for(const Problem& p, const std::string& path) {
+  if (!path.empty()) return model::read_model(path);
+  if (p.needs_model()) {
+    io::fail_usage(
+        "the problem has humans and gamma > 0 or an arousal cap: give the arousal model with " +
+        io::option("model"));
+  }
+  return std::nullopt;
 }
 
 }  // namespace saferoute::plan

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/json.hpp"
+#include "model/model.hpp"
 
 namespace saferoute::plan {
 
@@ -138,6 +139,10 @@ struct Overrides {
 };
 // A usage error for a degree below that of the problem's initial guess.
 void apply_overrides(const Overrides& overrides, Problem& problem);
+
+// The arousal model at `path` (empty: none): a usage error when the problem needs one
+// (humans, and gamma > 0 or a cap) and there is none.
+std::optional<model::ArousalModel> read_model_for(const Problem& problem, const std::string& path);
 
 // The robot's 3-D position and velocity from a point of the planning space.
 Eigen::Vector3d to_world(const Problem& problem, const Eigen::VectorXd& point, bool velocity);

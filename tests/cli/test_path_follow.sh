@@ -3,12 +3,7 @@
 # a person walks across), the same output again from the recorded stream, the budget's
 # fallback, and bad input.
 source "$(dirname "$0")/lib.sh"
-cat > "$TMP/walking.json" <<'JSON'
-{"start": {"position_m": [-20, 0]}, "goal": {"position_m": [20, 0]},
- "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
- "humans": [{"head_position_m": [0, -10, 1.6], "velocity_mps": [0, 1.2, 0], "clearance_m": 3}],
- "polynomial": {"degree": 10}}
-JSON
+cp "$SRC/sample_data/problems/crossing.json" "$TMP/walking.json"  # a person walks across
 # A budget no replan here reaches: the loop's rows do not depend on the machine's speed.
 "$PY" "$SRC/tests/tools/closed_loop.py" "$BIN/path-follow" "$TMP/walking.json" "$TMP/states.csv" \
   "$TMP/loop.csv" --period 0.3 --budget 30 || fail "the closed loop failed"

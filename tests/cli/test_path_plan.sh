@@ -107,12 +107,7 @@ bad 'p["humans"][0]["velocity_mps"] = [0, 1, 0.5]' "'/humans/0/velocity_mps' mus
 
 # A person walking across the flight: the path document validates, the samples' distance
 # to the moving head stays above the clearance, and path-eval scores it with the head moving.
-cat > "$TMP/walking.json" <<'JSON'
-{"start": {"position_m": [-20, 0]}, "goal": {"position_m": [20, 0]},
- "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
- "humans": [{"head_position_m": [0, -10, 1.6], "velocity_mps": [0, 1.2, 0], "clearance_m": 3}],
- "polynomial": {"degree": 10}}
-JSON
+cp "$SRC/sample_data/problems/crossing.json" "$TMP/walking.json"  # a person walks across
 validate problem.schema.json "$TMP/walking.json"
 expect 0 'converged' "$BIN/path-plan" --problem "$TMP/walking.json" -o "$TMP/walking-path.json" \
   --samples 4001 --samples-out "$TMP/walking.csv"

@@ -8,7 +8,6 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
-#include "model/model_json.hpp"
 #include "plan/follow.hpp"
 
 using namespace saferoute;
@@ -63,13 +62,7 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, argc, argv, [&] {
     cli::check_one_stdout({{"-o", output}, {"--replans", replans}});
     const plan::Problem problem = plan::read_problem(problem_file);
-    std::optional<model::ArousalModel> model;
-    if (!model_file.empty()) model = model::read_model(model_file);
-    if (!model && problem.needs_model()) {
-      io::fail_usage(
-          "the problem has humans and gamma > 0 or an arousal cap: give the arousal model with "
-          "--model");
-    }
+    const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
     io::InputStream in(input);
     plan::Follower follower(problem, model ? &*model : nullptr, options);
     io::CsvWriter log({{"t_s", 6},

@@ -6,7 +6,6 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
-#include "model/model_json.hpp"
 #include "plan/output.hpp"
 
 using namespace saferoute;
@@ -140,13 +139,7 @@ int main(int argc, char** argv) {
           plan::guess_from_path(io::read_json(initial_file), io::display_name(initial_file),
                                 problem.degree, problem.dimension);
     }
-    std::optional<model::ArousalModel> model;
-    if (!model_file.empty()) model = model::read_model(model_file);
-    if (!model && problem.needs_model()) {
-      io::fail_usage(
-          "the problem has humans and gamma > 0 or an arousal cap: give the arousal model with "
-          "--model");
-    }
+    const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
     const plan::Summary result = plan::solve(problem, model ? &*model : nullptr, options);
     const plan::Verification check = plan::verify(*result.formulation, result.best.trajectory);
     if (!result.usable() || !check.limits_hold) {
