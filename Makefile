@@ -14,7 +14,7 @@ SEED ?= 1
 TEST_SUBJECTS ?= 18
 SAMPLE_STUDY := sample_data/study
 
-.PHONY: all deps configure build test bench install fuzz sanitize sample-data simulate clean figures reproduce docs-figures
+.PHONY: all deps configure build test bench install fuzz sanitize sample-data simulate clean figures reproduce docs-figures closed-loop
 
 deps:
 	@scripts/install-deps
@@ -103,6 +103,18 @@ $(OUT)/study/study.json: $(BIN)/vr-simulate
 docs-figures: figures
 	mkdir -p docs/figures
 	cp $(OUT)/figures/*.png docs/figures/
+
+# The closed loop: a person walks across the drone's line; replanning (path-follow in a
+# loop), the open-loop plan for them standing, and the oracle's, scored under the sample
+# study's truth (out/closed-loop/scores.csv) and drawn (out/closed-loop/crossing.png, .pdf).
+closed-loop: build
+	scripts/crossing-demo $(BIN) sample_data/problems/crossing.json $(SAMPLE_STUDY)/truth-model.json \
+	  $(OUT)/closed-loop
+	for format in png pdf; do \
+	  gnuplot -e "data='$(OUT)/closed-loop'; out='$(OUT)/closed-loop/crossing'; format='$$format'; style='scripts/figures/style.gp'" \
+	    scripts/figures/crossing.gp; \
+	done
+	@echo "make: out/closed-loop/scores.csv and crossing.png"
 
 simulate: build
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force -o $(OUT)/study

@@ -12,12 +12,14 @@
 namespace saferoute::plan {
 namespace {
 
-// A plan that Ipopt reached in time and whose every limit holds on the continuous curve.
-bool sound(const Summary& s) {
-  if (!s.usable()) return false;
+// Why a replan's result cannot be flown, or nothing: it must have been reached within the
+// budget and keep every limit on the continuous curve.
+std::optional<std::string> unsound(const Summary& s) {
   for (const Attempt& a : s.attempts)
-    if (a.termination == Termination::time_limit) return false;
-  return verify(*s.formulation, s.best.trajectory).limits_hold;
+    if (a.termination == Termination::time_limit) return "over the time budget (" + a.message + ")";
+  if (!s.usable()) return s.message;
+  if (!verify(*s.formulation, s.best.trajectory).limits_hold) return "its path breaks a limit";
+  return std::nullopt;
 }
 
 int attempts_iterations(const Summary& s) {
@@ -43,7 +45,7 @@ Trajectory remaining(const Trajectory& t, double elapsed_s, const Eigen::VectorX
 Follower::Follower(Problem problem, const model::ArousalModel* model, FollowOptions options)
     : base_(std::move(problem)), model_(model), options_(std::move(options)) {
   const Summary first = solve(base_, model_, options_.solve);
-  if (!sound(first)) io::fail_data("no path for the problem: " + first.message);
+  if (const auto why = unsound(first)) io::fail_data("no path for the problem: " + *why);
   adopt(first);
 }
 
@@ -92,14 +94,15 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   try {
     const Summary s = solve(p, model_, solve_options);
     r.iterations = attempts_iterations(s);
-    r.adopted = sound(s);
+    const std::optional<std::string> why = unsound(s);
+    r.adopted = !why;
     if (r.adopted) {
       adopt(s);
       plan_start_s_ = o.t_s;
       ++plans_;
       r.outcome = "replanned";
     } else {
-      r.outcome = "kept the previous plan: " + s.message;
+      r.outcome = "kept the previous plan: " + *why;
     }
   } catch (const io::Error& e) {  // a state no plan can start from (inside a clearance)
     r.outcome = std::string("kept the previous plan: ") + e.what();

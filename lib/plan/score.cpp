@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "io/csv.hpp"
+#include "io/time_axis.hpp"
 #include "model/parallel.hpp"
 #include "plan/arousal.hpp"
 #include "plan/formulation.hpp"
@@ -110,6 +111,66 @@ PathScore score_path(const Problem& problem, const Trajectory& t, const model::A
   return score;
 }
 
+PathScore score_flight(const Problem& problem, const std::vector<FlightSample>& flight,
+                       const model::ArousalModel& model, const ScoreSettings& settings) {
+  const ArousalField field(model);
+  PathScore score;
+  score.duration_s = flight.back().t_s - flight.front().t_s;
+  const auto trapezoid = [&](const std::vector<double>& f) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i + 1 < flight.size(); ++i)
+      sum += 0.5 * (f[i] + f[i + 1]) * (flight[i + 1].t_s - flight[i].t_s);
+    return sum;
+  };
+  std::vector<double> excess_squared(flight.size(), 0.0);
+  for (const Human& human : problem.humans) {
+    HumanScore s;
+    s.min_distance_m = INFINITY;
+    std::vector<double> f(flight.size());
+    for (std::size_t i = 0; i < flight.size(); ++i) {
+      const FlightSample& x = flight[i];
+      const double t = x.t_s - flight.front().t_s;
+      s.min_distance_m = std::min(s.min_distance_m, (x.position - human.head_at(t)).norm());
+      f[i] = arousal_seen_by(field, human, t, x.position, x.velocity);
+      const double excess = std::max(0.0, f[i] - settings.threshold);
+      excess_squared[i] += excess * excess;
+    }
+    s.arousal_integral = trapezoid(f);
+    s.arousal_peak = *std::max_element(f.begin(), f.end());
+    for (std::size_t i = 0; i + 1 < flight.size(); ++i) {
+      const double a = f[i] - settings.above, b = f[i + 1] - settings.above;
+      const double dt = flight[i + 1].t_s - flight[i].t_s;
+      if (a > 0.0 && b > 0.0)
+        s.time_above_s += dt;
+      else if ((a > 0.0) != (b > 0.0))
+        s.time_above_s += dt * std::max(a, b) / std::abs(a - b);
+    }
+    score.humans.push_back(s);
+  }
+  if (settings.gamma > 0.0) score.penalty = settings.gamma * trapezoid(excess_squared);
+  score.cost = score.duration_s + score.penalty;
+  return score;
+}
+
+std::vector<FlightSample> read_flight(const std::string& path) {
+  const io::CsvTable table = io::CsvTable::read(path);
+  const io::TimeAxis time = io::read_time_axis(table);
+  std::vector<FlightSample> flight(table.rows());
+  const char* names[2][3] = {{"x_m", "y_m", "z_m"}, {"vx_mps", "vy_mps", "vz_mps"}};
+  for (int kind = 0; kind < 2; ++kind) {
+    for (int a = 0; a < 3; ++a) {
+      const std::vector<double> v =
+          table.numbers(names[kind][a], kind == 0 ? io::range::position : io::range::velocity);
+      for (std::size_t i = 0; i < v.size(); ++i)
+        (kind == 0 ? flight[i].position : flight[i].velocity)(a) = v[i];
+    }
+  }
+  if (flight.size() < 2)
+    io::fail_data("a flight needs two samples or more", table.header_location());
+  for (std::size_t i = 0; i < flight.size(); ++i) flight[i].t_s = time.t_s[i];
+  return flight;
+}
+
 std::string scores_csv(const Problem& problem, const std::vector<NamedPath>& paths,
                        const std::vector<NamedScoringModel>& models, const ScoreSettings& settings,
                        int threads) {
@@ -126,8 +187,10 @@ std::string scores_csv(const Problem& problem, const std::vector<NamedPath>& pat
   // Each path x model is a lane of its own; the rows are written in order afterwards.
   std::vector<PathScore> scores(paths.size() * models.size());
   model::run_lanes(scores.size(), threads, [&](std::size_t lane) {
-    scores[lane] = score_path(problem, paths[lane / models.size()].trajectory,
-                              *models[lane % models.size()].model, settings);
+    const NamedPath& path = paths[lane / models.size()];
+    const model::ArousalModel& m = *models[lane % models.size()].model;
+    scores[lane] = path.flight.empty() ? score_path(problem, path.trajectory, m, settings)
+                                       : score_flight(problem, path.flight, m, settings);
   });
   io::CsvWriter w(columns);
   for (std::size_t i = 0; i < paths.size(); ++i) {

@@ -39,9 +39,24 @@ struct PathScore {
 PathScore score_path(const Problem& problem, const Trajectory& trajectory,
                      const model::ArousalModel& model, const ScoreSettings& settings);
 
+// A flight as flown (a replanner's realised flight, or a path's samples): the robot's
+// world position and velocity at increasing times from the flight's start.
+struct FlightSample {
+  double t_s = 0.0;
+  Eigen::Vector3d position, velocity;  // m, m/s
+};
+// The same figures on the samples: the distance and the peak at them, the integrals and
+// the time above by the trapezoidal rule (the level's crossings interpolated linearly).
+PathScore score_flight(const Problem& problem, const std::vector<FlightSample>& flight,
+                       const model::ArousalModel& model, const ScoreSettings& settings);
+// A flight CSV: t_s, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps (other columns ignored; path-
+// plan's samples CSV is one), at least two rows, times increasing.
+std::vector<FlightSample> read_flight(const std::string& path);
+
 struct NamedPath {
   std::string name;
   Trajectory trajectory;
+  std::vector<FlightSample> flight;  // scored instead of the trajectory when not empty
 };
 struct NamedScoringModel {
   std::string name;

@@ -5,9 +5,11 @@
 source "$(dirname "$0")/lib.sh"
 cp "$SRC/sample_data/problems/crossing.json" "$TMP/walking.json"  # a person walks across
 # A budget no replan here reaches: the loop's rows do not depend on the machine's speed.
-"$PY" "$SRC/tests/tools/closed_loop.py" "$BIN/path-follow" "$TMP/walking.json" "$TMP/states.csv" \
-  "$TMP/loop.csv" --period 0.3 --budget 30 || fail "the closed loop failed"
+"$PY" "$SRC/scripts/closed-loop" "$BIN" "$TMP/walking.json" "$TMP/loop" --period 0.3 --budget 30 ||
+  fail "the closed loop failed"
 checks=$((checks + 1))
+cp "$TMP/loop/states.csv" "$TMP/states.csv"
+cp "$TMP/loop/commands.csv" "$TMP/loop.csv"
 "$PY" - "$TMP/loop.csv" <<'PYEOF' || fail "the closed loop's flight"
 import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -42,6 +44,17 @@ import csv, math, sys
 for r in csv.DictReader(open(sys.argv[1])):
     assert math.hypot(float(r['vx_mps']), float(r['vy_mps'])) <= 4 * (1 + 1e-6)
     assert math.hypot(float(r['ax_mps2']), float(r['ay_mps2'])) <= 2 * (1 + 1e-6)" "$TMP/starved.csv"
+# make closed-loop's comparison under the sample study's truth: the open-loop plan made
+# for the person standing where they start passes inside their clearance; the replanning
+# flight and the oracle's (planned knowing the walk) keep it.
+"$PY" "$SRC/scripts/crossing-demo" "$BIN" "$TMP/walking.json" "$SRC/sample_data/study/truth-model.json" \
+  "$TMP/demo" 2>/dev/null || fail "crossing-demo failed"
+"$PY" - "$TMP/demo/scores.csv" <<'PYEOF' || fail "the three flights' scores"
+import csv, sys
+d = {r["path"]: float(r["min_distance_h1_m"]) for r in csv.DictReader(open(sys.argv[1]))}
+assert d["open-loop"] < 3 * 0.95 and d["replanning"] >= 3 * (1 - 1e-3) and d["oracle"] >= 3 * (1 - 1e-6), d
+PYEOF
+checks=$((checks + 1))
 # Bad input.
 cut -d, -f1-3 "$TMP/states.csv" > "$TMP/novel.csv"
 expect 65 "novel.csv:1: missing column 'vx_mps'" "$BIN/path-follow" --problem "$TMP/walking.json" "$TMP/novel.csv"

@@ -58,9 +58,39 @@ TEST_CASE("path scores equal their analytic values on a straight line", "[plan][
   CHECK(quiet.humans[0].time_above_s == 0.0);
   // The CSV: one row per path and model, the person's columns suffixed.
   const std::string csv =
-      scores_csv(p, {{"line", t}, {"again", t}}, {{"linear", &m}}, {1.0, 2.0, 1.5});
+      scores_csv(p, {{"line", t, {}}, {"again", t, {}}}, {{"linear", &m}}, {1.0, 2.0, 1.5});
   CHECK(csv.rfind("path,model,duration_s,threshold,gamma,penalty,cost,above,min_distance_h1_m,"
                   "arousal_integral_h1,arousal_peak_h1,time_above_h1_s\nline,linear,4,1,2,",
                   0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);
+}
+
+TEST_CASE("a flight's scores on its samples equal the path's on dense rules", "[plan][score]") {
+  const Problem p = problem_from_json(
+      io::parse_json(R"({"start": {"position_m": [-10, 3]}, "goal": {"position_m": [10, 3]},
+        "altitude_m": 1.6, "limits": {"max_speed_mps": 6},
+        "humans": [{"head_position_m": [0, 0, 1.2], "velocity_mps": [1, 0.5, 0]}]})",
+                     "p.json"),
+      "p.json");
+  const int n = 5;
+  Trajectory t{bernstein::Points(n + 1, 2), 4.0};
+  for (int k = 0; k <= n; ++k) t.control_points.row(k) << -10.0 + 20.0 * k / n, 3.0;
+  const model::ArousalModel m = linear_in_x();
+  std::vector<FlightSample> flight;
+  const StateEvaluator states(t);
+  for (int i = 0; i <= 4000; ++i) {
+    const State x = states.at(i / 4000.0);
+    flight.push_back(
+        {x.t_s + 100.0, to_world(p, x.position, false), to_world(p, x.velocity, true)});
+  }
+  const ScoreSettings settings{0.2, 2.0, 0.4};
+  const PathScore path = score_path(p, t, m, settings);
+  const PathScore flown = score_flight(p, flight, m, settings);  // times from 100 s: relative
+  CHECK(flown.duration_s == Approx(path.duration_s).epsilon(1e-12));
+  // The person walks: f = 1 + 0.1 (x - x_head(t)); trapezoid and samples against the exact.
+  CHECK(flown.humans[0].min_distance_m == Approx(path.humans[0].min_distance_m).epsilon(1e-6));
+  CHECK(flown.humans[0].arousal_integral == Approx(path.humans[0].arousal_integral).epsilon(1e-9));
+  CHECK(flown.humans[0].arousal_peak == Approx(path.humans[0].arousal_peak).epsilon(1e-9));
+  CHECK(flown.humans[0].time_above_s == Approx(path.humans[0].time_above_s).epsilon(1e-6));
+  CHECK(flown.penalty == Approx(path.penalty).epsilon(1e-6));
 }

@@ -2,6 +2,7 @@
 // truth) on dense rules: duration, distance, arousal integral, peak, time above a level,
 // and the paper's cost.
 #include "cli/tool.hpp"
+#include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
 #include "model/model_json.hpp"
@@ -18,12 +19,16 @@ int main(int argc, char** argv) {
       "the integral of the predicted arousal f over the flight, its peak, and the time it is\n"
       "above a level. Writes one CSV row per path and model.",
       "path-eval"};
-  std::vector<std::string> path_files, model_files;
+  std::vector<std::string> path_files, model_files, flight_files;
   std::string problem_file, output = "-";
   std::optional<double> threshold, gamma, above;
   int threads = 0;
-  app.add_option("paths", path_files, "Path documents (JSON), or - for stdin")
-      ->required()
+  app.add_option("paths", path_files, "Path documents (JSON), or - for stdin")->type_name("FILE");
+  app.add_option("--flight", flight_files,
+                 "A flight as flown (CSV: t_s, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, e.g. a "
+                 "closed loop's realised flight or path-plan's samples CSV), scored on its "
+                 "samples (trapezoidal rule); repeat for several; named by its file's stem")
+      ->allow_extra_args(false)
       ->type_name("FILE");
   app.add_option("--model", model_files,
                  "An arousal model (hmm-fit's model.json or vr-simulate's truth-model.json); "
@@ -61,6 +66,8 @@ int main(int argc, char** argv) {
       "Example: path-eval hmm-1.5.json gauss-1.5.json --model study/truth-model.json \\\n"
       "           --problem problem.json -o scores.csv");
   return cli::run_tool(app, argc, argv, [&] {
+    if (path_files.empty() && flight_files.empty())
+      io::fail_usage("give path documents, or flights with --flight");
     const plan::Problem problem = plan::read_problem(problem_file);
     plan::ScoreSettings settings{threshold.value_or(problem.threshold),
                                  gamma.value_or(problem.gamma), 0.0};
@@ -76,10 +83,13 @@ int main(int argc, char** argv) {
     for (std::size_t p = 0; p < path_files.size(); ++p) {
       const plan::InitialGuess g = plan::path_trajectory(
           io::read_json(path_files[p]), io::display_name(path_files[p]), problem.dimension);
-      paths.push_back({path_names[p], {g.control_points, g.duration_s}});
+      paths.push_back({path_names[p], {g.control_points, g.duration_s}, {}});
     }
+    const std::vector<std::string> flight_names = cli::stem_names(flight_files, "flights");
+    for (std::size_t f = 0; f < flight_files.size(); ++f)
+      paths.push_back({flight_names[f], {}, plan::read_flight(flight_files[f])});
     io::write_text(output, plan::scores_csv(problem, paths, named_models, settings, threads));
-    io::info("scored " + std::to_string(paths.size()) + " paths under " +
-             std::to_string(models.size()) + " models");
+    io::info("scored " + io::count_of(paths.size(), "path") + " under " +
+             io::count_of(models.size(), "model"));
   });
 }
