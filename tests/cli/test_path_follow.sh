@@ -46,13 +46,17 @@ for r in csv.DictReader(open(sys.argv[1])):
     assert math.hypot(float(r['ax_mps2']), float(r['ay_mps2'])) <= 2 * (1 + 1e-6)" "$TMP/starved.csv"
 # make closed-loop's comparison under the sample study's truth: the open-loop plan made
 # for the person standing where they start passes inside their clearance; the replanning
-# flight and the oracle's (planned knowing the walk) keep it.
+# flight and the oracle's (planned knowing the walk) keep it, and the replanning flight's
+# true arousal integral is below the open loop's.
 "$PY" "$SRC/scripts/crossing-demo" "$BIN" "$TMP/walking.json" "$SRC/sample_data/study/truth-model.json" \
   "$TMP/demo" 2>/dev/null || fail "crossing-demo failed"
 "$PY" - "$TMP/demo/scores.csv" <<'PYEOF' || fail "the three flights' scores"
 import csv, sys
-d = {r["path"]: float(r["min_distance_h1_m"]) for r in csv.DictReader(open(sys.argv[1]))}
+rows = {r["path"]: r for r in csv.DictReader(open(sys.argv[1]))}
+d = {p: float(r["min_distance_h1_m"]) for p, r in rows.items()}
 assert d["open-loop"] < 3 * 0.95 and d["replanning"] >= 3 * (1 - 1e-3) and d["oracle"] >= 3 * (1 - 1e-6), d
+a = {p: float(r["arousal_integral_h1"]) for p, r in rows.items()}
+assert a["replanning"] < a["open-loop"], a  # the true arousal the replanner saves
 PYEOF
 checks=$((checks + 1))
 # Bad input.

@@ -691,3 +691,35 @@ TEST_CASE("a sample stream: row by row, with the samples file's checks and line 
           SampleStream u(unknown, "live.csv");
         }).find("unknown column 'speed'") != std::string::npos);
 }
+
+TEST_CASE("the live filter's P(attentive) is the offline forward probability, not the smoothed one",
+          "[model][track]") {
+  // A simulated participant (drawn from the model), and each prefix's last posterior by the
+  // offline forward-backward: the forward probability at that sample.
+  const Dataset d = draw(generator_parameters(), 1, 1200, 31);
+  FitOptions o;
+  o.degree = 1;
+  const ArousalModel m = fit(d, o).model;
+  const Evaluation offline = evaluate(m, d);
+  const EmissionModel emissions(m.parameters);
+  std::vector<double> la(d.size()), ld(d.size());
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    la[i] = emissions.log_attentive(d.y(ii), offline.yhat(ii));
+    ld[i] = emissions.log_distracted(d.y(ii));
+  }
+  Tracker tracker(m);
+  double largest_gap_to_smoothed = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const Tracker::Estimate e = tracker.update(sample_of(d, 0, i));
+    std::vector<double> prefix(i + 1);
+    Matrix2 xi{};
+    forward_backward({std::span(la).first(i + 1), std::span(ld).first(i + 1)}, m.parameters, prefix,
+                     xi);
+    CHECK(*e.p_attentive == Approx(prefix.back()).margin(1e-9));
+    largest_gap_to_smoothed =
+        std::max(largest_gap_to_smoothed,
+                 std::abs(*e.p_attentive - offline.p_attentive(static_cast<Eigen::Index>(i))));
+  }
+  CHECK(largest_gap_to_smoothed > 0.1);  // the smoothed posterior is another thing
+}
