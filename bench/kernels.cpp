@@ -6,6 +6,7 @@
 #include "io/csv.hpp"
 #include "model/design.hpp"
 #include "model/em.hpp"
+#include "model/track.hpp"
 #include "random/random.hpp"
 #include "signal/local_polynomial.hpp"
 #include "sim/participant.hpp"
@@ -133,6 +134,33 @@ void BM_Predict(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(design.predict(beta));
 }
 BENCHMARK(BM_Predict)->Unit(benchmark::kMillisecond);
+
+// arousal-track's work per sample without its CSV: the prediction through the 165-term
+// basis and one step of the forward filter, over the paper-sized samples.
+void BM_TrackSamples(benchmark::State& state) {
+  const model::Dataset& d = paper_sized_dataset();
+  model::ArousalModel m;
+  m.degree = 3;
+  m.standardisation = model::standardisation_of(d);
+  m.parameters.beta = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(m.basis().size()), 0.01);
+  m.parameters.sigma = 0.5;
+  m.parameters.initial = {0.9, 0.1};
+  m.parameters.transition = {{{0.98, 0.02}, {0.05, 0.95}}};
+  m.parameters.mixture = {{0.6, 0.0, 0.5}, {0.4, 2.0, 1.0}};
+  model::SampleStream::Sample s;
+  for (auto _ : state) {
+    model::Tracker tracker(m);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      s.new_subject = i == 0;
+      s.y = d.y(static_cast<Eigen::Index>(i));
+      for (std::size_t f = 0; f < 8; ++f)
+        s.x[f] = d.x(static_cast<Eigen::Index>(f), static_cast<Eigen::Index>(i));
+      benchmark::DoNotOptimize(tracker.update(s));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(d.size()));
+}
+BENCHMARK(BM_TrackSamples)->Unit(benchmark::kMillisecond);
 
 void BM_EmFit(benchmark::State& state) {
   // A fit capped at range(1) EM iterations on range(0) subjects, one thread: the

@@ -7,7 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <iosfwd>
+#include <istream>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -90,6 +90,9 @@ class CsvStream {
   const CsvTable& header() const { return header_table_; }  // no rows
   // The next data row, or nothing at the end of the input; Error(io) if reading fails.
   std::optional<CsvTable> next();
+  // Whether more input is already buffered: a live reader flushes its output when not,
+  // i.e. when the next row has yet to arrive (with a file, once per buffer).
+  bool pending() const { return in_.rdbuf()->in_avail() > 0; }
 
  private:
   std::istream& in_;

@@ -68,6 +68,7 @@ class SampleStream {
   // The next sample, or nothing at the end of the input. A repeated header (concatenated
   // files) is skipped.
   std::optional<Sample> next();
+  bool pending() const { return rows_.pending(); }  // io::CsvStream::pending
 
  private:
   io::CsvStream rows_;

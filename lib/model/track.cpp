@@ -63,7 +63,8 @@ std::size_t track_stream(std::istream& in, const std::string& source, std::ostre
         .add(e.p_attentive)
         .add(e.log_likelihood);
     row.end_row();
-    out << row.text() << std::flush;
+    out << row.text();
+    if (!samples.pending()) out.flush();  // the next sample is not here yet: the reader waits
     if (!out) throw io::Error(io::ExitCode::io, "write failed", {"<stdout>"});
     ++count;
   }

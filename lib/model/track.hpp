@@ -35,9 +35,10 @@ class Tracker {
 };
 
 // The live loop: samples from `in` (SampleStream; `source` names it), and for each one
-// row on `out`, written and flushed before the next sample is read: subject, t_s, y,
-// predicted_y, p_attentive, log_likelihood (empty where the model has none). Returns the
-// number of samples.
+// row on `out`, written before the next sample is read and flushed whenever the next one
+// has not arrived yet (so a live reader has every row at once, a file costs no flush per row):
+// subject, t_s, y, predicted_y, p_attentive, log_likelihood (empty where the model has none).
+// Returns the number of samples.
 std::size_t track_stream(std::istream& in, const std::string& source, std::ostream& out,
                          const ArousalModel& model);
 

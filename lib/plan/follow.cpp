@@ -84,6 +84,7 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   solve_options.starts = 1;
   solve_options.max_iterations = std::min(solve_options.max_iterations, options_.replan_iterations);
   solve_options.warm_initial_guess = true;
+  solve_options.max_refinements = options_.replan_refinements;
   solve_options.initial_guess_name = "the rest of the previous plan";
   const auto began = std::chrono::steady_clock::now();
   solve_options.deadline = began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -209,7 +210,8 @@ std::size_t follow_stream(std::istream& in, const std::string& source, std::ostr
       for (int a = 0; a < 3; ++a) w.add(world(a));
     }
     w.end_row();
-    out << w.text() << std::flush;
+    out << w.text();
+    if (!rows.pending()) out.flush();  // the next state is not here yet: the reader waits
     if (!out) throw io::Error(io::ExitCode::io, "write failed", {"<stdout>"});
     ++count;
   }

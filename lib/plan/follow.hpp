@@ -25,6 +25,12 @@ struct FollowOptions {
   // Ipopt iterations per replan solve: a bound on the work that, unlike the budget, does
   // not depend on the machine (a warm replan of the tests' crossing takes a median of 26).
   int replan_iterations = 100;
+  // Re-solves of a replan's refinement (SolveOptions::max_refinements). None by default:
+  // on the benchmark problem with a walking person and the 165-term HMM, replans with the
+  // refinement took a median of 39 ms and half overran a 50 ms budget, without it 7 ms (all
+  // adopted). The limits and clearances hold exactly either way; what the refinement adds
+  // is the penalty's agreement with the dense rule, which each replan's path then lacks.
+  int replan_refinements = 0;
   // The last part of the flight is flown on the plan in force: a replan of under a second
   // gains little, and its problem is badly scaled (one at 0.6 s to go took 1200 iterations).
   double final_s = 1.0;

@@ -13,6 +13,9 @@
 using namespace saferoute;
 
 int main(int argc, char** argv) {
+  // std::cin with a buffer of its own, so that the reader can tell when the next row has
+  // not arrived yet (and only then flush): synchronised with stdio it reports none.
+  std::ios::sync_with_stdio(false);
   CLI::App app{
       "Replan a flight as it goes: plan the problem's whole flight first, then read the drone's\n"
       "state and the people's latest head positions and velocities as they arrive (a CSV\n"
@@ -47,6 +50,13 @@ int main(int argc, char** argv) {
                  "plan stays")
       ->type_name("S")
       ->check(cli::real(1e-6, 3600.0))
+      ->capture_default_str();
+  app.add_option(
+         "--replan-refinements", options.replan_refinements,
+         "Re-solves per replan until the penalty agrees with the dense rule (as path-plan's "
+         "--max-refinements), 0 to 100; 0: none (the first solve's quadrature)")
+      ->type_name("N")
+      ->check(cli::integer(0, 100))
       ->capture_default_str();
   app.add_option("--replans", replans,
                  "Write each replan as CSV: t_s, adopted, solve_time_ms, iterations, "
