@@ -51,10 +51,9 @@ int main(int argc, char** argv) {
       ->type_name("S")
       ->check(cli::real(1e-6, 3600.0))
       ->capture_default_str();
-  app.add_option(
-         "--replan-refinements", options.replan_refinements,
-         "Re-solves per replan until the penalty agrees with the dense rule (as path-plan's "
-         "--max-refinements), 0 to 100; 0: none (the first solve's quadrature)")
+  app.add_option("--replan-refinements", options.replan_refinements,
+                 "Re-solves per replan until the penalty agrees with the dense rule (path-plan's "
+                 "refinement), 0 to 100; 0: none (the first solve's quadrature)")
       ->type_name("N")
       ->check(cli::integer(0, 100))
       ->capture_default_str();
