@@ -110,7 +110,7 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   }
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   if (r.adopted && r.solve_time_s > options_.budget_s) {
-    r.adopted = false;  // unreachable in practice: the deadline stops Ipopt first
+    r.adopted = false;  // the deadline stops Ipopt, not the set-up and checks around it
     r.outcome = "kept the previous plan: over the time budget";
   }
   r.duration_s = plan_.duration_s - (o.t_s - plan_start_s_);
