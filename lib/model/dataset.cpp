@@ -31,9 +31,10 @@ void check_columns(const io::CsvTable& table) {
 }
 
 // Appends one table's rows to the dataset, extending the current subject if the table
-// continues it.
-void append(Dataset& data, const io::CsvTable& table, SubjectOrder& order) {
-  check_columns(table);
+// continues it. The columns are checked first (a stream's rows share its checked header).
+void append(Dataset& data, const io::CsvTable& table, SubjectOrder& order,
+            bool columns_checked = false) {
+  if (!columns_checked) check_columns(table);
   const std::vector<std::string> ids = table.strings("subject");
   const std::vector<double> t = table.numbers("t_s", io::range::time);
   const std::vector<double> y = table.numbers("y", io::range::target);
@@ -86,7 +87,7 @@ std::optional<SampleStream::Sample> SampleStream::next() {
   const std::optional<io::CsvTable> row = rows_.next();
   if (!row) return std::nullopt;
   Dataset one;
-  append(one, *row, order_);
+  append(one, *row, order_, true);
   Sample s;
   s.subject = row->strings("subject").front();
   s.new_subject = !one.subjects.empty();
