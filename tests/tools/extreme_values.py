@@ -196,6 +196,12 @@ def main(bin_dir, work, cases):
     initial = os.path.join(work, "initial.json")
     subprocess.run([f"{bin_dir}/path-plan", "--problem", problem, "--model", model, "--starts",
                     "1", "--quiet", "-o", initial], check=True)
+    # A stream of drone states for path-follow: the initial path's samples (extra columns
+    # are ignored), one replan per second.
+    states = os.path.join(work, "states.csv")
+    subprocess.run([f"{bin_dir}/path-plan", "--problem", problem, "--model", model, "--starts",
+                    "1", "--quiet", "-o", os.devnull, "--samples", "12", "--samples-out", states],
+                   check=True)
     params = os.path.join(work, "params.json")
     subprocess.run([f"{bin_dir}/vr-simulate", "--print-params"], check=True,
                    stdout=open(params, "w"))
@@ -229,6 +235,15 @@ def main(bin_dir, work, cases):
                           {"problem": problem, "model": model, "initial": initial},
                           ["path.json", "samples.csv"],
                           allowed=(0, 1, 65)),
+        "arousal-track": Case("arousal-track",
+                              ["{bin}/arousal-track", "--model", "{model}", "{samples}", "-q",
+                               "-o", "{track_csv}"],
+                              {"model": model, "samples": samples}, ["track.csv"]),
+        "path-follow": Case("path-follow",
+                            ["{bin}/path-follow", "--problem", "{problem}", "--model", "{model}",
+                             "{states}", "--period", "1", "-q", "-o", "{commands_csv}"],
+                            {"problem": problem, "model": model, "states": states},
+                            ["commands.csv"]),
         "path-eval": Case("path-eval",
                           ["{bin}/path-eval", "{path}", "--model", "{model}", "--model",
                            "{truth}", "--problem", "{problem}", "-q", "-o", "{scores_csv}"],
