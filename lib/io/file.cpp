@@ -202,6 +202,16 @@ void write_text(const std::string& path, const std::string& content) {
   }
 }
 
+void write_streamed(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  if (path == "-") {
+    write(std::cout);
+    return;
+  }
+  std::ostringstream rows;
+  write(rows);
+  write_text(path, rows.str());
+}
+
 bool file_exists(const std::string& path) {
   std::error_code ec;
   return path != "-" && fs::is_regular_file(path, ec);

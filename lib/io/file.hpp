@@ -3,6 +3,7 @@
 #pragma once
 
 #include <fstream>
+#include <functional>
 #include <iosfwd>
 #include <string>
 
@@ -27,6 +28,10 @@ class InputStream {
   std::ifstream file_;
   std::istream& stdin_;
 };
+
+// The output of a live tool: `write` writes rows as they come; to stdout ("-") they go out
+// at once, to a file they are collected and written atomically at the end (write_text).
+void write_streamed(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 // Writes `content` to `path` atomically: to a temporary file in the same folder, flushed
 // and closed, then renamed over `path`. On failure nothing is left at `path` (an older

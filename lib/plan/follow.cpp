@@ -7,6 +7,7 @@
 #include "bernstein/bernstein.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/log.hpp"
 #include "plan/verify.hpp"
 
 namespace saferoute::plan {
@@ -115,6 +116,23 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   }
   r.duration_s = plan_.duration_s - (o.t_s - plan_start_s_);
   return r;
+}
+
+ReplanLog::ReplanLog()
+    : rows_({{"t_s", 6},
+             {"adopted", 0},
+             {"solve_time_ms", 3},
+             {"iterations", 0},
+             {"remaining_s", 6},
+             {"outcome", 0}}) {}
+
+void ReplanLog::record(const Replan& r) {
+  rows_.add(r.t_s).add(r.adopted ? 1 : 0).add(r.solve_time_s * 1e3).add(r.iterations);
+  rows_.add(r.duration_s).add(r.outcome);
+  rows_.end_row();
+  if (r.adopted) return;
+  ++kept_;
+  io::warn("t = " + io::format_general(r.t_s, 6) + " s: " + r.outcome);
 }
 
 State Follower::command(double t_s) const {

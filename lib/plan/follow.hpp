@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "io/csv.hpp"
 #include "model/model.hpp"
 #include "plan/problem.hpp"
 #include "plan/solver.hpp"
@@ -52,6 +53,21 @@ struct Replan {
   double solve_time_s = 0.0;
   int iterations = 0;
   double duration_s = 0.0;  // the plan's remaining flight time after it (s)
+};
+
+// The replans as CSV (t_s, adopted, solve_time_ms, iterations, remaining_s, outcome), and
+// a warning on stderr for each one that kept the previous plan.
+class ReplanLog {
+ public:
+  ReplanLog();
+  void record(const Replan& replan);
+  const std::string& csv() const { return rows_.text(); }
+  std::size_t replans() const { return rows_.rows(); }
+  int kept() const { return kept_; }
+
+ private:
+  io::CsvWriter rows_;
+  int kept_ = 0;
 };
 
 class Follower {

@@ -1,6 +1,5 @@
 // arousal-track: attention and arousal live, one output row per sample as it arrives.
 #include <iostream>
-#include <sstream>
 
 #include "cli/tool.hpp"
 #include "io/csv.hpp"
@@ -45,13 +44,9 @@ int main(int argc, char** argv) {
     const model::ArousalModel model = model::read_model(model_file);
     io::InputStream in(input);
     std::size_t count = 0;
-    if (output == "-") {
-      count = model::track_stream(in.stream(), io::display_name(input), std::cout, model);
-    } else {
-      std::ostringstream rows;
-      count = model::track_stream(in.stream(), io::display_name(input), rows, model);
-      io::write_text(output, rows.str());
-    }
+    io::write_streamed(output, [&](std::ostream& out) {
+      count = model::track_stream(in.stream(), io::display_name(input), out, model);
+    });
     io::info("tracked " + io::count_of(count, "sample"));
   });
 }

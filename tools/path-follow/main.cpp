@@ -2,7 +2,6 @@
 // states.
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include "cli/tool.hpp"
 #include "io/csv.hpp"
@@ -74,34 +73,15 @@ int main(int argc, char** argv) {
     const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
     io::InputStream in(input);
     plan::Follower follower(problem, model ? &*model : nullptr, options);
-    io::CsvWriter log({{"t_s", 6},
-                       {"adopted", 0},
-                       {"solve_time_ms", 3},
-                       {"iterations", 0},
-                       {"remaining_s", 6},
-                       {"outcome", 0}});
-    int kept = 0;
-    const auto on_replan = [&](const plan::Replan& r) {
-      log.add(r.t_s).add(r.adopted ? 1 : 0).add(r.solve_time_s * 1e3).add(r.iterations);
-      log.add(r.duration_s).add(r.outcome);
-      log.end_row();
-      if (!r.adopted) {
-        ++kept;
-        io::warn("t = " + io::format_general(r.t_s, 6) + " s: " + r.outcome);
-      }
-    };
+    plan::ReplanLog log;
+    const auto on_replan = [&](const plan::Replan& r) { log.record(r); };
     std::size_t rows = 0;
-    if (output == "-") {
-      rows =
-          plan::follow_stream(in.stream(), io::display_name(input), std::cout, follower, on_replan);
-    } else {
-      std::ostringstream commands;
-      rows =
-          plan::follow_stream(in.stream(), io::display_name(input), commands, follower, on_replan);
-      io::write_text(output, commands.str());
-    }
-    if (!replans.empty()) io::write_text(replans, log.text());
-    io::info("followed " + io::count_of(rows, "state") + ": " + io::count_of(log.rows(), "replan") +
-             ", " + std::to_string(kept) + " kept the previous plan");
+    io::write_streamed(output, [&](std::ostream& out) {
+      rows = plan::follow_stream(in.stream(), io::display_name(input), out, follower, on_replan);
+    });
+    if (!replans.empty()) io::write_text(replans, log.csv());
+    io::info("followed " + io::count_of(rows, "state") + ": " +
+             io::count_of(log.replans(), "replan") + ", " + std::to_string(log.kept()) +
+             " kept the previous plan");
   });
 }
