@@ -11,6 +11,7 @@
 #include "eda/cvx.hpp"
 #include "eda/events.hpp"
 #include "eda/filters.hpp"
+#include "eda/fixed_lag.hpp"
 #include "eda/highpass.hpp"
 #include "eda/ledalab.hpp"
 #include "eda/process.hpp"
@@ -657,4 +658,28 @@ TEST_CASE("CDA's tau fit does not depend on its threads", "[eda][cda]") {
   CHECK(a.tau2_s == b.tau2_s);
   CHECK(a.evaluations == b.evaluations);
   CHECK(a.driver == b.driver);
+}
+
+TEST_CASE("fixed-lag CDA: a sample is final lag seconds after it, and near the offline driver",
+          "[eda][cda][live]") {
+  const sim::ParticipantRecording p = simulated_participant(32.0);
+  CdaOptions o;
+  o.fit_tau = false;
+  o.tau1_s = 0.75;  // the simulator's
+  o.tau2_s = 2.0;
+  const Decomposition offline = cda(p.sc_uS, 32.0, o);
+  FixedLagOptions lag;  // 10 s
+  const std::vector<double> live = fixed_lag_driver(p.sc_uS, 32.0, o, lag);
+  REQUIRE(live.size() == offline.driver.size());
+  CHECK(correlation(live, offline.driver) > 0.98);  // measured 0.986
+  // Causal up to the lag: cutting the recording at 300 s changes nothing that was final
+  // by then (the samples up to 300 s - lag - one step).
+  const std::vector<double> cut(p.sc_uS.begin(), p.sc_uS.begin() + 300 * 32);
+  const std::vector<double> early = fixed_lag_driver(cut, 32.0, o, lag);
+  const std::size_t final_by_then = (300 - 10 - 1) * 32;
+  for (std::size_t i = 0; i < final_by_then; ++i) REQUIRE(early[i] == live[i]);
+  // A shorter lag is further from the offline driver.
+  lag.lag_s = 2.0;
+  CHECK(correlation(fixed_lag_driver(p.sc_uS, 32.0, o, lag), offline.driver) <
+        correlation(live, offline.driver));
 }
