@@ -39,12 +39,10 @@ Timing time_solve(const Problem& p, const model::ArousalModel* m, SolveOptions o
                      .count());
   }
   std::sort(ms.begin(), ms.end());
-  int iterations = 0;
-  for (const Attempt& a : r.attempts) iterations += a.iterations;
   return {ms[kRuns / 2],
           ms.front(),
           ms.back(),
-          iterations,
+          r.iterations(),
           r.usable(),
           r.best.trajectory.duration_s,
           r.solve_time_s > 0.0 ? r.evaluation_time_s / r.solve_time_s : 0.0};

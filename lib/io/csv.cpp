@@ -1,6 +1,7 @@
 #include "io/csv.hpp"
 
 #include <istream>
+#include <ostream>
 
 #include <algorithm>
 #include <charconv>
@@ -394,6 +395,12 @@ std::optional<CsvTable> CsvStream::next() {
   }
   if (in_.bad()) throw Error(ExitCode::io, "read failed", {source_});
   return std::nullopt;
+}
+
+void CsvStream::answer(std::ostream& out, std::string_view row) const {
+  out << row;
+  if (!pending()) out.flush();
+  if (!out) throw Error(ExitCode::io, "write failed", {"<stdout>"});
 }
 
 }  // namespace saferoute::io

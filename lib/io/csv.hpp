@@ -93,6 +93,9 @@ class CsvStream {
   // Whether more input is already buffered: a live reader flushes its output when not,
   // i.e. when the next row has yet to arrive (with a file, once per buffer).
   bool pending() const { return in_.rdbuf()->in_avail() > 0; }
+  // A live tool's output row for the row just read: written, and flushed unless more
+  // input is pending (the reader would wait for it otherwise); Error(io) if writing fails.
+  void answer(std::ostream& out, std::string_view row) const;
 
  private:
   std::istream& in_;

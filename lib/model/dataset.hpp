@@ -68,7 +68,8 @@ class SampleStream {
   // The next sample, or nothing at the end of the input. A repeated header (concatenated
   // files) is skipped.
   std::optional<Sample> next();
-  bool pending() const { return rows_.pending(); }  // io::CsvStream::pending
+  // io::CsvStream::answer: a row of output for the sample just read.
+  void answer(std::ostream& out, std::string_view row) const { rows_.answer(out, row); }
 
  private:
   io::CsvStream rows_;

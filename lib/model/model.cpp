@@ -13,11 +13,16 @@ SimulatorResponse SimulatorResponse::for_participant(const std::string& id) cons
 }
 
 double ArousalModel::predict(const features::FeatureVector<double>& x) const {
+  const PolynomialBasis b = basis();
+  Eigen::VectorXd phi(static_cast<Eigen::Index>(b.size()));
+  return predict(x, b, phi);
+}
+
+double ArousalModel::predict(const features::FeatureVector<double>& x, const PolynomialBasis& b,
+                             Eigen::VectorXd& phi) const {
   if (kind == ModelKind::simulator_response)
     return response.at(x[features::kD], x[features::kDdot]);
-  const PolynomialBasis b = basis();
   const auto z = standardisation.apply(x.data());
-  Eigen::VectorXd phi(static_cast<Eigen::Index>(b.size()));
   b.evaluate(z.data(), phi.data());
   return bounded_prediction(parameters.beta.dot(phi)).value;
 }

@@ -87,6 +87,10 @@ struct ArousalModel {
   std::size_t components() const { return parameters.mixture.size(); }
   // f_beta(x) for one raw feature vector.
   double predict(const features::FeatureVector<double>& x) const;
+  // The same with the basis() and a buffer for its terms built once by a caller that
+  // predicts sample after sample (arousal-track).
+  double predict(const features::FeatureVector<double>& x, const PolynomialBasis& basis,
+                 Eigen::VectorXd& phi) const;
 };
 
 // Free parameters after the constraints: beta (terms) + sigma, and for the HMM also pi (1),

@@ -23,14 +23,8 @@ Tracker::Tracker(const ArousalModel& model)
 
 Tracker::Estimate Tracker::update(const SampleStream::Sample& s) {
   Estimate e;
-  if (model_.kind == ModelKind::simulator_response) {
-    e.predicted = model_.predict(s.x);
-    return e;
-  }
-  // f_beta as ArousalModel::predict computes it, with the basis built once.
-  const auto z = model_.standardisation.apply(s.x.data());
-  basis_.evaluate(z.data(), phi_.data());
-  e.predicted = model_.bounded_prediction(model_.parameters.beta.dot(phi_)).value;
+  e.predicted = model_.predict(s.x, basis_, phi_);
+  if (!model_.has_likelihood()) return e;  // the simulator's truth: a prediction only
   const double log_attentive = emissions_.log_attentive(s.y, e.predicted);
   if (model_.kind == ModelKind::gaussian) {
     // The baseline is the HMM that is always attentive: i.i.d. Gaussian samples.
@@ -63,9 +57,7 @@ std::size_t track_stream(std::istream& in, const std::string& source, std::ostre
         .add(e.p_attentive)
         .add(e.log_likelihood);
     row.end_row();
-    out << row.text();
-    if (!samples.pending()) out.flush();  // the next sample is not here yet: the reader waits
-    if (!out) throw io::Error(io::ExitCode::io, "write failed", {"<stdout>"});
+    samples.answer(out, row.text());
     ++count;
   }
   return count;

@@ -23,12 +23,6 @@ std::optional<std::string> unsound(const Summary& s) {
   return std::nullopt;
 }
 
-int attempts_iterations(const Summary& s) {
-  int n = 0;
-  for (const Attempt& a : s.attempts) n += a.iterations;
-  return n;
-}
-
 }  // namespace
 
 Trajectory remaining(const Trajectory& t, double elapsed_s, const Eigen::VectorXd& position,
@@ -91,12 +85,18 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   solve_options.deadline = began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                        std::chrono::duration<double>(options_.budget_s));
 
+  const auto wall_s = [&] {  // since the replan began
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  };
   Replan r;
   r.t_s = o.t_s;
   try {
     const Summary s = solve(p, model_, solve_options);
-    r.iterations = attempts_iterations(s);
-    const std::optional<std::string> why = unsound(s);
+    r.iterations = s.iterations();
+    std::optional<std::string> why = unsound(s);
+    r.solve_time_s = wall_s();
+    // The deadline stops Ipopt, not the set-up and the checks around it.
+    if (!why && r.solve_time_s > options_.budget_s) why = "over the time budget";
     r.adopted = !why;
     if (r.adopted) {
       adopt(s);
@@ -107,12 +107,8 @@ std::optional<Replan> Follower::observe(const Observation& o) {
       r.outcome = "kept the previous plan: " + *why;
     }
   } catch (const io::Error& e) {  // a state no plan can start from (inside a clearance)
+    r.solve_time_s = wall_s();
     r.outcome = std::string("kept the previous plan: ") + e.what();
-  }
-  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
-  if (r.adopted && r.solve_time_s > options_.budget_s) {
-    r.adopted = false;  // the deadline stops Ipopt, not the set-up and checks around it
-    r.outcome = "kept the previous plan: over the time budget";
   }
   r.duration_s = plan_.duration_s - (o.t_s - plan_start_s_);
   return r;
@@ -165,7 +161,9 @@ struct ObservationColumns {
     return {p + "x_m", p + "y_m", p + "z_m", p + "vx_mps", p + "vy_mps", p + "vz_mps"};
   }
 
-  Observation read(const io::CsvTable& row, const Problem& p, double first_t_s) const {
+  // `first_t_s`: the stream's first time, where the problem's walks start (none: this row's).
+  Observation read(const io::CsvTable& row, const Problem& p,
+                   std::optional<double> first_t_s) const {
     const auto number = [&](const std::string& name, const io::Range& range) {
       return row.numbers(name, range).front();
     };
@@ -189,7 +187,7 @@ struct ObservationColumns {
         }
         if (dimension == 2) person.velocity_mps.z() = 0.0;  // the plane's constant height
       } else {
-        person.head_m = p.humans[h].head_at(o.t_s - first_t_s);  // the problem's walk
+        person.head_m = p.humans[h].head_at(o.t_s - first_t_s.value_or(o.t_s));  // its walk
       }
       o.humans.push_back(person);
     }
@@ -211,10 +209,11 @@ std::size_t follow_stream(std::istream& in, const std::string& source, std::ostr
   const double period = follower.period_s();
   out << io::CsvWriter(kCommandColumns).text() << std::flush;
   std::size_t count = 0;
-  double first_t_s = 0.0, last_t_s = 0.0;
+  std::optional<double> first_t_s;
+  double last_t_s = 0.0;
   while (const std::optional<io::CsvTable> row = rows.next()) {
-    if (count == 0) first_t_s = row->numbers("t_s", io::range::time).front();
     const Observation o = columns.read(*row, p, first_t_s);
+    if (!first_t_s) first_t_s = o.t_s;
     if (count > 0 && !(o.t_s > last_t_s))
       io::fail_data("t_s does not increase", row->location(0, row->column_index("t_s")));
     last_t_s = o.t_s;
@@ -228,9 +227,7 @@ std::size_t follow_stream(std::istream& in, const std::string& source, std::ostr
       for (int a = 0; a < 3; ++a) w.add(world(a));
     }
     w.end_row();
-    out << w.text();
-    if (!rows.pending()) out.flush();  // the next state is not here yet: the reader waits
-    if (!out) throw io::Error(io::ExitCode::io, "write failed", {"<stdout>"});
+    rows.answer(out, w.text());
     ++count;
   }
   return count;

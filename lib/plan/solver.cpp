@@ -497,16 +497,21 @@ bool Summary::usable() const {
   return best.usable();
 }
 
+int Summary::iterations() const {
+  int n = 0;
+  for (const Attempt& a : attempts) n += a.iterations;
+  return n;
+}
+
 std::string Summary::brief_report() const {
-  int iterations = 0;
-  for (const Attempt& a : attempts) iterations += a.iterations;
   std::string line = std::string(termination_name(termination)) + ": t_f " +
                      io::format_general(best.cost.time_s, 6) + " s, penalty " +
                      io::format_general(best.cost.penalty, 4);
   if (!refinements.empty() && formulation->problem().gamma > 0.0)
     line += " (dense rule " + io::format_general(refinements.back().dense_penalty, 4) + ")";
-  return line + ", " + std::to_string(attempts.size()) + " solves, " + std::to_string(iterations) +
-         " iterations, " + io::format_general(solve_time_s * 1e3, 3) + " ms";
+  return line + ", " + std::to_string(attempts.size()) + " solves, " +
+         std::to_string(iterations()) + " iterations, " +
+         io::format_general(solve_time_s * 1e3, 3) + " ms";
 }
 
 namespace {

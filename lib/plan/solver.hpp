@@ -170,6 +170,7 @@ struct Summary {
 
   bool usable() const;
   std::string brief_report() const;  // one line: status, t_f, penalty, iterations, time
+  int iterations() const;            // of every attempt
 };
 
 // The initial guesses: the problem's own (if any) first, then a smooth curve from start to
