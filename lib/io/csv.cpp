@@ -33,6 +33,17 @@ std::string_view trim(std::string_view s, char delimiter = ',') {
   return s;
 }
 
+// A line without the '\r' of a CRLF ending.
+std::string_view without_cr(std::string_view line) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+// A line (without_cr) that holds no row: blank, or a '#' comment.
+bool holds_no_row(std::string_view line) {
+  return trim(line).empty() || line.front() == '#';
+}
+
 // The field separator, from the header line: a comma; a tab (TSV, as BIDS writes it) or a
 // semicolon (the CSV of locales with a decimal comma) when the header has no comma.
 char delimiter_of(std::string_view header) {
@@ -113,12 +124,12 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
     std::string_view line = text.substr(pos, newline - pos);
     pos = newline + 1;
     ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    line = without_cr(line);
     if (line_no == first_line && line.substr(0, 3) == "\xEF\xBB\xBF")
       line.remove_prefix(3);  // UTF-8 BOM
     if (first_nul < newline)
       fail_data("binary data (NUL byte) in CSV", {table.source_, line_no, 0});
-    if (trim(line).empty() || line.front() == '#') continue;
+    if (holds_no_row(line)) continue;
     if (!have_header) {
       table.delimiter_ = delimiter_of(line);
       table.decimal_comma_ = table.delimiter_ == ';';
@@ -370,19 +381,12 @@ std::string count_of(std::size_t n, const std::string& noun) {
   return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
 }
 
-namespace {
-bool blank_or_comment(const std::string& line) {
-  const std::size_t first = line.find_first_not_of(" \t\r");
-  return first == std::string::npos || line[first] == '#';
-}
-}  // namespace
-
 CsvStream::CsvStream(std::istream& in, std::string source) : in_(in), source_(std::move(source)) {
   while (std::getline(in_, header_)) {
     ++line_;
-    if (!blank_or_comment(header_)) break;
+    if (!holds_no_row(without_cr(header_))) break;
   }
-  if (blank_or_comment(header_)) fail_data("no header row", {source_});
+  if (holds_no_row(without_cr(header_))) fail_data("no header row", {source_});
   header_table_ = CsvTable::parse(header_ + "\n", source_, {.first_line = line_});
 }
 
@@ -390,7 +394,7 @@ std::optional<CsvTable> CsvStream::next() {
   std::string line;
   while (std::getline(in_, line)) {
     ++line_;
-    if (blank_or_comment(line) || line == header_) continue;
+    if (holds_no_row(without_cr(line)) || line == header_) continue;
     return CsvTable::parse(header_ + "\n" + line + "\n", source_, {.first_line = line_ - 1});
   }
   if (in_.bad()) throw Error(ExitCode::io, "read failed", {source_});
