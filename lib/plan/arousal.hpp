@@ -57,7 +57,7 @@ class ArousalField {
 // to the head's (the features are those of the relative motion).
 inline double arousal_seen_by(const ArousalField& field, const Human& human, double t_s,
                               const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
-  return field.value(human.head_at(t_s), position, velocity - human.velocity_mps);
+  return field.value(human.head_at(t_s), position, velocity - human.velocity_at(t_s));
 }
 
 }  // namespace saferoute::plan

@@ -177,19 +177,18 @@ struct ObservationColumns {
       o.velocity(a) = number("v" + std::string(axes[a]) + "_mps", io::range::velocity);
     }
     for (std::size_t h = 0; h < p.humans.size(); ++h) {
-      Human person = p.humans[h];
       if (tracked[h]) {
         const std::vector<std::string> names = human_names(h + 1);
+        Eigen::Vector3d head, velocity;
         for (int a = 0; a < 3; ++a) {
-          person.head_m(a) = number(names[static_cast<std::size_t>(a)], io::range::position);
-          person.velocity_mps(a) =
-              number(names[static_cast<std::size_t>(3 + a)], io::range::velocity);
+          head(a) = number(names[static_cast<std::size_t>(a)], io::range::position);
+          velocity(a) = number(names[static_cast<std::size_t>(3 + a)], io::range::velocity);
         }
-        if (dimension == 2) person.velocity_mps.z() = 0.0;  // the plane's constant height
+        if (dimension == 2) velocity.z() = 0.0;  // the plane's constant height
+        o.humans.push_back(p.humans[h].observed(head, velocity));
       } else {
-        person.head_m = p.humans[h].head_at(o.t_s - first_t_s.value_or(o.t_s));  // its walk
+        o.humans.push_back(p.humans[h].after(o.t_s - first_t_s.value_or(o.t_s)));  // its walk
       }
-      o.humans.push_back(person);
     }
     return o;
   }

@@ -21,11 +21,17 @@ int column(int control_point, int axis, int dimension) {
 //   d2/dP_k dP_l = B_k B_l H_pp + (B_k D_l H_pv + D_k B_l H_vp) / t_f + D_k D_l H_vv / t_f^2
 //   d2/dP_k dt_f = -B_k H_pv v / t_f - D_k (g_v + H_vv v) / t_f^2
 //   d2/dt_f^2    = sum (v' H_vv v + 2 g_v . v) / t_f^2
-// A walking person's head h(t) = h_0 + u t moves the relative position p - h(s t_f) with
-// t_f at the rate a = -u s per node (`position_rates`, M x d; none for a seated person),
-// which adds
-//   d2/dP_k dt_f += B_k H_pp a + D_k H_vp a / t_f
-//   d2/dt_f^2    += a' H_pp a - 2 a' H_pv v / t_f
+// A moving head h(t) moves the relative position p - h(s t_f) and velocity v - h'(s t_f)
+// with t_f, per node (HeadRates, M x d each): at the rates a = -s h'(s t_f) and
+// c = -s h''(s t_f), and with the second derivatives a2 = -s^2 h'', c2 = -s^2 h''' there.
+// With z = (p, v) and dz/dt_f = (a, c - v / t_f), this adds
+//   d2/dP_k dt_f += B_k (H_pp a + H_pv c) + D_k (H_vp a + H_vv c) / t_f
+//   d2/dt_f^2    += a' H_pp a + 2 a' H_pv c + c' H_vv c - 2 (a' H_pv + c' H_vv) v / t_f
+//                   + g_p . a2 + g_v . c2
+// (a constant velocity: c = a2 = c2 = 0).
+struct HeadRates {
+  Eigen::MatrixXd position, velocity, position2, velocity2;
+};
 struct NodeMaps {
   const Eigen::MatrixXd& values;       // B
   const Eigen::MatrixXd& derivatives;  // D (d/ds)
@@ -37,7 +43,7 @@ using PlanarVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 
 void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velocities,
                     const Eigen::MatrixXd& g, const std::vector<PlanarMatrix>& h,
-                    Eigen::MatrixXd& hessian, const Eigen::MatrixXd* position_rates = nullptr) {
+                    Eigen::MatrixXd& hessian, const HeadRates* head = nullptr) {
   const int d = static_cast<int>(velocities.cols());
   const Eigen::Index points = maps.values.cols(), tf_col = points * d;
   const Eigen::MatrixXd& b = maps.values;
@@ -54,16 +60,22 @@ void add_chain_rule(const NodeMaps& maps, double tf, const Eigen::MatrixXd& velo
     tt += v.dot(hvv_v) + 2.0 * g.row(j).tail(d).dot(v.transpose());
   }
   Eigen::MatrixXd pt = -(b.transpose() * r1) / tf - (dd.transpose() * r2) / (tf * tf);
-  if (position_rates != nullptr) {
-    Eigen::MatrixXd r3(m, d), r4(m, d);  // rows: (H_pp a)', (H_vp a)'
+  if (head != nullptr) {
+    Eigen::MatrixXd r3(m, d), r4(m, d);  // rows: (H_pp a + H_pv c)', (H_vp a + H_vv c)'
     for (Eigen::Index j = 0; j < m; ++j) {
-      const Eigen::VectorXd a = position_rates->row(j).transpose();
+      const Eigen::VectorXd a = head->position.row(j).transpose();
+      const Eigen::VectorXd c = head->velocity.row(j).transpose();
       const Eigen::VectorXd v = velocities.row(j).transpose();
       const PlanarMatrix& hj = h[static_cast<std::size_t>(j)];
-      r3.row(j) = (hj.topLeftCorner(d, d) * a).transpose();
-      r4.row(j) = (hj.bottomLeftCorner(d, d) * a).transpose();
-      hessian(tf_col, tf_col) +=
-          a.dot(hj.topLeftCorner(d, d) * a) - 2.0 * a.dot(hj.topRightCorner(d, d) * v) / tf;
+      const Eigen::VectorXd hpp_a = hj.topLeftCorner(d, d) * a, hpv_c = hj.topRightCorner(d, d) * c;
+      const Eigen::VectorXd hvp_a = hj.bottomLeftCorner(d, d) * a,
+                            hvv_c = hj.bottomRightCorner(d, d) * c;
+      r3.row(j) = (hpp_a + hpv_c).transpose();
+      r4.row(j) = (hvp_a + hvv_c).transpose();
+      hessian(tf_col, tf_col) += a.dot(hpp_a) + 2.0 * a.dot(hpv_c) + c.dot(hvv_c) -
+                                 2.0 * (hvp_a + hvv_c).dot(v) / tf +
+                                 g.row(j).head(d).dot(head->position2.row(j)) +
+                                 g.row(j).tail(d).dot(head->velocity2.row(j));
     }
     pt += b.transpose() * r3 + dd.transpose() * r4 / tf;
   }
@@ -224,30 +236,33 @@ class DerivativeHullBlock : public ConstraintBlock {
   int dimension_;
 };
 
-// Coefficient i of |Q(s) - q|^2 + offset on each piece Q = S P is offset + sum over the
-// constrained axes of e' W_i e with e = Q_axis - q_axis and W_i(a, b) = C(N,a) C(N,b) /
-// C(2N,a+b) where a + b = i; scaled by 1 / r^2, it must be >= 1. A walking person's head
-// q(t) = q_0 + u t is, in normalised time, the line q_0 + u t_f s: its Bernstein
-// coefficients on a piece are q_0 + u t_f l with l = S (0, 1/N, ..., 1), so p(s) - q(s t_f)
-// is again a Bernstein polynomial, e = S P_axis - q_0 - u t_f l, linear in (P, t_f), and
-// the same coefficients bound the distance on the continuous curve.
+// Coefficient i of |Q(s) - q(s t_f)|^2 + offset on each piece, Q = S E P the path raised to
+// the relative curve's degree D (N, or a tracked person's degree if higher) and cut to the
+// piece, is offset + sum over the constrained axes of e' W_i e with e = Q_axis - S q_axis
+// and W_i(a, b) = C(D,a) C(D,b) / C(2D,a+b) where a + b = i; scaled by 1 / r^2, it must be
+// >= 1. q's coefficients (KeepOut::over_flight) are fixed for an obstacle or a seated
+// person, q_0 + u t_f l for a walking one (l = (0, 1/D, ..., 1)), a track's piece on
+// [0, t_f / D] for a tracked one: p(s) - q(s t_f) is again a Bernstein polynomial, e is
+// linear in P and smooth in t_f, and the same coefficients bound the distance on the
+// continuous curve.
 class ClearanceBlock : public ConstraintBlock {
  public:
   ClearanceBlock(const KeepOut& k, const Problem& p, double margin)
       : ConstraintBlock(
             "clearance " + k.name,
-            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), margin),
-            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * p.degree + 1), kInfinity)),
+            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * degree_of(k, p) + 1), margin),
+            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * degree_of(k, p) + 1), kInfinity)),
         keep_out_(k),
-        degree_(p.degree),
+        path_degree_(p.degree),
+        degree_(degree_of(k, p)),
         dimension_(p.dimension),
         scale_(1.0 / (k.radius_m * k.radius_m)) {
     const int n = degree_, s = p.clearance_pieces;
-    const Eigen::VectorXd line = Eigen::VectorXd::LinSpaced(n + 1, 0.0, 1.0);
+    const Eigen::MatrixXd raise = bernstein::elevation_matrix(p.degree, n - p.degree);
     for (int i = 0; i < s; ++i) {
-      pieces_.push_back(
+      head_pieces_.push_back(
           bernstein::piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
-      lines_.push_back(pieces_.back() * line);
+      pieces_.push_back(head_pieces_.back() * raise);
     }
     weights_.resize(n + 1, n + 1);
     for (int a = 0; a <= n; ++a)
@@ -258,9 +273,10 @@ class ClearanceBlock : public ConstraintBlock {
 
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
     const int n = degree_;
+    const HeadTrack::FlightCoefficients q = keep_out_.over_flight(x.duration_s, n);
     int row = 0;
     for (std::size_t s = 0; s < pieces_.size(); ++s) {
-      const Eigen::MatrixXd e = offsets(s, x);
+      const Eigen::MatrixXd e = offsets(s, x, q);
       for (int i = 0; i <= 2 * n; ++i, ++row) {
         double coefficient = keep_out_.offset_m2;
         for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
@@ -269,44 +285,50 @@ class ClearanceBlock : public ConstraintBlock {
       }
     }
   }
-  // d coefficient_i / dQ_a = 2 W(a, i - a) e_{i-a}; by P: S' times that.
-  // Per piece and axis, the rows' derivatives by Q form one (2N + 1) x (N + 1) matrix, and
-  // one product with S gives those by P.
+  // d coefficient_i / dQ_a = 2 W(a, i - a) e_{i-a}; by P: (S E)' times that; by t_f: minus
+  // that times S q's rate.
+  // Per piece and axis, the rows' derivatives by Q form one (2D + 1) x (D + 1) matrix, and
+  // one product with S E gives those by P.
   void jacobian(const Point& x, const JacobianSink& sink) const override {
-    const int n = degree_, tf = (n + 1) * dimension_;
+    const int n = degree_, tf = (path_degree_ + 1) * dimension_;
+    const HeadTrack::FlightCoefficients q = keep_out_.over_flight(x.duration_s, n);
     int first_row = 0;
     Eigen::MatrixXd d_q(2 * n + 1, n + 1);
     for (std::size_t s = 0; s < pieces_.size(); ++s) {
-      const Eigen::MatrixXd& piece = pieces_[s];
-      const Eigen::MatrixXd e = offsets(s, x);
+      const Eigen::MatrixXd e = offsets(s, x, q);
+      const Eigen::MatrixXd rate = head_pieces_[s] * q.rate;
       Eigen::VectorXd d_tf = Eigen::VectorXd::Zero(2 * n + 1);
       for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
+        const auto a_col = static_cast<Eigen::Index>(ax);
         d_q.setZero();
         for (int i = 0; i <= 2 * n; ++i)
           for (int a = std::max(0, i - n); a <= std::min(i, n); ++a)
-            d_q(i, a) = 2.0 * weights_(a, i - a) * e(i - a, static_cast<Eigen::Index>(ax));
-        const Eigen::MatrixXd d_p = d_q * piece;
+            d_q(i, a) = 2.0 * weights_(a, i - a) * e(i - a, a_col);
+        const Eigen::MatrixXd d_p = d_q * pieces_[s];
         for (int i = 0; i <= 2 * n; ++i)
-          for (int k = 0; k <= n; ++k)
+          for (int k = 0; k <= path_degree_; ++k)
             sink(first_row + i, column(k, keep_out_.axes[ax], dimension_), d_p(i, k) * scale_);
-        if (keep_out_.moves())  // de / dt_f = -u l
-          d_tf -= d_q * lines_[s] * keep_out_.velocity(static_cast<Eigen::Index>(ax));
+        if (keep_out_.moves()) d_tf -= d_q * rate.col(a_col);
       }
       if (keep_out_.moves())
         for (int i = 0; i <= 2 * n; ++i) sink(first_row + i, tf, d_tf(i) * scale_);
       first_row += 2 * n + 1;
     }
   }
-  // sum_i w_i 2 S' W_i S / r^2 on each constrained axis, with (sum_i w_i W_i)(a, b) =
-  // w_{a+b} W(a, b).
-  // With a walking person, e is linear in t_f too (de/dt_f = -u l): the P-t_f entries
-  // 2 S' W (-u l) and the t_f-t_f entry 2 |u|^2 l' W l, W weighted as above.
-  void add_hessian(const Point&, const Eigen::Ref<const Eigen::VectorXd>& weights,
+  // sum_i w_i 2 (S E)' W_i (S E) / r^2 on each constrained axis, with (sum_i w_i W_i)(a, b) =
+  // w_{a+b} W(a, b) =: V.
+  // With a moving centre, de/dt_f = -r and d2e/dt_f2 = -c (r, c: S times q's rate and
+  // curvature): the P-t_f entries -2 (S E)' V r and the t_f-t_f entry 2 (r' V r - e' V c).
+  void add_hessian(const Point& x, const Eigen::Ref<const Eigen::VectorXd>& weights,
                    Eigen::MatrixXd& hessian) const override {
-    const int n = degree_, tf = (n + 1) * dimension_;
-    Eigen::MatrixXd quadratic = Eigen::MatrixXd::Zero(n + 1, n + 1);
-    Eigen::VectorXd mixed = Eigen::VectorXd::Zero(n + 1);  // sum S' W l
-    double line_line = 0.0;                                // sum l' W l
+    const int n = degree_, points = path_degree_ + 1, tf = points * dimension_;
+    const auto axes = static_cast<Eigen::Index>(keep_out_.axes.size());
+    const bool moves = keep_out_.moves();
+    const HeadTrack::FlightCoefficients q =
+        moves ? keep_out_.over_flight(x.duration_s, n) : HeadTrack::FlightCoefficients{};
+    Eigen::MatrixXd quadratic = Eigen::MatrixXd::Zero(points, points);
+    Eigen::MatrixXd mixed = Eigen::MatrixXd::Zero(points, axes);  // sum (S E)' V r
+    double time_time = 0.0;                                       // sum r' V r - e' V c
     for (std::size_t s = 0; s < pieces_.size(); ++s) {
       Eigen::MatrixXd weighted(n + 1, n + 1);
       for (int a = 0; a <= n; ++a)
@@ -314,47 +336,50 @@ class ClearanceBlock : public ConstraintBlock {
           weighted(a, b) =
               weights(static_cast<Eigen::Index>(s) * (2 * n + 1) + a + b) * weights_(a, b);
       quadratic += pieces_[s].transpose() * weighted * pieces_[s];
-      if (keep_out_.moves()) {
-        const Eigen::VectorXd weighted_line = weighted * lines_[s];
-        mixed += pieces_[s].transpose() * weighted_line;
-        line_line += lines_[s].dot(weighted_line);
-      }
+      if (!moves) continue;
+      const Eigen::MatrixXd rate = head_pieces_[s] * q.rate;
+      const Eigen::MatrixXd weighted_rate = weighted * rate;
+      mixed += pieces_[s].transpose() * weighted_rate;
+      time_time +=
+          (rate.array() * weighted_rate.array()).sum() -
+          (offsets(s, x, q).array() * (weighted * head_pieces_[s] * q.curvature).array()).sum();
     }
     quadratic *= 2.0 * scale_;
-    for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
-      const int axis = keep_out_.axes[ax];
-      hessian(Eigen::seqN(axis, n + 1, dimension_), Eigen::seqN(axis, n + 1, dimension_)) +=
+    for (Eigen::Index ax = 0; ax < axes; ++ax) {
+      const int axis = keep_out_.axes[static_cast<std::size_t>(ax)];
+      hessian(Eigen::seqN(axis, points, dimension_), Eigen::seqN(axis, points, dimension_)) +=
           quadratic;
-      if (!keep_out_.moves()) continue;
-      const double u = keep_out_.velocity(static_cast<Eigen::Index>(ax));
-      for (int k = 0; k <= n; ++k) {
-        const double entry = -2.0 * scale_ * u * mixed(k);
+      if (!moves) continue;
+      for (int k = 0; k < points; ++k) {
+        const double entry = -2.0 * scale_ * mixed(k, ax);
         hessian(column(k, axis, dimension_), tf) += entry;
         hessian(tf, column(k, axis, dimension_)) += entry;
       }
-      hessian(tf, tf) += 2.0 * scale_ * u * u * line_line;
     }
+    if (moves) hessian(tf, tf) += 2.0 * scale_ * time_time;
   }
 
  private:
-  // e = S P_axis - q_0 - u t_f l on piece s, per constrained axis.
-  Eigen::MatrixXd offsets(std::size_t s, const Point& x) const {
-    Eigen::MatrixXd e(degree_ + 1, static_cast<Eigen::Index>(keep_out_.axes.size()));
-    for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
-      const auto a = static_cast<Eigen::Index>(ax);
-      e.col(a) = pieces_[s] * x.control_points.col(keep_out_.axes[ax]) -
-                 Eigen::VectorXd::Constant(degree_ + 1, keep_out_.center(a));
-      if (keep_out_.moves()) e.col(a) -= keep_out_.velocity(a) * x.duration_s * lines_[s];
-    }
+  static int degree_of(const KeepOut& k, const Problem& p) {
+    return k.track ? std::max(p.degree, k.track->degree()) : p.degree;
+  }
+  // e = S E P_axis - S q on piece s, per constrained axis.
+  Eigen::MatrixXd offsets(std::size_t s, const Point& x,
+                          const HeadTrack::FlightCoefficients& q) const {
+    // A fixed centre's coefficients are its position on every piece (S's rows sum to 1).
+    Eigen::MatrixXd e =
+        keep_out_.moves() ? Eigen::MatrixXd(-head_pieces_[s] * q.value) : Eigen::MatrixXd(-q.value);
+    for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax)
+      e.col(static_cast<Eigen::Index>(ax)) += pieces_[s] * x.control_points.col(keep_out_.axes[ax]);
     return e;
   }
 
   KeepOut keep_out_;
-  int degree_, dimension_;
+  int path_degree_, degree_, dimension_;  // N, and D of the relative curve
   double scale_;
-  std::vector<Eigen::MatrixXd> pieces_;
-  std::vector<Eigen::VectorXd> lines_;  // l = S (0, 1/N, ..., 1) per piece
-  Eigen::MatrixXd weights_;             // W(a, b)
+  std::vector<Eigen::MatrixXd> pieces_;       // S E: (D + 1) x (N + 1) per piece
+  std::vector<Eigen::MatrixXd> head_pieces_;  // S: (D + 1) x (D + 1) per piece
+  Eigen::MatrixXd weights_;                   // W(a, b)
 };
 
 // f_beta(x(t_j)) - e_j - bound <= 0 at nodes t_j, for one human: the arousal cap (bound A,
@@ -384,8 +409,9 @@ class ArousalNodesBlock : public ConstraintBlock {
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
     for (Eigen::Index j = 0; j < out.size(); ++j)
-      out(j) = field_.value(head(x, j), world_position(states, j), relative_velocity(states, j)) -
-               bound_ - excess(x, j);
+      out(j) =
+          field_.value(head(x, j), world_position(states, j), relative_velocity(x, states, j)) -
+          bound_ - excess(x, j);
   }
   void jacobian(const Point& x, const JacobianSink& sink) const override {
     const NodeStates states = node_states({values_, derivatives_}, x);
@@ -413,7 +439,7 @@ class ArousalNodesBlock : public ConstraintBlock {
       add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, hessian);
       return;
     }
-    const Eigen::MatrixXd rates = position_rates();
+    const HeadRates rates = head_rates(x);
     add_chain_rule({values_, derivatives_}, x.duration_s, states.velocities, g, h, hessian, &rates);
   }
 
@@ -429,9 +455,13 @@ class ArousalNodesBlock : public ConstraintBlock {
         for (int a = 0; a < d; ++a)
           sink(static_cast<int>(j), column(k, a, d),
                values_(j, k) * g(a) + derivatives_(j, k) * g(d + a) / x.duration_s);
-      // t_f moves the velocity (v = D P / t_f) and a walking person's head (h(s_j t_f)).
-      double head_rate = 0.0;  // g_p . u
-      for (int a = 0; a < d; ++a) head_rate += g(a) * human_.velocity_mps(a);
+      // t_f moves the velocity (v = D P / t_f) and a moving head (h(s_j t_f), h'(s_j t_f)).
+      double head_rate = 0.0;  // g_p . h' + g_v . h''
+      if (human_.moves()) {
+        const double t = nodes_(j) * x.duration_s;
+        const Eigen::Vector3d u = human_.velocity_at(t), w = human_.head_derivative(2, t);
+        for (int a = 0; a < d; ++a) head_rate += g(a) * u(a) + g(d + a) * w(a);
+      }
       sink(static_cast<int>(j), points * d,
            -g.tail(d).dot(states.velocities.row(j).transpose()) / x.duration_s -
                head_rate * nodes_(j));
@@ -443,16 +473,28 @@ class ArousalNodesBlock : public ConstraintBlock {
     return to_world(problem_, states.positions.row(j).transpose(), false);
   }
   // The robot's velocity relative to the head's: the features' velocity.
-  Eigen::Vector3d relative_velocity(const NodeStates& states, Eigen::Index j) const {
-    return to_world(problem_, states.velocities.row(j).transpose(), true) - human_.velocity_mps;
+  Eigen::Vector3d relative_velocity(const Point& x, const NodeStates& states,
+                                    Eigen::Index j) const {
+    return to_world(problem_, states.velocities.row(j).transpose(), true) -
+           human_.velocity_at(nodes_(j) * x.duration_s);
   }
   Eigen::Vector3d head(const Point& x, Eigen::Index j) const {
     return human_.head_at(nodes_(j) * x.duration_s);
   }
-  // d(p - h(s_j t_f)) / dt_f = -u s_j per node, in the planning space's axes.
-  Eigen::MatrixXd position_rates() const {
+  // The head's rates of add_chain_rule per node, in the planning space's axes.
+  HeadRates head_rates(const Point& x) const {
     const int d = problem_.dimension;
-    return -nodes_ * human_.velocity_mps.head(d).transpose();
+    const Eigen::Index m = nodes_.size();
+    HeadRates r{Eigen::MatrixXd(m, d), Eigen::MatrixXd(m, d), Eigen::MatrixXd(m, d),
+                Eigen::MatrixXd(m, d)};
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const double s = nodes_(j), t = s * x.duration_s;
+      r.position.row(j) = -s * human_.head_derivative(1, t).head(d).transpose();
+      r.velocity.row(j) = -s * human_.head_derivative(2, t).head(d).transpose();
+      r.position2.row(j) = -s * s * human_.head_derivative(2, t).head(d).transpose();
+      r.velocity2.row(j) = -s * s * human_.head_derivative(3, t).head(d).transpose();
+    }
+    return r;
   }
   // f's derivatives at the nodes, kept for the last point: Ipopt asks for the Jacobian and
   // then the Hessian at the same point, and the derivatives are most of the cost of either.
@@ -465,7 +507,7 @@ class ArousalNodesBlock : public ConstraintBlock {
       cache_.derivatives.clear();
       for (Eigen::Index j = 0; j < values_.rows(); ++j)
         cache_.derivatives.push_back(field_.derivatives(head(x, j), world_position(states, j),
-                                                        relative_velocity(states, j)));
+                                                        relative_velocity(x, states, j)));
     }
     return cache_.derivatives;
   }
@@ -662,6 +704,11 @@ void Formulation::variable_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper
   // t_f > 0; the bounds are far from any optimum and keep the scaled constraints finite.
   lower(duration_index()) = 1e-3;
   upper(duration_index()) = 1e3;
+  // A tracked person's head is known until their track ends: the flight must end by then.
+  for (const Human& h : problem_.humans)
+    if (h.track)
+      upper(duration_index()) =
+          std::min(upper(duration_index()), h.track->duration_s() / reference_time_);
 }
 
 std::pair<int, double> Formulation::variable_of(int column) const {

@@ -61,14 +61,75 @@ struct ProblemReader : io::JsonReader {
   }
 
   Human human(const Json& object, const std::string& pointer) const {
-    only_members(object, {"head_position_m", "clearance_m", "velocity_mps"}, pointer);
-    Human h{point(object, "head_position_m", pointer, 3), 0.0};
+    only_members(
+        object,
+        {"head_position_m", "clearance_m", "velocity_mps", "track", "waypoints", "track_degree"},
+        pointer);
+    if (object.contains("head_position_m") + object.contains("track") +
+            object.contains("waypoints") !=
+        1)
+      fail(pointer, "needs exactly one of head_position_m, track and waypoints");
+    Human h;
     if (object.contains("clearance_m")) {
       h.clearance_m = number(object["clearance_m"], pointer + "/clearance_m", io::range::length);
     }
+    if (object.contains("track_degree") && !object.contains("waypoints"))
+      fail(pointer + "/track_degree", "applies to waypoints only");
+    if (object.contains("head_position_m")) {
+      h.head_m = point(object, "head_position_m", pointer, 3);
+      if (object.contains("velocity_mps"))
+        h.velocity_mps = point(object, "velocity_mps", pointer, 3, io::range::velocity);
+      return h;
+    }
     if (object.contains("velocity_mps"))
-      h.velocity_mps = point(object, "velocity_mps", pointer, 3, io::range::velocity);
+      fail(pointer + "/velocity_mps", "goes with head_position_m only: a track is the motion");
+    if (object.contains("track")) {
+      h.track = std::make_shared<const HeadTrack>(track(object["track"], pointer + "/track"));
+    } else {
+      const int degree =
+          object.contains("track_degree")
+              ? integer(object["track_degree"], pointer + "/track_degree", 1, kMaxTrackDegree)
+              : kDefaultTrackDegree;
+      FittedTrack fit = waypoints(object["waypoints"], pointer + "/waypoints", degree);
+      h.track = std::make_shared<const HeadTrack>(std::move(fit.track));
+      h.track_deviation_m = fit.deviation_m;
+      // The guarantee is for the walk, not only the fit.
+      if (h.clearance_m > 0.0) h.clearance_m += fit.deviation_m;
+    }
+    h.head_m = h.track->position(0.0);
     return h;
+  }
+
+  HeadTrack track(const Json& object, const std::string& pointer) const {
+    only_members(object, {"control_points_m", "duration_s"}, pointer);
+    const double duration =
+        positive(member(object, "duration_s", pointer), pointer + "/duration_s", io::range::time);
+    const Json& rows = member(object, "control_points_m", pointer);
+    if (!rows.is_array() || rows.size() < 2 || rows.size() > kMaxTrackDegree + 1)
+      fail(pointer + "/control_points_m",
+           "must list 2 to " + std::to_string(kMaxTrackDegree + 1) + " control points");
+    Eigen::MatrixXd points(static_cast<Eigen::Index>(rows.size()), 3);
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      points.row(static_cast<Eigen::Index>(k)) =
+          vector_of(numbers(rows[k], pointer + "/control_points_m/" + std::to_string(k), 3,
+                            io::range::position))
+              .transpose();
+    return HeadTrack(std::move(points), duration);
+  }
+
+  FittedTrack waypoints(const Json& list, const std::string& pointer, int degree) const {
+    if (!list.is_array() || list.size() < 2) fail(pointer, "must list at least 2 waypoints");
+    std::vector<double> times;
+    Eigen::MatrixXd positions(static_cast<Eigen::Index>(list.size()), 3);
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string at = pointer + "/" + std::to_string(k);
+      only_members(list[k], {"t_s", "position_m"}, at);
+      times.push_back(number(member(list[k], "t_s", at), at + "/t_s", io::range::time));
+      if (k == 0 && times[0] != 0.0) fail(at + "/t_s", "must be 0: the flight's start");
+      if (k > 0 && !(times[k] > times[k - 1])) fail(at + "/t_s", "must be after the one before");
+      positions.row(static_cast<Eigen::Index>(k)) = point(list[k], "position_m", at, 3).transpose();
+    }
+    return fit_waypoints(times, positions, degree);
   }
 
   // control_points_m and duration_s of `object`; any degree from 3 to `max_degree`.
@@ -163,6 +224,22 @@ void check_endpoints(const Problem& p, const ProblemReader& r) {
   }
 }
 
+// A tracked person's head is known until the track ends; a flight that cannot end by then
+// (the distance at the speed limit: a lower bound of any flight's time) has no plan.
+void check_tracks(const Problem& p, const ProblemReader& r) {
+  if (!p.max_speed_mps) return;
+  const double quickest = (p.goal.position - p.start.position).norm() / *p.max_speed_mps;
+  for (std::size_t i = 0; i < p.humans.size(); ++i) {
+    const Human& h = p.humans[i];
+    if (h.track && h.track->duration_s() < quickest)
+      io::fail_data("human " + std::to_string(i + 1) + "'s track ends at " +
+                        io::format_general(h.track->duration_s(), 4) +
+                        " s, before the quickest flight to the goal could (" +
+                        io::format_general(quickest, 4) + " s)",
+                    {r.source});
+  }
+}
+
 }  // namespace
 
 InitialGuess elevated(const InitialGuess& guess, int degree) {
@@ -170,6 +247,50 @@ InitialGuess elevated(const InitialGuess& guess, int degree) {
   if (from == degree) return guess;
   return {bernstein::elevation_matrix(from, degree - from) * guess.control_points,
           guess.duration_s};
+}
+
+Human Human::after(double t_s) const {
+  Human h = *this;
+  h.head_m = head_at(t_s);
+  if (track) {
+    h.track =
+        t_s < track->duration_s() ? std::make_shared<const HeadTrack>(track->after(t_s)) : nullptr;
+  }
+  return h;
+}
+
+Human Human::observed(const Eigen::Vector3d& head, const Eigen::Vector3d& velocity) const {
+  Human h = *this;
+  h.head_m = head;
+  h.velocity_mps = velocity;
+  h.track = nullptr;
+  if (h.clearance_m > 0.0) h.clearance_m -= track_deviation_m;  // no fit any more
+  h.track_deviation_m = 0.0;
+  return h;
+}
+
+Eigen::VectorXd KeepOut::center_at(double t_s) const {
+  if (track) return track->position(t_s)(axes);
+  return moves() ? Eigen::VectorXd(center + velocity * t_s) : center;
+}
+
+HeadTrack::FlightCoefficients KeepOut::over_flight(double tf, int degree) const {
+  const auto axis_count = static_cast<Eigen::Index>(axes.size());
+  if (track) {
+    const HeadTrack::FlightCoefficients all = track->over_flight(tf, degree);
+    return {all.value(Eigen::all, axes), all.rate(Eigen::all, axes),
+            all.curvature(Eigen::all, axes)};
+  }
+  // c + u t_f s: the line's coefficients are k / degree.
+  const Eigen::VectorXd line = Eigen::VectorXd::LinSpaced(degree + 1, 0.0, 1.0);
+  HeadTrack::FlightCoefficients c{center.transpose().replicate(degree + 1, 1),
+                                  Eigen::MatrixXd::Zero(degree + 1, axis_count),
+                                  Eigen::MatrixXd::Zero(degree + 1, axis_count)};
+  if (moves()) {
+    c.rate = line * velocity.transpose();
+    c.value += tf * c.rate;
+  }
+  return c;
 }
 
 double squared_distance(const KeepOut& k, const Eigen::VectorXd& point, double t_s) {
@@ -211,19 +332,27 @@ std::vector<KeepOut> keep_outs(const Problem& p) {
   std::vector<KeepOut> out;
   for (std::size_t i = 0; i < p.humans.size(); ++i) {
     const Human& h = p.humans[i];
-    KeepOut k{h.head_m.head(p.dimension),       {0, 1}, h.clearance_m, 0.0,
-              "human " + std::to_string(i + 1), {}};
+    KeepOut k;
+    k.center = h.head_m.head(p.dimension);
+    k.axes = {0, 1};
+    k.radius_m = h.clearance_m;
+    k.name = "human " + std::to_string(i + 1);
     if (p.dimension == 3) {
       k.axes = {0, 1, 2};
     } else {
       k.offset_m2 = (p.altitude_m - h.head_m.z()) * (p.altitude_m - h.head_m.z());
     }
     if (h.moves()) k.velocity = h.velocity_mps.head(p.dimension);
+    k.track = h.track;
     out.push_back(k);
   }
   for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
     const Obstacle& o = p.obstacles[i];
-    KeepOut k{o.center, {0, 1}, o.radius_m, 0.0, "obstacle " + std::to_string(i + 1), {}};
+    KeepOut k;
+    k.center = o.center;
+    k.axes = {0, 1};
+    k.radius_m = o.radius_m;
+    k.name = "obstacle " + std::to_string(i + 1);
     if (o.shape == Shape::sphere) k.axes = {0, 1, 2};
     out.push_back(k);
   }
@@ -259,8 +388,15 @@ Problem read_document(const Json& doc, const std::string& source) {
     const std::string pointer = "/humans/" + std::to_string(i);
     p.humans.push_back(r.human(doc["humans"][i], pointer));
     // In the plane the head's height difference is a constant of every distance.
-    if (p.dimension == 2 && p.humans.back().velocity_mps.z() != 0.0)
+    const Human& h = p.humans.back();
+    if (p.dimension == 2 && h.velocity_mps.z() != 0.0)
       r.fail(pointer + "/velocity_mps", "must be 0 in z in a 2-D problem");
+    if (p.dimension == 2 && h.track) {
+      const Eigen::VectorXd z = h.track->control_points().col(2);
+      if (z.maxCoeff() - z.minCoeff() > 1e-9 * (1.0 + z.cwiseAbs().maxCoeff()))
+        r.fail(pointer + (doc["humans"][i].contains("track") ? "/track" : "/waypoints"),
+               "must keep one height in a 2-D problem");
+    }
   }
   for (std::size_t i = 0; doc.contains("obstacles") && i < doc["obstacles"].size(); ++i) {
     p.obstacles.push_back(
@@ -278,6 +414,7 @@ Problem read_document(const Json& doc, const std::string& source) {
     r.fail("/goal/position_m", "equals the start: there is nothing to plan");
   }
   check_endpoints(p, r);
+  check_tracks(p, r);
   return p;
 }
 

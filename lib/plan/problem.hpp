@@ -4,18 +4,23 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "io/json.hpp"
 #include "model/model.hpp"
+#include "plan/track.hpp"
 
 namespace saferoute::plan {
 
 inline constexpr const char* kProblemFormat = "saferoute-path-problem";
 inline constexpr const char* kPathFormat = "saferoute-path";  // path-plan's output
 inline constexpr int kMaxDegree = 60;
+// A head track's degree (a fit to waypoints: kDefaultTrackDegree unless given).
+inline constexpr int kMaxTrackDegree = 20;
+inline constexpr int kDefaultTrackDegree = 7;
 
 // Circles (2-D) and spheres (3-D) keep out a ball around `center`; a cylinder (3-D) is
 // vertical and unbounded in height: it keeps out a disc in the horizontal plane.
@@ -28,15 +33,30 @@ struct Obstacle {
 };
 
 // A person, seated or walking: the head at head_m when the flight starts (t = 0), moving
-// at a constant velocity_mps (zero: seated). Every use of the head (the features, the
-// penalty, the clearance, the verification) takes it at the same time t as the robot.
+// at a constant velocity_mps (zero: seated), or along a polynomial track (then head_m is
+// its start and velocity_mps zero). Every use of the head (the features, the penalty, the
+// clearance, the verification) takes it at the same time t as the robot.
 struct Human {
   Eigen::Vector3d head_m;    // always 3-D: the model's features use the robot's height
-  double clearance_m = 0.0;  // minimum distance from the head (m)
+  double clearance_m = 0.0;  // minimum distance from the head (m), a fit's deviation included
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  std::shared_ptr<const HeadTrack> track;  // null: the constant velocity
+  double track_deviation_m = 0.0;          // of a track fitted to waypoints (m)
 
-  Eigen::Vector3d head_at(double t_s) const { return head_m + velocity_mps * t_s; }
-  bool moves() const { return !velocity_mps.isZero(0.0); }
+  // The order-th time derivative of the head at t_s (0: position m, 1: velocity m/s, ...).
+  Eigen::Vector3d head_derivative(int order, double t_s) const {
+    if (track) return track->derivative(order, t_s);
+    if (order == 0) return head_m + velocity_mps * t_s;
+    return order == 1 ? velocity_mps : Eigen::Vector3d::Zero();
+  }
+  Eigen::Vector3d head_at(double t_s) const { return head_derivative(0, t_s); }
+  Eigen::Vector3d velocity_at(double t_s) const { return head_derivative(1, t_s); }
+  bool moves() const { return track != nullptr || !velocity_mps.isZero(0.0); }
+  // The same person with time 0 moved to t_s (for a plan that starts then); past a
+  // track's end they stand where it ends.
+  Human after(double t_s) const;
+  // The same person walking at a constant velocity from head_m, as an observer tells it.
+  Human observed(const Eigen::Vector3d& head_m, const Eigen::Vector3d& velocity_mps) const;
 };
 
 // A boundary condition: position (m) and velocity (m/s) in the planning space.
@@ -99,14 +119,18 @@ struct KeepOut {
   Eigen::VectorXd center;  // at t = 0
   std::vector<int> axes;   // the coordinates of the planning space it constrains
   double radius_m = 0.0;
-  double offset_m2 = 0.0;    // added to the squared distance (2-D humans: height^2)
-  std::string name;          // "human 1", "obstacle 2", for messages and output
-  Eigen::VectorXd velocity;  // over `axes` (m/s): a walking person's; empty: fixed
+  double offset_m2 = 0.0;                  // added to the squared distance (2-D humans: height^2)
+  std::string name;                        // "human 1", "obstacle 2", for messages and output
+  Eigen::VectorXd velocity;                // over `axes` (m/s): a walking person's; empty: fixed
+  std::shared_ptr<const HeadTrack> track;  // a tracked person's (world axes); else null
 
-  bool moves() const { return velocity.size() > 0 && !velocity.isZero(0.0); }
-  Eigen::VectorXd center_at(double t_s) const {
-    return moves() ? Eigen::VectorXd(center + velocity * t_s) : center;
-  }
+  bool moves() const { return track != nullptr || (velocity.size() > 0 && !velocity.isZero(0.0)); }
+  Eigen::VectorXd center_at(double t_s) const;
+  // The Bernstein coefficients of degree `degree` over the flight's s in [0, 1] of the
+  // centre c(s t_f) over `axes`, and of its first two derivatives by t_f, each
+  // (degree + 1) x axes: the relative curve p(s) - c(s t_f) has the control points
+  // (raised P) - value.
+  HeadTrack::FlightCoefficients over_flight(double tf, int degree) const;
 };
 std::vector<KeepOut> keep_outs(const Problem& problem);
 // |point - centre(t)|^2 over the keep-out's axes, plus its offset (m^2), at time t_s.

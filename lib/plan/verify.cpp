@@ -18,21 +18,19 @@ double exact_max_norm(const bernstein::Points& points) {
 }
 
 // |p(s) - q(s t_f)|^2 over the keep-out's axes, plus its offset, as a Bernstein
-// polynomial in s. A walking person's head q_0 + u t is the line q_0 + u t_f s, whose
-// Bernstein coefficients are q_0 + u t_f k / N: the curve relative to it has the control
-// points P_k - u t_f k / N.
+// polynomial in s: the curve relative to the centre has the control points of the path
+// (raised to the centre's degree if that is higher) minus the centre's coefficients over
+// the flight (KeepOut::over_flight).
 bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const Trajectory& t) {
   const bernstein::Points& p = t.control_points;
-  const auto n = p.rows() - 1;
-  bernstein::Points projected(p.rows(), static_cast<Eigen::Index>(k.axes.size()));
-  for (std::size_t a = 0; a < k.axes.size(); ++a) {
-    const auto ax = static_cast<Eigen::Index>(a);
-    projected.col(ax) = p.col(k.axes[a]);
-    if (k.moves())
-      projected.col(ax) -=
-          k.velocity(ax) * t.duration_s * Eigen::VectorXd::LinSpaced(n + 1, 0.0, 1.0);
-  }
-  return bernstein::squared_distance(projected, k.center).array() + k.offset_m2;
+  const int n = static_cast<int>(p.rows()) - 1;
+  const int degree = k.track ? std::max(n, k.track->degree()) : n;
+  const bernstein::Points raised =
+      degree == n ? p : bernstein::Points(bernstein::elevation_matrix(n, degree - n) * p);
+  const bernstein::Points relative =
+      raised(Eigen::all, k.axes) - k.over_flight(t.duration_s, degree).value;
+  return bernstein::squared_distance(relative, Eigen::VectorXd::Zero(relative.cols())).array() +
+         k.offset_m2;
 }
 
 void check(Verification& v, bool ok, const std::string& what) {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -6,6 +7,7 @@
 #include "plan/formulation.hpp"
 #include "plan/output.hpp"
 #include "plan/solver.hpp"
+#include "plan/track.hpp"
 #include "plan/verify.hpp"
 #include "random/random.hpp"
 #include "support.hpp"
@@ -89,6 +91,34 @@ Problem with_walking_human(Problem p) {
   return p;
 }
 
+// The same person along a curved polynomial track (of degree 9, above the path's 7 in 2-D,
+// and 4 in 3-D) that lasts 2.5 times the straight-line time: the head's acceleration and
+// jerk enter the derivatives too.
+Problem with_tracked_human(Problem p) {
+  Human& h = p.humans.front();
+  const int degree = p.dimension == 2 ? 9 : 4;
+  Eigen::MatrixXd points(degree + 1, 3);
+  for (int k = 0; k <= degree; ++k)
+    points.row(k) =
+        h.head_m.transpose() + Eigen::RowVector3d(3.0 * std::sin(k), 2.0 * std::cos(1.3 * k),
+                                                  p.dimension == 3 ? 0.4 * std::sin(2.0 * k) : 0.0);
+  const double duration = 2.5 * straight_line_time(p, (p.goal.position - p.start.position).norm());
+  h.track = std::make_shared<const HeadTrack>(points, duration);
+  h.head_m = h.track->position(0.0);
+  return p;
+}
+
+enum class Motion { seated, walking, tracked };
+Problem with_motion(const Problem& p, Motion motion) {
+  if (motion == Motion::walking) return with_walking_human(p);
+  return motion == Motion::tracked ? with_tracked_human(p) : p;
+}
+const char* describe(Motion motion) {
+  return motion == Motion::seated    ? ""
+         : motion == Motion::walking ? "\nthe human walking"
+                                     : "\nthe human on a track";
+}
+
 Trajectory solved(const Problem& p, int starts = 1, const model::ArousalModel* m = nullptr,
                   Hessian hessian = Hessian::exact) {
   SolveOptions options;
@@ -110,9 +140,9 @@ std::string line_problem(double length, const std::string& limits) {
 TEST_CASE("cost gradient and constraint Jacobian equal central differences", "[plan]") {
   const model::ArousalModel m = hand_model(7);
   for (const char* text : {kMixedProblem2d, kMixedProblem3d})
-    for (const bool walking : {false, true}) {
-      const Problem p = walking ? with_walking_human(parse(text)) : parse(text);
-      INFO(text << (walking ? "\nthe human walking" : ""));
+    for (const Motion motion : {Motion::seated, Motion::walking, Motion::tracked}) {
+      const Problem p = with_motion(parse(text), motion);
+      INFO(text << describe(motion));
       const Formulation f(p, &m);
       for (std::uint64_t seed : {1u, 2u, 3u}) {
         const Eigen::VectorXd x = perturbed_guess(f, seed);
@@ -216,8 +246,8 @@ TEST_CASE("every block's Hessian and the cost's equal central differences of the
           "[plan][hessian]") {
   const model::ArousalModel m = cubic_model(7);
   for (const char* text : {kMixedProblem2d, kMixedProblem3d})
-    for (const bool walking : {false, true}) {
-      Problem p = walking ? with_walking_human(parse(text)) : parse(text);
+    for (const Motion motion : {Motion::seated, Motion::walking, Motion::tracked}) {
+      Problem p = with_motion(parse(text), motion);
       p.max_arousal = 1e3;  // adds the cap blocks; the value does not matter here
       p.derivative_pieces = 3;
       const Formulation f(p, &m);
@@ -254,7 +284,7 @@ TEST_CASE("every block's Hessian and the cost's equal central differences of the
         };
         const Eigen::MatrixXd numeric = central_differences(weighted_jacobian, x, h);
         const Eigen::MatrixXd exact = f.lagrangian_hessian(x, 0.0, lambda);
-        INFO(text << (walking ? "\nthe human walking" : "") << "\nblock " << block->name());
+        INFO(text << describe(motion) << "\nblock " << block->name());
         CHECK((exact - numeric).cwiseAbs().maxCoeff() <=
               1e-6 * std::max(1.0, numeric.cwiseAbs().maxCoeff()));
       }
@@ -574,6 +604,142 @@ TEST_CASE("a person walking across the path: clearance from the moving head on t
   CHECK(blind_closest < 3.0 * 0.99);
 }
 
+TEST_CASE("a head track: derivatives, its coefficients over a flight, the rest of it",
+          "[plan][track]") {
+  Eigen::MatrixXd points(6, 3);
+  points << 0, 0, 1.6, 2, 1, 1.6, 3, 4, 1.7, 5, 4, 1.5, 6, 7, 1.6, 9, 8, 1.6;
+  const HeadTrack track(points, 12.0);
+  // The derivatives against central differences of the order below.
+  for (const double t : {0.7, 5.0, 11.2})
+    for (int order = 1; order <= 3; ++order) {
+      const double h = 1e-4;
+      const Eigen::Vector3d numeric =
+          (track.derivative(order - 1, t + h) - track.derivative(order - 1, t - h)) / (2 * h);
+      CHECK((track.derivative(order, t) - numeric).norm() <= 1e-6 * (1 + numeric.norm()));
+    }
+  // Before 0 and after the end the person stands.
+  CHECK(track.position(20.0) == track.position(12.0));
+  CHECK(track.velocity(20.0).isZero());
+  CHECK(track.velocity(-1.0).isZero());
+  // over_flight at degrees 5 (the track's) and 9: the curves at s are h(s t_f), s h'(s t_f)
+  // and s^2 h''(s t_f).
+  for (const int degree : {5, 9})
+    for (const double tf : {3.0, 12.0}) {
+      const HeadTrack::FlightCoefficients c = track.over_flight(tf, degree);
+      REQUIRE(c.value.rows() == degree + 1);
+      for (const double s : {0.0, 0.3, 0.8, 1.0}) {
+        const double t = s * tf;
+        CHECK((bernstein::evaluate(c.value, s).transpose() - track.position(t)).norm() < 1e-12);
+        CHECK((bernstein::evaluate(c.rate, s).transpose() - s * track.velocity(t)).norm() < 1e-12);
+        CHECK((bernstein::evaluate(c.curvature, s).transpose() - s * s * track.derivative(2, t))
+                  .norm() < 1e-11);
+      }
+    }
+  // The rest of the track from 4 s on, on its own clock.
+  const HeadTrack rest = track.after(4.0);
+  CHECK(rest.duration_s() == 8.0);
+  for (const double t : {0.0, 2.5, 8.0}) {
+    CHECK((rest.position(t) - track.position(4.0 + t)).norm() < 1e-12);
+    CHECK((rest.velocity(t) - track.velocity(4.0 + t)).norm() < 1e-11);
+  }
+  // The largest speed, exactly: no sample is above it and the densest comes within 1e-6.
+  double sampled = 0.0;
+  for (int i = 0; i <= 100000; ++i)
+    sampled = std::max(sampled, track.velocity(12.0 * i / 1e5).norm());
+  CHECK(track.max_speed_mps() >= sampled);
+  CHECK(track.max_speed_mps() <= sampled * (1.0 + 1e-6));
+}
+
+TEST_CASE("waypoints: a least-squares track and its exact deviation from the walk",
+          "[plan][track]") {
+  // A straight walk at a constant speed is a polynomial: the fit is exact.
+  Eigen::MatrixXd line(3, 3);
+  line << 0, 0, 1.6, 3, 4, 1.6, 6, 8, 1.6;
+  const FittedTrack straight = fit_waypoints({0.0, 5.0, 10.0}, line, 7);
+  CHECK(straight.deviation_m < 1e-9);
+  CHECK((straight.track.velocity(2.0) - Eigen::Vector3d(0.6, 0.8, 0.0)).norm() < 1e-9);
+  // A walk that turns a corner: the deviation bounds the distance on 10,001 times of the
+  // walk and is met there to 1e-6 m; a higher degree follows the corner closer.
+  Eigen::MatrixXd corner(3, 3);
+  corner << 0, 0, 1.6, 6, 0, 1.6, 6, 6, 1.6;
+  const std::vector<double> times{0.0, 5.0, 10.0};
+  double previous = INFINITY;
+  for (const int degree : {3, 7, 12}) {
+    const FittedTrack fit = fit_waypoints(times, corner, degree);
+    double sampled = 0.0;
+    for (int i = 0; i <= 10000; ++i) {
+      const double t = 10.0 * i / 10000.0;
+      const Eigen::Vector3d walk =
+          t <= 5.0 ? Eigen::Vector3d(1.2 * t, 0, 1.6) : Eigen::Vector3d(6, 1.2 * (t - 5.0), 1.6);
+      sampled = std::max(sampled, (fit.track.position(t) - walk).norm());
+    }
+    INFO("degree " << degree);
+    CHECK(fit.deviation_m >= sampled * (1.0 - 1e-12));  // the corner: both exact there
+    CHECK(fit.deviation_m <= sampled + 1e-6);
+    CHECK(fit.deviation_m < previous);
+    previous = fit.deviation_m;
+  }
+}
+
+TEST_CASE("a person on a curved track: clearance on the whole curve, the flight within the track",
+          "[plan][track]") {
+  // The person walks an arc that crosses the straight line between start and goal; the
+  // track (given as waypoints) ends at 14 s.
+  const std::string text = R"({"start": {"position_m": [-20, 0]}, "goal": {"position_m": [20, 0]},
+    "altitude_m": 1.6, "limits": {"max_speed_mps": 4, "max_acceleration_mps2": 2},
+    "humans": [{"waypoints": [{"t_s": 0, "position_m": [-4, -9, 1.6]},
+                              {"t_s": 5, "position_m": [-1, -1, 1.6]},
+                              {"t_s": 9, "position_m": [3, 1, 1.6]},
+                              {"t_s": 14, "position_m": [8, 2, 1.6]}],
+                "clearance_m": 3}],
+    "polynomial": {"degree": 10}})";
+  const Problem p = parse(text);
+  const Human& person = p.humans[0];
+  REQUIRE(person.track);
+  CHECK(person.track->degree() == kDefaultTrackDegree);
+  CHECK(person.track_deviation_m > 0.0);
+  CHECK(person.clearance_m == Approx(3.0 + person.track_deviation_m));
+  const Summary r = solve(p, nullptr, SolveOptions{});
+  INFO(r.brief_report());
+  REQUIRE(r.usable());
+  const Trajectory& t = r.best.trajectory;
+  CHECK(t.duration_s <= 14.0 * (1.0 + 1e-8));
+  const Verification v = verify(*r.formulation, t);
+  CHECK(v.limits_hold);
+  CHECK(v.keep_outs[0].distance_m.exact >= person.clearance_m * (1.0 - 1e-6));
+  // On 10,001 times, from the fitted track and from the walk itself (piecewise linear).
+  const StateEvaluator states(t);
+  double from_fit = INFINITY, from_walk = INFINITY;
+  const std::vector<double> times{0, 5, 9, 14};
+  const std::vector<Eigen::Vector3d> at{{-4, -9, 1.6}, {-1, -1, 1.6}, {3, 1, 1.6}, {8, 2, 1.6}};
+  for (int i = 0; i <= 10000; ++i) {
+    const State x = states.at(i / 10000.0);
+    const Eigen::Vector3d drone = to_world(p, x.position, false);
+    from_fit = std::min(from_fit, (drone - person.head_at(x.t_s)).norm());
+    std::size_t k = 0;
+    while (k + 2 < times.size() && x.t_s > times[k + 1]) ++k;
+    const double f = std::clamp((x.t_s - times[k]) / (times[k + 1] - times[k]), 0.0, 1.0);
+    from_walk = std::min(from_walk, (drone - ((1 - f) * at[k] + f * at[k + 1])).norm());
+  }
+  CHECK(from_fit >= person.clearance_m * (1.0 - 1e-6));
+  CHECK(from_walk >= 3.0 * (1.0 - 1e-6));
+}
+
+TEST_CASE("a degree-1 track is the same walk as a constant velocity", "[plan][track]") {
+  const model::ArousalModel m = cubic_model(7);
+  const Problem walking = with_walking_human(parse(kMixedProblem2d));
+  Problem tracked = walking;
+  Human& h = tracked.humans[0];
+  const double duration = 100.0;
+  Eigen::MatrixXd ends(2, 3);
+  ends << h.head_m.transpose(), (h.head_m + duration * h.velocity_mps).transpose();
+  h.track = std::make_shared<const HeadTrack>(ends, duration);
+  h.velocity_mps.setZero();
+  const Trajectory a = solved(walking, 1, &m), b = solved(tracked, 1, &m);
+  CHECK(b.duration_s == Approx(a.duration_s).epsilon(1e-6));
+  CHECK((a.control_points - b.control_points).cwiseAbs().maxCoeff() < 1e-4);
+}
+
 TEST_CASE("with gamma = 0 the planner is the pure minimum-time planner", "[plan]") {
   const model::ArousalModel m = hand_model(3);
   Problem p = parse(kMixedProblem2d);
@@ -653,6 +819,27 @@ TEST_CASE("problem documents: bad values are rejected with the member named", "[
                      "limits": {"max_speed_mps": 1}})"),
              Catch::Contains("equals the start"));
   CHECK_THAT(bad(R"({"start": {"position_m": [0, NaN]}})"), Catch::Contains("invalid JSON"));
+  // People on tracks.
+  const std::string walker = "{" + ends + R"(, "limits": {"max_speed_mps": 1}, "humans": [)";
+  CHECK_THAT(bad(walker + R"({"head_position_m": [5, 5, 1], "track": {"duration_s": 20,
+                 "control_points_m": [[5, 5, 1], [6, 5, 1]]}}]})"),
+             Catch::Contains("'/humans/0' needs exactly one of head_position_m, track"));
+  CHECK_THAT(bad(walker + R"({"waypoints": [{"t_s": 1, "position_m": [5, 5, 1]},
+                 {"t_s": 20, "position_m": [6, 5, 1]}]}]})"),
+             Catch::Contains("'/humans/0/waypoints/0/t_s' must be 0"));
+  CHECK_THAT(bad(walker + R"({"waypoints": [{"t_s": 0, "position_m": [5, 5, 1]},
+                 {"t_s": 0, "position_m": [6, 5, 1]}]}]})"),
+             Catch::Contains("'/humans/0/waypoints/1/t_s' must be after the one before"));
+  CHECK_THAT(bad(walker + R"({"waypoints": [{"t_s": 0, "position_m": [5, 5, 1]},
+                 {"t_s": 20, "position_m": [6, 5, 2]}]}]})"),
+             Catch::Contains("'/humans/0/waypoints' must keep one height in a 2-D problem"));
+  CHECK_THAT(bad(walker + R"({"track": {"duration_s": 5,
+                 "control_points_m": [[5, 5, 1], [6, 5, 1]]}}]})"),
+             Catch::Contains("human 1's track ends at 5 s, before the quickest flight"));
+  CHECK_THAT(bad(walker + R"({"head_position_m": [5, 5, 1], "track_degree": 3}]})"),
+             Catch::Contains("'/humans/0/track_degree' applies to waypoints only"));
+  CHECK_THAT(bad(walker + R"({"track": {"duration_s": 20, "control_points_m": [[5, 5, 1]]}}]})"),
+             Catch::Contains("must list 2 to 21 control points"));
 }
 
 TEST_CASE("hulls after subdivision contain the curve and shrink onto it", "[plan][bernstein]") {
