@@ -104,17 +104,23 @@ docs-figures: figures
 	mkdir -p docs/figures
 	cp $(OUT)/figures/*.png docs/figures/
 
-# The closed loop: a person walks across the drone's line; replanning (path-follow in a
+# The closed loop: a person walks across the drone's line (crossing.json), and one turns
+# to cross it just before the drone passes (corner.json); replanning (path-follow in a
 # loop), the open-loop plan for them standing, and the oracle's, scored under the sample
-# study's truth (out/closed-loop/scores.csv) and drawn (out/closed-loop/crossing.png, .pdf).
+# study's truth (out/closed-loop/scores.csv, out/closed-loop/corner/scores.csv) and drawn
+# (out/closed-loop/crossing.png and corner.png, and .pdf).
 closed-loop: build
 	scripts/crossing-demo $(BIN) sample_data/problems/crossing.json $(SAMPLE_STUDY)/truth-model.json \
 	  $(OUT)/closed-loop
+	scripts/crossing-demo $(BIN) sample_data/problems/corner.json $(SAMPLE_STUDY)/truth-model.json \
+	  $(OUT)/closed-loop/corner
 	for format in png pdf; do \
 	  gnuplot -e "data='$(OUT)/closed-loop'; out='$(OUT)/closed-loop/crossing'; format='$$format'; style='scripts/figures/style.gp'" \
 	    scripts/figures/crossing.gp; \
+	  gnuplot -e "data='$(OUT)/closed-loop/corner'; out='$(OUT)/closed-loop/corner'; format='$$format'; style='scripts/figures/style.gp'; heading='A person turns to cross the flight: replanning, open loop, oracle'" \
+	    scripts/figures/crossing.gp; \
 	done
-	@echo "make: out/closed-loop/scores.csv and crossing.png"
+	@echo "make: out/closed-loop/scores.csv, corner/scores.csv, crossing.png and corner.png"
 
 simulate: build
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force -o $(OUT)/study

@@ -3,9 +3,11 @@
 # the person is every period), the open-loop plan made for the person standing where they
 # start, and the oracle's, planned knowing the walk. Top: the flights and the walk; middle:
 # the distance to the moving head; bottom: the true arousal (the simulator's response).
+# `heading` names the scenario (default: the crossing).
 width_px = 1100; height_px = 1100
 load style
-set multiplot layout 3, 1 title 'A person walks across the flight: replanning, open loop, oracle'
+if (!exists("heading")) heading = 'A person walks across the flight: replanning, open loop, oracle'
+set multiplot layout 3, 1 title heading
 set key outside right
 set title 'The flights (x, y) and the walk'
 set xlabel 'x (m)'; set ylabel 'y (m)'; set size ratio -1

@@ -59,6 +59,21 @@ a = {p: float(r["arousal_integral_h1"]) for p, r in rows.items()}
 assert a["replanning"] < a["open-loop"], a  # the true arousal the replanner saves
 PYEOF
 checks=$((checks + 1))
+# The person who turns to cross (sample_data/problems/corner.json, waypoints): the open
+# loop passes inside the clearance of the walk itself; the replanning flight, told where
+# the person is, and the oracle's keep it (distances in the .dat files are from the walk,
+# not the planner's fitted track), and replanning lowers the true arousal integral.
+"$PY" "$SRC/scripts/crossing-demo" "$BIN" "$SRC/sample_data/problems/corner.json" \
+  "$SRC/sample_data/study/truth-model.json" "$TMP/corner" 2>/dev/null || fail "crossing-demo on corner.json failed"
+"$PY" - "$TMP/corner" <<'PYEOF' || fail "the corner's three flights"
+import csv, os, sys
+walk = {n: min(float(l.split()[3]) for l in open(os.path.join(sys.argv[1], n + ".dat")) if l[0] != "#")
+        for n in ("replanning", "open-loop", "oracle")}
+assert walk["open-loop"] < 3 * 0.95 and walk["replanning"] >= 3 * (1 - 1e-3) and walk["oracle"] >= 3, walk
+rows = {r["path"]: float(r["arousal_integral_h1"]) for r in csv.DictReader(open(os.path.join(sys.argv[1], "scores.csv")))}
+assert rows["replanning"] < rows["open-loop"] and rows["oracle"] < rows["open-loop"], rows
+PYEOF
+checks=$((checks + 1))
 # Bad input.
 cut -d, -f1-3 "$TMP/states.csv" > "$TMP/novel.csv"
 expect 65 "novel.csv:1: missing column 'vx_mps'" "$BIN/path-follow" --problem "$TMP/walking.json" "$TMP/novel.csv"

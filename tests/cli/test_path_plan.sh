@@ -122,6 +122,18 @@ check "path-eval's exact distance from the moving head" "$PY" -c "
 import csv, sys
 r = next(csv.DictReader(open(sys.argv[1])))
 sys.exit(0 if float(r['min_distance_h1_m']) >= 3 * (1 - 1e-6) else 1)" "$TMP/walking-scores.csv"
+# A person on waypoints who turns a corner: the fit's deviation is added to the clearance
+# (in the path document), and the samples keep it from the fitted track.
+validate problem.schema.json "$SRC/sample_data/problems/corner.json"
+expect 0 'converged' "$BIN/path-plan" --problem "$SRC/sample_data/problems/corner.json" \
+  -o "$TMP/corner-path.json" --samples 4001 --samples-out "$TMP/corner.csv"
+validate path.schema.json "$TMP/corner-path.json"
+check "the fitted track's clearance, widened by its deviation, on 4001 samples" "$PY" -c "
+import csv, json, sys
+c = json.load(open(sys.argv[2]))['verification']['humans'][0]['clearance_m']
+d = min(float(r['d_h1_m']) for r in csv.DictReader(open(sys.argv[1])))
+sys.exit(0 if 3.2 < c < 4 and d >= c * (1 - 1e-6) else 1)" "$TMP/corner.csv" "$TMP/corner-path.json"
+bad 'p["humans"][0]["track_degree"] = 3' "'/humans/0/track_degree' applies to waypoints only"
 printf '{"start": {"position_m": [0, NaN]}}' > "$TMP/nan.json"
 expect 65 'nan.json:1:.*invalid JSON' "$BIN/path-plan" --problem "$TMP/nan.json"
 "$PY" -c "import json,sys; m=json.load(open(sys.argv[1])); m['features']['names'][0]='dist'; json.dump(m, open(sys.argv[2],'w'))" "$TMP/model.json" "$TMP/other.json"
