@@ -4,35 +4,66 @@
 #include <cmath>
 
 namespace saferoute::eda {
+namespace {
+
+std::size_t samples_in(double seconds, double rate_hz) {
+  return static_cast<std::size_t>(std::llround(seconds * rate_hz));
+}
+
+}  // namespace
+
+FixedLagDecomposer::FixedLagDecomposer(double rate_hz, CdaOptions options,
+                                       const FixedLagOptions& lag)
+    : rate_hz_(rate_hz), options_(options) {
+  options_.fit_tau = false;
+  // CDA needs a few tonic windows: before that much has arrived nothing is final.
+  const std::size_t shortest = samples_in(cda_minimum_s(options_), rate_hz);
+  span_ = std::max(samples_in(lag.window_s, rate_hz), shortest);
+  behind_ = samples_in(lag.lag_s, rate_hz);
+  step_ = std::max<std::size_t>(samples_in(lag.step_s, rate_hz), 1);
+  next_end_ = std::max(step_, shortest);
+}
+
+std::vector<FinalSample> FixedLagDecomposer::push(double sc_uS) {
+  recent_.push_back(sc_uS);
+  if (received() < next_end_) return {};
+  next_end_ += step_;
+  return decompose(received() > behind_ ? received() - behind_ : 0);
+}
+
+// At the recording's end every sample left is final: nothing more will arrive.
+std::vector<FinalSample> FixedLagDecomposer::finish() {
+  return decompose(received());
+}
+
+std::vector<FinalSample> FixedLagDecomposer::decompose(std::size_t final_end) {
+  std::vector<FinalSample> out;
+  if (final_end <= done_) return out;
+  const std::size_t end = received(), begin = end > span_ ? end - span_ : 0;
+  const std::vector<double> part(recent_.begin() + static_cast<std::ptrdiff_t>(begin - offset_),
+                                 recent_.end());
+  const Decomposition d = cda(part, rate_hz_, options_);
+  for (std::size_t i = std::max(done_, begin); i < final_end; ++i)
+    out.push_back({i, d.driver[i - begin], d.tonic_uS[i - begin], d.phasic_uS[i - begin]});
+  done_ = final_end;
+  // The next window begins at this one's begin or later (finish() may come right after):
+  // the samples before it go, now and then rather than on every step.
+  if (begin > offset_ + span_) {
+    recent_.erase(recent_.begin(), recent_.begin() + static_cast<std::ptrdiff_t>(begin - offset_));
+    offset_ = begin;
+  }
+  return out;
+}
 
 std::vector<double> fixed_lag_driver(const std::vector<double>& sc_uS, double rate_hz,
                                      CdaOptions options, const FixedLagOptions& lag) {
-  options.fit_tau = false;
-  const auto samples = [&](double s) {
-    return static_cast<std::size_t>(std::llround(s * rate_hz));
+  FixedLagDecomposer decomposer(rate_hz, options, lag);
+  std::vector<double> driver(sc_uS.size(), 0.0);
+  const auto take = [&](const std::vector<FinalSample>& final) {
+    for (const FinalSample& f : final) driver[f.index] = f.driver;
   };
-  const std::size_t n = sc_uS.size(), window = std::max<std::size_t>(samples(lag.window_s), 2),
-                    behind = samples(lag.lag_s),
-                    step = std::max<std::size_t>(samples(lag.step_s), 1);
-  // CDA needs a few tonic windows: before that much has arrived nothing is final.
-  const std::size_t shortest = samples(cda_minimum_s(options));
-  const std::size_t span = std::max(window, shortest);
-  std::vector<double> driver(n, 0.0);
-  std::size_t done = 0;  // samples final so far
-  for (std::size_t end = std::min(n, std::max(step, shortest));; end = std::min(n, end + step)) {
-    // At the recording's end every sample left is final: nothing more will arrive.
-    const std::size_t final_end = end == n ? n : (end > behind ? end - behind : 0);
-    if (final_end > done) {
-      const std::size_t begin = end > span ? end - span : 0;
-      const std::vector<double> part(sc_uS.begin() + static_cast<std::ptrdiff_t>(begin),
-                                     sc_uS.begin() + static_cast<std::ptrdiff_t>(end));
-      const Decomposition d = cda(part, rate_hz, options);
-      for (std::size_t i = std::max(done, begin); i < final_end; ++i)
-        driver[i] = d.driver[i - begin];
-      done = final_end;
-    }
-    if (end == n) break;
-  }
+  for (double v : sc_uS) take(decomposer.push(v));
+  take(decomposer.finish());
   return driver;
 }
 

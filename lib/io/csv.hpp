@@ -96,6 +96,7 @@ class CsvStream {
   // A live tool's output row for the row just read: written, and flushed unless more
   // input is pending (the reader would wait for it otherwise); Error(io) if writing fails.
   void answer(std::ostream& out, std::string_view row) const;
+  std::size_t line() const { return line_; }  // of the row just read
 
  private:
   std::istream& in_;

@@ -17,8 +17,9 @@ std::vector<std::string> expected_columns() {
   return names;
 }
 
-void check_columns(const io::CsvTable& table) {
-  const std::vector<std::string> expected = expected_columns();
+// Unknown or missing columns; y may be missing where `y_required` is false (a live y).
+void check_columns(const io::CsvTable& table, bool y_required = true) {
+  std::vector<std::string> expected = expected_columns();
   for (const std::string& h : table.header()) {
     if (std::find(expected.begin(), expected.end(), h) == expected.end()) {
       io::fail_data("unknown column '" + h +
@@ -27,6 +28,7 @@ void check_columns(const io::CsvTable& table) {
                     table.header_location());
     }
   }
+  if (!y_required) expected.pop_back();
   for (const std::string& e : expected) table.column_index(e);  // missing ones
 }
 
@@ -37,7 +39,8 @@ void append(Dataset& data, const io::CsvTable& table, SubjectOrder& order,
   if (!columns_checked) check_columns(table);
   const std::vector<std::string> ids = table.strings("subject");
   const std::vector<double> t = table.numbers("t_s", io::range::time);
-  const std::vector<double> y = table.numbers("y", io::range::target);
+  const std::vector<double> y = table.has_column("y") ? table.numbers("y", io::range::target)
+                                                      : std::vector<double>(table.rows(), 0.0);
   std::vector<std::vector<double>> columns;
   for (std::size_t f = 0; f < features::kFeatureCount; ++f)
     columns.push_back(table.numbers(features::kFeatureNames[f], features::feature_range(f)));
@@ -79,8 +82,10 @@ bool SubjectOrder::admit(const std::string& id, double t_s, const io::Location& 
   return starts;
 }
 
-SampleStream::SampleStream(std::istream& in, std::string source) : rows_(in, std::move(source)) {
-  check_columns(rows_.header());  // known and complete columns, before any sample arrives
+SampleStream::SampleStream(std::istream& in, std::string source, bool y_required)
+    : rows_(in, std::move(source)) {
+  // Known and complete columns, before any sample arrives.
+  check_columns(rows_.header(), y_required);
 }
 
 std::optional<SampleStream::Sample> SampleStream::next() {

@@ -64,7 +64,9 @@ class SampleStream {
     double y = 0.0;
   };
   // Reads the header (after any '#' comments and blank lines); `source` names the input.
-  SampleStream(std::istream& in, std::string source);
+  // Without `y_required` the y column may be left out (y is then 0: the caller's to give).
+  SampleStream(std::istream& in, std::string source, bool y_required = true);
+  std::size_t line() const { return rows_.line(); }  // of the sample just read
   // The next sample, or nothing at the end of the input. A repeated header (concatenated
   // files) is skipped.
   std::optional<Sample> next();

@@ -1,9 +1,11 @@
 #include "model/track.hpp"
 
+#include <algorithm>
 #include <ostream>
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "signal/resample.hpp"
 
 namespace saferoute::model {
 namespace {
@@ -41,13 +43,55 @@ Tracker::Estimate Tracker::update(const SampleStream::Sample& s) {
   return e;
 }
 
+LivePhasic::LivePhasic(std::istream& in, std::string source, std::string column, double window_s,
+                       double scale)
+    : rows_(in, source),
+      source_(std::move(source)),
+      column_(std::move(column)),
+      half_(window_s / 2.0),
+      scale_(scale) {
+  for (const std::string& name : {std::string("t_s"), column_})
+    if (!rows_.header().has_column(name))
+      io::fail_data("missing column '" + name + "'", {source_, 1});
+}
+
+bool LivePhasic::read_one() {
+  const std::optional<io::CsvTable> row = rows_.next();
+  if (!row) return false;
+  const double t = row->numbers("t_s", io::range::time).front();
+  if (!t_.empty() && !(t > t_.back()))
+    io::fail_data("t_s does not increase", {source_, rows_.line()});
+  t_.push_back(t);
+  v_.push_back(row->numbers(column_, io::range::phasic).front());
+  return true;
+}
+
+double LivePhasic::y_at(double t_s) {
+  while (!ended_ && (t_.empty() || t_.back() < t_s + half_)) ended_ = !read_one();
+  if (t_.empty()) io::fail_data("no phasic signal", {source_});
+  if (t_s - half_ > t_.back() || t_s + half_ < t_.front())
+    io::fail_data("the phasic signal (" + io::format_general(t_.front(), 10) + " to " +
+                      io::format_general(t_.back(), 10) + " s) does not reach the sample at " +
+                      io::format_general(t_s, 10) + " s",
+                  {source_});
+  const double y = signal::interval_mean(t_, v_, std::vector<double>{t_s}, 2.0 * half_).front();
+  // Later samples (later t) need the signal from t - w/2 on, and one point before it.
+  const auto first = std::lower_bound(t_.begin(), t_.end(), t_s - half_) - t_.begin();
+  if (first > 1024) {
+    t_.erase(t_.begin(), t_.begin() + first - 1);
+    v_.erase(v_.begin(), v_.begin() + first - 1);
+  }
+  return y / scale_;
+}
+
 std::size_t track_stream(std::istream& in, const std::string& source, std::ostream& out,
-                         const ArousalModel& model) {
-  SampleStream samples(in, source);
+                         const ArousalModel& model, LivePhasic* phasic) {
+  SampleStream samples(in, source, phasic == nullptr);
   Tracker tracker(model);
   out << io::CsvWriter(kColumns).text() << std::flush;
   std::size_t count = 0;
-  while (const std::optional<SampleStream::Sample> s = samples.next()) {
+  while (std::optional<SampleStream::Sample> s = samples.next()) {
+    if (phasic != nullptr) s->y = phasic->y_at(s->t_s);
     const Tracker::Estimate e = tracker.update(*s);
     io::CsvWriter row(kColumns, false);
     row.add(s->subject)

@@ -4,6 +4,7 @@
 # time limit, no output left by a failure, and no NaN or infinity in any output.
 source "$(dirname "$0")/lib.sh"
 "$PY" "$SRC/tests/tools/extreme_values.py" "$BIN" "$TMP" eda-preprocess feature-extract hmm-fit \
-  arousal-eval arousal-track path-plan path-follow path-eval vr-simulate || fail "a tool mishandled an extreme value (above)"
+  arousal-eval arousal-track "arousal-track --phasic" eda-track path-plan path-follow path-eval \
+  vr-simulate || fail "a tool mishandled an extreme value (above)"
 checks=$((checks + 1))
 done_testing

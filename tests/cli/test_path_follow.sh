@@ -49,7 +49,7 @@ for r in csv.DictReader(open(sys.argv[1])):
 # flight and the oracle's (planned knowing the walk) keep it, and the replanning flight's
 # true arousal integral is below the open loop's.
 "$PY" "$SRC/scripts/crossing-demo" "$BIN" "$TMP/walking.json" "$SRC/sample_data/study/truth-model.json" \
-  "$TMP/demo" 2>/dev/null || fail "crossing-demo failed"
+  "$TMP/demo" --budget 30 2>/dev/null || fail "crossing-demo failed"
 "$PY" - "$TMP/demo/scores.csv" <<'PYEOF' || fail "the three flights' scores"
 import csv, sys
 rows = {r["path"]: r for r in csv.DictReader(open(sys.argv[1]))}
@@ -64,7 +64,7 @@ checks=$((checks + 1))
 # the person is, and the oracle's keep it (distances in the .dat files are from the walk,
 # not the planner's fitted track), and replanning lowers the true arousal integral.
 "$PY" "$SRC/scripts/crossing-demo" "$BIN" "$SRC/sample_data/problems/corner.json" \
-  "$SRC/sample_data/study/truth-model.json" "$TMP/corner" 2>/dev/null || fail "crossing-demo on corner.json failed"
+  "$SRC/sample_data/study/truth-model.json" "$TMP/corner" --budget 30 2>/dev/null || fail "crossing-demo on corner.json failed"
 "$PY" - "$TMP/corner" <<'PYEOF' || fail "the corner's three flights"
 import csv, os, sys
 walk = {n: min(float(l.split()[3]) for l in open(os.path.join(sys.argv[1], n + ".dat")) if l[0] != "#")

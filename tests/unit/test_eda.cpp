@@ -683,3 +683,30 @@ TEST_CASE("fixed-lag CDA: a sample is final lag seconds after it, and near the o
   CHECK(correlation(fixed_lag_driver(p.sc_uS, 32.0, o, lag), offline.driver) <
         correlation(live, offline.driver));
 }
+
+TEST_CASE("fixed-lag CDA, sample by sample: each sample once, in order, lag + step after it",
+          "[eda][cda][live]") {
+  const sim::ParticipantRecording p = simulated_participant(32.0);
+  CdaOptions o;
+  o.tau1_s = 0.75;
+  o.tau2_s = 2.0;
+  const FixedLagOptions lag;  // 10 s, steps of 1 s
+  FixedLagDecomposer decomposer(32.0, o, lag);
+  std::vector<double> driver;
+  std::size_t latest_delay = 0;  // samples received after a sample before it was final
+  for (std::size_t i = 0; i < p.sc_uS.size(); ++i) {
+    for (const FinalSample& f : decomposer.push(p.sc_uS[i])) {
+      REQUIRE(f.index == driver.size());
+      driver.push_back(f.driver);
+      if (f.index >= 60 * 32) latest_delay = std::max(latest_delay, i - f.index);
+    }
+  }
+  // After CDA's first 60 s, a sample is final by lag + step after it (10 s + 1 s).
+  CHECK(latest_delay <= (10 + 1) * 32);
+  CHECK(latest_delay >= 10 * 32);
+  for (const FinalSample& f : decomposer.finish()) {
+    REQUIRE(f.index == driver.size());
+    driver.push_back(f.driver);
+  }
+  CHECK(driver == fixed_lag_driver(p.sc_uS, 32.0, o, lag));
+}

@@ -17,6 +17,7 @@
 #include "model/model_json.hpp"
 #include "model/track.hpp"
 #include "random/random.hpp"
+#include "signal/resample.hpp"
 #include "support.hpp"
 
 using namespace saferoute;
@@ -722,4 +723,32 @@ TEST_CASE("the live filter's P(attentive) is the offline forward probability, no
                  std::abs(*e.p_attentive - offline.p_attentive(static_cast<Eigen::Index>(i))));
   }
   CHECK(largest_gap_to_smoothed > 0.1);  // the smoothed posterior is another thing
+}
+
+TEST_CASE("a live phasic signal gives feature-extract's y: the interval mean, divided by the scale",
+          "[model][track]") {
+  // A signal at 32 Hz for 40 s; y over 0.1 s windows at 10 Hz, against the offline
+  // interval mean of the whole signal, with the old part of it dropped on the way.
+  std::string text = "t_s,driver\n";
+  std::vector<double> t, v;
+  for (int i = 0; i < 40 * 32; ++i) {
+    t.push_back(i / 32.0);
+    v.push_back(std::sin(0.7 * t.back()) + 0.1 * std::cos(9.0 * t.back()));
+    text += io::format_fixed(t.back(), 6) + "," + io::format_fixed(v.back(), 9) + "\n";
+  }
+  std::istringstream in(text);
+  LivePhasic phasic(in, "live.csv", "driver", 0.1, 2.0);
+  std::vector<double> queries;
+  for (int k = 1; k < 395; ++k) queries.push_back(k / 10.0);
+  const std::vector<double> offline = signal::interval_mean(t, v, queries, 0.1);
+  for (std::size_t k = 0; k < queries.size(); ++k)
+    CHECK(phasic.y_at(queries[k]) == Approx(offline[k] / 2.0).margin(1e-12));
+  // A sample past the signal's end, and the samples' y column optional with it.
+  CHECK_THAT(testing::error_message([&] { phasic.y_at(45.0); }),
+             Catch::Contains("does not reach the sample at 45 s"));
+  std::istringstream no_y(
+      "subject,t_s,d_m,ddot_mps,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps\n"
+      "P1,0,5,0,1,1,1.6,0,0,0\n");
+  SampleStream samples(no_y, "live.csv", false);
+  CHECK(samples.next()->y == 0.0);
 }
