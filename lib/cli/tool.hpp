@@ -29,6 +29,11 @@ struct Output {
 };
 void check_one_stdout(const std::vector<Output>& outputs);
 
+// For a tool that reads a live stream: gives std::cin a buffer of its own, so that a reader
+// can tell when the next row has not arrived yet (and only then flush its output):
+// synchronised with stdio it reports none. Call first in main, before any I/O.
+void use_own_stdin_buffer();
+
 // Adds the options every tool has (--quiet, --version) and the help footer on exit codes.
 // `footer` comes first in the footer: formats of inputs and outputs, examples.
 void add_common_options(CLI::App& app, const std::string& footer = "");

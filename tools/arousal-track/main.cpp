@@ -12,9 +12,7 @@
 using namespace saferoute;
 
 int main(int argc, char** argv) {
-  // std::cin with a buffer of its own, so that the reader can tell when the next row has
-  // not arrived yet (and only then flush): synchronised with stdio it reports none.
-  std::ios::sync_with_stdio(false);
+  cli::use_own_stdin_buffer();
   CLI::App app{
       "Track attention and arousal live: read feature-extract's samples as they arrive (a pipe\n"
       "from a live extractor, or a file) and write, for each sample before the next is read,\n"

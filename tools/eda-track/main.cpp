@@ -10,9 +10,7 @@
 using namespace saferoute;
 
 int main(int argc, char** argv) {
-  // std::cin with a buffer of its own, so that the reader can tell when the next row has
-  // not arrived yet (and only then flush): synchronised with stdio it reports none.
-  std::ios::sync_with_stdio(false);
+  cli::use_own_stdin_buffer();
   CLI::App app{
       "Decompose skin conductance live: read samples as they arrive (a pipe from an\n"
       "amplifier's driver, or a file) and write each one's tonic and phasic parts and phasic\n"

@@ -12,9 +12,7 @@
 using namespace saferoute;
 
 int main(int argc, char** argv) {
-  // std::cin with a buffer of its own, so that the reader can tell when the next row has
-  // not arrived yet (and only then flush): synchronised with stdio it reports none.
-  std::ios::sync_with_stdio(false);
+  cli::use_own_stdin_buffer();
   CLI::App app{
       "Replan a flight as it goes: plan the problem's whole flight first, then read the drone's\n"
       "state and the people's latest head positions and velocities as they arrive (a CSV\n"
