@@ -99,7 +99,9 @@ void check_one_stdout(const std::vector<Output>& outputs) {
                       (two ? "one" : "all but one") + " of them a file");
 }
 
-void use_own_stdin_buffer() { std::ios::sync_with_stdio(false); }
+void use_own_stdin_buffer() {
+  std::ios::sync_with_stdio(false);
+}
 
 void add_common_options(CLI::App& app, const std::string& footer) {
   app.add_flag_callback(
