@@ -19,7 +19,8 @@ std::optional<std::string> unsound(const Summary& s) {
   for (const Attempt& a : s.attempts)
     if (a.termination == Termination::time_limit) return "over the time budget (" + a.message + ")";
   if (!s.usable()) return s.message;
-  if (!verify(*s.formulation, s.best.trajectory).limits_hold) return "its path breaks a limit";
+  if (!verify(*s.formulation, s.best.trajectory, Checks::limits).limits_hold)
+    return "its path breaks a limit";
   return std::nullopt;
 }
 
@@ -37,6 +38,20 @@ Trajectory remaining(const Trajectory& t, double elapsed_s, const Eigen::VectorX
   return rest;
 }
 
+std::vector<double> rest_breaks(const std::vector<double>& breaks, double s, int pieces) {
+  std::vector<double> out{0.0};
+  for (double b : breaks)
+    if (b > s + 1e-9 && b < 1.0) out.push_back((b - s) / (1.0 - s));
+  out.push_back(1.0);
+  for (std::size_t i = 0; i + 1 < out.size();) {
+    if (out[i + 1] - out[i] > (1.0 + 1e-9) / pieces)
+      out.insert(out.begin() + static_cast<std::ptrdiff_t>(i) + 1, 0.5 * (out[i] + out[i + 1]));
+    else
+      ++i;
+  }
+  return out;
+}
+
 Follower::Follower(Problem problem, const model::ArousalModel* model, FollowOptions options)
     : base_(std::move(problem)), model_(model), options_(std::move(options)) {
   const Summary first = solve(base_, model_, options_.solve);
@@ -46,11 +61,7 @@ Follower::Follower(Problem problem, const model::ArousalModel* model, FollowOpti
 
 void Follower::adopt(const Summary& s) {
   plan_ = s.best.trajectory;
-  if (!s.refinements.empty()) {
-    const Refinement& r = s.refinements.back();
-    pieces_ = std::min(options_.solve.max_derivative_pieces,
-                       std::max(r.speed_pieces, r.acceleration_pieces));
-  }
+  breaks_ = breaks_of(s.formulation->discretisation());
 }
 
 std::optional<Replan> Follower::observe(const Observation& o) {
@@ -70,15 +81,22 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   Problem p = base_;
   p.start = {o.position, o.velocity};
   p.humans = o.humans;
-  // As many equal derivative pieces as the last plan ended with: the refinement need not
-  // find them again (it splits further where the new plan needs it).
-  p.derivative_pieces = pieces_;
   const Trajectory rest = remaining(plan_, elapsed, o.position, o.velocity);
   p.initial_guess = InitialGuess{rest.control_points, rest.duration_s};
   SolveOptions solve_options = options_.solve;
   solve_options.starts = 1;
   solve_options.max_iterations = std::min(solve_options.max_iterations, options_.replan_iterations);
   solve_options.warm_initial_guess = true;
+  // The plan's own pieces on the rest of the flight: the rest of the plan meets their rows
+  // (where the drone is on it), and the pieces that its refinement split stay split.
+  const double flown = std::clamp(elapsed / plan_.duration_s, 0.0, 1.0);
+  solve_options.start_breaks = {rest_breaks(breaks_.clearance, flown, base_.clearance_pieces),
+                                rest_breaks(breaks_.speed, flown, base_.derivative_pieces),
+                                rest_breaks(breaks_.acceleration, flown, base_.derivative_pieces)};
+  if (getenv("SHOWP"))
+    fprintf(stderr, "pieces %zu %zu %zu\n", solve_options.start_breaks.clearance.size() - 1,
+            solve_options.start_breaks.speed.size() - 1,
+            solve_options.start_breaks.acceleration.size() - 1);
   solve_options.max_refinements = options_.replan_refinements;
   solve_options.initial_guess_name = "the rest of the previous plan";
   const auto began = std::chrono::steady_clock::now();

@@ -92,7 +92,7 @@ class Follower {
   void adopt(const Summary& solved);
 
   Trajectory plan_;
-  int pieces_ = 1;             // the plan's derivative pieces, where its refinement ended
+  PieceBreaks breaks_;         // the plan's pieces (its formulation's)
   double plan_start_s_ = 0.0;  // input time of the plan's t = 0
   double last_replan_s_ = 0.0;
   bool started_ = false;
@@ -104,6 +104,12 @@ class Follower {
 // points moved to meet them (the drone is rarely exactly on its plan).
 Trajectory remaining(const Trajectory& t, double elapsed_s, const Eigen::VectorXd& position,
                      const Eigen::VectorXd& velocity);
+
+// A plan's pieces (breaks in [0, 1]) on its rest from normalised time s on, renormalised
+// to [0, 1], each piece longer than 1 / pieces halved until none is. They partition the old
+// pieces' rests, so the rest of a plan that met its rows meets theirs: a piece's
+// coefficients on a sub-piece are convex combinations of the piece's.
+std::vector<double> rest_breaks(const std::vector<double>& breaks, double s, int pieces);
 
 // The replanner's stream: observations from `in` (CSV: t_s, the drone's x_m, y_m (z_m in
 // 3-D), vx_mps, vy_mps (vz_mps), then for each person h = 1, 2, ... of the problem

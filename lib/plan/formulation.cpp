@@ -247,21 +247,20 @@ class DerivativeHullBlock : public ConstraintBlock {
 // continuous curve.
 class ClearanceBlock : public ConstraintBlock {
  public:
-  ClearanceBlock(const KeepOut& k, const Problem& p, double margin)
-      : ConstraintBlock(
-            "clearance " + k.name,
-            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * degree_of(k, p) + 1), margin),
-            Eigen::VectorXd::Constant(p.clearance_pieces * (2 * degree_of(k, p) + 1), kInfinity)),
+  ClearanceBlock(const KeepOut& k, const Problem& p, double margin,
+                 const std::vector<double>& breaks)
+      : ConstraintBlock("clearance " + k.name,
+                        Eigen::VectorXd::Constant(rows_for(k, p, breaks), margin),
+                        Eigen::VectorXd::Constant(rows_for(k, p, breaks), kInfinity)),
         keep_out_(k),
         path_degree_(p.degree),
         degree_(degree_of(k, p)),
         dimension_(p.dimension),
         scale_(1.0 / (k.radius_m * k.radius_m)) {
-    const int n = degree_, s = p.clearance_pieces;
+    const int n = degree_;
     const Eigen::MatrixXd raise = bernstein::elevation_matrix(p.degree, n - p.degree);
-    for (int i = 0; i < s; ++i) {
-      head_pieces_.push_back(
-          bernstein::piece_matrix(n, static_cast<double>(i) / s, static_cast<double>(i + 1) / s));
+    for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
+      head_pieces_.push_back(bernstein::piece_matrix(n, breaks[i], breaks[i + 1]));
       pieces_.push_back(head_pieces_.back() * raise);
     }
     weights_.resize(n + 1, n + 1);
@@ -362,6 +361,10 @@ class ClearanceBlock : public ConstraintBlock {
  private:
   static int degree_of(const KeepOut& k, const Problem& p) {
     return k.track ? std::max(p.degree, k.track->degree()) : p.degree;
+  }
+  static Eigen::Index rows_for(const KeepOut& k, const Problem& p,
+                               const std::vector<double>& breaks) {
+    return static_cast<Eigen::Index>(breaks.size() - 1) * (2 * degree_of(k, p) + 1);
   }
   // e = S E P_axis - S q on piece s, per constrained axis.
   Eigen::MatrixXd offsets(std::size_t s, const Point& x,
@@ -532,6 +535,16 @@ class ArousalNodesBlock : public ConstraintBlock {
 
 }  // namespace
 
+PieceBreaks breaks_of(const Discretisation& d) {
+  return {d.clearance_breaks, d.speed_breaks, d.acceleration_breaks};
+}
+
+void set_breaks(Discretisation& d, const PieceBreaks& breaks) {
+  d.clearance_breaks = breaks.clearance;
+  d.speed_breaks = breaks.speed;
+  d.acceleration_breaks = breaks.acceleration;
+}
+
 std::vector<double> uniform_breaks(int pieces) {
   std::vector<double> breaks;
   for (int i = 0; i <= pieces; ++i) breaks.push_back(static_cast<double>(i) / pieces);
@@ -573,6 +586,7 @@ Formulation::Formulation(const Problem& problem, std::shared_ptr<const ArousalFi
   }
   Discretisation& d = discretisation_;
   if (d.penalty_rule.nodes.size() == 0) d.penalty_rule = composite_lgl({0.0, 1.0}, problem.nodes());
+  if (d.clearance_breaks.empty()) d.clearance_breaks = uniform_breaks(problem.clearance_pieces);
   if (d.speed_breaks.empty()) d.speed_breaks = uniform_breaks(problem.derivative_pieces);
   if (d.acceleration_breaks.empty())
     d.acceleration_breaks = uniform_breaks(problem.derivative_pieces);
@@ -598,7 +612,8 @@ Formulation::Formulation(const Problem& problem, std::shared_ptr<const ArousalFi
     // Only zones that can constrain: a human below the plane by more than the clearance
     // cannot be reached.
     if (k.radius_m * k.radius_m > k.offset_m2)
-      blocks_.push_back(std::make_unique<ClearanceBlock>(k, problem_, d.margin));
+      blocks_.push_back(
+          std::make_unique<ClearanceBlock>(k, problem_, d.margin, d.clearance_breaks));
   }
   const Eigen::VectorXd& rule = d.penalty_rule.nodes;
   first_excess_block_ = static_cast<int>(blocks_.size());

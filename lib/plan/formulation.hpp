@@ -26,7 +26,8 @@
 //   acceleration        the same for the acceleration curve (acceleration_breaks), with
 //                       (t_f / T)^4;
 //   clearance <name>    every Bernstein coefficient of |p(t) - q|^2 (+ the height offset),
-//                       on each of `clearance_pieces` pieces, >= r^2 (scaled by 1 / r^2);
+//                       on each piece (Discretisation::clearance_breaks), >= r^2 (scaled
+//                       by 1 / r^2);
 //   arousal excess <h>  f_beta(x(s_j)) - e_hj <= b_a at the penalty rule's nodes;
 //   arousal cap <name>  f_beta(x(t_j)) <= A at the cap nodes t_j (with Problem::max_arousal).
 // The region box is a bound on the variables, not a block: Ipopt keeps bounds exactly.
@@ -72,6 +73,9 @@ struct Discretisation {
   // bounded, as break points in [0, 1] (0 first, 1 last); empty: problem.derivative_pieces
   // equal pieces. The solver splits only the pieces where the bound is loose.
   std::vector<double> speed_breaks, acceleration_breaks;
+  // The pieces of the path on which its squared distance to each keep-out zone is bounded
+  // by its coefficients; empty: problem.clearance_pieces equal pieces.
+  std::vector<double> clearance_breaks;
   // A working set: the rows of a clearance block that are imposed, by block name (1:
   // imposed); a block not named imposes every row. The solver starts
   // with the rows near their bounds and adds any that its solution comes near, so that the
@@ -83,6 +87,14 @@ struct Discretisation {
   // a limit exceeded: the verified figures meet the limits exactly.
   double margin = 1e-7;
 };
+
+// Where the pieces of the clearance, speed and acceleration rows begin and end (a
+// Discretisation's breaks); an empty list: the problem's equal pieces.
+struct PieceBreaks {
+  std::vector<double> clearance, speed, acceleration;
+};
+PieceBreaks breaks_of(const Discretisation& d);
+void set_breaks(Discretisation& d, const PieceBreaks& breaks);
 
 // A solve's multipliers in the formulation's own terms, to start a refined problem from:
 // the rows' by block name (every row of the block; 0 where it was not imposed), and the

@@ -673,6 +673,7 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
 void first_formulation(Session& session, const std::vector<Trajectory>& guesses) {
   Discretisation d;
   d.margin = session.options.constraint_margin;
+  set_breaks(d, session.options.start_breaks);
   std::vector<Eigen::VectorXd> starts;
   for (const Trajectory& g : guesses) starts.push_back(session.f->pack(g));
   d.working_rows = near_rows(*session.f, starts, session.options);
@@ -803,6 +804,7 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
                         const SolveOptions& options) {
   Discretisation plain;
   plain.margin = options.constraint_margin;
+  set_breaks(plain, options.start_breaks);
   SolveOptions patient = options;
   if (PlanningNlp::uses_exact_hessian(options))
     patient.max_iterations = std::min(options.max_iterations, options.exact_hessian_patience);

@@ -113,6 +113,9 @@ struct SolveOptions {
   // The problem's own initial guess is nearly optimal (a replan from the rest of the last
   // plan): solved with the warm barrier (small mu and push), not Ipopt's cold start.
   bool warm_initial_guess = false;
+  // The pieces of the first formulation (a replan's: its plan's on the rest of the flight,
+  // where the rest of that plan meets every row); empty lists: the problem's equal pieces.
+  PieceBreaks start_breaks;
 };
 
 enum class Termination {

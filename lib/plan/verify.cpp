@@ -66,13 +66,15 @@ double exact_min_distance(const KeepOut& zone, const Trajectory& t) {
   return std::sqrt(std::max(0.0, d2));
 }
 
-Verification verify(const Formulation& f, const Trajectory& t) {
+Verification verify(const Formulation& f, const Trajectory& t, Checks checks) {
   const Problem& p = f.problem();
   Verification v;
   const std::vector<KeepOut> zones = keep_outs(p);
   for (const KeepOut& k : zones) {
     v.keep_outs.push_back({k.name, k.radius_m, {INFINITY, 0.0}, std::nullopt});
   }
+  const bool all = checks == Checks::all;
+  if (!all && !p.max_arousal) v.samples = 0;
   for (const State& s : sample_uniformly(t, v.samples)) {
     v.max_speed_mps.sampled = std::max(v.max_speed_mps.sampled, s.velocity.norm());
     v.max_acceleration_mps2.sampled =
@@ -93,7 +95,7 @@ Verification verify(const Formulation& f, const Trajectory& t) {
   v.max_acceleration_mps2.exact = exact_max_norm(t.acceleration_points());
   for (std::size_t z = 0; z < zones.size(); ++z)
     v.keep_outs[z].distance_m.exact = exact_min_distance(zones[z], t);
-  if (f.arousal() && p.gamma > 0.0) v.dense_penalty = f.dense_penalty(t);
+  if (all && f.arousal() && p.gamma > 0.0) v.dense_penalty = f.dense_penalty(t);
 
   const double slack = 1.0 + kRelativeTolerance;
   if (p.max_speed_mps)

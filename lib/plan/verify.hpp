@@ -38,7 +38,13 @@ struct Verification {
   std::vector<std::string> violations;
 };
 
-Verification verify(const Formulation& formulation, const Trajectory& trajectory);
+// How much verify measures: everything (the figures of a path document), or only what
+// decides limits_hold (the exact figures, and the samples only for an arousal cap): a
+// replan's check, without the sampled figures and the dense penalty (3.5 of a 9 ms replan
+// on the benchmark problem).
+enum class Checks { all, limits };
+Verification verify(const Formulation& formulation, const Trajectory& trajectory,
+                    Checks checks = Checks::all);
 
 // The exact minimum distance of the curve from a keep-out zone's centre (m), by
 // subdivision of the squared distance polynomial (to 1e-9 of the squared value).

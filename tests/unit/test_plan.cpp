@@ -6,6 +6,7 @@
 #include "plan/follow.hpp"
 #include "plan/formulation.hpp"
 #include "plan/output.hpp"
+#include "plan/refinement.hpp"
 #include "plan/solver.hpp"
 #include "plan/track.hpp"
 #include "plan/verify.hpp"
@@ -931,4 +932,47 @@ TEST_CASE("replanning in a closed loop: limits, clearance, determinism, the budg
     CHECK(c.velocity.norm() <= 4.0 * (1.0 + 1e-6));
     CHECK((c.position - plan.at(c.t_s / first.duration_s).position).norm() < 1e-9);
   }
+}
+
+TEST_CASE("a replan starts from the plan's own pieces, where the rest of the plan is feasible",
+          "[plan][follow]") {
+  // The pieces on the rest: the old breaks after s, renormalised, pieces longer than 1/k
+  // halved; a partition of the old pieces' rests.
+  const std::vector<double> breaks{0.0, 0.1, 0.15, 0.5, 1.0};
+  const std::vector<double> rest = rest_breaks(breaks, 0.12, 2);
+  REQUIRE(rest.size() >= 4);
+  CHECK(rest.front() == 0.0);
+  CHECK(rest.back() == 1.0);
+  for (const double b : {0.15, 0.5})
+    CHECK(std::count_if(rest.begin(), rest.end(),
+                        [&](double r) { return std::abs(r - (b - 0.12) / 0.88) < 1e-15; }) == 1);
+  for (std::size_t i = 0; i + 1 < rest.size(); ++i) {
+    CHECK(rest[i + 1] > rest[i]);
+    CHECK(rest[i + 1] - rest[i] <= 0.5 * (1.0 + 1e-9));
+  }
+  CHECK(rest_breaks({0.0, 1.0}, 0.0, 1) == std::vector<double>{0.0, 1.0});
+
+  // A solved plan (its refinement split some pieces), cut at 30% of its flight: the rest,
+  // from where the drone is on it, meets every row of the replan on those pieces, while the
+  // problem's equal pieces alone leave some clearance or hull row broken.
+  const model::ArousalModel m = cubic_model(7);
+  Problem p = parse(kMixedProblem2d);
+  const Summary r = solve(p, &m, SolveOptions{});
+  REQUIRE(r.usable());
+  const Trajectory& plan = r.best.trajectory;
+  const double s = 0.3;
+  const StateEvaluator states(plan, true);
+  const State now = states.at(s);
+  Problem replan = p;
+  replan.start = {now.position, now.velocity};
+  const Trajectory rest_of_plan = remaining(plan, s * plan.duration_s, now.position, now.velocity);
+  const PieceBreaks old = breaks_of(r.formulation->discretisation());
+  Discretisation d;
+  set_breaks(d, {rest_breaks(old.clearance, s, p.clearance_pieces),
+                 rest_breaks(old.speed, s, p.derivative_pieces),
+                 rest_breaks(old.acceleration, s, p.derivative_pieces)});
+  const Formulation on_old_pieces(replan, &m, d);
+  CHECK(violation(on_old_pieces, on_old_pieces.pack(rest_of_plan)) <= 1e-6);
+  const Formulation on_equal_pieces(replan, &m);
+  CHECK(violation(on_equal_pieces, on_equal_pieces.pack(rest_of_plan)) > 0.1);  // 1.37
 }
