@@ -74,6 +74,22 @@ rows = {r["path"]: float(r["arousal_integral_h1"]) for r in csv.DictReader(open(
 assert rows["replanning"] < rows["open-loop"] and rows["oracle"] < rows["open-loop"], rows
 PYEOF
 checks=$((checks + 1))
+# The same person not told (--blind): every replan takes the rest of the problem's track
+# from its own time on, and the flight keeps 3 m from the walk.
+"$PY" "$SRC/scripts/closed-loop" "$BIN" "$SRC/sample_data/problems/corner.json" "$TMP/blind" --blind \
+  --budget 30 2>/dev/null || fail "closed-loop --blind on corner.json failed"
+"$PY" - "$TMP/blind" "$SRC/sample_data/problems/corner.json" "$SRC/scripts" <<'PYEOF' || fail "blind replans on the track"
+import csv, json, os, sys
+sys.path.insert(0, sys.argv[3])
+import people
+person = json.load(open(sys.argv[2]))["humans"][0]
+rows = list(csv.DictReader(open(os.path.join(sys.argv[1], "flight.csv"))))
+d = min(people.distance((float(r["x_m"]), float(r["y_m"]), float(r["z_m"])), person, float(r["t_s"]))
+        for r in rows)
+replans = list(csv.DictReader(open(os.path.join(sys.argv[1], "replans.csv"))))
+assert d >= 3 and sum(r["adopted"] == "1" for r in replans) >= len(replans) - 2, (d, len(replans))
+PYEOF
+checks=$((checks + 1))
 # Bad input.
 cut -d, -f1-3 "$TMP/states.csv" > "$TMP/novel.csv"
 expect 65 "novel.csv:1: missing column 'vx_mps'" "$BIN/path-follow" --problem "$TMP/walking.json" "$TMP/novel.csv"
