@@ -100,9 +100,10 @@ $(OUT)/study/study.json: $(BIN)/vr-simulate
 	$(BIN)/vr-simulate --subjects $(SUBJECTS) --seed $(SEED) --force --quiet -o $(OUT)/study
 
 # The PNG figures the README shows, regenerated into docs/figures/.
-docs-figures: figures
+docs-figures: figures closed-loop
 	mkdir -p docs/figures
 	cp $(OUT)/figures/*.png docs/figures/
+	cp $(OUT)/closed-loop/crossing.png $(OUT)/closed-loop/corner.png docs/figures/
 
 # The closed loop: a person walks across the drone's line (crossing.json), and one turns
 # to cross it just before the drone passes (corner.json); replanning (path-follow in a
