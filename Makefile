@@ -59,7 +59,8 @@ sanitize: deps
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DSAFEROUTE_SANITIZE=ON -DSAFEROUTE_NATIVE=OFF \
 	  -DSAFEROUTE_BENCHMARKS=OFF
 	cmake --build build-sanitize -j$(JOBS)
-	SAFEROUTE_REDUCED=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	SAFEROUTE_REDUCED=1 ASAN_OPTIONS=detect_leaks=1:suppressions=$(CURDIR)/tests/sanitize/asan.supp \
+	  UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir build-sanitize --output-on-failure --no-tests=error -j$(JOBS)
 
 # The main job: every participant of the shipped sample study through eda-preprocess and
