@@ -93,10 +93,6 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   solve_options.start_breaks = {rest_breaks(breaks_.clearance, flown, base_.clearance_pieces),
                                 rest_breaks(breaks_.speed, flown, base_.derivative_pieces),
                                 rest_breaks(breaks_.acceleration, flown, base_.derivative_pieces)};
-  if (getenv("SHOWP"))
-    fprintf(stderr, "pieces %zu %zu %zu\n", solve_options.start_breaks.clearance.size() - 1,
-            solve_options.start_breaks.speed.size() - 1,
-            solve_options.start_breaks.acceleration.size() - 1);
   solve_options.max_refinements = options_.replan_refinements;
   solve_options.initial_guess_name = "the rest of the previous plan";
   const auto began = std::chrono::steady_clock::now();
