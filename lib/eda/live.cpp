@@ -62,7 +62,6 @@ std::size_t track_eda_stream(std::istream& in, const std::string& source, std::o
   Grid grid(options.rate_hz);
   std::unique_ptr<FixedLagDecomposer> decomposer;
   std::deque<std::pair<double, double>> waiting;  // (t_s, sc_uS) of the samples not yet final
-  std::vector<std::pair<double, double>> before_rate;
   std::size_t count = 0;
   const auto write = [&](const std::vector<FinalSample>& final) {
     io::CsvWriter w(kColumns, false);
@@ -79,15 +78,16 @@ std::size_t track_eda_stream(std::istream& in, const std::string& source, std::o
     const double sc = row->numbers("sc_uS", io::range::skin_conductance).front();
     grid.check(count++, t, {source, rows.line()});
     waiting.emplace_back(t, sc);
-    if (!decomposer && grid.known())
-      decomposer = std::make_unique<FixedLagDecomposer>(grid.rate_hz(), options.cda, options.lag);
     if (!decomposer) {
-      before_rate.emplace_back(t, sc);
-      rows.answer(out, "");
-      continue;
+      if (!grid.known()) {  // the first row, without a given rate
+        rows.answer(out, "");
+        continue;
+      }
+      decomposer = std::make_unique<FixedLagDecomposer>(grid.rate_hz(), options.cda, options.lag);
+      // The rows before the rate was known: none is final yet, all are waiting.
+      const std::vector<std::pair<double, double>> earlier(waiting.begin(), waiting.end() - 1);
+      for (const auto& [te, sce] : earlier) write(decomposer->push(sce));
     }
-    for (const auto& [tb, scb] : before_rate) write(decomposer->push(scb));
-    before_rate.clear();
     write(decomposer->push(sc));
   }
   if (count == 0) io::fail_data("no samples in the input", {source});

@@ -268,11 +268,13 @@ class ClearanceBlock : public ConstraintBlock {
       for (int b = 0; b <= n; ++b)
         weights_(a, b) = bernstein::binomial(n, a) * bernstein::binomial(n, b) /
                          bernstein::binomial(2 * n, a + b);
+    if (!k.moves()) fixed_ = k.over_flight(0.0, n);
   }
 
   void values(const Point& x, Eigen::Ref<Eigen::VectorXd> out) const override {
     const int n = degree_;
-    const HeadTrack::FlightCoefficients q = keep_out_.over_flight(x.duration_s, n);
+    HeadTrack::FlightCoefficients moving;
+    const HeadTrack::FlightCoefficients& q = centre(x.duration_s, moving);
     int row = 0;
     for (std::size_t s = 0; s < pieces_.size(); ++s) {
       const Eigen::MatrixXd e = offsets(s, x, q);
@@ -290,12 +292,15 @@ class ClearanceBlock : public ConstraintBlock {
   // one product with S E gives those by P.
   void jacobian(const Point& x, const JacobianSink& sink) const override {
     const int n = degree_, tf = (path_degree_ + 1) * dimension_;
-    const HeadTrack::FlightCoefficients q = keep_out_.over_flight(x.duration_s, n);
+    const bool moves = keep_out_.moves();
+    HeadTrack::FlightCoefficients moving;
+    const HeadTrack::FlightCoefficients& q = centre(x.duration_s, moving);
     int first_row = 0;
     Eigen::MatrixXd d_q(2 * n + 1, n + 1);
     for (std::size_t s = 0; s < pieces_.size(); ++s) {
       const Eigen::MatrixXd e = offsets(s, x, q);
-      const Eigen::MatrixXd rate = head_pieces_[s] * q.rate;
+      const Eigen::MatrixXd rate =
+          moves ? Eigen::MatrixXd(head_pieces_[s] * q.rate) : Eigen::MatrixXd();
       Eigen::VectorXd d_tf = Eigen::VectorXd::Zero(2 * n + 1);
       for (std::size_t ax = 0; ax < keep_out_.axes.size(); ++ax) {
         const auto a_col = static_cast<Eigen::Index>(ax);
@@ -307,9 +312,9 @@ class ClearanceBlock : public ConstraintBlock {
         for (int i = 0; i <= 2 * n; ++i)
           for (int k = 0; k <= path_degree_; ++k)
             sink(first_row + i, column(k, keep_out_.axes[ax], dimension_), d_p(i, k) * scale_);
-        if (keep_out_.moves()) d_tf -= d_q * rate.col(a_col);
+        if (moves) d_tf -= d_q * rate.col(a_col);
       }
-      if (keep_out_.moves())
+      if (moves)
         for (int i = 0; i <= 2 * n; ++i) sink(first_row + i, tf, d_tf(i) * scale_);
       first_row += 2 * n + 1;
     }
@@ -359,8 +364,14 @@ class ClearanceBlock : public ConstraintBlock {
   }
 
  private:
-  static int degree_of(const KeepOut& k, const Problem& p) {
-    return k.track ? std::max(p.degree, k.track->degree()) : p.degree;
+  static int degree_of(const KeepOut& k, const Problem& p) { return k.relative_degree(p.degree); }
+  // The centre's coefficients at t_f: a moving centre's computed into `moving`, a fixed
+  // one's kept from the start (every evaluation needs them).
+  const HeadTrack::FlightCoefficients& centre(double tf,
+                                              HeadTrack::FlightCoefficients& moving) const {
+    if (!keep_out_.moves()) return fixed_;
+    moving = keep_out_.over_flight(tf, degree_);
+    return moving;
   }
   static Eigen::Index rows_for(const KeepOut& k, const Problem& p,
                                const std::vector<double>& breaks) {
@@ -379,6 +390,7 @@ class ClearanceBlock : public ConstraintBlock {
 
   KeepOut keep_out_;
   int path_degree_, degree_, dimension_;  // N, and D of the relative curve
+  HeadTrack::FlightCoefficients fixed_;   // a fixed centre's coefficients
   double scale_;
   std::vector<Eigen::MatrixXd> pieces_;       // S E: (D + 1) x (N + 1) per piece
   std::vector<Eigen::MatrixXd> head_pieces_;  // S: (D + 1) x (D + 1) per piece
@@ -492,9 +504,10 @@ class ArousalNodesBlock : public ConstraintBlock {
                 Eigen::MatrixXd(m, d)};
     for (Eigen::Index j = 0; j < m; ++j) {
       const double s = nodes_(j), t = s * x.duration_s;
+      const Eigen::Vector3d acceleration = human_.head_derivative(2, t);
       r.position.row(j) = -s * human_.head_derivative(1, t).head(d).transpose();
-      r.velocity.row(j) = -s * human_.head_derivative(2, t).head(d).transpose();
-      r.position2.row(j) = -s * s * human_.head_derivative(2, t).head(d).transpose();
+      r.velocity.row(j) = -s * acceleration.head(d).transpose();
+      r.position2.row(j) = -s * s * acceleration.head(d).transpose();
       r.velocity2.row(j) = -s * s * human_.head_derivative(3, t).head(d).transpose();
     }
     return r;

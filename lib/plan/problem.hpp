@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <string>
@@ -126,6 +127,11 @@ struct KeepOut {
 
   bool moves() const { return track != nullptr || (velocity.size() > 0 && !velocity.isZero(0.0)); }
   Eigen::VectorXd center_at(double t_s) const;
+  // The degree of the curve relative to the centre for a path of `path_degree`: the path's,
+  // or a track's if that is higher.
+  int relative_degree(int path_degree) const {
+    return track ? std::max(path_degree, track->degree()) : path_degree;
+  }
   // The Bernstein coefficients of degree `degree` over the flight's s in [0, 1] of the
   // centre c(s t_f) over `axes`, and of its first two derivatives by t_f, each
   // (degree + 1) x axes: the relative curve p(s) - c(s t_f) has the control points

@@ -24,7 +24,7 @@ double exact_max_norm(const bernstein::Points& points) {
 bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const Trajectory& t) {
   const bernstein::Points& p = t.control_points;
   const int n = static_cast<int>(p.rows()) - 1;
-  const int degree = k.track ? std::max(n, k.track->degree()) : n;
+  const int degree = k.relative_degree(n);
   const bernstein::Points raised =
       degree == n ? p : bernstein::Points(bernstein::elevation_matrix(n, degree - n) * p);
   const bernstein::Points relative =

@@ -28,6 +28,14 @@ model::ArousalModel linear_in_x() {
   return m;
 }
 
+// From (-10, 3) to (10, 3) in 4 s, degree 5, equally spaced control points: 5 m/s.
+Trajectory straight_line() {
+  const int n = 5;
+  Trajectory t{bernstein::Points(n + 1, 2), 4.0};
+  for (int k = 0; k <= n; ++k) t.control_points.row(k) << -10.0 + 20.0 * k / n, 3.0;
+  return t;
+}
+
 }  // namespace
 
 TEST_CASE("path scores equal their analytic values on a straight line", "[plan][score]") {
@@ -38,9 +46,7 @@ TEST_CASE("path scores equal their analytic values on a straight line", "[plan][
         "altitude_m": 1.6, "limits": {"max_speed_mps": 6}, "humans": [{"head_position_m": [0, 0, 1.2], "clearance_m": 1}]})",
                      "p.json"),
       "p.json");
-  const int n = 5;
-  Trajectory t{bernstein::Points(n + 1, 2), 4.0};
-  for (int k = 0; k <= n; ++k) t.control_points.row(k) << -10.0 + 20.0 * k / n, 3.0;
+  const Trajectory t = straight_line();
   const model::ArousalModel m = linear_in_x();
   const PathScore s = score_path(p, t, m, {1.0, 2.0, 1.5});
   REQUIRE(s.humans.size() == 1);
@@ -72,9 +78,7 @@ TEST_CASE("a flight's scores on its samples equal the path's on dense rules", "[
         "humans": [{"head_position_m": [0, 0, 1.2], "velocity_mps": [1, 0.5, 0]}]})",
                      "p.json"),
       "p.json");
-  const int n = 5;
-  Trajectory t{bernstein::Points(n + 1, 2), 4.0};
-  for (int k = 0; k <= n; ++k) t.control_points.row(k) << -10.0 + 20.0 * k / n, 3.0;
+  const Trajectory t = straight_line();
   const model::ArousalModel m = linear_in_x();
   std::vector<FlightSample> flight;
   const StateEvaluator states(t);
