@@ -55,9 +55,7 @@ class Grid {
 std::size_t track_eda_stream(std::istream& in, const std::string& source, std::ostream& out,
                              const LiveOptions& options) {
   io::CsvStream rows(in, source);
-  for (const char* name : {"t_s", "sc_uS"})
-    if (!rows.header().has_column(name))
-      io::fail_data(std::string("missing column '") + name + "'", {source, 1});
+  for (const char* name : {"t_s", "sc_uS"}) rows.header().column_index(name);  // both there
   out << io::CsvWriter(kColumns).text() << std::flush;
   Grid grid(options.rate_hz);
   std::unique_ptr<FixedLagDecomposer> decomposer;

@@ -51,8 +51,7 @@ LivePhasic::LivePhasic(std::istream& in, std::string source, std::string column,
       half_(window_s / 2.0),
       scale_(scale) {
   for (const std::string& name : {std::string("t_s"), column_})
-    if (!rows_.header().has_column(name))
-      io::fail_data("missing column '" + name + "'", {source_, 1});
+    rows_.header().column_index(name);  // both there
 }
 
 bool LivePhasic::read_one() {
