@@ -29,6 +29,9 @@ class PolynomialBasis {
     phi[0] = Scalar(1.0);
     for (std::size_t j = 1; j < parent_.size(); ++j) phi[j] = phi[parent_[j]] * z[variable_[j]];
   }
+  // Term j is term parent(j) times variable variable(j) (term 0, the constant, has none).
+  std::size_t parent(std::size_t j) const { return parent_[j]; }
+  std::size_t variable(std::size_t j) const { return variable_[j]; }
 
  private:
   std::size_t variables_;

@@ -7,8 +7,10 @@
 
 namespace saferoute::model {
 namespace {
-constexpr std::size_t kBlock = 1024;  // samples per block of Phi
-constexpr std::size_t kLanes = 8;     // fixed partition: results do not depend on threads
+// Samples per block of Phi: a block and its weighted copy (2 x 256 x 165 doubles, 676 KB)
+// stay in the second-level cache for the products that use them (1024 was 1.6x slower).
+constexpr std::size_t kBlock = 256;
+constexpr std::size_t kLanes = 8;  // fixed partition: results do not depend on threads
 }  // namespace
 
 Standardisation standardisation_of(const Dataset& data,
@@ -29,21 +31,31 @@ Standardisation standardisation_of(const Dataset& data,
 
 Design::Design(const Dataset& data, const PolynomialBasis& basis,
                const Standardisation& standardisation, int threads)
-    : data_(data), basis_(basis), z_(features::kFeatureCount, data.x.cols()), threads_(threads) {
+    : data_(data),
+      basis_(basis),
+      moments_(basis),
+      z_(data.x.cols(), static_cast<Eigen::Index>(features::kFeatureCount)),
+      threads_(threads) {
   for (Eigen::Index n = 0; n < data.x.cols(); ++n) {
     const auto z = standardisation.apply(data.x.col(n).data());
-    for (std::size_t f = 0; f < z.size(); ++f) z_(static_cast<Eigen::Index>(f), n) = z[f];
+    for (std::size_t f = 0; f < z.size(); ++f) z_(n, static_cast<Eigen::Index>(f)) = z[f];
   }
 }
 
 Eigen::VectorXd Design::predict(const Eigen::VectorXd& beta) const {
   const std::size_t n = data_.size();
-  Eigen::VectorXd f(static_cast<Eigen::Index>(n));
+  Eigen::VectorXd f(static_cast<Eigen::Index>(n)), stored(beta.size());
+  for (Eigen::Index k = 0; k < beta.size(); ++k)
+    stored(k) = beta(moments_.order()[static_cast<std::size_t>(k)]);
   run_lanes(kLanes, threads_, [&](std::size_t lane) {
-    Eigen::VectorXd phi(static_cast<Eigen::Index>(basis_.size()));
-    for (std::size_t i = lane * n / kLanes; i < (lane + 1) * n / kLanes; ++i) {
-      basis_.evaluate(z_.col(static_cast<Eigen::Index>(i)).data(), phi.data());
-      f(static_cast<Eigen::Index>(i)) = beta.dot(phi);
+    Eigen::MatrixXd phi(static_cast<Eigen::Index>(kBlock),
+                        static_cast<Eigen::Index>(basis_.size()));
+    const std::size_t end = (lane + 1) * n / kLanes;
+    for (std::size_t first = lane * n / kLanes; first < end; first += kBlock) {
+      const auto at = static_cast<Eigen::Index>(first);
+      const auto count = static_cast<Eigen::Index>(std::min(kBlock, end - first));
+      moments_.evaluate(z_.middleRows(at, count), phi.topRows(count));
+      f.segment(at, count).noalias() = phi.topRows(count) * stored;
     }
   });
   return f;
@@ -54,32 +66,27 @@ void Design::normal_equations(const Eigen::VectorXd& w, Eigen::MatrixXd& g,
   const auto m = static_cast<Eigen::Index>(basis_.size());
   const std::size_t n = data_.size();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<Eigen::MatrixXd> gram(kLanes, Eigen::MatrixXd::Zero(m, m));
+  std::vector<GramFromMoments::Sums> sums(kLanes);
   std::vector<Eigen::VectorXd> rhs(kLanes, Eigen::VectorXd::Zero(m));
   run_lanes(kLanes, threads_, [&](std::size_t lane) {
-    Eigen::MatrixXd phi(m, static_cast<Eigen::Index>(kBlock));
-    Eigen::VectorXd wy(static_cast<Eigen::Index>(kBlock));
+    sums[lane] = moments_.zero();
+    Eigen::MatrixXd phi(static_cast<Eigen::Index>(kBlock), m);
     for (std::size_t blk = lane; blk < blocks; blk += kLanes) {
-      const std::size_t first = blk * kBlock, count = std::min(kBlock, n - first);
-      for (std::size_t j = 0; j < count; ++j) {
-        const auto i = static_cast<Eigen::Index>(first + j);
-        const auto col = static_cast<Eigen::Index>(j);
-        basis_.evaluate(z_.col(i).data(), phi.col(col).data());
-        phi.col(col) *= std::sqrt(w(i));
-        wy(col) = std::sqrt(w(i)) * data_.y(i);
-      }
-      const auto cols = static_cast<Eigen::Index>(count);
-      gram[lane].selfadjointView<Eigen::Lower>().rankUpdate(phi.leftCols(cols));
-      rhs[lane].noalias() += phi.leftCols(cols) * wy.head(cols);
+      const auto first = static_cast<Eigen::Index>(blk * kBlock);
+      const auto count = static_cast<Eigen::Index>(std::min(kBlock, n - blk * kBlock));
+      moments_.evaluate(z_.middleRows(first, count), phi.topRows(count));
+      moments_.add(phi.topRows(count), w.segment(first, count), sums[lane]);
+      rhs[lane].noalias() += phi.topRows(count).transpose() *
+                             w.segment(first, count).cwiseProduct(data_.y.segment(first, count));
     }
   });
-  g = Eigen::MatrixXd::Zero(m, m);
-  b = Eigen::VectorXd::Zero(m);
-  for (std::size_t l = 0; l < kLanes; ++l) {
-    g += gram[l];
-    b += rhs[l];
+  for (std::size_t l = 1; l < kLanes; ++l) {
+    GramFromMoments::accumulate(sums[l], sums[0]);
+    rhs[0] += rhs[l];
   }
-  g = g.selfadjointView<Eigen::Lower>();
+  b.resize(m);
+  for (Eigen::Index k = 0; k < m; ++k) b(moments_.order()[static_cast<std::size_t>(k)]) = rhs[0](k);
+  g = moments_.gram(sums[0]);
 }
 
 Eigen::VectorXd Design::weighted_least_squares(const Eigen::VectorXd& w, double ridge,

@@ -8,6 +8,7 @@
 
 #include "model/basis.hpp"
 #include "model/dataset.hpp"
+#include "model/moments.hpp"
 
 namespace saferoute::model {
 
@@ -40,15 +41,16 @@ class Design {
   Eigen::VectorXd weighted_least_squares(const Eigen::VectorXd& w, double ridge,
                                          LeastSquaresReport* report = nullptr) const;
 
-  // Phi' W Phi (full, symmetric) and Phi' W y, accumulated over blocks of Phi by
-  // symmetric rank updates of sqrt(w)-scaled columns (a GEMM-class kernel).
+  // Phi' W Phi (full, symmetric) from the weighted moments of the features
+  // (GramFromMoments) and Phi' W y, accumulated over blocks of Phi.
   void normal_equations(const Eigen::VectorXd& w, Eigen::MatrixXd& gram,
                         Eigen::VectorXd& rhs) const;
 
  private:
   const Dataset& data_;
   PolynomialBasis basis_;
-  Eigen::Matrix<double, features::kFeatureCount, Eigen::Dynamic> z_;  // standardised features
+  GramFromMoments moments_;
+  Eigen::MatrixXd z_;  // standardised features: samples x features
   int threads_;
 };
 

@@ -15,6 +15,7 @@
 #include "model/evaluate.hpp"
 #include "model/hmm.hpp"
 #include "model/model_json.hpp"
+#include "model/moments.hpp"
 #include "model/track.hpp"
 #include "random/random.hpp"
 #include "signal/resample.hpp"
@@ -162,6 +163,51 @@ TEST_CASE("basis: all monomials up to the degree, each once", "[model][basis]") 
     double direct = 1.0;
     for (std::size_t v = 0; v < 8; ++v) direct *= std::pow(z[v], b.exponents()[j][v]);
     CHECK(phi[j] == Approx(direct).epsilon(1e-14));
+  }
+}
+
+TEST_CASE("the Gram matrix from moments equals the sum of weighted outer products",
+          "[model][basis][moments]") {
+  // Degrees 0 to 4, all variables or a subset (held features), blocks of uneven length.
+  const std::vector<std::pair<int, std::vector<bool>>> cases = {
+      {3, {}},
+      {0, {}},
+      {1, {}},
+      {2, {}},
+      {4, {}},
+      {3, {true, true, false, true, true, false, true, true}},
+      {2, {false, false, false, false, false, false, true, false}}};
+  Rng rng(17);
+  for (const auto& [degree, used] : cases) {
+    const PolynomialBasis basis(8, degree, used);
+    const GramFromMoments moments(basis);
+    const auto m = static_cast<Eigen::Index>(basis.size());
+    Eigen::MatrixXd direct = Eigen::MatrixXd::Zero(m, m);
+    GramFromMoments::Sums sums = moments.zero(), second = moments.zero();
+    for (const Eigen::Index rows : {37, 256, 1}) {
+      Eigen::MatrixXd z(rows, 8), phi(rows, m);
+      Eigen::VectorXd w(rows);
+      for (Eigen::Index n = 0; n < rows; ++n) {
+        for (Eigen::Index v = 0; v < 8; ++v) z(n, v) = rng.normal();
+        w(n) = rng.uniform();
+      }
+      moments.evaluate(z, phi);
+      std::vector<double> terms(basis.size());
+      for (Eigen::Index n = 0; n < rows; ++n) {
+        const Eigen::VectorXd zn = z.row(n).transpose();
+        basis.evaluate(zn.data(), terms.data());
+        const Eigen::VectorXd graded = Eigen::Map<const Eigen::VectorXd>(terms.data(), m);
+        for (Eigen::Index k = 0; k < m; ++k)  // evaluate() keeps the terms in order()
+          CHECK(phi(n, k) ==
+                Approx(graded(moments.order()[static_cast<std::size_t>(k)])).epsilon(1e-14));
+        direct += w(n) * graded * graded.transpose();
+      }
+      moments.add(phi, w, rows == 256 ? second : sums);
+    }
+    GramFromMoments::accumulate(second, sums);
+    const Eigen::MatrixXd g = moments.gram(sums);
+    CHECK(g.isApprox(g.transpose(), 0.0));
+    CHECK((g - direct).cwiseAbs().maxCoeff() <= 1e-12 * direct.cwiseAbs().maxCoeff());
   }
 }
 
