@@ -52,67 +52,93 @@ struct Band3 {
   }
 };
 
+// sum_k a[k] b[k] for k < n, in four running sums (the long dot products of the
+// factorisation are otherwise bound by the latency of one chain of additions).
+inline double dot(const double* a, const double* b, Eigen::Index n) {
+  if (n <= 2) return n <= 0 ? 0.0 : n == 1 ? a[0] * b[0] : a[0] * b[0] + a[1] * b[1];
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index k = 0;
+  for (; k + 4 <= n; k += 4) {
+    s0 += a[k] * b[k];
+    s1 += a[k + 1] * b[k + 1];
+    s2 += a[k + 2] * b[k + 2];
+    s3 += a[k + 3] * b[k + 3];
+  }
+  for (; k < n; ++k) s0 += a[k] * b[k];
+  return (s0 + s1) + (s2 + s3);
+}
+
 // A symmetric matrix stored by the rows of its lower envelope (row i from column first[i]
 // to the diagonal), factored in place as L D L'. Fill-in stays inside the envelope, so with
 // an ordering that keeps every row short the factorisation costs O(sum of row widths).
 class EnvelopeLdl {
  public:
-  explicit EnvelopeLdl(std::vector<Eigen::Index> first) : first_(std::move(first)) {
-    offset_.resize(first_.size() + 1, 0);
-    for (std::size_t i = 0; i < first_.size(); ++i)
-      offset_[i + 1] = offset_[i] + static_cast<Eigen::Index>(i) - first_[i] + 1;
-    values_.assign(static_cast<std::size_t>(offset_.back()), 0.0);
+  explicit EnvelopeLdl(std::vector<Eigen::Index> first)
+      : first_(std::move(first)), base_(first_.size()), inverse_pivot_(first_.size()) {
+    std::size_t offset = 0;
+    for (std::size_t i = 0; i < first_.size(); ++i) {
+      // Entry (i, j) is at base_[i] + j (the offsets stay non-negative: first[i] <= i).
+      base_[i] = static_cast<std::ptrdiff_t>(offset) - first_[i];
+      offset += static_cast<std::size_t>(static_cast<Eigen::Index>(i) - first_[i] + 1);
+    }
+    values_.assign(offset, 0.0);
   }
   Eigen::Index size() const { return static_cast<Eigen::Index>(first_.size()); }
   // Entry (i, j) of the lower triangle, first[i] <= j <= i.
-  double& at(Eigen::Index i, Eigen::Index j) { return values_[index(i, j)]; }
+  double& at(Eigen::Index i, Eigen::Index j) { return row(i)[j]; }
   std::vector<double>& values() { return values_; }
 
   // False when a pivot is not positive: the matrix is positive definite in exact arithmetic,
   // so that means rounding has taken over.
   bool factor() {
     for (Eigen::Index i = 0; i < size(); ++i) {
-      double* row = &values_[index(i, first_[i])];
-      double diagonal = row[i - first_[i]];
-      for (Eigen::Index j = first_[i]; j < i; ++j) {
-        const Eigen::Index k0 = std::max(first_[i], first_[j]);
-        const double* other = &values_[index(j, k0)];
-        double sum = 0.0;
-        for (Eigen::Index k = k0; k < j; ++k) sum += row[k - first_[i]] * other[k - k0];
-        // The row holds L_ik D_k until column j is done, then L_ij.
-        row[j - first_[i]] -= sum;
+      double* r = row(i);
+      const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
+      // The row holds L_ij D_j for the columns done so far, then L_ij.
+      for (Eigen::Index j = fi; j < i; ++j) {
+        const Eigen::Index k0 = std::max(fi, first_[static_cast<std::size_t>(j)]);
+        const double* other = row(j);
+        if (j - k0 == 2) {
+          // The band's recurrence (most entries): r[j - 1], just made, enters last, so a
+          // step waits for one multiplication and one subtraction.
+          r[j] = (r[j] - r[j - 2] * other[j - 2]) - r[j - 1] * other[j - 1];
+        } else {
+          r[j] -= dot(r + k0, other + k0, j - k0);
+        }
       }
-      for (Eigen::Index j = first_[i]; j < i; ++j) {
-        const double u = row[j - first_[i]];
-        row[j - first_[i]] = u / pivot(j);
-        diagonal -= u * row[j - first_[i]];
+      double diagonal = r[i];
+      for (Eigen::Index j = fi; j < i; ++j) {
+        const double u = r[j];
+        r[j] = u * inverse_pivot_[static_cast<std::size_t>(j)];
+        diagonal -= u * r[j];
       }
       if (!(diagonal > 0.0)) return false;
-      row[i - first_[i]] = diagonal;
+      r[i] = diagonal;
+      inverse_pivot_[static_cast<std::size_t>(i)] = 1.0 / diagonal;
     }
     return true;
   }
   void solve(VectorXd& x) const {
     for (Eigen::Index i = 0; i < size(); ++i) {
-      const double* row = &values_[index(i, first_[i])];
-      double sum = 0.0;
-      for (Eigen::Index k = first_[i]; k < i; ++k) sum += row[k - first_[i]] * x[k];
-      x[i] -= sum;
+      const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
+      x[i] -= dot(row(i) + fi, x.data() + fi, i - fi);
     }
-    for (Eigen::Index i = 0; i < size(); ++i) x[i] /= pivot(i);
+    for (Eigen::Index i = 0; i < size(); ++i) x[i] *= inverse_pivot_[static_cast<std::size_t>(i)];
     for (Eigen::Index i = size() - 1; i >= 0; --i) {
-      const double* row = &values_[index(i, first_[i])];
-      for (Eigen::Index k = first_[i]; k < i; ++k) x[k] -= row[k - first_[i]] * x[i];
+      const double* r = row(i);
+      const double xi = x[i];
+      for (Eigen::Index k = first_[static_cast<std::size_t>(i)]; k < i; ++k) x[k] -= r[k] * xi;
     }
   }
 
  private:
-  std::size_t index(Eigen::Index i, Eigen::Index j) const {
-    return static_cast<std::size_t>(offset_[static_cast<std::size_t>(i)] + j -
-                                    first_[static_cast<std::size_t>(i)]);
+  double* row(Eigen::Index i) { return values_.data() + base_[static_cast<std::size_t>(i)]; }
+  const double* row(Eigen::Index i) const {
+    return values_.data() + base_[static_cast<std::size_t>(i)];
   }
-  double pivot(Eigen::Index i) const { return values_[index(i, i)]; }
-  std::vector<Eigen::Index> first_, offset_;
+  std::vector<Eigen::Index> first_;
+  std::vector<std::ptrdiff_t> base_;
+  std::vector<double> inverse_pivot_;
   std::vector<double> values_;
 };
 
@@ -123,6 +149,7 @@ struct TonicBasis {
   Eigen::Index n = 0, spacing = 0;
   std::vector<double> spline;  // the B-spline's samples, centred on index half
   Eigen::Index half = 0, knots = 0;
+  VectorXd ramp_;  // column 1: (i + 1) / n
 
   TonicBasis(Eigen::Index samples, Eigen::Index knot_spacing) : n(samples), spacing(knot_spacing) {
     std::vector<double> s(1, 1.0);
@@ -143,6 +170,7 @@ struct TonicBasis {
     spline = std::move(s);
     half = static_cast<Eigen::Index>(spline.size() / 2);
     knots = (n + spacing - 1) / spacing;
+    ramp_ = VectorXd::LinSpaced(n, 1.0, static_cast<double>(n)) / static_cast<double>(n);
   }
   Eigen::Index size() const { return 2 + knots; }
   // Rows [lo, hi) where column j is non-zero.
@@ -157,24 +185,30 @@ struct TonicBasis {
     if (j == 1) return static_cast<double>(i + 1) / static_cast<double>(n);
     return spline[static_cast<std::size_t>(i - (j - 2) * spacing + half)];
   }
+  // Column j >= 2 on its rows support(j): the B-spline's samples there.
+  Eigen::Map<const VectorXd> spline_rows(Eigen::Index j) const {
+    const auto [lo, hi] = support(j);
+    return {spline.data() + (lo - (j - 2) * spacing + half), hi - lo};
+  }
   VectorXd apply(const VectorXd& coef) const {
-    VectorXd y = VectorXd::Zero(n);
-    for (Eigen::Index j = 0; j < size(); ++j) {
+    VectorXd y = coef[0] + coef[1] * ramp().array();
+    for (Eigen::Index j = 2; j < size(); ++j) {
       const auto [lo, hi] = support(j);
-      for (Eigen::Index i = lo; i < hi; ++i) y[i] += at(i, j) * coef[j];
+      y.segment(lo, hi - lo) += coef[j] * spline_rows(j);
     }
     return y;
   }
   VectorXd apply_transpose(const VectorXd& v) const {
     VectorXd y(size());
-    for (Eigen::Index j = 0; j < size(); ++j) {
+    y[0] = v.sum();
+    y[1] = ramp().dot(v);
+    for (Eigen::Index j = 2; j < size(); ++j) {
       const auto [lo, hi] = support(j);
-      double acc = 0.0;
-      for (Eigen::Index i = lo; i < hi; ++i) acc += at(i, j) * v[i];
-      y[j] = acc;
+      y[j] = spline_rows(j).dot(v.segment(lo, hi - lo));
     }
     return y;
   }
+  const VectorXd& ramp() const { return ramp_; }
   MatrixXd gram() const {  // R'R
     MatrixXd g = MatrixXd::Zero(size(), size());
     for (Eigen::Index j = 0; j < size(); ++j) {
@@ -212,6 +246,7 @@ class Qp {
     fq_ =
         o.alpha * a_.apply_transpose(constraint_rows(VectorXd::Ones(n_))) - m_.apply_transpose(y_);
     fc_ = -basis_.apply_transpose(y_);
+    my_ = m_.apply_transpose(y_);
     order_unknowns();
     assemble_constant_part();
   }
@@ -228,17 +263,16 @@ class Qp {
     v.head(std::min<Eigen::Index>(2, n_)).setZero();
     return v;
   }
-  // Gradient of the objective: H x + f.
-  void gradient(const VectorXd& q, const VectorXd& c, VectorXd& gq, VectorXd& gc) const {
+  // The objective, 0.5 |M q + R c - y|^2 + alpha 1'A q + 0.5 gamma |l|^2, and its gradient
+  // H x + f, from one evaluation of the fit M q + R c.
+  double gradient(const VectorXd& q, const VectorXd& c, VectorXd& gq, VectorXd& gc) const {
     const VectorXd fit = m_.apply(q) + basis_.apply(c);
     gq = m_.apply_transpose(fit) + fq_;
     gc = basis_.apply_transpose(fit) + fc_;
-    gc.tail(basis_.size() - 2) += gamma_ * c.tail(basis_.size() - 2);
-  }
-  double objective(const VectorXd& q, const VectorXd& c) const {
-    const VectorXd e = m_.apply(q) + basis_.apply(c) - y_;
-    return 0.5 * e.squaredNorm() + fq_.dot(q) + m_.apply_transpose(y_).dot(q) +
-           0.5 * gamma_ * c.tail(basis_.size() - 2).squaredNorm();
+    const auto spline = c.tail(basis_.size() - 2);
+    gc.tail(basis_.size() - 2) += gamma_ * spline;
+    return 0.5 * (fit - y_).squaredNorm() + (fq_ + my_).dot(q) +
+           0.5 * gamma_ * spline.squaredNorm();
   }
 
   // Factors H + A' diag(w) A for the constraint weights w = z / s.
@@ -336,7 +370,7 @@ class Qp {
   double gamma_;
   Band3 a_, m_;
   MatrixXd gram_;
-  VectorXd fq_, fc_;
+  VectorXd fq_, fc_, my_;  // my_ = M'y
   std::vector<Eigen::Index> position_q_, position_c_;
   std::optional<EnvelopeLdl> ldl_;
   std::vector<double> constant_part_;
@@ -373,12 +407,11 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
   const double constant = 0.5 * y.squaredNorm();
   for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
     VectorXd gq, gc;
-    qp.gradient(q, c, gq, gc);
+    const double objective = qp.gradient(q, c, gq, gc);
     const VectorXd a_z = qp.a().apply_transpose(z);
     const VectorXd rd = gq - a_z;                                 // dual residual (q)
     const VectorXd rp = qp.constraint_rows(qp.a().apply(q) - s);  // primal residual
     const double mu = s.dot(z) / rows;
-    const double objective = qp.objective(q, c);
     // Stop on a small duality gap with both residuals small against the size of the terms
     // they balance (the dual residual cancels A'z, whose terms reach 1e4 and more).
     const double dual_scale = 1.0 + a_z.lpNorm<Eigen::Infinity>() + gq.lpNorm<Eigen::Infinity>();
@@ -437,7 +470,8 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
   out.tonic.assign(tonic.data(), tonic.data() + n);
   out.drift = {c[0], c[1]};
   out.spline.assign(c.data() + 2, c.data() + c.size());
-  out.objective = qp.objective(q, c);
+  VectorXd gq, gc;
+  out.objective = qp.gradient(q, c, gq, gc);
   return out;
 }
 
