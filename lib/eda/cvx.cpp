@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -30,25 +31,36 @@ struct Band3 {
     return y;
   }
   VectorXd apply_transpose(const VectorXd& v) const {
-    VectorXd y = VectorXd::Zero(v.size());
-    for (Eigen::Index i = 2; i < v.size(); ++i) {
-      y[i] += c[0] * v[i];
-      y[i - 1] += c[1] * v[i];
-      y[i - 2] += c[2] * v[i];
-    }
+    // y[i] = c0 v[i] + c1 v[i+1] + c2 v[i+2] over the rows that exist (i + k >= 2): one
+    // independent sum per output, so the loop vectorises.
+    const Eigen::Index n = v.size();
+    VectorXd y = VectorXd::Zero(n);
+    const auto term = [&](Eigen::Index i, int k) {
+      return i + k < n && i + k >= 2 ? c[k] * v[i + k] : 0.0;
+    };
+    for (Eigen::Index i = 0; i < std::min<Eigen::Index>(2, n); ++i)
+      y[i] = term(i, 0) + term(i, 1) + term(i, 2);
+    for (Eigen::Index i = 2; i + 2 < n; ++i) y[i] = c[0] * v[i] + c[1] * v[i + 1] + c[2] * v[i + 2];
+    for (Eigen::Index i = std::max<Eigen::Index>(2, n - 2); i < n; ++i)
+      y[i] = term(i, 0) + term(i, 1) + term(i, 2);
     return y;
   }
   // Adds this' diag(w) this to a symmetric pentadiagonal matrix (main, first and second
   // subdiagonals indexed by their row).
   void add_gram(const VectorXd& w, VectorXd& d0, VectorXd& d1, VectorXd& d2) const {
-    for (Eigen::Index i = 2; i < w.size(); ++i) {
-      d0[i] += w[i] * c[0] * c[0];
-      d0[i - 1] += w[i] * c[1] * c[1];
-      d0[i - 2] += w[i] * c[2] * c[2];
-      d1[i] += w[i] * c[0] * c[1];
-      d1[i - 1] += w[i] * c[1] * c[2];
-      d2[i] += w[i] * c[0] * c[2];
-    }
+    // Gathered per output entry (row l of the operator adds w[l] c_a c_b to entry
+    // (l - a, l - b)), so the loop vectorises; rows 0 and 1 carry no weight.
+    const Eigen::Index n = w.size();
+    const auto add = [&](Eigen::Index i, const auto& weight) {
+      d0[i] += c[0] * c[0] * weight(i) + c[1] * c[1] * weight(i + 1) + c[2] * c[2] * weight(i + 2);
+      d1[i] += c[0] * c[1] * weight(i) + c[1] * c[2] * weight(i + 1);
+      d2[i] += c[0] * c[2] * weight(i);
+    };
+    const auto checked = [&](Eigen::Index l) { return l >= 2 && l < n ? w[l] : 0.0; };
+    const auto plain = [&](Eigen::Index l) { return w[l]; };
+    for (Eigen::Index i = 0; i < std::min<Eigen::Index>(2, n); ++i) add(i, checked);
+    for (Eigen::Index i = 2; i + 2 < n; ++i) add(i, plain);
+    for (Eigen::Index i = std::max<Eigen::Index>(2, n - 2); i < n; ++i) add(i, checked);
   }
 };
 
@@ -79,6 +91,8 @@ class EnvelopeLdl {
     for (std::size_t i = 0; i < first_.size(); ++i) {
       // Entry (i, j) is at base_[i] + j (the offsets stay non-negative: first[i] <= i).
       base_[i] = static_cast<std::ptrdiff_t>(offset) - first_[i];
+      if (static_cast<Eigen::Index>(i) - first_[i] > kLongRow)
+        long_rows_.push_back(static_cast<Eigen::Index>(i));
       offset += static_cast<std::size_t>(static_cast<Eigen::Index>(i) - first_[i] + 1);
     }
     values_.assign(offset, 0.0);
@@ -91,21 +105,43 @@ class EnvelopeLdl {
   // False when a pivot is not positive: the matrix is positive definite in exact arithmetic,
   // so that means rounding has taken over.
   bool factor() {
+    done_ = first_;
+    std::size_t next_long = 0;  // the first long row after i
+    // The inverse pivots of rows i - 1 and i - 2, in registers for the band's rows.
+    double inverse_last = 0.0, inverse_before = 0.0;
     for (Eigen::Index i = 0; i < size(); ++i) {
-      double* r = row(i);
       const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
-      // The row holds L_ij D_j for the columns done so far, then L_ij.
-      for (Eigen::Index j = fi; j < i; ++j) {
-        const Eigen::Index k0 = std::max(fi, first_[static_cast<std::size_t>(j)]);
-        const double* other = row(j);
-        if (j - k0 == 2) {
-          // The band's recurrence (most entries): r[j - 1], just made, enters last, so a
-          // step waits for one multiplication and one subtraction.
-          r[j] = (r[j] - r[j - 2] * other[j - 2]) - r[j - 1] * other[j - 1];
-        } else {
-          r[j] -= dot(r + k0, other + k0, j - k0);
-        }
+      if (i - fi == 2) {
+        // A row of the band (columns i - 2 and i - 1): the general steps below, written out.
+        double* r = row(i);
+        const double u2 = r[i - 2];
+        const double u1 = first_[static_cast<std::size_t>(i - 1)] <= i - 2
+                              ? r[i - 1] - u2 * row(i - 1)[i - 2]
+                              : r[i - 1];
+        r[i - 2] = u2 * inverse_before;
+        r[i - 1] = u1 * inverse_last;
+        const double diagonal = (r[i] - u2 * r[i - 2]) - u1 * r[i - 1];
+        if (!(diagonal > 0.0)) return false;
+        r[i] = diagonal;
+        inverse_before = inverse_last;
+        inverse_last = inverse_pivot_[static_cast<std::size_t>(i)] = 1.0 / diagonal;
+        continue;
       }
+      if (i - fi <= kLongRow) {
+        advance_short(i);
+      } else {
+        // A long row, and with it the later long rows that reach back before column i:
+        // their entries up to column i - 1 need only rows that are final, and the chains of
+        // several rows side by side hide each other's latency.
+        while (next_long < long_rows_.size() && long_rows_[next_long] <= i) ++next_long;
+        std::array<Eigen::Index, kAlongside + 1> rows{i};
+        int count = 1;
+        for (std::size_t l = next_long; l < long_rows_.size() && count <= kAlongside; ++l) {
+          if (first_[static_cast<std::size_t>(long_rows_[l])] < i) rows[count++] = long_rows_[l];
+        }
+        advance(rows.data(), count, i);
+      }
+      double* r = row(i);
       double diagonal = r[i];
       for (Eigen::Index j = fi; j < i; ++j) {
         const double u = r[j];
@@ -114,29 +150,89 @@ class EnvelopeLdl {
       }
       if (!(diagonal > 0.0)) return false;
       r[i] = diagonal;
-      inverse_pivot_[static_cast<std::size_t>(i)] = 1.0 / diagonal;
+      inverse_before = inverse_last;
+      inverse_last = inverse_pivot_[static_cast<std::size_t>(i)] = 1.0 / diagonal;
     }
     return true;
   }
   void solve(VectorXd& x) const {
+    // The last two results are kept in registers: most rows are the band's two entries, and
+    // reading back what was just stored would add the store's latency to every step.
+    double last = 0.0, before_last = 0.0;
     for (Eigen::Index i = 0; i < size(); ++i) {
       const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
-      x[i] -= dot(row(i) + fi, x.data() + fi, i - fi);
+      const double* r = row(i);
+      const double xi = i - fi == 2 ? (x[i] - r[i - 2] * before_last) - r[i - 1] * last
+                                    : x[i] - dot(r + fi, x.data() + fi, i - fi);
+      x[i] = xi;
+      before_last = last;
+      last = xi;
     }
     for (Eigen::Index i = 0; i < size(); ++i) x[i] *= inverse_pivot_[static_cast<std::size_t>(i)];
     for (Eigen::Index i = size() - 1; i >= 0; --i) {
       const double* r = row(i);
       const double xi = x[i];
-      for (Eigen::Index k = first_[static_cast<std::size_t>(i)]; k < i; ++k) x[k] -= r[k] * xi;
+      const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
+      if (i - fi == 2) {
+        x[i - 2] -= r[i - 2] * xi;
+        x[i - 1] -= r[i - 1] * xi;
+      } else {
+        for (Eigen::Index k = fi; k < i; ++k) x[k] -= r[k] * xi;
+      }
     }
   }
 
  private:
+  // Rows longer than this are worked alongside each other, up to kAlongside at a time.
+  static constexpr Eigen::Index kLongRow = 16;
+  static constexpr int kAlongside = 5;
+
+  // The first pass of the given rows (ascending) from where each stopped to column until - 1:
+  // entry j becomes H_ij - sum_k<j L_jk (L_ik D_k), the row holding L_ik D_k meanwhile.
+  void advance(const Eigen::Index* rows, int count, Eigen::Index until) {
+    std::array<double*, kAlongside + 1> r;
+    std::array<Eigen::Index, kAlongside + 1> first, start;
+    Eigen::Index from = until;
+    for (int g = 0; g < count; ++g) {
+      const auto at = static_cast<std::size_t>(rows[g]);
+      r[g] = row(rows[g]);
+      first[g] = first_[at];
+      start[g] = done_[at];
+      from = std::min(from, start[g]);
+      done_[at] = until;
+    }
+    for (Eigen::Index j = from; j < until; ++j) {
+      const double* other = row(j);
+      const Eigen::Index fj = first_[static_cast<std::size_t>(j)];
+      for (int g = 0; g < count; ++g) {
+        if (j < start[g]) continue;
+        const Eigen::Index k0 = std::max(first[g], fj);
+        double* ri = r[g];
+        if (j - k0 == 2) {
+          // The band's recurrence (most entries): r[j - 1], just made, enters last, so a
+          // step waits for one multiplication and one subtraction.
+          ri[j] = (ri[j] - ri[j - 2] * other[j - 2]) - ri[j - 1] * other[j - 1];
+        } else {
+          ri[j] -= dot(ri + k0, other + k0, j - k0);
+        }
+      }
+    }
+  }
+
+  void advance_short(Eigen::Index i) {
+    double* r = row(i);
+    const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
+    for (Eigen::Index j = fi; j < i; ++j) {
+      const Eigen::Index k0 = std::max(fi, first_[static_cast<std::size_t>(j)]);
+      r[j] -= dot(r + k0, row(j) + k0, j - k0);
+    }
+  }
+
   double* row(Eigen::Index i) { return values_.data() + base_[static_cast<std::size_t>(i)]; }
   const double* row(Eigen::Index i) const {
     return values_.data() + base_[static_cast<std::size_t>(i)];
   }
-  std::vector<Eigen::Index> first_;
+  std::vector<Eigen::Index> first_, done_, long_rows_;
   std::vector<std::ptrdiff_t> base_;
   std::vector<double> inverse_pivot_;
   std::vector<double> values_;
@@ -381,13 +477,14 @@ class Qp {
 constexpr double kFeasibility = 1e-7;
 constexpr double kAbsoluteGap = 1e-7;
 
-// The largest step in (0, 1] that keeps v + step dv >= 0 on the constraint rows.
-double step_to_boundary(const VectorXd& v, const VectorXd& dv) {
-  double step = 1.0;
-  for (Eigen::Index i = 2; i < v.size(); ++i) {
-    if (dv[i] < 0.0) step = std::min(step, -v[i] / dv[i]);
-  }
-  return step;
+// The largest step in (0, 1] that keeps s + step ds >= 0 and z + step dz >= 0 (the
+// constraint rows' segments).
+template <typename V>
+double step_to_boundary(const V& s, const V& ds, const V& z, const V& dz) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double to_s = (ds.array() < 0.0).select(-s.array() / ds.array(), inf).minCoeff();
+  const double to_z = (dz.array() < 0.0).select(-z.array() / dz.array(), inf).minCoeff();
+  return std::min({1.0, to_s, to_z});
 }
 
 }  // namespace
@@ -405,25 +502,29 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
   CvxSolution out;
   const double scale = 1.0 + y.lpNorm<Eigen::Infinity>();
   const double constant = 0.5 * y.squaredNorm();
+  // The constraint rows 2 .. n-1 of the vectors that live on them.
+  const auto rows_of = [&](VectorXd& v) { return v.tail(n - 2); };
+  VectorXd rp = VectorXd::Zero(n), w = VectorXd::Zero(n), rc = VectorXd::Zero(n),
+           t = VectorXd::Zero(n), ds = VectorXd::Zero(n), dz = VectorXd::Zero(n);
+  VectorXd gq, gc, dq, dc;
   for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
-    VectorXd gq, gc;
     const double objective = qp.gradient(q, c, gq, gc);
     const VectorXd a_z = qp.a().apply_transpose(z);
-    const VectorXd rd = gq - a_z;                                 // dual residual (q)
-    const VectorXd rp = qp.constraint_rows(qp.a().apply(q) - s);  // primal residual
-    const double mu = s.dot(z) / rows;
+    const VectorXd rd = gq - a_z;                            // dual residual (q)
+    rows_of(rp) = qp.a().apply(q).tail(n - 2) - rows_of(s);  // primal residual
+    out.gap = s.dot(z);
+    const double mu = out.gap / rows;
     // Stop on a small duality gap with both residuals small against the size of the terms
     // they balance (the dual residual cancels A'z, whose terms reach 1e4 and more).
     const double dual_scale = 1.0 + a_z.lpNorm<Eigen::Infinity>() + gq.lpNorm<Eigen::Infinity>();
     const bool feasible = rd.lpNorm<Eigen::Infinity>() <= kFeasibility * dual_scale &&
                           gc.lpNorm<Eigen::Infinity>() <= kFeasibility * scale &&
                           rp.lpNorm<Eigen::Infinity>() <= kFeasibility * scale;
-    out.gap = s.dot(z);
     if (feasible && (out.gap <= kAbsoluteGap || out.gap <= o.tolerance * std::abs(objective))) {
       out.converged = true;
       break;
     }
-    const VectorXd w = qp.constraint_rows(z.cwiseQuotient(s));
+    rows_of(w) = rows_of(z).cwiseQuotient(rows_of(s));
     if (!qp.factor(w)) {
       // Rounding has taken over the Newton matrix: accept the point if it meets cvxopt's
       // own tests (coneqp, as cvxEDA runs it): residuals in 2-norm, the dual one relative
@@ -440,29 +541,29 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
       out.rounding_stopped = !out.converged;
       break;
     }
-    // One Newton direction for the complementarity target rc (= the wanted s o z change).
-    const auto direction = [&](const VectorXd& rc, VectorXd& dq, VectorXd& dc, VectorXd& ds,
-                               VectorXd& dz) {
-      const VectorXd sinv_rc = qp.constraint_rows(rc.cwiseQuotient(s));
-      const VectorXd bq = -rd + qp.a().apply_transpose(sinv_rc - w.cwiseProduct(rp));
-      qp.solve(bq, -gc, dq, dc);
-      ds = qp.constraint_rows(qp.a().apply(dq) + rp);
-      dz = qp.constraint_rows((rc - z.cwiseProduct(ds)).cwiseQuotient(s));
+    // One Newton direction for the complementarity target rc (= the wanted s o z change):
+    // dq, dc from the reduced system, then ds = A dq + rp and dz = (rc - z o ds) / s.
+    const auto direction = [&] {
+      rows_of(t) = (rows_of(rc) - rows_of(z).cwiseProduct(rows_of(rp))).cwiseQuotient(rows_of(s));
+      qp.solve(qp.a().apply_transpose(t) - rd, -gc, dq, dc);
+      rows_of(ds) = qp.a().apply(dq).tail(n - 2) + rows_of(rp);
+      rows_of(dz) = (rows_of(rc) - rows_of(z).cwiseProduct(rows_of(ds))).cwiseQuotient(rows_of(s));
+      return step_to_boundary(rows_of(s), rows_of(ds), rows_of(z), rows_of(dz));
     };
-    VectorXd dq, dc, ds, dz;
-    direction(qp.constraint_rows(-s.cwiseProduct(z)), dq, dc, ds, dz);
-    const double affine = std::min(step_to_boundary(s, ds), step_to_boundary(z, dz));
-    const double mu_affine = (s + affine * ds).dot(z + affine * dz) / rows;
+    rows_of(rc) = -rows_of(s).cwiseProduct(rows_of(z));
+    const double affine = direction();
+    const double mu_affine =
+        (rows_of(s) + affine * rows_of(ds)).dot(rows_of(z) + affine * rows_of(dz)) / rows;
     const double sigma = std::pow(mu_affine / mu, 3);
-    const VectorXd rc =
-        qp.constraint_rows((-s.cwiseProduct(z) - ds.cwiseProduct(dz)).array() + sigma * mu);
-    direction(rc, dq, dc, ds, dz);
-    const double step = 0.99 * std::min(step_to_boundary(s, ds), step_to_boundary(z, dz));
+    rows_of(rc) =
+        (-rows_of(s).cwiseProduct(rows_of(z)) - rows_of(ds).cwiseProduct(rows_of(dz))).array() +
+        sigma * mu;
+    const double step = 0.99 * direction();
     if (!std::isfinite(step) || !dq.allFinite() || !dc.allFinite()) break;  // not converged
     q += step * dq;
     c += step * dc;
-    s = qp.constraint_rows(s + step * ds);
-    z = qp.constraint_rows(z + step * dz);
+    rows_of(s) += step * rows_of(ds);
+    rows_of(z) += step * rows_of(dz);
   }
   const VectorXd phasic = qp.m().apply(q), driver = qp.a().apply(q), tonic = qp.basis().apply(c);
   out.phasic.assign(phasic.data(), phasic.data() + n);
@@ -470,7 +571,6 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
   out.tonic.assign(tonic.data(), tonic.data() + n);
   out.drift = {c[0], c[1]};
   out.spline.assign(c.data() + 2, c.data() + c.size());
-  VectorXd gq, gc;
   out.objective = qp.gradient(q, c, gq, gc);
   return out;
 }
