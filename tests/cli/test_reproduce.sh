@@ -54,6 +54,15 @@ checks=$((checks + 1))
 touch "$TMP/stamp"
 run reproduce 2>/dev/null
 check "a second run redoes nothing" test -z "$(find "$TMP/out" -type f -newer "$TMP/stamp")"
+# A participant of an earlier, larger study left in the same OUT is not reported.
+cp "$TMP/out/work/eda/P01.json" "$TMP/out/work/eda/P99.json"
+"$PY" -c 'import json, sys; d = json.load(open(sys.argv[1])); d["tau1_s"] = 9.87; json.dump(d, open(sys.argv[1], "w"))' \
+  "$TMP/out/work/eda/P99.json"
+echo 99 > "$TMP/out/work/times/eda-preprocess-P99"
+rm "$TMP/out/report.md"
+run reproduce 2>/dev/null
+check "a stale participant's tau is not in the report" bash -c "! grep -q '9.87' '$TMP/out/report.md'"
+check "nor its run" grep -q '| eda-preprocess | 8 |' "$TMP/out/report.md"
 # A study without truth.csv: no attention figure, and the rest as before.
 mkdir -p "$TMP/own"
 cp "$TMP/study/study.json" "$TMP/own/"
