@@ -31,6 +31,36 @@ constexpr double kPackingWeight = 32.0;
 
 }  // namespace
 
+// Consecutive classes merged into the products of least cost (dynamic programming over the
+// cut points): a merged product takes the R of its first class, the largest.
+std::vector<GramFromMoments::Group> GramFromMoments::merged(const std::vector<Group>& classes) {
+  const std::size_t c = classes.size();
+  std::vector<double> best(c + 1, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> cut(c + 1, 0);
+  best[0] = 0.0;
+  for (std::size_t b = 1; b <= c; ++b) {
+    for (std::size_t a = 0; a < b; ++a) {
+      const double width = static_cast<double>(classes[b - 1].left_begin +
+                                               classes[b - 1].left_count - classes[a].left_begin);
+      const double height = static_cast<double>(classes[a].right_count);
+      const double cost = best[a] + height * width + kPackingWeight * (height + width);
+      if (cost < best[b]) {
+        best[b] = cost;
+        cut[b] = a;
+      }
+    }
+  }
+  std::vector<Group> groups;
+  for (std::size_t b = c; b > 0; b = cut[b]) {
+    const Group& head = classes[cut[b]];
+    const Group& tail = classes[b - 1];
+    groups.push_back(
+        {head.left_begin, tail.left_begin + tail.left_count - head.left_begin, head.right_count});
+  }
+  std::reverse(groups.begin(), groups.end());
+  return groups;
+}
+
 GramFromMoments::GramFromMoments(const PolynomialBasis& basis) : terms_(basis.size()) {
   const auto& exps = basis.exponents();
   const std::size_t vars = basis.variables();
@@ -77,31 +107,7 @@ GramFromMoments::GramFromMoments(const PolynomialBasis& basis) : terms_(basis.si
     classes.push_back({static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(end - k), right});
     k = end;
   }
-  // Merge consecutive classes into the products of least cost (dynamic programming over the
-  // cut points): a merged product takes the R of its first class, the largest.
-  const std::size_t c = classes.size();
-  std::vector<double> best(c + 1, std::numeric_limits<double>::infinity());
-  std::vector<std::size_t> cut(c + 1, 0);
-  best[0] = 0.0;
-  for (std::size_t b = 1; b <= c; ++b) {
-    for (std::size_t a = 0; a < b; ++a) {
-      const double width = static_cast<double>(classes[b - 1].left_begin +
-                                               classes[b - 1].left_count - classes[a].left_begin);
-      const double height = static_cast<double>(classes[a].right_count);
-      const double cost = best[a] + height * width + kPackingWeight * (height + width);
-      if (cost < best[b]) {
-        best[b] = cost;
-        cut[b] = a;
-      }
-    }
-  }
-  for (std::size_t b = c; b > 0; b = cut[b]) {
-    const Group& head = classes[cut[b]];
-    const Group& tail = classes[b - 1];
-    groups_.push_back(
-        {head.left_begin, tail.left_begin + tail.left_count - head.left_begin, head.right_count});
-  }
-  std::reverse(groups_.begin(), groups_.end());
+  groups_ = merged(classes);
 
   // Each Gram entry's moment: split the sorted variables of e_i + e_j in half.
   std::map<std::vector<int>, std::size_t> index;

@@ -52,6 +52,7 @@ class GramFromMoments {
     Eigen::Index left_begin, left_count;  // a range of L order
     Eigen::Index right_count;             // a prefix of R order
   };
+  static std::vector<Group> merged(const std::vector<Group>& classes);
   struct Entry {  // where the moment of a Gram entry is
     std::size_t group;
     Eigen::Index row, col;
