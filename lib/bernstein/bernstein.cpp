@@ -93,6 +93,11 @@ Eigen::MatrixXd elevation_matrix(int n, int r) {
   return e;
 }
 
+Points elevated(const Points& points, int degree) {
+  const int from = static_cast<int>(points.rows()) - 1;
+  return from == degree ? points : Points(elevation_matrix(from, degree - from) * points);
+}
+
 Eigen::MatrixXd piece_matrix(int degree, double a, double b) {
   Eigen::MatrixXd m = Eigen::MatrixXd::Identity(degree + 1, degree + 1);
   if (a > 0.0) m = split_matrices(degree, a).right;
@@ -164,6 +169,12 @@ Minimum minimum(const Coefficients& c, double tolerance) {
   }
   best.lower = std::min(proven, best.value);
   return best;
+}
+
+NormMaximum max_norm(const Points& points) {
+  const Coefficients squared = squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
+  const Minimum m = minimum(-squared);
+  return {std::sqrt(std::max(0.0, -m.value)), std::sqrt(std::max(0.0, -m.lower))};
 }
 
 namespace {

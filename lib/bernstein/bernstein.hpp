@@ -48,6 +48,8 @@ double integral(const Coefficients& c);
 
 // The (n + r + 1) x (n + 1) matrix that raises the degree from n to n + r (same curve).
 Eigen::MatrixXd elevation_matrix(int degree, int by);
+// The same curve's control points at `degree` (at least the curve's own).
+Points elevated(const Points& points, int degree);
 
 // The two (n + 1) x (n + 1) matrices whose products with the control points are the
 // control points of the curve on [0, t] and on [t, 1], each reparametrised to [0, 1].
@@ -104,6 +106,12 @@ struct Minimum {
   double t;      // where `value` is attained
 };
 Minimum minimum(const Coefficients& c, double tolerance = 1e-9);
+// The largest |curve(t)| on [0, 1], from the minimum of minus its squared norm.
+struct NormMaximum {
+  double value;  // attained, within tolerance of the true maximum
+  double upper;  // a proven upper bound
+};
+NormMaximum max_norm(const Points& points);
 
 // Legendre-Gauss-Lobatto nodes on [-1, 1] (ascending, both ends included) and weights:
 // the quadrature with M nodes is exact for polynomials of degree <= 2M - 3.

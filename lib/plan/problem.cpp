@@ -243,10 +243,7 @@ void check_tracks(const Problem& p, const ProblemReader& r) {
 }  // namespace
 
 InitialGuess elevated(const InitialGuess& guess, int degree) {
-  const int from = static_cast<int>(guess.control_points.rows()) - 1;
-  if (from == degree) return guess;
-  return {bernstein::elevation_matrix(from, degree - from) * guess.control_points,
-          guess.duration_s};
+  return {bernstein::elevated(guess.control_points, degree), guess.duration_s};
 }
 
 Human Human::after(double t_s) const {

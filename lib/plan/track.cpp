@@ -20,18 +20,6 @@ Eigen::MatrixXd times_power_of_s(const Eigen::MatrixXd& c, int k) {
   return out;
 }
 
-Eigen::MatrixXd raised(const Eigen::MatrixXd& c, int degree) {
-  const int from = static_cast<int>(c.rows()) - 1;
-  return from == degree ? c : Eigen::MatrixXd(bernstein::elevation_matrix(from, degree - from) * c);
-}
-
-// The largest |curve| on [0, 1], a proven upper bound (the minimum's lower bound of -|c|^2).
-double max_norm(const Eigen::MatrixXd& points) {
-  const bernstein::Coefficients squared =
-      bernstein::squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
-  return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).lower));
-}
-
 }  // namespace
 
 HeadTrack::HeadTrack(Eigen::MatrixXd control_points, double duration_s)
@@ -54,7 +42,7 @@ Eigen::Vector3d HeadTrack::derivative(int order, double t_s) const {
 }
 
 double HeadTrack::max_speed_mps() const {
-  return max_norm(derivatives_[1]);
+  return bernstein::max_norm(derivatives_[1]).upper;
 }
 
 HeadTrack HeadTrack::after(double t_s) const {
@@ -71,7 +59,7 @@ HeadTrack::FlightCoefficients HeadTrack::over_flight(double tf, int degree) cons
     // The derivative of order k of h(s t_f) by t_f is s^k h^(k)(s t_f).
     if (m - order < 0) return Eigen::MatrixXd(Eigen::MatrixXd::Zero(degree + 1, 3));
     const Eigen::MatrixXd left = bernstein::piece_matrix(d, 0.0, rho) * c;
-    return raised(times_power_of_s(left, order), degree);
+    return bernstein::elevated(times_power_of_s(left, order), degree);
   };
   return {piece(0), piece(1), piece(2)};
 }
@@ -105,7 +93,8 @@ FittedTrack fit_waypoints(const std::vector<double>& times_s, const Eigen::Matri
     const Eigen::MatrixXd fit =
         bernstein::piece_matrix(degree, times_s[i] / duration, times_s[i + 1] / duration) *
         track.control_points();
-    deviation = std::max(deviation, max_norm(fit - raised(ends, degree)));
+    deviation =
+        std::max(deviation, bernstein::max_norm(fit - bernstein::elevated(ends, degree)).upper);
   }
   return {std::move(track), deviation};
 }

@@ -10,13 +10,6 @@ namespace {
 
 constexpr double kRelativeTolerance = 1e-6;
 
-// The exact maximum of |curve(t)| over [0, 1] from its squared norm polynomial.
-double exact_max_norm(const bernstein::Points& points) {
-  const bernstein::Coefficients squared =
-      bernstein::squared_distance(points, Eigen::VectorXd::Zero(points.cols()));
-  return std::sqrt(std::max(0.0, -bernstein::minimum(-squared).value));
-}
-
 // |p(s) - q(s t_f)|^2 over the keep-out's axes, plus its offset, as a Bernstein
 // polynomial in s: the curve relative to the centre has the control points of the path
 // (raised to the centre's degree if that is higher) minus the centre's coefficients over
@@ -25,10 +18,8 @@ bernstein::Coefficients squared_distance_polynomial(const KeepOut& k, const Traj
   const bernstein::Points& p = t.control_points;
   const int n = static_cast<int>(p.rows()) - 1;
   const int degree = k.relative_degree(n);
-  const bernstein::Points raised =
-      degree == n ? p : bernstein::Points(bernstein::elevation_matrix(n, degree - n) * p);
-  const bernstein::Points relative =
-      raised(Eigen::all, k.axes) - k.over_flight(t.duration_s, degree).value;
+  const bernstein::Points relative = bernstein::elevated(p, degree)(Eigen::all, k.axes) -
+                                     k.over_flight(t.duration_s, degree).value;
   return bernstein::squared_distance(relative, Eigen::VectorXd::Zero(relative.cols())).array() +
          k.offset_m2;
 }
@@ -91,8 +82,8 @@ Verification verify(const Formulation& f, const Trajectory& t, Checks checks) {
       best = best ? std::max(*best, a) : a;
     }
   }
-  v.max_speed_mps.exact = exact_max_norm(t.velocity_points());
-  v.max_acceleration_mps2.exact = exact_max_norm(t.acceleration_points());
+  v.max_speed_mps.exact = bernstein::max_norm(t.velocity_points()).value;
+  v.max_acceleration_mps2.exact = bernstein::max_norm(t.acceleration_points()).value;
   for (std::size_t z = 0; z < zones.size(); ++z)
     v.keep_outs[z].distance_m.exact = exact_min_distance(zones[z], t);
   if (all && f.arousal() && p.gamma > 0.0) v.dense_penalty = f.dense_penalty(t);

@@ -81,6 +81,8 @@ TEST_CASE("degree elevation leaves the curve unchanged", "[bernstein]") {
     CHECK((evaluate(e, i / 40.0) - evaluate(p, i / 40.0)).norm() < 1e-11);
   // Elevation tightens the hull: the coefficient range shrinks towards the curve's.
   CHECK(e.col(0).maxCoeff() <= p.col(0).maxCoeff() + 1e-12);
+  CHECK(elevated(p, 11) == e);
+  CHECK(elevated(p, 6) == p);
 }
 
 TEST_CASE("derivatives, antiderivatives and products match pointwise values", "[bernstein]") {
@@ -130,6 +132,19 @@ TEST_CASE("the exact minimum by subdivision", "[bernstein]") {
     CHECK(m.value - m.lower <= 1e-9);
     CHECK(m.value == Approx(dense).margin(1e-7));  // dense sampling overestimates slightly
     CHECK(evaluate(c, m.t) == Approx(m.value).margin(1e-12));
+  }
+}
+
+TEST_CASE("the largest norm of a curve: attained, and a proven bound above it", "[bernstein]") {
+  Rng rng(8);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Points p = random_points(rng, 7, 3);
+    double dense = 0.0;
+    for (int i = 0; i <= 100000; ++i) dense = std::max(dense, evaluate(p, i / 100000.0).norm());
+    const NormMaximum m = max_norm(p);
+    CHECK(m.upper >= dense - 1e-12);
+    CHECK(m.upper >= m.value);
+    CHECK(m.value == Approx(dense).margin(1e-7));
   }
 }
 
