@@ -127,18 +127,20 @@ class EnvelopeLdl {
         inverse_last = inverse_pivot_[static_cast<std::size_t>(i)] = 1.0 / diagonal;
         continue;
       }
-      // A long row is worked with the later long rows that reach back before column i:
-      // their entries up to column i - 1 need only rows that are final, and the chains of
-      // several rows side by side hide each other's latency.
-      std::array<Eigen::Index, kAlongside + 1> rows{i};
-      int count = 1;
-      if (i - fi > kLongRow) {
+      if (i - fi <= kLongRow) {
+        advance_short(i);
+      } else {
+        // A long row, and with it the later long rows that reach back before column i:
+        // their entries up to column i - 1 need only rows that are final, and the chains of
+        // several rows side by side hide each other's latency.
         while (next_long < long_rows_.size() && long_rows_[next_long] <= i) ++next_long;
+        std::array<Eigen::Index, kAlongside + 1> rows{i};
+        int count = 1;
         for (std::size_t l = next_long; l < long_rows_.size() && count <= kAlongside; ++l) {
           if (first_[static_cast<std::size_t>(long_rows_[l])] < i) rows[count++] = long_rows_[l];
         }
+        advance(rows.data(), count, i);
       }
-      advance(rows.data(), count, i);
       double* r = row(i);
       double diagonal = r[i];
       for (Eigen::Index j = fi; j < i; ++j) {
@@ -214,6 +216,15 @@ class EnvelopeLdl {
           ri[j] -= dot(ri + k0, other + k0, j - k0);
         }
       }
+    }
+  }
+
+  void advance_short(Eigen::Index i) {
+    double* r = row(i);
+    const Eigen::Index fi = first_[static_cast<std::size_t>(i)];
+    for (Eigen::Index j = fi; j < i; ++j) {
+      const Eigen::Index k0 = std::max(fi, first_[static_cast<std::size_t>(j)]);
+      r[j] -= dot(r + k0, row(j) + k0, j - k0);
     }
   }
 
