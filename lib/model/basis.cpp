@@ -34,6 +34,12 @@ PolynomialBasis::PolynomialBasis(std::size_t variables, int degree, const std::v
   }
 }
 
+std::map<std::vector<int>, std::size_t> term_index(const PolynomialBasis& basis) {
+  std::map<std::vector<int>, std::size_t> index;
+  for (std::size_t j = 0; j < basis.size(); ++j) index.emplace(basis.exponents()[j], j);
+  return index;
+}
+
 Clipped soft_clip(double u, double low, double high, double width) {
   if (!(width > 0.0) || (u >= low && u <= high)) return {u, 1.0, 0.0};
   const double side = u > high ? 1.0 : -1.0;  // beyond high, or below low

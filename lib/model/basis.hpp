@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <map>
 #include <vector>
 
 #include "features/features.hpp"
@@ -40,6 +41,9 @@ class PolynomialBasis {
   std::vector<std::size_t> parent_;  // term j = term parent_[j] * z[variable_[j]]
   std::vector<std::size_t> variable_;
 };
+
+// The index of each term of `basis` by its exponent vector.
+std::map<std::vector<int>, std::size_t> term_index(const PolynomialBasis& basis);
 
 // A value and its first two derivatives.
 struct Clipped {

@@ -110,8 +110,7 @@ GramFromMoments::GramFromMoments(const PolynomialBasis& basis) : terms_(basis.si
   groups_ = merged(classes);
 
   // Each Gram entry's moment: split the sorted variables of e_i + e_j in half.
-  std::map<std::vector<int>, std::size_t> index;
-  for (std::size_t j = 0; j < terms_; ++j) index.emplace(exps[j], j);
+  const std::map<std::vector<int>, std::size_t> index = term_index(basis);
   for (std::size_t j = 0; j < terms_; ++j) {
     for (std::size_t i = j; i < terms_; ++i) {
       std::vector<int> sum = exps[i];

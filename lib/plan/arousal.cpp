@@ -1,7 +1,6 @@
 #include "plan/arousal.hpp"
 
 #include <cmath>
-#include <map>
 
 #include "features/features.hpp"
 
@@ -61,14 +60,6 @@ Jet sqrt(const Jet& a) {
   return a.apply(root, 0.5 / root, -0.25 / (root * a.v));
 }
 
-// The index of each exponent vector in a basis.
-std::map<std::vector<int>, Eigen::Index> term_index(const model::PolynomialBasis& basis) {
-  std::map<std::vector<int>, Eigen::Index> index;
-  for (std::size_t j = 0; j < basis.size(); ++j)
-    index[basis.exponents()[j]] = static_cast<Eigen::Index>(j);
-  return index;
-}
-
 constexpr int kFeatures = static_cast<int>(features::kFeatureCount);
 
 // Room for a basis's values: on the stack for the models a planner meets (degree 3 in 8
@@ -118,7 +109,8 @@ ArousalField::ArousalField(const model::ArousalModel& model)
       hessian_table_{model::PolynomialBasis(features::kFeatureCount, std::max(0, model.degree - 2)),
                      {}} {
   if (model.kind == model::ModelKind::simulator_response) return;  // no polynomial
-  const auto once = term_index(gradient_table_.basis), twice = term_index(hessian_table_.basis);
+  const auto once = model::term_index(gradient_table_.basis),
+             twice = model::term_index(hessian_table_.basis);
   gradient_table_.coefficients.setZero(kFeatures, static_cast<Eigen::Index>(once.size()));
   hessian_table_.coefficients.setZero(kFeatures * kFeatures,
                                       static_cast<Eigen::Index>(twice.size()));
@@ -129,12 +121,13 @@ ArousalField::ArousalField(const model::ArousalModel& model)
       std::vector<int> e = basis_.exponents()[j];
       const int power_a = e[static_cast<std::size_t>(a)]--;
       if (power_a == 0) continue;
-      gradient_table_.coefficients(a, once.at(e)) += beta * power_a;
+      gradient_table_.coefficients(a, static_cast<Eigen::Index>(once.at(e))) += beta * power_a;
       for (int b = 0; b < kFeatures; ++b) {
         std::vector<int> f = e;
         const int power_b = f[static_cast<std::size_t>(b)]--;
         if (power_b == 0) continue;
-        hessian_table_.coefficients(kFeatures * a + b, twice.at(f)) += beta * power_a * power_b;
+        hessian_table_.coefficients(kFeatures * a + b, static_cast<Eigen::Index>(twice.at(f))) +=
+            beta * power_a * power_b;
       }
     }
   }
