@@ -43,6 +43,7 @@ check "truth model: a prediction, no p_attentive" test "$(cut -d, -f5,6 "$TMP/ou
 grep -v '^#' "$TMP/P01.csv" > "$TMP/P01-rows.csv"
 head -4 "$TMP/P01-rows.csv" > "$TMP/head.csv"
 coproc TRACK { timeout 60 "$BIN/arousal-track" --model "$TMP/hmm.json" --quiet; }
+track_pid=$TRACK_PID  # bash unsets TRACK_PID once the coprocess has ended and been reaped
 exec {to_track}>&"${TRACK[1]}"
 exec {TRACK[1]}>&-  # only to_track is left open: closing it ends the input
 sed -n 1,2p "$TMP/head.csv" >&"$to_track"
@@ -52,7 +53,7 @@ check "the first row is the first sample's" test "${first%%,*}" = P01
 sed -n 3p "$TMP/head.csv" >&"$to_track"
 IFS= read -r -t 20 -u "${TRACK[0]}" second || fail "no row for the second sample within 20 s"
 exec {to_track}>&-
-wait "$TRACK_PID" || fail "arousal-track failed on the live stream"
+wait "$track_pid" || fail "arousal-track failed on the live stream"
 checks=$((checks + 1))
 
 # Bad input: named by file and line; -o leaves nothing behind.
