@@ -134,19 +134,34 @@ std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
     slope[0] = delta[0];
     slope[n - 1] = delta[n - 2];
   }
-  // The interval is found by walking from the previous query's: queries usually come in
-  // order, which makes the whole evaluation linear.
   std::vector<double> inverse_h(n - 1);
   for (std::size_t k = 0; k + 1 < n; ++k) inverse_h[k] = 1.0 / h[k];
+  const auto value = [&](std::size_t i, double query) {
+    const double x = extrapolate ? query : std::clamp(query, t[0], t[n - 1]);
+    const double s = (x - t[i]) * inverse_h[i];
+    const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+    const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+    return h00 * v[i] + h10 * h[i] * slope[i] + h01 * v[i + 1] + h11 * h[i] * slope[i + 1];
+  };
+  if (std::is_sorted(queries.begin(), queries.end())) {
+    // Interval by interval over the queries it holds: the inner loop vectorises.
+    std::size_t q = 0;
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      std::size_t end = queries.size();
+      if (i + 2 < n)
+        end = std::lower_bound(queries.begin() + q, queries.end(), t[i + 1]) - queries.begin();
+      for (std::size_t j = q; j < end; ++j) out[j] = value(i, queries[j]);
+      q = end;
+    }
+    return out;
+  }
+  // Else the interval is found by walking from the previous query's.
   std::size_t i = 0;
   for (std::size_t q = 0; q < queries.size(); ++q) {
     const double x = extrapolate ? queries[q] : std::clamp(queries[q], t[0], t[n - 1]);
     while (i + 2 < n && x >= t[i + 1]) ++i;
     while (i > 0 && x < t[i]) --i;
-    const double s = (x - t[i]) * inverse_h[i];
-    const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
-    const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
-    out[q] = h00 * v[i] + h10 * h[i] * slope[i] + h01 * v[i + 1] + h11 * h[i] * slope[i + 1];
+    out[q] = value(i, queries[q]);
   }
   return out;
 }

@@ -57,19 +57,35 @@ CutKernel cut_kernel(double tau1, double tau2, double rate, std::size_t availabl
 }
 
 // x deconvolved by the kernel as Octave's deconv does it: b of length x.size() - length + 1
-// with x = conv(b, h) over those samples. The sums over the kernel are kept as the two
-// geometric series U_a, U_b of b and their values `length` samples earlier.
+// with x = conv(b, h) over those samples. Octave's recursion divides by the first tap at
+// each sample; with the kernel a difference of two geometric sequences it is, exactly,
+// an FIR filter of c, out[m] = (c[m] - (a + b) c[m-1] + a b c[m-2]) / (a - b), where c is
+// sum(h) x with the cut tail's correction, a recursion that reaches back `length`
+// samples only: c[m] = sum(h) x[m] + alpha c[m-length] + beta c[m-length-1]. (With U_a,
+// U_b the geometric series of b, U_b - U_a = -c at every sample.) No short dependency
+// chain is left, so both loops vectorise.
 std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k) {
   const std::size_t n = x.size() - k.length + 1, lag = k.length;
-  std::vector<double> out(n), ua(n), ub(n);
-  for (std::size_t m = 0; m < n; ++m) {
-    const double ua_prev = m > 0 ? ua[m - 1] : 0.0, ub_prev = m > 0 ? ub[m - 1] : 0.0;
-    const double ua_lag = m >= lag ? ua[m - lag] : 0.0, ub_lag = m >= lag ? ub[m - lag] : 0.0;
-    out[m] = (x[m] * k.sum - k.a * ua_prev + k.a_cut * ua_lag + k.b * ub_prev - k.b_cut * ub_lag) /
-             (k.a - k.b);
-    ua[m] = k.a * (out[m] + ua_prev);
-    ub[m] = k.b * (out[m] + ub_prev);
+  const double r = 1.0 / (k.a - k.b);
+  const double alpha = r * (k.a * k.a_cut - k.b * k.b_cut),
+               beta = -r * k.a * k.b * (k.a_cut - k.b_cut);
+  std::vector<double> c(n);
+  for (std::size_t m = 0; m < n; ++m) c[m] = k.sum * x[m];
+  if (lag < n) c[lag] += alpha * c[0];
+  // Blocks of `lag` samples read only the block before them.
+  for (std::size_t start = lag + 1; start < n; start += lag) {
+    const std::size_t end = std::min(n, start + lag);
+    double* __restrict to = c.data();
+    const double* __restrict from = c.data();
+#pragma GCC ivdep
+    for (std::size_t m = start; m < end; ++m)
+      to[m] += alpha * from[m - lag] + beta * from[m - lag - 1];
   }
+  std::vector<double> out(n);
+  const double ab = k.a * k.b, sum_ab = k.a + k.b;
+  if (n > 0) out[0] = r * c[0];
+  if (n > 1) out[1] = r * (c[1] - sum_ab * c[0]);
+  for (std::size_t m = 2; m < n; ++m) out[m] = r * (c[m] - sum_ab * c[m - 1] + ab * c[m - 2]);
   return out;
 }
 
@@ -81,6 +97,20 @@ struct DelayedConvolution {
   std::vector<double> x, va, vb, y;
   double va_rest = 0.0, vb_rest = 0.0;  // the series of the constant x[0] before the start
 
+  // v[i] = c (x[i-1] + v[i-1]), v[0] = rest, over from .. to. Four steps at once,
+  // v[i] = c^4 v[i-4] + c x[i-1] + ... + c^4 x[i-4], so that four chains of dependent
+  // operations overlap (one step at a time waits for the last at every sample).
+  void geometric_series(double c, double rest, std::vector<double>& v, std::size_t from,
+                        std::size_t to) const {
+    std::size_t i = from;
+    if (i == 0) v[i++] = rest;
+    for (const std::size_t head = std::min(to + 1, i + 3); i < head; ++i)
+      v[i] = c * (x[i - 1] + v[i - 1]);
+    const double c2 = c * c, c3 = c2 * c, c4 = c2 * c2;
+    for (; i <= to; ++i)
+      v[i] = c4 * v[i - 4] + (c * x[i - 1] + c2 * x[i - 2] + c3 * x[i - 3] + c4 * x[i - 4]);
+  }
+
   DelayedConvolution(const CutKernel& kernel, std::vector<double> input)
       : k(kernel), x(std::move(input)), va(x.size()), vb(x.size()), y(x.size()) {
     run(0, x.size() - 1);
@@ -91,13 +121,14 @@ struct DelayedConvolution {
       va_rest = x[0] * k.a / (1.0 - k.a);
       vb_rest = x[0] * k.b / (1.0 - k.b);
     }
-    for (std::size_t i = from; i <= to; ++i) {
-      va[i] = i == 0 ? va_rest : k.a * (x[i - 1] + va[i - 1]);
-      vb[i] = i == 0 ? vb_rest : k.b * (x[i - 1] + vb[i - 1]);
-      const double va_lag = i >= k.length ? va[i - k.length] : va_rest,
-                   vb_lag = i >= k.length ? vb[i - k.length] : vb_rest;
-      y[i] = (va[i] - k.a_cut * va_lag - vb[i] + k.b_cut * vb_lag) / k.sum;
-    }
+    geometric_series(k.a, va_rest, va, from, to);
+    geometric_series(k.b, vb_rest, vb, from, to);
+    // The outputs in a loop of their own, which vectorises.
+    const std::size_t lagged = std::max(from, std::min(to + 1, k.length));
+    for (std::size_t i = from; i < lagged; ++i)
+      y[i] = (va[i] - k.a_cut * va_rest - vb[i] + k.b_cut * vb_rest) / k.sum;
+    for (std::size_t i = lagged; i <= to; ++i)
+      y[i] = (va[i] - k.a_cut * va[i - k.length] - vb[i] + k.b_cut * vb[i - k.length]) / k.sum;
   }
 };
 

@@ -174,6 +174,26 @@ TEST_CASE("pchip passes through its knots without overshoot", "[eda]") {
   CHECK(pchip(kt, kv, kt) == kv);
 }
 
+TEST_CASE("pchip gives each query the same value in any order of the queries", "[eda]") {
+  // Sorted queries are evaluated interval by interval, others one by one.
+  const std::vector<double> kt = {0, 0.7, 2, 3.5, 4}, kv = {1, 0, 2, 2.5, -1};
+  std::vector<double> sorted;
+  for (double t = -1.0; t <= 5.0; t += 0.013) sorted.push_back(t);
+  sorted.push_back(2.0);  // a query on a knot, out of order: the list is then unsorted
+  std::vector<double> shuffled = sorted;
+  std::reverse(shuffled.begin(), shuffled.end());
+  for (bool extrapolate : {false, true}) {
+    const std::vector<double> forward =
+        pchip(kt, kv, std::span<const double>(sorted.data(), sorted.size() - 1),
+              PchipEnds::three_point, extrapolate);
+    const std::vector<double> backward =
+        pchip(kt, kv, shuffled, PchipEnds::three_point, extrapolate);
+    for (std::size_t i = 0; i + 1 < sorted.size(); ++i)
+      CHECK(forward[i] == backward[sorted.size() - 1 - i]);
+    CHECK(backward[0] == 2.0);
+  }
+}
+
 // The time of the response's peak, tau1 tau2 ln(tau2 / tau1) / (tau2 - tau1).
 double peak_time(double tau1, double tau2) {
   return std::abs(tau2 - tau1) < 1e-9 ? tau1 : tau1 * tau2 * std::log(tau2 / tau1) / (tau2 - tau1);
