@@ -4,8 +4,11 @@
 #include <ostream>
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 
@@ -285,18 +288,84 @@ std::vector<std::string> CsvTable::strings(std::string_view name) const {
   return out;
 }
 
-std::string format_fixed(double value, int decimals) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
-  char buffer[64];
-  const auto [end, ec] =
-      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
-  std::string out = ec == std::errc() ? std::string(buffer, end)
-                                      : std::to_string(value);  // |value| > 1e40: never in practice
-  if (out.find('.') != std::string::npos) {
-    while (out.back() == '0') out.pop_back();
-    if (out.back() == '.') out.pop_back();
+namespace {
+
+__extension__ using Uint128 = unsigned __int128;  // GCC's and Clang's, on 64-bit targets
+
+// |value| = whole + fraction / 10^decimals, the fraction rounded half to even, exactly:
+// |value| - floor(|value|) is exact and equals M 2^-s with an integer M < 2^53, so
+// M 10^decimals is formed in 128 bits and shifted. Nullopt where that does not fit
+// (|value| >= 2^52 or decimals > 17), for the general path.
+struct FixedDigits {
+  std::uint64_t whole, fraction;
+};
+std::optional<FixedDigits> fixed_digits(double value, int decimals) {
+  const double magnitude = std::abs(value);
+  if (decimals < 0 || decimals > 17 || !(magnitude < 0x1p52)) return std::nullopt;
+  const double floor = std::floor(magnitude);
+  std::uint64_t unit = 1;
+  for (int i = 0; i < decimals; ++i) unit *= 10;
+  FixedDigits d{static_cast<std::uint64_t>(floor), 0};
+  // fraction = m 2^-shift from its bits (frexp and ldexp are calls: a third of the time).
+  const auto bits = std::bit_cast<std::uint64_t>(magnitude - floor);
+  const auto biased = static_cast<int>(bits >> 52);
+  const std::uint64_t m =
+      (bits & ((std::uint64_t{1} << 52) - 1)) | (biased != 0 ? std::uint64_t{1} << 52 : 0);
+  const int shift = 1075 - std::max(biased, 1);  // >= 53 for a fraction below 1
+  if (m == 0 || shift >= 128) return d;          // below 2^-75: 0 at 17 decimals
+  const Uint128 n = Uint128{m} * unit;
+  const Uint128 q = n >> shift, rest = n - (q << shift), half = Uint128{1} << (shift - 1);
+  // A tie goes to the even last digit: the fraction's, or with no decimals the whole's.
+  const bool odd = ((decimals > 0 ? static_cast<std::uint64_t>(q) : d.whole) & 1) != 0;
+  d.fraction = static_cast<std::uint64_t>(q) + ((rest > half || (rest == half && odd)) ? 1 : 0);
+  if (d.fraction == unit) ++d.whole, d.fraction = 0;
+  return d;
+}
+
+// Fixed-point text of `value` without its trailing zeros, into `buffer` (kFixedBuffer
+// bytes: enough for any finite double at up to 17 decimals).
+constexpr std::size_t kFixedBuffer = 400;
+std::string_view fixed_text(double value, int decimals, char* buffer) {
+  if (const auto d = fixed_digits(value, decimals)) {
+    auto fraction = d->fraction;
+    char* p = buffer;
+    if (value < 0 && (d->whole != 0 || fraction != 0)) *p++ = '-';  // "-0" is written "0"
+    p = std::to_chars(p, buffer + kFixedBuffer, d->whole).ptr;
+    int digits = decimals;
+    while (digits > 0 && fraction % 10 == 0) fraction /= 10, --digits;
+    if (digits > 0) {
+      *p++ = '.';
+      for (int i = digits - 1; i >= 0; --i, fraction /= 10)
+        p[i] = static_cast<char>('0' + fraction % 10);
+      p += digits;
+    }
+    return {buffer, static_cast<std::size_t>(p - buffer)};
   }
-  if (out == "-0") out = "0";
+  const auto [end, ec] =
+      std::to_chars(buffer, buffer + kFixedBuffer, value, std::chars_format::fixed, decimals);
+  if (ec != std::errc()) throw std::invalid_argument("format_fixed: decimals");
+  std::string_view out(buffer, static_cast<std::size_t>(end - buffer));
+  if (out.find('.') != std::string_view::npos) {
+    while (out.back() == '0') out.remove_suffix(1);
+    if (out.back() == '.') out.remove_suffix(1);
+  }
+  return out == "-0" ? std::string_view("0") : out;
+}
+
+}  // namespace
+
+void append_fixed(std::string& out, double value, int decimals) {
+  if (!std::isfinite(value)) {
+    out += std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+    return;
+  }
+  char buffer[kFixedBuffer];
+  out += fixed_text(value, decimals, buffer);
+}
+
+std::string format_fixed(double value, int decimals) {
+  std::string out;
+  append_fixed(out, value, decimals);
   return out;
 }
 
@@ -333,8 +402,11 @@ CsvWriter& CsvWriter::add(double value) {
     throw Error(ExitCode::software, "refusing to write a non-finite value in column '" +
                                         column.name + "', row " + std::to_string(rows_ + 1));
   }
-  text_ += column.significant > 0 ? format_general(value, column.significant)
-                                  : format_fixed(value, column.decimals);
+  if (column.significant > 0) {
+    text_ += format_general(value, column.significant);
+  } else {
+    append_fixed(text_, value, column.decimals);
+  }
   ++cell_;
   return *this;
 }

@@ -111,6 +111,8 @@ double parse_number(std::string_view field, const Location& where, bool allow_no
 // Fixed-point with `decimals` digits, trailing zeros removed ("1.500" -> "1.5", "-0" -> "0").
 // Deterministic and locale-independent.
 std::string format_fixed(double value, int decimals);
+// format_fixed(value, decimals) appended to `out` (the CSV writer's path: no temporary).
+void append_fixed(std::string& out, double value, int decimals);
 
 struct CsvColumn {
   std::string name;

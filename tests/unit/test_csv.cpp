@@ -1,7 +1,12 @@
+#include <bit>
 #include <catch2/catch.hpp>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "io/csv.hpp"
 #include "io/time_axis.hpp"
@@ -78,6 +83,46 @@ TEST_CASE("format_fixed is compact and deterministic", "[io][csv]") {
   CHECK(format_fixed(0.03125, 6) == "0.03125");
   CHECK(format_fixed(-12.3456789, 4) == "-12.3457");
   CHECK(format_fixed(100.0, 0) == "100");
+}
+
+// The reference: the C library's correctly rounded fixed notation, trimmed as documented.
+std::string reference_fixed(double value, int decimals) {
+  char buffer[400];
+  const auto end =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals).ptr;
+  std::string out(buffer, end);
+  if (out.find('.') != std::string::npos) {
+    while (out.back() == '0') out.pop_back();
+    if (out.back() == '.') out.pop_back();
+  }
+  return out == "-0" ? "0" : out;
+}
+
+TEST_CASE("format_fixed's integer path is to_chars's correctly rounded text", "[io][csv]") {
+  // Exact ties (1/128 x 10^6 = 7812.5, rounded to even), carries into the whole part,
+  // subnormals, values just below and at 2^52 (where the general path takes over).
+  std::vector<double> values = {0.0078125,     0.0234375,   -0.0078125,    0.9999995,
+                                0.99999949999, 1.0 - 1e-17, 4.9e-324,      -0.0,
+                                0x1p52 - 0.5,  0x1p52,      1e300,         123456789.0000005,
+                                0.5,           -2.5,        1.000000500001};
+  std::uint64_t state = 7;
+  for (int i = 0; i < 200000; ++i) {  // random bits: every exponent, both signs
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double v = std::bit_cast<double>(state);
+    if (std::isfinite(v)) values.push_back(v);
+    // and values of the size the tools write, with short and long fractions
+    values.push_back(static_cast<double>(state >> 20) / 1e6 - 8e6);
+    values.push_back(static_cast<double>(state >> 44) / 1024.0);
+  }
+  int mismatches = 0;
+  for (const double v : values) {
+    for (const int decimals : {0, 1, 3, 6, 9, 17}) {
+      if (format_fixed(v, decimals) != reference_fixed(v, decimals) && ++mismatches <= 5)
+        FAIL_CHECK(v << " at " << decimals << ": " << format_fixed(v, decimals) << " against "
+                     << reference_fixed(v, decimals));
+    }
+  }
+  CHECK(mismatches == 0);
 }
 
 TEST_CASE("CsvWriter output reads back", "[io][csv]") {
