@@ -25,16 +25,18 @@ std::vector<double> convolve_clamped(std::span<const double> x, std::span<const 
              x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
       out[static_cast<std::size_t>(j)] = s;
     }
-    // The interior, tap by tap over all outputs: each output still adds its terms in the
-    // order k = 0, 1, ... (the same bits), but the outputs are independent, so the inner
-    // loop vectorises (a sum per output ran at one add per latency).
-    if (n > 2 * h) {
-      double* o = out.data() + h;
-      const std::ptrdiff_t count = n - 2 * h;
+    // The interior, tap by tap over a block of outputs: each output still adds its terms
+    // in the order k = 0, 1, ... (the same bits), but the outputs are independent, so the
+    // inner loop vectorises (a sum per output ran at one add per latency); the block's
+    // sums and inputs stay in L1 across the taps.
+    constexpr std::ptrdiff_t kBlock = 512;
+    for (std::ptrdiff_t first = h; first < n - h; first += kBlock) {
+      double* o = out.data() + first;
+      const std::ptrdiff_t count = std::min(kBlock, n - h - first);
       std::fill(o, o + count, 0.0);
       for (std::ptrdiff_t k = 0; k <= 2 * h; ++k) {
         const double wk = window[static_cast<std::size_t>(k)];
-        const double* base = x.data() + 2 * h - k;
+        const double* base = x.data() + first + h - k;
         for (std::ptrdiff_t j = 0; j < count; ++j) o[j] += wk * base[j];
       }
     }

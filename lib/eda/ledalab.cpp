@@ -208,7 +208,7 @@ void get_peaks(const std::vector<double>& x, std::vector<std::size_t>& troughs,
   const std::size_t used = turns.size() - (turns[0] == 0 ? 1 : 0);
   if (used % 2 == 0) turns.push_back(n);  // end on a trough
   std::vector<std::size_t> kept(turns.begin() + (turns[0] == 0 ? 1 : 0), turns.end());
-  std::sort(kept.begin(), kept.end());
+  if (!std::is_sorted(kept.begin(), kept.end())) std::sort(kept.begin(), kept.end());
   for (std::size_t i = 0; i < kept.size(); ++i) (i % 2 == 0 ? troughs : peaks).push_back(kept[i]);
 }
 
@@ -274,10 +274,18 @@ Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& 
   tonic.knots_t.push_back(t.back());
   const std::size_t m = tonic.knots_t.size();
   // The inter-impulse samples in time order (a window's mean does not depend on the order).
+  // (t increases with the index, so sorting the indices sorts by time.) After the first,
+  // the indices come in increasing order: the first goes before its equal, where a stable
+  // sort puts it.
+  if (gaps.size() > 1 && std::is_sorted(gaps.begin() + 1, gaps.end())) {
+    std::rotate(gaps.begin(), gaps.begin() + 1,
+                std::lower_bound(gaps.begin() + 1, gaps.end(), gaps[0]));
+  } else {
+    std::stable_sort(gaps.begin(), gaps.end());
+  }
   std::vector<std::pair<double, double>> between;
+  between.reserve(gaps.size());
   for (std::size_t j : gaps) between.emplace_back(t[j - 1], s[j - 1]);
-  std::stable_sort(between.begin(), between.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
   for (std::size_t i = 0; i < m; ++i) {
     const double g = tonic.knots_t[i];
     // The window (low, high] of the knot; the last one's is (low, high) (Ledalab's).

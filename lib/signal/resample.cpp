@@ -67,12 +67,19 @@ std::vector<double> interpolate_linear(std::span<const double> t, std::span<cons
                                        std::span<const double> queries) {
   check_axis(t, v);
   std::vector<double> out(queries.size());
+  std::size_t i = 0;
   for (std::size_t k = 0; k < queries.size(); ++k) {
     const double q = queries[k];
     if (!(q >= t.front() && q <= t.back())) {
       throw std::invalid_argument("interpolate_linear: query outside the sampled range");
     }
-    out[k] = value_at(t, v, segment_of(t, q), q);
+    // segment_of(t, q): queries in increasing order walk on from the last one's segment.
+    if (k > 0 && q < queries[k - 1]) {
+      i = segment_of(t, q);
+    } else {
+      while (i + 1 < t.size() && t[i + 1] <= q) ++i;
+    }
+    out[k] = value_at(t, v, i, q);
   }
   return out;
 }

@@ -39,9 +39,13 @@ TEST_CASE("interpolate_linear is exact on lines and rejects extrapolation", "[si
   const std::vector<double> t{0.0, 0.7, 1.0, 2.5};
   std::vector<double> v;
   for (double x : t) v.push_back(3.0 * x - 1.0);
+  // In order, and out of order (queries in order walk on from the last one's segment).
+  for (const std::vector<double>& q : {std::vector<double>{0.0, 0.35, 0.7, 1.9, 2.5, 2.5},
+                                       std::vector<double>{2.5, 0.7, 1.9, 0.0, 1.0, 0.35}}) {
+    const auto out = interpolate_linear(t, v, q);
+    for (std::size_t i = 0; i < q.size(); ++i) CHECK(out[i] == Approx(3.0 * q[i] - 1.0));
+  }
   const std::vector<double> q{0.0, 0.35, 1.9, 2.5};
-  const auto out = interpolate_linear(t, v, q);
-  for (std::size_t i = 0; i < q.size(); ++i) CHECK(out[i] == Approx(3.0 * q[i] - 1.0));
   CHECK_THROWS_AS(interpolate_linear(t, v, std::vector<double>{2.6}), std::invalid_argument);
   CHECK_THROWS_AS(interpolate_linear(std::vector<double>{0, 0}, std::vector<double>{1, 2}, q),
                   std::invalid_argument);
