@@ -46,9 +46,18 @@ add_compile_options(-ffp-contract=off)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
-# libbiosig (Debian's libbiosig-dev) reads EDF, BDF, GDF and AcqKnowledge recordings.
+# libbiosig (Debian's libbiosig-dev) reads EDF, BDF, GDF and AcqKnowledge recordings. It is
+# opened by its SONAME when a tool first reads such a file (lib/eda/recording.cpp): linked,
+# it and its dependencies (DCMTK, ICU, libxml2) cost every run 3 ms of dynamic linking.
 find_library(BIOSIG_LIBRARY biosig REQUIRED)
 find_path(BIOSIG_INCLUDE_DIR biosig.h REQUIRED)
+execute_process(COMMAND ${CMAKE_OBJDUMP} -p ${BIOSIG_LIBRARY} OUTPUT_VARIABLE BIOSIG_DYNAMIC
+                RESULT_VARIABLE BIOSIG_OBJDUMP_RESULT)
+string(REGEX MATCH "SONAME +([^ \n]+)" BIOSIG_SONAME_LINE "${BIOSIG_DYNAMIC}")
+set(BIOSIG_SONAME "${CMAKE_MATCH_1}")
+if(NOT BIOSIG_SONAME)
+  message(FATAL_ERROR "no SONAME found in ${BIOSIG_LIBRARY} (objdump -p)")
+endif()
 # libxdf (Debian's libxdf-dev) reads Lab Streaming Layer recordings.
 find_library(XDF_LIBRARY xdf REQUIRED)
 find_path(XDF_INCLUDE_DIR xdf.h REQUIRED)

@@ -291,9 +291,11 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     std::vector<Fit> grid;
     for (double t1 : {0.25, 0.5, 1.0, 2.0}) {
       for (double t2 : {1.5, 2.5, 4.0, 6.0, 10.0}) {
-        if (t1 < t2) grid.push_back({t1, t2, cost(t1, t2)});
+        if (t1 < t2) grid.push_back({t1, t2, 0.0});
       }
     }
+    model::run_lanes(grid.size(), o.threads,
+                     [&](std::size_t i) { grid[i].cost = cost(grid[i].tau1, grid[i].tau2); });
     out.evaluations += static_cast<int>(grid.size());
     std::sort(grid.begin(), grid.end(), [](const Fit& a, const Fit& b) { return a.cost < b.cost; });
     grid.resize(3);
@@ -305,28 +307,30 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
                {1, 2}, {1, 6}, {1, 8}, {0.5, 2}, {0.5, 4}, {0.5, 6}, {0.5, 8}})
         grid.push_back({t1, t2, 0.0});
     }
-    // Every start on its own lane; then the distinct optima (to 1e-4 s) judged, in start
-    // order, the first best kept: the same choice as one start after the other.
+    // Every start on its own lane, its optimum judged there too (so that the judging fills
+    // the lanes that finish first); then of the distinct optima (to 1e-4 s), in start
+    // order, the first best is kept: the same choice as one start after the other.
     std::vector<Fit> fits(grid.size());
     std::vector<int> evaluations(grid.size(), 0);
+    std::vector<double> judged(grid.size());
     model::run_lanes(grid.size(), o.threads, [&](std::size_t i) {
       fits[i] = nelder_mead(cost, grid[i].tau1, grid[i].tau2, evaluations[i]);
+      judged[i] = judge(fits[i]);
     });
-    std::vector<Fit> distinct;
+    std::vector<std::size_t> distinct;
+    std::size_t first_best = 0;
     for (std::size_t i = 0; i < fits.size(); ++i) {
       out.evaluations += evaluations[i];
-      const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](const Fit& f) {
-        return std::abs(f.tau1 - fits[i].tau1) < 1e-4 && std::abs(f.tau2 - fits[i].tau2) < 1e-4;
+      const bool seen = std::any_of(distinct.begin(), distinct.end(), [&](std::size_t j) {
+        return std::abs(fits[j].tau1 - fits[i].tau1) < 1e-4 &&
+               std::abs(fits[j].tau2 - fits[i].tau2) < 1e-4;
       });
-      if (!seen) distinct.push_back(fits[i]);
+      if (seen) continue;
+      distinct.push_back(i);
+      if (judged[i] < judged[first_best]) first_best = i;
     }
-    std::vector<double> judged(distinct.size());
-    model::run_lanes(distinct.size(), o.threads,
-                     [&](std::size_t i) { judged[i] = judge(distinct[i]); });
-    const auto first_best =
-        static_cast<std::size_t>(std::min_element(judged.begin(), judged.end()) - judged.begin());
     const Fit best =
-        judged[first_best] < INFINITY ? distinct[first_best] : Fit{o.tau1_s, o.tau2_s, INFINITY};
+        judged[first_best] < INFINITY ? fits[first_best] : Fit{o.tau1_s, o.tau2_s, INFINITY};
     out.tau1_s = best.tau1;
     out.tau2_s = best.tau2;
   }

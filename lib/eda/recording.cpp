@@ -15,6 +15,7 @@
 #include "signal/resample.hpp"
 
 #include <biosig.h>
+#include <dlfcn.h>
 
 #include <mutex>
 
@@ -184,37 +185,77 @@ std::mutex& library_reader() {
   return m;
 }
 
+// libbiosig's functions, from the library opened on first use (see CMakeLists.txt: linked,
+// it cost every run of a tool 3 ms of dynamic linking, reading EDF or not).
+struct Biosig {
+  decltype(&::sopen) open;
+  decltype(&::sread) read;
+  decltype(&::sclose) close;
+  decltype(&::destructHDR) destruct;
+  decltype(&::serror2) error;
+  decltype(&::biosig_get_number_of_channels) channel_count;
+  decltype(&::biosig_get_channel) channel;
+  decltype(&::biosig_channel_get_physdim) unit;
+};
+
+const Biosig& biosig() {
+  static const Biosig functions = [] {
+    void* library = dlopen(SAFEROUTE_BIOSIG_SONAME, RTLD_NOW | RTLD_LOCAL);
+    if (library == nullptr) {
+      throw io::Error(io::ExitCode::software, std::string("cannot load libbiosig (") + dlerror() +
+                                                  "): install Debian's libbiosig3");
+    }
+    const auto symbol = [&]<class F>(F& f, const char* name) {
+      f = reinterpret_cast<F>(dlsym(library, name));
+      if (f == nullptr)
+        throw io::Error(io::ExitCode::software, std::string("libbiosig has no ") + name);
+    };
+    Biosig b{};
+    symbol(b.open, "sopen");
+    symbol(b.read, "sread");
+    symbol(b.close, "sclose");
+    symbol(b.destruct, "destructHDR");
+    symbol(b.error, "serror2");
+    symbol(b.channel_count, "biosig_get_number_of_channels");
+    symbol(b.channel, "biosig_get_channel");
+    symbol(b.unit, "biosig_channel_get_physdim");
+    return b;
+  }();
+  return functions;
+}
+
 Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   const std::lock_guard<std::mutex> one_at_a_time(library_reader());
+  const Biosig& lib = biosig();
   const std::string source = io::display_name(path);
   if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
-  HDRTYPE* hdr = sopen(path.c_str(), "r", nullptr);
+  HDRTYPE* hdr = lib.open(path.c_str(), "r", nullptr);
   struct Closer {
     HDRTYPE* h;
     ~Closer() {
       if (h != nullptr) {
-        sclose(h);
-        destructHDR(h);
+        biosig().close(h);
+        biosig().destruct(h);
       }
     }
   } closer{hdr};
-  if (hdr == nullptr || serror2(hdr) != 0) {
+  if (hdr == nullptr || lib.error(hdr) != 0) {
     io::fail_data(std::string("not a recording libbiosig can read") +
                       (hdr != nullptr && hdr->AS.B4C_ERRMSG != nullptr
                            ? std::string(": ") + hdr->AS.B4C_ERRMSG
                            : ""),
                   {source});
   }
-  const long channels = biosig_get_number_of_channels(hdr);
+  const long channels = lib.channel_count(hdr);
   std::vector<std::string> labels;
   for (long k = 0; k < channels; ++k)
-    labels.emplace_back(biosig_get_channel(hdr, static_cast<int>(k))->Label);
+    labels.emplace_back(lib.channel(hdr, static_cast<int>(k))->Label);
   const auto found = choose_label(labels, o.column);
   if (!found) fail_no_label("channel", o.column, labels, {source});
   const auto chosen = static_cast<long>(*found);
-  CHANNEL_TYPE* channel = biosig_get_channel(hdr, static_cast<int>(chosen));
+  CHANNEL_TYPE* channel = lib.channel(hdr, static_cast<int>(chosen));
   for (long k = 0; k < channels; ++k) hdr->CHANNEL[k].OnOff = k == chosen ? 1 : 0;
-  const std::string unit = biosig_channel_get_physdim(channel);
+  const std::string unit = lib.unit(channel);
   const double scale = unit == "nS" ? 1e-3 : unit == "mS" ? 1e3 : unit == "S" ? 1e6 : 1.0;
   if (channel->SPR == 0 || hdr->SPR % channel->SPR != 0)
     io::fail_data("channel '" + std::string(channel->Label) + "' is not sampled regularly",
@@ -222,8 +263,8 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   const double rate = hdr->SampleRate * channel->SPR / hdr->SPR;
   const std::size_t step = hdr->SPR / channel->SPR;  // biosig repeats a slower channel's samples
   if (hdr->NRec <= 0) io::fail_data("no data records", {source});
-  const std::size_t read = sread(nullptr, 0, static_cast<std::size_t>(hdr->NRec), hdr);
-  if (serror2(hdr) != 0 || read == 0) io::fail_data("cannot read its data", {source});
+  const std::size_t read = lib.read(nullptr, 0, static_cast<std::size_t>(hdr->NRec), hdr);
+  if (lib.error(hdr) != 0 || read == 0) io::fail_data("cannot read its data", {source});
   const std::size_t rows = hdr->data.size[0];
   io::check_sample_count(static_cast<double>(rows / step), "the recording", {source});
   std::vector<double> values;
