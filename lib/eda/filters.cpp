@@ -145,7 +145,9 @@ std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
     const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
     return h00 * v[i] + h10 * h[i] * slope[i] + h01 * v[i + 1] + h11 * h[i] * slope[i + 1];
   };
-  if (std::is_sorted(queries.begin(), queries.end())) {
+  bool sorted = true;  // std::is_sorted's early exit keeps it from vectorising
+  for (std::size_t q = 1; q < queries.size(); ++q) sorted &= queries[q] >= queries[q - 1];
+  if (sorted) {
     // Interval by interval over the queries it holds: the inner loop vectorises.
     std::size_t q = 0;
     for (std::size_t i = 0; i + 1 < n; ++i) {
