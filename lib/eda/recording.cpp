@@ -198,17 +198,20 @@ struct Biosig {
   decltype(&::biosig_channel_get_physdim) unit;
 };
 
-const Biosig& biosig() {
-  static const Biosig functions = [] {
+// The library's functions; Error(software) at `where` if it is not installed.
+const Biosig& biosig(const io::Location& where = {}) {
+  static const Biosig functions = [&] {
     void* library = dlopen(SAFEROUTE_BIOSIG_SONAME, RTLD_NOW | RTLD_LOCAL);
     if (library == nullptr) {
-      throw io::Error(io::ExitCode::software, std::string("cannot load libbiosig (") + dlerror() +
-                                                  "): install Debian's libbiosig3");
+      throw io::Error(
+          io::ExitCode::software,
+          std::string("cannot load libbiosig (") + dlerror() + "): install Debian's libbiosig3",
+          where);
     }
     const auto symbol = [&]<class F>(F& f, const char* name) {
       f = reinterpret_cast<F>(dlsym(library, name));
       if (f == nullptr)
-        throw io::Error(io::ExitCode::software, std::string("libbiosig has no ") + name);
+        throw io::Error(io::ExitCode::software, std::string("libbiosig has no ") + name, where);
     };
     Biosig b{};
     symbol(b.open, "sopen");
@@ -226,9 +229,9 @@ const Biosig& biosig() {
 
 Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   const std::lock_guard<std::mutex> one_at_a_time(library_reader());
-  const Biosig& lib = biosig();
   const std::string source = io::display_name(path);
   if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
+  const Biosig& lib = biosig({source});
   HDRTYPE* hdr = lib.open(path.c_str(), "r", nullptr);
   struct Closer {
     HDRTYPE* h;
