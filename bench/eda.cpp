@@ -117,7 +117,7 @@ void ledalab_table(const std::string& data) {
   std::printf(
       "| recording, tau | tau (s) | Ledalab's criterion | the tool's criterion | driver r at "
       "Ledalab's tau | tonic RMS at Ledalab's tau (uS) | cvx objective | cvxEDA objective | cvx "
-      "time (s) | cvxEDA time (s) |\n");
+      "time (s) | cvxEDA time in its reference run (s) |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   const io::Json reference = io::read_json(data + "reference.json");
   for (const std::string name : {"A", "B"}) {

@@ -333,16 +333,26 @@ bool converged(const EmState& before, const EmState& after, double tolerance) {
 // optimum every time, in 44 against 57 and 61 against 104 iterations).
 constexpr double kAccelerateBelow = 1e-4;
 
+// SQUAREM's steplength is capped, the cap starting at 1 (theta2 itself) and growing by this
+// factor each time a step at the cap is taken (shrinking by it when one is refused): the
+// safeguard of Varadhan and Roland's own implementation (step.max0 = 1, mstep = 4). Without
+// it, early long jumps left plain EM's basin on the fit with all 165 terms (three
+// stationary points at 173138.9, 173219.4 and 173410.3 reached by plain EM and by SQUAREM
+// under different roundings of Phi' W Phi).
+constexpr double kStepGrowth = 4.0;
+
 // EM from a start to convergence (or the iteration cap), accelerated by SQUAREM (Varadhan
 // and Roland 2008, scheme S3) unless options.accelerate is off: after two EM iterations
-// theta1 = M(theta0), theta2 = M(theta1), the point theta0 - 2 a r + a^2 v with r = theta1 -
-// theta0, v = theta2 - 2 theta1 + theta0 and the steplength a = -|r| / |v| (at most -1) is
+// theta1 = M(theta0), theta2 = M(theta1), the point theta0 + 2 a r + a^2 v with r = theta1 -
+// theta0, v = theta2 - 2 theta1 + theta0 and the steplength a = |r| / |v| (at least 1, at
+// most a cap that grows: kStepGrowth) is
 // taken when its penalised log-likelihood is at least theta2's, else theta2: the accepted
 // points never go down, and a fixed point of EM is one of the accelerated iteration.
 // Iterations count EM iterations (M-steps).
 EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
   const FitOptions& o = c.options;
   EmRun run;
+  double step_max = 1.0;  // the cap on SQUAREM's steplength (see kStepGrowth)
   EmState s = evaluated(c, std::move(start));
   run.trace.push_back(s.objective);
   const auto step = [&](const EmState& from) {
@@ -371,15 +381,20 @@ EmRun run_em(const MStepContext& c, HmmParameters start, int restart) {
       const Eigen::VectorXd x0 = to_vector(s.parameters), x1 = to_vector(s1.parameters),
                             x2 = to_vector(s2.parameters);
       const Eigen::VectorXd r = x1 - x0, v = x2 - 2.0 * x1 + x0;
-      const double a = v.norm() > 0.0 ? std::min(-1.0, -r.norm() / v.norm()) : -1.0;
-      if (a < -1.0) {
-        EmState jump = evaluated(c, from_vector(x0 - 2.0 * a * r + a * a * v, s2.parameters, c));
-        if (std::isfinite(jump.objective) && jump.objective >= s2.objective) {
+      const double ratio = v.norm() > 0.0 ? r.norm() / v.norm() : 1.0;
+      const double alpha = std::clamp(ratio, 1.0, step_max);  // 1: theta2 itself
+      bool taken = alpha == 1.0;
+      if (!taken) {
+        EmState jump =
+            evaluated(c, from_vector(x0 + 2.0 * alpha * r + alpha * alpha * v, s2.parameters, c));
+        taken = std::isfinite(jump.objective) && jump.objective >= s2.objective;
+        if (taken) {
           run.trace.push_back(jump.objective);
-          s = std::move(jump);
-          continue;
+          s2 = std::move(jump);
         }
       }
+      if (alpha == step_max)
+        step_max = taken ? kStepGrowth * step_max : std::max(1.0, step_max / kStepGrowth);
     }
     s = std::move(s2);
   }

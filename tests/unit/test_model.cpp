@@ -637,7 +637,7 @@ TEST_CASE("with a ridge, EM never lowers the penalised log-likelihood", "[model]
   }
 }
 
-TEST_CASE("SQUAREM: never down between accepted points, and at least plain EM's optimum",
+TEST_CASE("SQUAREM: never down between accepted points, and plain EM's optimum",
           "[model][em][squarem]") {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     const Dataset d = draw(generator_parameters(), 4, 250, 30 + seed);
@@ -652,8 +652,8 @@ TEST_CASE("SQUAREM: never down between accepted points, and at least plain EM's 
     for (std::size_t i = 1; i < trace.size(); ++i)
       CHECK(trace[i] >= trace[i - 1] - 1e-12 * std::abs(trace[i - 1]));
     CHECK(fast.model.fit.converged);
-    CHECK(fast.model.fit.log_likelihood >=
-          plain.model.fit.log_likelihood - 1e-6 * std::abs(plain.model.fit.log_likelihood));
+    CHECK(std::abs(fast.model.fit.log_likelihood - plain.model.fit.log_likelihood) <=
+          1e-6 * std::abs(plain.model.fit.log_likelihood));
     CHECK(fast.model.fit.iterations <= plain.model.fit.iterations);
   }
 }
