@@ -371,12 +371,17 @@ class Qp {
            0.5 * gamma_ * spline.squaredNorm();
   }
 
-  // Factors H + A' diag(w) A for the constraint weights w = z / s.
-  bool factor(const VectorXd& w) {
+  // Factors H + A' diag(w) A for the constraint weights w = z / s, its diagonal raised by
+  // the fraction `shift` of itself (a regularised Newton matrix, when rounding has made the
+  // exact one indefinite).
+  bool factor(const VectorXd& w, double shift = 0.0) {
     ldl_->values() = constant_part_;
     VectorXd d0 = VectorXd::Zero(n_), d1 = VectorXd::Zero(n_), d2 = VectorXd::Zero(n_);
     a_.add_gram(w, d0, d1, d2);
     add_bands(d0, d1, d2);
+    if (shift > 0.0) {
+      for (Eigen::Index i = 0; i < ldl_->size(); ++i) ldl_->at(i, i) *= 1.0 + shift;
+    }
     return ldl_->factor();
   }
   // Solves (H + A' W A) [dq; dc] = [bq; bc] with the last factorisation.
@@ -477,6 +482,10 @@ class Qp {
 constexpr double kFeasibility = 1e-7;
 constexpr double kAbsoluteGap = 1e-7;
 
+// The regularisation of a Newton matrix that rounding has made indefinite: the first and
+// the largest relative raise of its diagonal.
+constexpr double kFirstShift = 1e-15, kLastShift = 1e-4;
+
 // The largest step in (0, 1] that keeps s + step ds >= 0 and z + step dz >= 0 (the
 // constraint rows' segments).
 template <typename V>
@@ -507,6 +516,7 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
   VectorXd rp = VectorXd::Zero(n), w = VectorXd::Zero(n), rc = VectorXd::Zero(n),
            t = VectorXd::Zero(n), ds = VectorXd::Zero(n), dz = VectorXd::Zero(n);
   VectorXd gq, gc, dq, dc;
+  bool regularised = false;  // a Newton matrix has needed its diagonal raised
   for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
     const double objective = qp.gradient(q, c, gq, gc);
     const VectorXd a_z = qp.a().apply_transpose(z);
@@ -524,22 +534,44 @@ CvxSolution cvx_solve(const std::vector<double>& y_in, double rate_hz, const Cvx
       out.converged = true;
       break;
     }
-    rows_of(w) = rows_of(z).cwiseQuotient(rows_of(s));
-    if (!qp.factor(w)) {
-      // Rounding has taken over the Newton matrix: accept the point if it meets cvxopt's
-      // own tests (coneqp, as cvxEDA runs it): residuals in 2-norm, the dual one relative
-      // to the linear term's norm, both within its feastol; the gap within its abstol, or
-      // relative to its objective, which lacks the constant 0.5 y'y, within reltol. (The
-      // tests above are stricter: on a 1228 s recording at 1000 Hz rounding stopped the
-      // QP at iteration 23 with a dual residual of 8.2e-6 against their 7.1e-6, which is
-      // cvxopt's 3e-9 against 1e-7.)
+    // cvxopt's own tests (coneqp, as cvxEDA runs it): residuals in 2-norm, the dual one
+    // relative to the linear term's norm, both within its feastol; the gap within its
+    // abstol, or relative to its objective, which lacks the constant 0.5 y'y, within
+    // reltol. The tests above are stricter: on a 1228 s recording at 1000 Hz the dual
+    // residual stalled at 8.2e-6 against their 7.1e-6, which is cvxopt's 3e-9 against 1e-7.
+    const auto cvxopt_accepts = [&] {
       const double dual =
           std::sqrt(rd.squaredNorm() + gc.squaredNorm()) / std::max(1.0, qp.linear_norm());
-      const bool cvxopt_feasible = dual <= kFeasibility && rp.norm() <= kFeasibility;
-      out.converged = cvxopt_feasible && (out.gap <= kAbsoluteGap ||
-                                          out.gap <= o.tolerance * std::abs(objective - constant));
-      out.rounding_stopped = !out.converged;
+      return dual <= kFeasibility && rp.norm() <= kFeasibility &&
+             (out.gap <= kAbsoluteGap || out.gap <= o.tolerance * std::abs(objective - constant));
+    };
+    if (regularised && cvxopt_accepts()) {
+      out.converged = true;
       break;
+    }
+    rows_of(w) = rows_of(z).cwiseQuotient(rows_of(s));
+    if (!qp.factor(w)) {
+      // Rounding has taken over the Newton matrix (near the optimum the weights span twenty
+      // and more orders of magnitude, and a pivot comes out non-positive): the point is
+      // accepted if it meets cvxopt's tests; else the step is taken with the matrix's
+      // diagonal raised by the least relative amount that lets it factor (1e-15, 1e-14,
+      // ... up to 1e-4: the raise perturbs the step, and with a first raise of 1e-12 the
+      // dual residual grew a thousandfold), and from then on cvxopt's tests stop the QP too
+      // (the stricter ones stall at the residuals' rounding). The real recordings joined
+      // end to end (B then A, B twice) stopped by rounding at iterations 23 and 25 without
+      // the raise, short of either test; with it they converge at 25 and 27.
+      if (cvxopt_accepts()) {
+        out.converged = true;
+        break;
+      }
+      bool factored = false;
+      for (double shift = kFirstShift; !factored && shift <= kLastShift; shift *= 10.0)
+        factored = qp.factor(w, shift);
+      if (!factored) {
+        out.rounding_stopped = true;
+        break;
+      }
+      regularised = true;
     }
     // One Newton direction for the complementarity target rc (= the wanted s o z change):
     // dq, dc from the reduced system, then ds = A dq + rp and dz = (rc - z o ds) / s.

@@ -531,6 +531,21 @@ TEST_CASE("cvx at 1000 Hz: converges, and its driver is the 100 Hz one's", "[eda
   }
 }
 
+TEST_CASE("cvx converges where rounding makes its Newton matrix indefinite", "[eda][cvx]") {
+  // The real recordings joined end to end (a step in the conductance at the join): near
+  // the optimum a pivot of the Newton matrix comes out non-positive, short of every
+  // stopping test (the QP stopped there at iterations 23 and 25 before the matrix's
+  // diagonal was raised by the least amount that lets it factor).
+  const RealRecording a = real_recording("A"), b = real_recording("B");
+  for (const auto& [first, second] : {std::pair{&b, &a}, std::pair{&b, &b}}) {
+    std::vector<double> joined = first->sc;
+    joined.insert(joined.end(), second->sc.begin(), second->sc.end());
+    const Decomposition d = cvx(joined, 100.0, CvxOptions{});  // throws if not converged
+    CHECK(d.solver_iterations <= 30);
+    CHECK(std::isfinite(d.qp_objective));
+  }
+}
+
 TEST_CASE("Event windows follow Ledalab's rules: its counts and amplitude sums on A",
           "[eda][events][ledalab]") {
   // tests/data/eda/ledalab_A_era.csv: Ledalab's ERA for the four stimuli of recording A,
