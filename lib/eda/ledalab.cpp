@@ -72,14 +72,13 @@ std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k)
   std::vector<double> c(n);
   for (std::size_t m = 0; m < n; ++m) c[m] = k.sum * x[m];
   if (lag < n) c[lag] += alpha * c[0];
-  // Blocks of `lag` samples read only the block before them.
+  // Blocks of `lag` samples read only the block before them (so the two pointers do not
+  // overlap, and the loop vectorises).
   for (std::size_t start = lag + 1; start < n; start += lag) {
-    const std::size_t end = std::min(n, start + lag);
-    double* __restrict to = c.data();
-    const double* __restrict from = c.data();
-#pragma GCC ivdep
-    for (std::size_t m = start; m < end; ++m)
-      to[m] += alpha * from[m - lag] + beta * from[m - lag - 1];
+    const std::size_t count = std::min(n, start + lag) - start;
+    double* __restrict to = c.data() + start;
+    const double* __restrict from = c.data() + start - lag - 1;
+    for (std::size_t j = 0; j < count; ++j) to[j] += alpha * from[j + 1] + beta * from[j];
   }
   std::vector<double> out(n);
   const double ab = k.a * k.b, sum_ab = k.a + k.b;
