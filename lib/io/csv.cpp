@@ -333,10 +333,14 @@ std::string_view fixed_text(double value, int decimals, char* buffer) {
     p = std::to_chars(p, buffer + kFixedBuffer, d->whole).ptr;
     int digits = decimals;
     while (digits > 0 && fraction % 10 == 0) fraction /= 10, --digits;
-    if (digits > 0) {
+    if (digits > 0) {  // the fraction's digits, two at a time, after its leading zeros
       *p++ = '.';
-      for (int i = digits - 1; i >= 0; --i, fraction /= 10)
-        p[i] = static_cast<char>('0' + fraction % 10);
+      for (int i = digits; i >= 2; i -= 2, fraction /= 100) {
+        const auto pair = static_cast<unsigned>(fraction % 100);
+        p[i - 2] = static_cast<char>('0' + pair / 10);
+        p[i - 1] = static_cast<char>('0' + pair % 10);
+      }
+      if (digits % 2 == 1) p[0] = static_cast<char>('0' + fraction);
       p += digits;
     }
     return {buffer, static_cast<std::size_t>(p - buffer)};
