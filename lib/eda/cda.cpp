@@ -275,6 +275,7 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
   Decomposition out;
   out.tau1_s = o.tau1_s;
   out.tau2_s = o.tau2_s;
+  std::optional<LedalabCriterion> chosen;  // Ledalab's criterion at the tau chosen, if known
   if (o.fit_tau) {
     // Ledalab's optimiser works on its decimated copy; each start's optimum is then judged
     // by the full-rate criterion Ledalab reports.
@@ -283,8 +284,10 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
       return ledalab ? ledalab_of(t1, t2, false).decimated_compound
                      : analyse(low, t1, t2, o).criteria.compound();
     };
-    const auto judge = [&](const Fit& f) {
-      return ledalab ? ledalab_of(f.tau1, f.tau2).compound() : f.cost;
+    const auto judge = [&](const Fit& f, std::optional<LedalabCriterion>& full) {
+      if (!ledalab) return f.cost;
+      full = ledalab_of(f.tau1, f.tau2);
+      return full->compound();
     };
     // The criterion is rough (it counts runs), so Nelder-Mead starts from the given tau and
     // from the best three points of a coarse grid over plausible responses.
@@ -313,9 +316,10 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
     std::vector<Fit> fits(grid.size());
     std::vector<int> evaluations(grid.size(), 0);
     std::vector<double> judged(grid.size());
+    std::vector<std::optional<LedalabCriterion>> full(grid.size());
     model::run_lanes(grid.size(), o.threads, [&](std::size_t i) {
       fits[i] = nelder_mead(cost, grid[i].tau1, grid[i].tau2, evaluations[i]);
-      judged[i] = judge(fits[i]);
+      judged[i] = judge(fits[i], full[i]);
     });
     std::vector<std::size_t> distinct;
     std::size_t first_best = 0;
@@ -333,11 +337,12 @@ Decomposition cda(const std::vector<double>& sc, double rate_hz, const CdaOption
         judged[first_best] < INFINITY ? fits[first_best] : Fit{o.tau1_s, o.tau2_s, INFINITY};
     out.tau1_s = best.tau1;
     out.tau2_s = best.tau2;
+    if (judged[first_best] < INFINITY) chosen = full[first_best];
   }
   // The final decomposition uses the tau that was chosen (not the last one tried).
   const Analysis a = analyse(low, out.tau1_s, out.tau2_s, o);
   out.criteria = a.criteria;
-  out.ledalab = ledalab_of(out.tau1_s, out.tau2_s);
+  out.ledalab = chosen ? *chosen : ledalab_of(out.tau1_s, out.tau2_s);
   out.scrs = find_scrs(a.phasic_driver, rate, out.tau1_s, out.tau2_s, o.scr);
   out.tonic_driver = to_input_rate(a.tonic, rate, rate_hz, sc.size());
   out.driver = to_input_rate(a.phasic_driver, rate, rate_hz, sc.size());
