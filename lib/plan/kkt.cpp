@@ -11,6 +11,11 @@
 #include "plan/dense_ldlt.hpp"
 
 namespace saferoute::plan::kkt {
+namespace {
+std::uint64_t edge_key(int a, int b) {
+  return static_cast<std::uint64_t>(a) << 32 | static_cast<std::uint32_t>(b);
+}
+}  // namespace
 
 Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vector<int>& columns)
     : n_(n),
@@ -19,6 +24,7 @@ Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vec
       adjacent_(n),
       no_diagonal_(n, 1) {
   if (rows.size() != columns.size()) throw std::invalid_argument("kkt: rows and columns differ");
+  edge_index_.reserve(rows.size());
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const int r = rows[k], c = columns[k];
     if (r < 0 || r >= n || c < 0 || c >= n)
@@ -28,19 +34,19 @@ Factorisation::Factorisation(int n, const std::vector<int>& rows, const std::vec
       no_diagonal_[r] = 0;
       continue;
     }
-    const std::pair<int, int> key(std::min(r, c), std::max(r, c));
-    auto [it, added] = edge_index_.emplace(key, static_cast<int>(edges_.size()));
+    const int a = std::min(r, c), b = std::max(r, c);
+    auto [it, added] = edge_index_.emplace(edge_key(a, b), static_cast<int>(edges_.size()));
     if (added) {
-      edges_.push_back({key.first, key.second});
-      adjacent_[key.first].emplace_back(key.second, it->second);
-      adjacent_[key.second].emplace_back(key.first, it->second);
+      edges_.push_back({a, b});
+      adjacent_[a].emplace_back(b, it->second);
+      adjacent_[b].emplace_back(a, it->second);
     }
     edge_of_[k] = it->second;
   }
 }
 
 int Factorisation::edge_between(int a, int b) const {
-  const auto it = edge_index_.find({std::min(a, b), std::max(a, b)});
+  const auto it = edge_index_.find(edge_key(std::min(a, b), std::max(a, b)));
   return it == edge_index_.end() ? -1 : it->second;
 }
 

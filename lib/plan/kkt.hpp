@@ -31,7 +31,9 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <map>
+#include <unordered_map>
 #include <vector>
 
 #include "plan/dense_ldlt.hpp"
@@ -97,7 +99,7 @@ class Factorisation {
   std::vector<int> edge_of_;      // per value: its edge if off the diagonal, else -1
   std::vector<Edge> edges_;
   std::vector<std::vector<std::pair<int, int>>> adjacent_;  // per node: (neighbour, edge)
-  std::map<std::pair<int, int>, int> edge_index_;           // (a, b), a < b: the edge
+  std::unordered_map<std::uint64_t, int> edge_index_;       // a << 32 | b, a < b: the edge
   std::vector<char> no_diagonal_;                           // nodes that can never be a 1x1 pivot
   // Plans by the nodes they keep in the core (the equality multipliers' zero pivots fail
   // on every factorisation: their plan is made once); at most kMaxPlans are kept.
