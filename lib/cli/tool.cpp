@@ -11,6 +11,10 @@
 #include <new>
 #include <set>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/log.hpp"
@@ -18,6 +22,21 @@
 
 namespace saferoute::cli {
 namespace {
+
+// The tools allocate and free the same large buffers over and over (the tau fit's
+// evaluations, EM's blocks, a table's text). glibc gives freed memory back to the kernel at
+// once (blocks over 128 KB, and more than 128 KB free at the top of a heap), and the next
+// allocation faults it in again page by page: at about 8 us a fault on the virtual machines
+// of `make bench`, that was a sixth of eda-preprocess's time on a 150 s recording. Freed
+// memory is kept for reuse instead; blocks over 32 MB (glibc's largest threshold) are still
+// mapped and unmapped on their own.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  constexpr int kMapAbove = 32 << 20, kTrimAbove = 256 << 20;
+  mallopt(M_MMAP_THRESHOLD, kMapAbove);
+  mallopt(M_TRIM_THRESHOLD, kTrimAbove);
+#endif
+}
 
 int code(io::ExitCode c) {
   return static_cast<int>(c);
@@ -172,6 +191,7 @@ CLI::Option* add_position_option(CLI::App& app, const std::string& name, std::ve
 
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body,
              io::Spellings spellings) {
+  keep_freed_memory();
   // The run's messages: named after the tool, quiet once --quiet is parsed.
   io::Logger logger(app.get_name(), std::move(spellings));
   const io::Logger::Scope installed(logger);

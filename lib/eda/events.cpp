@@ -134,7 +134,7 @@ std::string event_measures_csv(const std::vector<EventMeasures>& measures,
     for (const std::string& v : m.event.other) w.add(v);
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 }  // namespace saferoute::eda

@@ -25,20 +25,27 @@ std::vector<double> convolve_clamped(std::span<const double> x, std::span<const 
              x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
       out[static_cast<std::size_t>(j)] = s;
     }
-    // The interior, tap by tap over a block of outputs: each output still adds its terms
-    // in the order k = 0, 1, ... (the same bits), but the outputs are independent, so the
-    // inner loop vectorises (a sum per output ran at one add per latency); the block's
-    // sums and inputs stay in L1 across the taps.
-    constexpr std::ptrdiff_t kBlock = 512;
-    for (std::ptrdiff_t first = h; first < n - h; first += kBlock) {
-      double* o = out.data() + first;
-      const std::ptrdiff_t count = std::min(kBlock, n - h - first);
-      std::fill(o, o + count, 0.0);
+    // The interior, a block of outputs at a time with their sums in registers: each output
+    // still adds its terms in the order k = 0, 1, ... (the same bits as one output at a
+    // time), but the block's outputs are independent chains, so the taps vectorise and
+    // overlap (a sum per output ran at one add per latency; sums kept in memory cost a
+    // load and a store per tap).
+    constexpr std::ptrdiff_t kBlock = 64;
+    std::ptrdiff_t first = h;
+    for (; first + kBlock <= n - h; first += kBlock) {
+      double sum[kBlock] = {};
       for (std::ptrdiff_t k = 0; k <= 2 * h; ++k) {
         const double wk = window[static_cast<std::size_t>(k)];
         const double* base = x.data() + first + h - k;
-        for (std::ptrdiff_t j = 0; j < count; ++j) o[j] += wk * base[j];
+        for (std::ptrdiff_t j = 0; j < kBlock; ++j) sum[j] += wk * base[j];
       }
+      std::copy(sum, sum + kBlock, out.data() + first);
+    }
+    for (; first < n - h; ++first) {
+      double s = 0.0;
+      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
+        s += window[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(first + h - k)];
+      out[static_cast<std::size_t>(first)] = s;
     }
     return out;
   }

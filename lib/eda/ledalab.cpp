@@ -96,18 +96,23 @@ struct DelayedConvolution {
   std::vector<double> x, va, vb, y;
   double va_rest = 0.0, vb_rest = 0.0;  // the series of the constant x[0] before the start
 
-  // v[i] = c (x[i-1] + v[i-1]), v[0] = rest, over from .. to. Four steps at once,
-  // v[i] = c^4 v[i-4] + c x[i-1] + ... + c^4 x[i-4], so that four chains of dependent
-  // operations overlap (one step at a time waits for the last at every sample).
-  void geometric_series(double c, double rest, std::vector<double>& v, std::size_t from,
-                        std::size_t to) const {
+  // va[i] = a (x[i-1] + va[i-1]), va[0] = va_rest, and vb likewise with b, over from .. to.
+  // Four steps at once, v[i] = c^4 v[i-4] + c x[i-1] + ... + c^4 x[i-4], and both series
+  // in one loop, so that eight chains of dependent operations overlap (one step at a time
+  // waits for the last at every sample).
+  void geometric_series(std::size_t from, std::size_t to) {
     std::size_t i = from;
-    if (i == 0) v[i++] = rest;
-    for (const std::size_t head = std::min(to + 1, i + 3); i < head; ++i)
-      v[i] = c * (x[i - 1] + v[i - 1]);
-    const double c2 = c * c, c3 = c2 * c, c4 = c2 * c2;
-    for (; i <= to; ++i)
-      v[i] = c4 * v[i - 4] + (c * x[i - 1] + c2 * x[i - 2] + c3 * x[i - 3] + c4 * x[i - 4]);
+    if (i == 0) va[0] = va_rest, vb[0] = vb_rest, ++i;
+    for (const std::size_t head = std::min(to + 1, i + 3); i < head; ++i) {
+      va[i] = k.a * (x[i - 1] + va[i - 1]);
+      vb[i] = k.b * (x[i - 1] + vb[i - 1]);
+    }
+    const double a = k.a, a2 = a * a, a3 = a2 * a, a4 = a2 * a2;
+    const double b = k.b, b2 = b * b, b3 = b2 * b, b4 = b2 * b2;
+    for (; i <= to; ++i) {
+      va[i] = a4 * va[i - 4] + (a * x[i - 1] + a2 * x[i - 2] + a3 * x[i - 3] + a4 * x[i - 4]);
+      vb[i] = b4 * vb[i - 4] + (b * x[i - 1] + b2 * x[i - 2] + b3 * x[i - 3] + b4 * x[i - 4]);
+    }
   }
 
   DelayedConvolution(const CutKernel& kernel, std::vector<double> input)
@@ -120,8 +125,7 @@ struct DelayedConvolution {
       va_rest = x[0] * k.a / (1.0 - k.a);
       vb_rest = x[0] * k.b / (1.0 - k.b);
     }
-    geometric_series(k.a, va_rest, va, from, to);
-    geometric_series(k.b, vb_rest, vb, from, to);
+    geometric_series(from, to);
     // The outputs in a loop of their own, which vectorises.
     const std::size_t lagged = std::max(from, std::min(to + 1, k.length));
     for (std::size_t i = from; i < lagged; ++i)

@@ -265,7 +265,9 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
                    plot_title(out.name, method_name(o.method), p.decomposition), p.recording,
                    p.decomposition, p.events.events, o.window);
       }
-      io::write_text(base.string() + ".csv", decomposition_csv(p.recording, p.decomposition));
+      io::write_streamed(base.string() + ".csv", [&](std::ostream& csv) {
+        write_decomposition_csv(csv, p.recording, p.decomposition);
+      });
       io::write_json(base.string() + ".json",
                      report_json(method_name(o.method), p.recording, p.decomposition,
                                  method_options(o), p.segments));
@@ -314,7 +316,7 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
       w.end_row();
     }
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 }  // namespace saferoute::eda

@@ -440,13 +440,15 @@ std::vector<Recording> segments(const Recording& r) {
   return out;
 }
 
-std::string decomposition_csv(const Recording& r, const Decomposition& d) {
+void write_decomposition_csv(std::ostream& out, const Recording& r, const Decomposition& d) {
+  constexpr std::size_t kBlockRows = 4096;
   io::CsvWriter w({{"t_s", 6}, {"sc_uS", 6}, {"tonic_uS", 6}, {"phasic_uS", 6}, {"driver", 6}});
   for (std::size_t i = 0; i < r.sc_uS.size(); ++i) {
     w.add(r.t_s[i]).add(r.sc_uS[i]).add(d.tonic_uS[i]).add(d.phasic_uS[i]).add(d.driver[i]);
     w.end_row();
+    if (w.rows() % kBlockRows == 0) w.drain(out);
   }
-  return w.text();
+  w.drain(out);
 }
 
 io::Json report_json(const std::string& method, const Recording& r, const Decomposition& d,

@@ -2,6 +2,7 @@
 // and its report (schemas/eda-report.schema.json).
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -77,8 +78,9 @@ inline constexpr double kPlausibleRateLow_Hz = 1.0, kPlausibleRateHigh_Hz = 1e4;
 // outside 0 to 100 uS (a conductance unit to state).
 Recording read_recording(const std::string& path, const ReadOptions& options);
 
-// t_s, sc_uS, tonic_uS, phasic_uS, driver (uS/s).
-std::string decomposition_csv(const Recording& recording, const Decomposition& d);
+// The decomposition as CSV, written to `out` a block of rows at a time: t_s, sc_uS,
+// tonic_uS, phasic_uS, driver (uS/s).
+void write_decomposition_csv(std::ostream& out, const Recording& recording, const Decomposition& d);
 
 // The report: method, tau, criteria, the SCR list and the run's options; for a recording
 // split into segments, each segment's span, tau and SCR count.

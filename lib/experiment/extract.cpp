@@ -227,7 +227,7 @@ std::string samples_to_csv(const Samples& s) {
     w.add(s.y[i]);
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 }  // namespace saferoute::experiment

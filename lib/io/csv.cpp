@@ -389,6 +389,11 @@ CsvWriter::CsvWriter(std::vector<CsvColumn> columns, bool write_header)
   text_ += '\n';
 }
 
+void CsvWriter::drain(std::ostream& out) {
+  out.write(text_.data(), static_cast<std::streamsize>(text_.size()));
+  text_.clear();
+}
+
 void CsvWriter::comment(std::string_view text) {
   if (rows_ > 0 || cell_ > 0) throw std::logic_error("CSV comment after the first row");
   text_.insert(0, "# " + std::string(text) + "\n");

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <istream>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -144,8 +145,13 @@ class CsvWriter {
   // Ends the row; throws std::logic_error if it does not have one cell per column.
   void end_row();
 
-  const std::string& text() const { return text_; }
+  const std::string& text() const& { return text_; }
+  // The text moved out (return std::move(writer).text(): no copy of a large table).
+  std::string text() && { return std::move(text_); }
   std::size_t rows() const { return rows_; }
+  // Writes the text so far to `out` and empties it (its room kept): a long table written as
+  // it is made, a block of rows at a time, never whole in memory.
+  void drain(std::ostream& out);
 
  private:
   void separator();

@@ -29,13 +29,14 @@ class InputStream {
   std::istream& stdin_;
 };
 
-// The output of a live tool: `write` writes rows as they come; to stdout ("-") they go out
-// at once, to a file they are collected and written atomically at the end (write_text).
+// Output written as it is made: `write` writes rows as they come; to stdout ("-") they go
+// out at once, to a file into a temporary one, renamed into place at the end (as
+// write_text does).
 void write_streamed(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 // Writes `content` to `path` atomically: to a temporary file in the same folder, flushed
-// and closed, then renamed over `path`. On failure nothing is left at `path` (an older
-// file there stays untouched) and Error(io) is thrown. "-" writes to stdout and flushes.
+// and closed (not fsynced), then renamed over `path`. On failure nothing is left at `path` (an
+// older file there stays untouched) and Error(io) is thrown. "-" writes to stdout and flushes.
 void write_text(const std::string& path, const std::string& content);
 
 // True if `path` names an existing regular file (never true for "-").

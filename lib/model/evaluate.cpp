@@ -219,7 +219,7 @@ std::string grid_csv(const std::vector<GridPoint>& grid) {
     w.add(g.test_log_likelihood / static_cast<double>(std::max<std::size_t>(1, g.test_samples)));
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string cross_validation_csv(const std::vector<FoldResult>& folds) {
@@ -246,7 +246,7 @@ std::string cross_validation_csv(const std::vector<FoldResult>& folds) {
     w.add(f.test_log_likelihood / static_cast<double>(f.test_samples));
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 namespace {
@@ -317,7 +317,7 @@ std::string comparison_csv(const std::vector<NamedModel>& models,
     }
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string posteriors_csv(const Dataset& data, const Eigen::VectorXd& p_attentive) {
@@ -328,7 +328,7 @@ std::string posteriors_csv(const Dataset& data, const Eigen::VectorXd& p_attenti
       w.end_row();
     }
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string predictions_csv(const std::vector<NamedModel>& models,
@@ -355,7 +355,7 @@ std::string predictions_csv(const std::vector<NamedModel>& models,
       w.end_row();
     }
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 }  // namespace saferoute::model

@@ -176,7 +176,7 @@ std::string samples_csv(const Formulation& f, const Trajectory& t, int count) {
     }
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string hulls_csv(const Trajectory& t, int levels) {
@@ -200,7 +200,7 @@ std::string hulls_csv(const Trajectory& t, int levels) {
       w.end_row();
     }
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 }  // namespace saferoute::plan

@@ -205,7 +205,7 @@ std::string scores_csv(const Problem& problem, const std::vector<NamedPath>& pat
       w.end_row();
     }
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 }  // namespace saferoute::plan

@@ -59,7 +59,7 @@ std::string eda_csv(const ParticipantRecording& r) {
     w.add(r.t_s[i]).add(r.sc_uS[i]);
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string robot_csv(const ParticipantRecording& r) {
@@ -68,7 +68,7 @@ std::string robot_csv(const ParticipantRecording& r) {
     w.add(r.robot_t_s[i]).add(r.robot_x_m[i]).add(r.robot_y_m[i]).add(r.robot_z_m[i]);
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string events_csv(const ParticipantRecording& r) {
@@ -77,7 +77,7 @@ std::string events_csv(const ParticipantRecording& r) {
     w.add(e.flight).add(e.start_s).add(e.end_s);
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 std::string truth_csv(const ParticipantRecording& r) {
@@ -88,7 +88,7 @@ std::string truth_csv(const ParticipantRecording& r) {
     w.add(r.tonic_true[i]).add(r.arousal_true[i]);
     w.end_row();
   }
-  return w.text();
+  return std::move(w).text();
 }
 
 namespace {

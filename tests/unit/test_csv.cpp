@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -123,6 +124,19 @@ TEST_CASE("format_fixed's integer path is to_chars's correctly rounded text", "[
     }
   }
   CHECK(mismatches == 0);
+}
+
+TEST_CASE("CsvWriter drained block by block writes the same text as whole", "[io][csv]") {
+  CsvWriter whole({{"t_s", 2}, {"v", 3}}), drained({{"t_s", 2}, {"v", 3}});
+  std::ostringstream out;
+  for (int i = 0; i < 10; ++i) {
+    for (CsvWriter* w : {&whole, &drained}) w->add(i * 0.01).add(i * 1.5).end_row();
+    if (i % 3 == 0) drained.drain(out);
+  }
+  drained.drain(out);
+  CHECK(drained.text().empty());
+  CHECK(drained.rows() == 10);
+  CHECK(out.str() == whole.text());
 }
 
 TEST_CASE("CsvWriter output reads back", "[io][csv]") {
