@@ -56,16 +56,18 @@ CutKernel cut_kernel(double tau1, double tau2, double rate, std::size_t availabl
   return k;
 }
 
-// x deconvolved by the kernel as Octave's deconv does it: b of length x.size() - length + 1
-// with x = conv(b, h) over those samples. Octave's recursion divides by the first tap at
-// each sample; with the kernel a difference of two geometric sequences it is, exactly,
-// an FIR filter of c, out[m] = (c[m] - (a + b) c[m-1] + a b c[m-2]) / (a - b), where c is
-// sum(h) x with the cut tail's correction, a recursion that reaches back `length`
-// samples only: c[m] = sum(h) x[m] + alpha c[m-length] + beta c[m-length-1]. (With U_a,
-// U_b the geometric series of b, U_b - U_a = -c at every sample.) No short dependency
-// chain is left, so both loops vectorise.
-std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k) {
-  const std::size_t n = x.size() - k.length + 1, lag = k.length;
+// x, padded after its end by length - 1 copies of its last value, deconvolved by the
+// kernel as Octave's deconv does it: b of length x.size() with x = conv(b, h) over those
+// samples (the padding is never reached, so it is not made), from b[first] on. Octave's
+// recursion divides by the first tap at each sample; with the kernel a difference of two
+// geometric sequences it is, exactly, an FIR filter of c, out[m] = (c[m] - (a + b) c[m-1]
+// + a b c[m-2]) / (a - b), where c is sum(h) x with the cut tail's correction, a recursion
+// that reaches back `length` samples only: c[m] = sum(h) x[m] + alpha c[m-length] + beta
+// c[m-length-1]. (With U_a, U_b the geometric series of b, U_b - U_a = -c at every
+// sample.) No short dependency chain is left, so both loops vectorise.
+std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k,
+                               std::size_t first) {
+  const std::size_t n = x.size(), lag = k.length;
   const double r = 1.0 / (k.a - k.b);
   const double alpha = r * (k.a * k.a_cut - k.b * k.b_cut),
                beta = -r * k.a * k.b * (k.a_cut - k.b_cut);
@@ -80,11 +82,12 @@ std::vector<double> deconvolve(const std::vector<double>& x, const CutKernel& k)
     const double* __restrict from = c.data() + start - lag - 1;
     for (std::size_t j = 0; j < count; ++j) to[j] += alpha * from[j + 1] + beta * from[j];
   }
-  std::vector<double> out(n);
+  std::vector<double> out(n - first);
   const double ab = k.a * k.b, sum_ab = k.a + k.b;
-  if (n > 0) out[0] = r * c[0];
-  if (n > 1) out[1] = r * (c[1] - sum_ab * c[0]);
-  for (std::size_t m = 2; m < n; ++m) out[m] = r * (c[m] - sum_ab * c[m - 1] + ab * c[m - 2]);
+  std::size_t m = first;
+  if (m == 0 && m < n) out[m++ - first] = r * c[0];
+  if (m == 1 && m < n) out[m++ - first] = r * (c[1] - sum_ab * c[0]);
+  for (; m < n; ++m) out[m - first] = r * (c[m] - sum_ab * c[m - 1] + ab * c[m - 2]);
   return out;
 }
 
@@ -255,6 +258,20 @@ struct Tonic {
   std::vector<double> knots_t, knots_v;
 };
 
+// max(y[j] - d[j]) over j = from .. to, in eight running maxima (one ran at a compare per
+// latency); a maximum does not depend on the order, so it is the same number.
+double largest_excess(const std::vector<double>& y, const std::vector<double>& d, std::size_t from,
+                      std::size_t to) {
+  constexpr std::size_t kLanes = 8;
+  double most[kLanes];
+  std::fill(most, most + kLanes, -INFINITY);
+  std::size_t j = from;
+  for (; j + kLanes <= to + 1; j += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) most[l] = std::max(most[l], y[j + l] - d[j + l]);
+  for (; j <= to; ++j) most[0] = std::max(most[0], y[j] - d[j]);
+  return *std::max_element(most, most + kLanes);
+}
+
 // sdeco_interimpulsefit: the tonic driver's knots from the smoothed driver `s` of signal
 // `d` at times t (s), with the impulses found in s.
 Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& d,
@@ -325,8 +342,7 @@ Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& 
   for (std::size_t i = 0; i < m; ++i) at[i] = time_index(t, tonic.knots_t[i]);
   DelayedConvolution data(kernel, pchip(tonic.knots_t, tonic.knots_v, t, PchipEnds::three_point));
   for (std::size_t i = m - 1; i-- > 0;) {
-    double most = -INFINITY;
-    for (std::size_t j = at[i]; j <= at[i + 1]; ++j) most = std::max(most, data.y[j] - d[j]);
+    const double most = largest_excess(data.y, d, at[i], at[i + 1]);
     if (!(most > 2.220446049250313e-16)) continue;
     tonic.knots_v[i] -= most;
     tonic.knots_v[i + 1] -= most;
@@ -342,20 +358,15 @@ Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& 
 }
 
 // The deconvolved signal (Ledalab's driverSC) over the signal's own samples, and the
-// kernel (sampled over the signal and its ramp).
+// kernel (sampled over the signal and its ramp). `x` is the ramp and then the signal.
 struct Deconvolved {
   std::vector<double> driver;
   CutKernel kernel;
 };
-Deconvolved deconvolved(const std::vector<double>& d, const std::vector<double>& ramp, double rate,
-                        double tau1, double tau2) {
-  std::vector<double> x = ramp;
-  const std::size_t prefix = x.size();
-  x.insert(x.end(), d.begin(), d.end());
+Deconvolved deconvolved(const std::vector<double>& x, std::size_t ramp, double rate, double tau1,
+                        double tau2) {
   Deconvolved out{{}, cut_kernel(tau1, tau2, rate, x.size())};
-  x.insert(x.end(), out.kernel.length - 1, x.back());
-  out.driver = deconvolve(x, out.kernel);
-  out.driver.erase(out.driver.begin(), out.driver.begin() + static_cast<std::ptrdiff_t>(prefix));
+  out.driver = deconvolve(x, out.kernel, ramp);
   return out;
 }
 
@@ -412,8 +423,7 @@ std::vector<TroughToPeak> ledalab_trough_to_peak(const std::vector<double>& sc, 
   return out;
 }
 
-LedalabEvaluator::LedalabEvaluator(const std::vector<double>& sc, double rate)
-    : sc_(sc), rate_(rate) {
+LedalabEvaluator::LedalabEvaluator(const std::vector<double>& sc, double rate) : rate_(rate) {
   // The decimated copy: every f-th sample, f the least non-trivial divisor of round(rate)
   // that leaves fewer than 3000 samples at 4 Hz or more (else the largest such divisor).
   const auto whole = static_cast<long>(std::round(rate));
@@ -433,8 +443,13 @@ LedalabEvaluator::LedalabEvaluator(const std::vector<double>& sc, double rate)
     io::fail_data("the recording is too short for Ledalab's criterion (at least 30 s)");
   t_full_.resize(sc.size());
   for (std::size_t i = 0; i < sc.size(); ++i) t_full_[i] = static_cast<double>(i) / rate;
-  ramp_low_ = ramp(low_rate_, d_.front(), d_.size());
-  ramp_full_ = ramp(rate, sc.front(), sc.size());
+  // Each copy after its ramp, once: the deconvolution's input at every tau.
+  low_ = ramp(low_rate_, d_.front(), d_.size());
+  low_ramp_ = low_.size();
+  low_.insert(low_.end(), d_.begin(), d_.end());
+  full_ = ramp(rate, sc.front(), sc.size());
+  full_ramp_ = full_.size();
+  full_.insert(full_.end(), sc.begin(), sc.end());
 }
 
 LedalabCriterion LedalabEvaluator::operator()(double tau1, double tau2, bool full_rate) const {
@@ -443,7 +458,7 @@ LedalabCriterion LedalabEvaluator::operator()(double tau1, double tau2, bool ful
   tau2 = std::clamp(tau2, 0.001, 20.0);
   if (tau2 < tau1) std::swap(tau1, tau2);
   if (std::abs(tau1 - tau2) < 0.01) tau2 += 0.01;
-  const Deconvolved low = deconvolved(d_, ramp_low_, low_rate_, tau1, tau2);
+  Deconvolved low = deconvolved(low_, low_ramp_, low_rate_, tau1, tau2);
   const std::vector<double> low_driver = ledalab_smooth(low.driver, smoothing_width(low_rate_));
   const double sigc = std::max(0.1, kSigPeak / low.kernel.peak * 10.0);
   const Tonic tonic = interimpulse_fit(t_, d_, low_driver, significant_peaks(low_driver, sigc),
@@ -453,7 +468,7 @@ LedalabCriterion LedalabEvaluator::operator()(double tau1, double tau2, bool ful
   c.tau2_s = tau2;
   c.analysis_rate_hz = low_rate_;
   {
-    std::vector<double> phasic = low.driver;
+    std::vector<double> phasic = std::move(low.driver);  // not needed after this
     const std::vector<double> tonic_driver =
         pchip(tonic.knots_t, tonic.knots_v, t_, PchipEnds::three_point, true);
     for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
@@ -464,7 +479,7 @@ LedalabCriterion LedalabEvaluator::operator()(double tau1, double tau2, bool ful
   // The full rate, with that tonic driver (extrapolated past the last knot, as ppval does).
   const std::vector<double> tonic_driver =
       pchip(tonic.knots_t, tonic.knots_v, t_full_, PchipEnds::three_point, true);
-  std::vector<double> phasic = deconvolved(sc_, ramp_full_, rate_, tau1, tau2).driver;
+  std::vector<double> phasic = deconvolved(full_, full_ramp_, rate_, tau1, tau2).driver;
   for (std::size_t i = 0; i < phasic.size(); ++i) phasic[i] -= tonic_driver[i];
   // Deconvolution by the cut kernel is an unstable recursion at high rates: the rise of
   // the kernel, sampled finely, puts roots of its polynomial outside the unit circle (at

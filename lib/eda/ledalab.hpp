@@ -46,7 +46,9 @@ class LedalabEvaluator {
   LedalabCriterion operator()(double tau1_s, double tau2_s, bool full_rate = true) const;
 
  private:
-  std::vector<double> sc_, d_, t_, t_full_, ramp_low_, ramp_full_;
+  std::vector<double> d_, t_, t_full_;
+  std::vector<double> low_, full_;  // Ledalab's ramp, then the decimated copy or the recording
+  std::size_t low_ramp_ = 0, full_ramp_ = 0;  // the ramps' lengths
   double rate_ = 0.0, low_rate_ = 0.0;
 };
 

@@ -61,7 +61,10 @@ cp "$TMP/out/work/eda/P01.json" "$TMP/out/work/eda/P99.json"
 echo 99 > "$TMP/out/work/times/eda-preprocess-P99"
 rm "$TMP/out/report.md"
 run reproduce 2>/dev/null
-check "a stale participant's tau is not in the report" bash -c "! grep -q '9.87' '$TMP/out/report.md'"
+# (Its tau1 would be the top of the report's tau1 range; other figures, the stage times
+# among them, may contain the same digits.)
+check "a stale participant's tau is not in the report" bash -c \
+  "grep -qE 'tau1 [0-9.]+ to [0-9.]+ s' '$TMP/out/report.md' && ! grep -qE 'tau1 [0-9.]+ to 9\.87 s' '$TMP/out/report.md'"
 check "nor its run" grep -q '| eda-preprocess | 8 |' "$TMP/out/report.md"
 # A study without truth.csv: no attention figure, and the rest as before.
 mkdir -p "$TMP/own"
