@@ -265,7 +265,7 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
                    plot_title(out.name, method_name(o.method), p.decomposition), p.recording,
                    p.decomposition, p.events.events, o.window);
       }
-      io::write_streamed(base.string() + ".csv", [&](std::ostream& csv) {
+      io::write_generated(base.string() + ".csv", [&](std::ostream& csv) {
         write_decomposition_csv(csv, p.recording, p.decomposition);
       });
       io::write_json(base.string() + ".json",

@@ -228,6 +228,19 @@ void write_streamed(const std::string& path, const std::function<void(std::ostre
     write(std::cout);
     return;
   }
+  // Collected until the end: an interrupted live run leaves no temporary file behind.
+  std::ostringstream rows;
+  write(rows);
+  write_text(path, rows.str());
+}
+
+void write_generated(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  if (path == "-") {
+    write(std::cout);
+    std::cout.flush();
+    if (!std::cout) throw Error(ExitCode::io, "write failed", {"<stdout>"});
+    return;
+  }
   write_atomically(path, write);
 }
 

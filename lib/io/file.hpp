@@ -29,10 +29,15 @@ class InputStream {
   std::istream& stdin_;
 };
 
-// Output written as it is made: `write` writes rows as they come; to stdout ("-") they go
-// out at once, to a file into a temporary one, renamed into place at the end (as
-// write_text does).
+// The output of a live tool: `write` writes rows as they come; to stdout ("-") they go out
+// at once, to a file they are collected and written atomically at the end (write_text), so
+// that a run stopped early leaves nothing behind.
 void write_streamed(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+// A large output that `write` generates block by block: straight into the temporary file
+// that write_text would fill (atomic in the same way), never whole in memory; "-" writes
+// to stdout and flushes.
+void write_generated(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 // Writes `content` to `path` atomically: to a temporary file in the same folder, flushed
 // and closed (not fsynced), then renamed over `path`. On failure nothing is left at `path` (an

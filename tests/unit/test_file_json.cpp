@@ -40,20 +40,22 @@ TEST_CASE("write_text is atomic", "[io][file]") {
   fs::remove_all(target.parent_path());
 }
 
-TEST_CASE("write_streamed writes as it goes, and a writer that fails leaves the old file",
+TEST_CASE("write_streamed and write_generated are atomic; a writer that fails leaves the old file",
           "[io][file]") {
   const fs::path target = scratch("streamed.csv");
-  write_streamed(target.string(), [](std::ostream& out) { out << "a\n1\n"; });
-  CHECK(read_text(target.string()) == "a\n1\n");
-  CHECK_THROWS_AS(write_streamed(target.string(),
-                                 [](std::ostream& out) {
-                                   out << "a\n2\n";
-                                   throw Error(ExitCode::data, "bad row", {"x"});
-                                 }),
-                  Error);
-  CHECK(read_text(target.string()) == "a\n1\n");
-  for (const auto& entry : fs::directory_iterator(target.parent_path())) {
-    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+  for (const auto write : {write_streamed, write_generated}) {
+    write(target.string(), [](std::ostream& out) { out << "a\n1\n"; });
+    CHECK(read_text(target.string()) == "a\n1\n");
+    CHECK_THROWS_AS(write(target.string(),
+                          [](std::ostream& out) {
+                            out << "a\n2\n";
+                            throw Error(ExitCode::data, "bad row", {"x"});
+                          }),
+                    Error);
+    CHECK(read_text(target.string()) == "a\n1\n");
+    for (const auto& entry : fs::directory_iterator(target.parent_path())) {
+      CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+    }
   }
   fs::remove_all(target.parent_path());
 }

@@ -252,8 +252,8 @@ int main(int argc, char** argv) {
                                               processed.segments));
     if (!measures.empty())
       io::write_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
-    io::write_streamed(output,
-                       [&](std::ostream& out) { eda::write_decomposition_csv(out, recording, d); });
+    io::write_generated(
+        output, [&](std::ostream& out) { eda::write_decomposition_csv(out, recording, d); });
     io::info(method + ": tau " + io::format_general(d.tau1_s, 4) + ", " +
              io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs" +
              (processed.segments.empty() ? ""
