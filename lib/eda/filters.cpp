@@ -16,36 +16,30 @@ std::vector<double> convolve_clamped(std::span<const double> x, std::span<const 
   const auto h = static_cast<std::ptrdiff_t>(window.size() / 2);
   std::vector<double> out(x.size());
   if (window.size() <= 257) {
-    // The ends, clamped.
-    for (std::ptrdiff_t j = 0; j < n; ++j) {
-      if (j >= h && j + h < n) continue;
-      double s = 0.0;
-      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-        s += window[static_cast<std::size_t>(k)] *
-             x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
-      out[static_cast<std::size_t>(j)] = s;
-    }
     // The interior, a block of outputs at a time with their sums in registers: each output
     // still adds its terms in the order k = 0, 1, ... (the same bits as one output at a
     // time), but the block's outputs are independent chains, so the taps vectorise and
     // overlap (a sum per output ran at one add per latency; sums kept in memory cost a
     // load and a store per tap).
     constexpr std::ptrdiff_t kBlock = 64;
-    std::ptrdiff_t first = h;
-    for (; first + kBlock <= n - h; first += kBlock) {
+    std::ptrdiff_t blocked = h;  // the blocks cover h .. blocked - 1
+    for (; blocked + kBlock <= n - h; blocked += kBlock) {
       double sum[kBlock] = {};
       for (std::ptrdiff_t k = 0; k <= 2 * h; ++k) {
         const double wk = window[static_cast<std::size_t>(k)];
-        const double* base = x.data() + first + h - k;
+        const double* base = x.data() + blocked + h - k;
         for (std::ptrdiff_t j = 0; j < kBlock; ++j) sum[j] += wk * base[j];
       }
-      std::copy(sum, sum + kBlock, out.data() + first);
+      std::copy(sum, sum + kBlock, out.data() + blocked);
     }
-    for (; first < n - h; ++first) {
+    // The rest one output at a time: the ends, clamped, and what the blocks left over.
+    for (std::ptrdiff_t j = 0; j < n; ++j) {
+      if (j >= h && j < blocked) continue;
       double s = 0.0;
       for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
-        s += window[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(first + h - k)];
-      out[static_cast<std::size_t>(first)] = s;
+        s += window[static_cast<std::size_t>(k)] *
+             x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
+      out[static_cast<std::size_t>(j)] = s;
     }
     return out;
   }

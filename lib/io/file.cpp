@@ -172,10 +172,14 @@ std::string read_text(const std::string& path) {
 
 namespace {
 
-void write_stdout(const std::string& content) {
-  std::cout.write(content.data(), static_cast<std::streamsize>(content.size()));
+void flush_stdout() {
   std::cout.flush();
   if (!std::cout) throw Error(ExitCode::io, "write failed", {"<stdout>"});
+}
+
+void write_stdout(const std::string& content) {
+  std::cout.write(content.data(), static_cast<std::streamsize>(content.size()));
+  flush_stdout();
 }
 
 // A temporary name beside the target, so that rename() stays within one file system.
@@ -237,9 +241,7 @@ void write_streamed(const std::string& path, const std::function<void(std::ostre
 void write_generated(const std::string& path, const std::function<void(std::ostream&)>& write) {
   if (path == "-") {
     write(std::cout);
-    std::cout.flush();
-    if (!std::cout) throw Error(ExitCode::io, "write failed", {"<stdout>"});
-    return;
+    return flush_stdout();
   }
   write_atomically(path, write);
 }
