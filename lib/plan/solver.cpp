@@ -265,10 +265,15 @@ class PlanningNlp : public Ipopt::TNLP {
       return false;
     }
     if (!screening_.incumbent) return true;
+    // Infeasible since the start or for as many iterations in a row: an iterate of a
+    // feasible start that leaves the feasible region for a step or two is not abandoned
+    // (the intersection from a path planned for b_a = 4, at b_a = 3: one step at iteration
+    // 25 to a violation of 14, back under 1 at the next).
     if (infeasibility > screening_.infeasibility || mode != Ipopt::RegularMode) {
-      abandoned_ = abandoned_infeasible_ = iteration >= screening_.infeasible_iterations;
+      abandoned_ = abandoned_infeasible_ = ++infeasible_run_ > screening_.infeasible_iterations;
       return !abandoned_;
     }
+    infeasible_run_ = 0;
     if (iteration < screening_.iterations) return true;
     abandoned_ = objective * f_.reference_time() > screening_.ratio * *screening_.incumbent;
     return !abandoned_;
@@ -316,6 +321,7 @@ class PlanningNlp : public Ipopt::TNLP {
   Screening screening_;
   std::optional<std::chrono::steady_clock::time_point> deadline_;
   bool abandoned_ = false, abandoned_infeasible_ = false, out_of_time_ = false;
+  int infeasible_run_ = 0;  // consecutive iterations above screening_.infeasibility
   Eigen::VectorXd solution_;
   double evaluation_s_ = 0.0;
   bool has_duals_ = false;
@@ -384,19 +390,30 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   return app;
 }
 
-// A re-solve after refinement starts at the last solution, which is feasible and nearly
-// optimal: a small fixed barrier parameter and push keep Ipopt from walking away from it
-// first (the adaptive strategy ignores mu_init: measured 50 iterations against 9). A
-// start from a guess has Ipopt's adaptive barrier and its default push. One application
-// serves both, its options set before each solve: setting one up cost 3% of a solve.
-void set_barrier_start(Ipopt::IpoptApplication& app, bool from_solution) {
-  set_option(app, "mu_strategy", from_solution ? "monotone" : "adaptive");
-  set_option(app, "mu_init", from_solution ? 1e-6 : 0.1);
-  set_option(app, "bound_push", from_solution ? 1e-6 : 0.01);
-  set_option(app, "bound_frac", from_solution ? 1e-6 : 0.01);
-  if (!from_solution) return;
-  // From the last solution's multipliers (warm_start_init_point, set per solve): kept as
-  // they are, not pushed into the interior.
+// Where a solve starts, for the barrier: from a guess; from a feasible, nearly optimal
+// point alone (a replan from the rest of the last plan, a polish of the initial guess); or
+// from such a point with its multipliers (a re-solve after refinement).
+enum class BarrierStart { guess, point, point_and_multipliers };
+
+// A start from a guess has Ipopt's adaptive barrier and its default push. A start from a
+// nearly optimal point has a small push, so Ipopt does not walk away from it first, and:
+// - without multipliers, a small fixed barrier parameter (monotone): the adaptive
+//   strategy ignores mu_init and, from Ipopt's own initial multipliers, chose a large one
+//   (measured: the closed-loop replans of `make bench` took a median of 70 iterations
+//   against 9, and 100 of 330 ran out of their time budget);
+// - with them, the adaptive strategy, which reads the barrier parameter off the
+//   multipliers' complementarity (measured: the benchmark problem's two quadrature
+//   refinements in 10 and 3 iterations against 18 and 13 with the monotone one).
+// One application serves every start, its options set before each solve: setting one up
+// cost 3% of a solve.
+void set_barrier_start(Ipopt::IpoptApplication& app, BarrierStart start) {
+  const bool from_point = start != BarrierStart::guess;
+  set_option(app, "mu_strategy", start == BarrierStart::point ? "monotone" : "adaptive");
+  set_option(app, "mu_init", from_point ? 1e-6 : 0.1);
+  set_option(app, "bound_push", from_point ? 1e-6 : 0.01);
+  set_option(app, "bound_frac", from_point ? 1e-6 : 0.01);
+  if (start != BarrierStart::point_and_multipliers) return;
+  // The multipliers are kept as they are, not pushed into the interior.
   set_option(app, "warm_start_bound_push", 1e-9);
   set_option(app, "warm_start_bound_frac", 1e-9);
   set_option(app, "warm_start_slack_bound_push", 1e-9);
@@ -446,9 +463,8 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   if ((status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level) && !meets)
     a.message += ", constraints not met";
   if (nlp->abandoned_infeasible())
-    a.message += ", still infeasible after " +
-                 std::to_string(options.screening_infeasible_iterations) +
-                 " iterations with a solution found";
+    a.message += ", infeasible for " + std::to_string(options.screening_infeasible_iterations) +
+                 " iterations in a row with a solution found";
   else if (nlp->abandoned())
     a.message += ", above " + io::format_general(options.screening_ratio, 3) +
                  " times the best cost after " + std::to_string(options.screening_iterations) +
@@ -624,9 +640,11 @@ void add_effort(Attempt& later, const Attempt& earlier) {
 // of `make bench`).
 Attempt Session::attempt(const Formulation& on, const Trajectory& from, int start,
                          const Screening& screening, bool from_solution, const Duals* duals) {
-  set_barrier_start(*app, from_solution);
-  Attempt a = run_attempt(*app, on, on.pack(from), start, options, screening,
-                          from_solution ? duals : nullptr);
+  const Duals* multipliers = from_solution ? duals : nullptr;
+  set_barrier_start(*app, multipliers != nullptr ? BarrierStart::point_and_multipliers
+                          : from_solution        ? BarrierStart::point
+                                                 : BarrierStart::guess);
+  Attempt a = run_attempt(*app, on, on.pack(from), start, options, screening, multipliers);
   if (a.usable() || a.termination == Termination::abandoned ||
       a.termination == Termination::time_limit || !PlanningNlp::uses_exact_hessian(options))
     return a;

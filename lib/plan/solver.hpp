@@ -70,8 +70,8 @@ struct SolveOptions {
   int screening_iterations = 10;
   double screening_ratio = 1.25;
   double screening_infeasibility = 1.0;
-  // A later start still infeasible (above screening_infeasibility) after this many
-  // iterations is abandoned too: the straight line through the obstacles of three-trees
+  // A later start infeasible (above screening_infeasibility) for this many iterations in
+  // a row is abandoned too: the straight line through the obstacles of three-trees
   // at N = 30 ran into the iteration cap (1200 iterations) after the others had converged
   // in 13 and 22; on the intersection, a bowed start that crosses a tree took 50
   // iterations before it was dropped at 50, 20 at 20, with the same results everywhere.

@@ -470,6 +470,27 @@ TEST_CASE("never worse than a feasible initial guess", "[plan]") {
   CHECK(verify(*r.formulation, r.best.trajectory).limits_hold);
 }
 
+// A start's iterate may leave the feasible region for a step: screening abandons only a
+// start infeasible for SolveOptions::screening_infeasible_iterations in a row. From the
+// b_a = 4 plan, the b_a = 3 solve's own start steps to a violation of 14 at its 25th
+// iteration and is back under 1 at the next; abandoned there, the result was the other
+// starts' wide detour (16.79 s against 16.15).
+TEST_CASE("screening keeps a start whose iterate is infeasible for a step", "[plan]") {
+  const std::string root = SAFEROUTE_SOURCE_DIR;
+  const model::ArousalModel truth = model::read_model(root + "/sample_data/study/truth-model.json");
+  Problem p = read_problem(root + "/sample_data/problems/intersection.json");
+  p.threshold = 4.0;
+  const Summary high = solve(p, &truth, SolveOptions{});
+  REQUIRE(high.usable());
+  p.threshold = 3.0;
+  p.initial_guess =
+      InitialGuess{high.best.trajectory.control_points, high.best.trajectory.duration_s};
+  const Summary lower = solve(p, &truth, SolveOptions{});
+  REQUIRE(lower.usable());
+  CHECK(lower.best.start == 0);
+  CHECK(lower.best.cost.total < 16.2);
+}
+
 TEST_CASE("rest-to-rest minimum time along a line converges to the analytic optimum",
           "[plan][analytic]") {
   struct Case {
