@@ -102,7 +102,7 @@ struct SolveOptions {
   // the arousal model is most indefinite far from an optimum: on the intersection problem
   // with the HMM, the straight-line start wandered for 186 iterations at N = 40 and hit
   // the iteration cap at N = 32 and 45; from the degree-10 optimum N = 20 to 50 converge in
-  // 29 to 44 iterations (measured). Below twice this degree the direct solve is as fast
+  // 28 to 64 iterations (measured, M = 4N). Below twice this degree the direct solve is as fast
   // (N = 15: 31 iterations against 74 in all). 0: off.
   int continuation_degree = 10;
   // What the problem's own initial guess is, in the messages about it.
