@@ -792,8 +792,9 @@ void refine(Session& session) {
     auto next = session.formulation(refined(*session.f, s.best, r, o));
     // Split derivative pieces give slack that the next solution spends: it moves, and a
     // start with Ipopt's usual barrier does better than the warm one (rest to rest, N = 10
-    // to 40: 28 to 32 iterations against 32 to 78, measured). A refined quadrature or cap
-    // moves it little: the warm start keeps it near.
+    // to 40: 23 to 34 iterations in all against 33 to 84 from the multipliers with the
+    // adaptive barrier, and up to 230 with a fixed one, measured). A refined quadrature or
+    // cap moves it little: the warm start keeps it near.
     const Discretisation& now = session.f->discretisation();
     const Discretisation& then = next->discretisation();
     const bool moves = now.speed_breaks != then.speed_breaks ||
