@@ -573,6 +573,23 @@ double straight_line_time(const Problem& p, double length_m) {
   return 2.0 * std::sqrt(length_m / a);
 }
 
+template <class Sink>
+void Formulation::each_jacobian(const Eigen::VectorXd& x, Sink&& sink, bool structure_only) const {
+  const Trajectory t = unpack(x);
+  const Eigen::VectorXd excess = x.tail(excess_count());
+  const Point point{t.control_points, t.duration_s, &excess};
+  for (std::size_t b = 0; b < blocks_.size(); ++b) {
+    const int* position = position_.data() + block_offsets_[b];
+    const JacobianSink imposed = [&](int row, int col, double v) {
+      if (const int at = position[row]; at >= 0) sink(at, col, v);
+    };
+    if (structure_only)
+      blocks_[b]->structure(point, imposed);
+    else
+      blocks_[b]->jacobian(point, imposed);
+  }
+}
+
 Formulation::Formulation(const Problem& problem, const model::ArousalModel* model,
                          Discretisation discretisation)
     : Formulation(problem,
@@ -657,7 +674,7 @@ Formulation::Formulation(const Problem& problem, std::shared_ptr<const ArousalFi
   constraints_ = static_cast<int>(imposed_.size());
   each_jacobian(
       Eigen::VectorXd::Ones(variables_),
-      [&](std::size_t, int row, int col, double) {
+      [&](int row, int col, double) {
         const int variable = variable_of(col).first;
         if (variable >= 0) structure_.push_back({row, variable});
       },
@@ -744,25 +761,6 @@ std::pair<int, double> Formulation::variable_of(int column) const {
   if (column < tf_column) return {index(column / dimension_, column % dimension_), length_scale_};
   if (column == tf_column) return {duration_index(), reference_time_};
   return {duration_index() + column - tf_column, 1.0};
-}
-
-void Formulation::each_jacobian(const Eigen::VectorXd& x,
-                                const std::function<void(std::size_t, int, int, double)>& sink,
-                                bool structure_only) const {
-  const Trajectory t = unpack(x);
-  const Eigen::VectorXd excess = x.tail(excess_count());
-  for (std::size_t b = 0; b < blocks_.size(); ++b) {
-    const int offset = block_offsets_[b];
-    const JacobianSink imposed = [&](int row, int col, double v) {
-      const int at = position_[static_cast<std::size_t>(offset + row)];
-      if (at >= 0) sink(b, at, col, v);
-    };
-    const Point point{t.control_points, t.duration_s, &excess};
-    if (structure_only)
-      blocks_[b]->structure(point, imposed);
-    else
-      blocks_[b]->jacobian(point, imposed);
-  }
 }
 
 void Formulation::all_constraint_bounds(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
@@ -900,7 +898,7 @@ Eigen::VectorXd Formulation::constraint_values(const Eigen::VectorXd& x) const {
 Eigen::VectorXd Formulation::jacobian_values(const Eigen::VectorXd& x) const {
   Eigen::VectorXd values(static_cast<Eigen::Index>(structure_.size()));
   Eigen::Index next = 0;
-  each_jacobian(x, [&](std::size_t, int, int col, double v) {
+  each_jacobian(x, [&](int, int col, double v) {
     const auto [variable, scale] = variable_of(col);
     if (variable >= 0) values(next++) = v * scale;
   });

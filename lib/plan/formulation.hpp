@@ -240,10 +240,12 @@ class Formulation {
   Eigen::MatrixXd scaled_hessian(const Eigen::MatrixXd& physical) const;
   // h += sigma * the cost's Hessian (scaled variables).
   void add_cost_hessian(const Eigen::VectorXd& x, double sigma, Eigen::MatrixXd& h) const;
-  // Calls blocks_[b]->jacobian (or structure) at the point of x.
-  void each_jacobian(const Eigen::VectorXd& x,
-                     const std::function<void(std::size_t, int, int, double)>& sink,
-                     bool structure_only = false) const;
+  // Calls blocks_[b]->jacobian (or structure) at the point of x, and sink(row, physical
+  // column, value) for each entry of an imposed row (row: its index among them). A
+  // template, so that an entry costs one indirect call, the block's: a Jacobian has tens of
+  // thousands of entries at high degree (rest to rest, N = 40: 31,000).
+  template <class Sink>
+  void each_jacobian(const Eigen::VectorXd& x, Sink&& sink, bool structure_only = false) const;
 
   Problem problem_;
   Discretisation discretisation_;
