@@ -187,10 +187,6 @@ std::string temporary_name(const std::string& path) {
   return path + ".tmp." + std::to_string(::getpid());
 }
 
-}  // namespace
-
-namespace {
-
 // `write` into a temporary file beside `path`, renamed over it once complete: a reader
 // never sees a half-written file, and a failed run leaves none (an older file stays). The
 // file is not fsynced, as GDAL's and htslib's outputs are not: the rename is atomic, and
