@@ -16,31 +16,35 @@ std::vector<double> convolve_clamped(std::span<const double> x, std::span<const 
   const auto h = static_cast<std::ptrdiff_t>(window.size() / 2);
   std::vector<double> out(x.size());
   if (window.size() <= 257) {
-    // The interior, a block of outputs at a time with their sums in registers: each output
-    // still adds its terms in the order k = 0, 1, ... (the same bits as one output at a
-    // time), but the block's outputs are independent chains, so the taps vectorise and
+    // Every output adds its terms in the order k = 0, 1, ... (the same bits whichever way
+    // it is computed). The interior a block of outputs at a time with their sums in
+    // registers: the block's outputs are independent chains, so the taps vectorise and
     // overlap (a sum per output ran at one add per latency; sums kept in memory cost a
-    // load and a store per tap).
-    constexpr std::ptrdiff_t kBlock = 64;
+    // load and a store per tap). Blocks of 64, then of 8 for what they leave.
     std::ptrdiff_t blocked = h;  // the blocks cover h .. blocked - 1
-    for (; blocked + kBlock <= n - h; blocked += kBlock) {
-      double sum[kBlock] = {};
-      for (std::ptrdiff_t k = 0; k <= 2 * h; ++k) {
-        const double wk = window[static_cast<std::size_t>(k)];
-        const double* base = x.data() + blocked + h - k;
-        for (std::ptrdiff_t j = 0; j < kBlock; ++j) sum[j] += wk * base[j];
+    const auto blocks = [&]<std::ptrdiff_t kBlock>() {
+      for (; blocked + kBlock <= n - h; blocked += kBlock) {
+        double sum[kBlock] = {};
+        for (std::ptrdiff_t k = 0; k <= 2 * h; ++k) {
+          const double wk = window[static_cast<std::size_t>(k)];
+          const double* base = x.data() + blocked + h - k;
+          for (std::ptrdiff_t j = 0; j < kBlock; ++j) sum[j] += wk * base[j];
+        }
+        std::copy(sum, sum + kBlock, out.data() + blocked);
       }
-      std::copy(sum, sum + kBlock, out.data() + blocked);
-    }
-    // The rest one output at a time: the ends, clamped, and what the blocks left over.
-    for (std::ptrdiff_t j = 0; j < n; ++j) {
-      if (j >= h && j < blocked) continue;
+    };
+    blocks.template operator()<64>();
+    blocks.template operator()<8>();
+    // The rest one output at a time: the ends, clamped, and the interior's last few.
+    const auto one = [&](std::ptrdiff_t j) {
       double s = 0.0;
       for (std::ptrdiff_t k = 0; k <= 2 * h; ++k)
         s += window[static_cast<std::size_t>(k)] *
              x[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j + h - k, 0, n - 1))];
       out[static_cast<std::size_t>(j)] = s;
-    }
+    };
+    for (std::ptrdiff_t j = 0; j < std::min(h, n); ++j) one(j);
+    for (std::ptrdiff_t j = std::max(blocked, h); j < n; ++j) one(j);
     return out;
   }
   std::size_t size = 1;
@@ -146,9 +150,11 @@ std::vector<double> pchip(std::span<const double> t, std::span<const double> v,
     const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
     return h00 * v[i] + h10 * h[i] * slope[i] + h01 * v[i + 1] + h11 * h[i] * slope[i + 1];
   };
-  bool sorted = true;  // std::is_sorted's early exit keeps it from vectorising
-  for (std::size_t q = 1; q < queries.size(); ++q) sorted &= queries[q] >= queries[q - 1];
-  if (sorted) {
+  // Counted rather than std::is_sorted, whose early exit keeps it from vectorising.
+  std::size_t out_of_order = 0;
+  for (std::size_t q = 1; q < queries.size(); ++q)
+    out_of_order += !(queries[q] >= queries[q - 1]) ? 1 : 0;
+  if (out_of_order == 0) {
     // Interval by interval over the queries it holds: the inner loop vectorises.
     std::size_t q = 0;
     for (std::size_t i = 0; i + 1 < n; ++i) {

@@ -258,18 +258,24 @@ struct Tonic {
   std::vector<double> knots_t, knots_v;
 };
 
-// max(y[j] - d[j]) over j = from .. to, in eight running maxima (one ran at a compare per
+// max(f(j)) over j = from .. to, in eight running maxima (one ran at a compare per
 // latency); a maximum does not depend on the order, so it is the same number.
-double largest_excess(const std::vector<double>& y, const std::vector<double>& d, std::size_t from,
-                      std::size_t to) {
+template <typename Term>
+double largest_over(std::size_t from, std::size_t to, Term f) {
   constexpr std::size_t kLanes = 8;
   double most[kLanes];
   std::fill(most, most + kLanes, -INFINITY);
   std::size_t j = from;
   for (; j + kLanes <= to + 1; j += kLanes)
-    for (std::size_t l = 0; l < kLanes; ++l) most[l] = std::max(most[l], y[j + l] - d[j + l]);
-  for (; j <= to; ++j) most[0] = std::max(most[0], y[j] - d[j]);
+    for (std::size_t l = 0; l < kLanes; ++l) most[l] = std::max(most[l], f(j + l));
+  for (; j <= to; ++j) most[0] = std::max(most[0], f(j));
   return *std::max_element(most, most + kLanes);
+}
+
+// max(y[j] - d[j]) over j = from .. to.
+double largest_excess(const std::vector<double>& y, const std::vector<double>& d, std::size_t from,
+                      std::size_t to) {
+  return largest_over(from, to, [&](std::size_t j) { return y[j] - d[j]; });
 }
 
 // sdeco_interimpulsefit: the tonic driver's knots from the smoothed driver `s` of signal
@@ -377,18 +383,26 @@ int smoothing_width(double rate) {
 // The run lengths and the negative part of a phasic driver: succnz and the RMS.
 LedalabCriterion criterion_of(const std::vector<double>& p, double rate) {
   LedalabCriterion c;
-  const double crit = std::max(0.01, *std::max_element(p.begin(), p.end()) / 20.0);
-  double run = 0.0, squares = 0.0, negative = 0.0;
+  const double crit =
+      std::max(0.01, largest_over(0, p.size() - 1, [&](std::size_t j) { return p[j]; }) / 20.0);
+  // The run's length counted in an integer (a double's add waits on the last one; the
+  // count is exact either way), and a run of 0, which adds 0, skipped with its division.
+  double squares = 0.0, negative = 0.0;
+  std::size_t run = 0;
+  const auto end_run = [&] {
+    const double seconds = static_cast<double>(run) / rate;
+    squares += seconds * seconds;
+    run = 0;
+  };
   for (double v : p) {
     if (std::abs(v) > crit) {
-      run += 1.0;
-    } else {
-      squares += (run / rate) * (run / rate);
-      run = 0.0;
+      ++run;
+    } else if (run > 0) {
+      end_run();
     }
     if (v < 0.0) negative += v * v;
   }
-  squares += (run / rate) * (run / rate);
+  end_run();
   const double n = static_cast<double>(p.size());
   c.discreteness = squares / (n / rate);
   c.negativity = std::sqrt(negative / n);
