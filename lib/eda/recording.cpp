@@ -111,8 +111,8 @@ Loaded load_e4(const std::string& text, const std::string& source) {
     io::fail_data("not an E4 file: its first two rows must be the start (Unix s) and the rate",
                   {source});
   const std::size_t data = text.find('\n', text.find('\n') + 1) + 1;
-  const std::string body = "EDA\n" + text.substr(data);
-  Loaded l{io::CsvTable::parse(body, source, {false, 2}), "EDA", {}, {}};
+  std::string body = "EDA\n" + text.substr(data);
+  Loaded l{io::CsvTable::parse(std::move(body), source, {false, 2}), "EDA", {}, {}};
   const std::string start(head[0].substr(0, head[0].find(','))),
       rate(head[1].substr(0, head[1].find(',')));
   l.start_s = io::check_range(io::range::time, io::parse_number(start, {source, 1, 1}),
@@ -313,7 +313,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
   if (format == RecordingFormat::automatic && path != "-" &&
       (path.ends_with("_physio.tsv") || path.ends_with("_physio.tsv.gz")))
     format = RecordingFormat::bids;
-  const std::string text = io::read_text(path);
+  std::string text = io::read_text(path);
   if (format == RecordingFormat::automatic) {
     format = looks_like_e4(text) ? RecordingFormat::e4 : RecordingFormat::csv;
   }
@@ -323,7 +323,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
       io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");
     return load_bids(path, text, o);
   }
-  return {io::CsvTable::parse(text, io::display_name(path)), o.column, {}, {}};
+  return {io::CsvTable::parse(std::move(text), io::display_name(path)), o.column, {}, {}};
 }
 
 // Onto the grid t0 + k / rate by linear interpolation; split into segments, each on its

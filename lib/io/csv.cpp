@@ -17,13 +17,16 @@
 namespace saferoute::io {
 namespace {
 
-// One field of a line: a view into the line, or for a quoted field its text unquoted.
+// One field of a line: a view into the line, or for a quoted field a view of its text
+// unquoted, which split_line keeps in a buffer of the caller's (`unquoted`).
 struct Field {
   std::string_view text;
-  std::string unquoted;
+  std::size_t unquoted_at = 0, unquoted_size = 0;  // in that buffer, when quoted
   bool quoted = false;
   std::uint32_t column = 0;  // 1-based
-  std::string_view value() const { return quoted ? std::string_view(unquoted) : text; }
+  std::string_view value(const std::string& unquoted) const {
+    return quoted ? std::string_view(unquoted).substr(unquoted_at, unquoted_size) : text;
+  }
 };
 
 bool is_blank(char c, char delimiter = ',') {
@@ -59,7 +62,7 @@ char delimiter_of(std::string_view header) {
 // Splits one line (without its newline) into `fields` (cleared first: the parser reuses one
 // vector for every line).
 void split_line(std::string_view line, const std::string& source, std::size_t line_no,
-                char delimiter, std::vector<Field>& fields) {
+                char delimiter, std::vector<Field>& fields, std::string& unquoted) {
   fields.clear();
   std::size_t pos = 0;
   while (true) {
@@ -68,12 +71,13 @@ void split_line(std::string_view line, const std::string& source, std::size_t li
     Field field;
     field.column = static_cast<std::uint32_t>(start + 1);
     if (start < line.size() && line[start] == '"') {
+      field.unquoted_at = unquoted.size();
       std::size_t i = start + 1;
       bool closed = false;
       while (i < line.size()) {
         if (line[i] == '"') {
           if (i + 1 < line.size() && line[i + 1] == '"') {
-            field.unquoted += '"';
+            unquoted += '"';
             i += 2;
             continue;
           }
@@ -81,9 +85,10 @@ void split_line(std::string_view line, const std::string& source, std::size_t li
           ++i;
           break;
         }
-        field.unquoted += line[i++];
+        unquoted += line[i++];
       }
       field.quoted = true;
+      field.unquoted_size = unquoted.size() - field.unquoted_at;
       if (!closed) fail_data("unterminated quoted field", {source, line_no, start + 1});
       while (i < line.size() && is_blank(line[i], delimiter)) ++i;
       if (i < line.size() && line[i] != delimiter) {
@@ -101,6 +106,7 @@ void split_line(std::string_view line, const std::string& source, std::size_t li
     ++pos;                     // skip the comma
     if (pos == line.size()) {  // trailing comma: one more, empty field
       fields.emplace_back();
+      fields.back().text = line.substr(pos);  // empty, at the line's end
       fields.back().column = static_cast<std::uint32_t>(pos + 1);
       break;
     }
@@ -109,8 +115,10 @@ void split_line(std::string_view line, const std::string& source, std::size_t li
 
 }  // namespace
 
-CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions options) {
+CsvTable CsvTable::parse(std::string input, std::string source, CsvOptions options) {
   CsvTable table;
+  table.text_ = std::move(input);
+  const std::string_view text = table.text_;  // not changed from here on
   table.source_ = std::move(source);
   std::size_t line_no = options.first_line - 1;
   const std::size_t first_line = options.first_line;
@@ -137,10 +145,10 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
       table.delimiter_ = delimiter_of(line);
       table.decimal_comma_ = table.delimiter_ == ';';
     }
-    split_line(line, table.source_, line_no, table.delimiter_, fields);
+    split_line(line, table.source_, line_no, table.delimiter_, fields, table.unquoted_);
     if (!have_header) {
       for (const Field& f : fields) {
-        const std::string name(f.value());
+        const std::string name(f.value(table.unquoted_));
         if (name.empty())
           fail_data("empty column name in header", {table.source_, line_no, f.column});
         if (std::count(table.header_.begin(), table.header_.end(), name) > 0) {
@@ -151,7 +159,6 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
       }
       table.header_line_ = line_no;
       table.cells_.reserve(lines * table.header_.size());
-      table.text_.reserve(text.size());
       have_header = true;
       continue;
     }
@@ -164,16 +171,17 @@ CsvTable CsvTable::parse(std::string_view text, std::string source, CsvOptions o
                 {table.source_, line_no, col});
     }
     if (options.allow_repeated_header &&
-        std::equal(fields.begin(), fields.end(), table.header_.begin(),
-                   [](const Field& f, const std::string& h) { return f.value() == h; })) {
+        std::equal(
+            fields.begin(), fields.end(), table.header_.begin(),
+            [&](const Field& f, const std::string& h) { return f.value(table.unquoted_) == h; })) {
       continue;
     }
     table.row_line_.push_back(line_no);
     for (const Field& f : fields) {
-      const std::string_view value = f.value();
+      const std::size_t offset = f.quoted ? text.size() + f.unquoted_at
+                                          : static_cast<std::size_t>(f.text.data() - text.data());
       table.cells_.push_back(
-          {table.text_.size(), static_cast<std::uint32_t>(value.size()), f.column});
-      table.text_.append(value);
+          {offset, static_cast<std::uint32_t>(f.value(table.unquoted_).size()), f.column});
     }
   }
   if (!have_header) fail_data("no header row (empty input)", {table.source_});
@@ -198,7 +206,7 @@ CsvTable CsvTable::of_numbers(const std::vector<std::string>& header,
       text.append(cell, end).push_back(c + 1 < columns.size() ? ',' : '\n');
     }
   }
-  return parse(text, std::move(source), options);
+  return parse(std::move(text), std::move(source), options);
 }
 
 bool CsvTable::has_column(std::string_view name) const {
@@ -218,6 +226,8 @@ std::size_t CsvTable::column_index(std::string_view name) const {
 
 std::string_view CsvTable::cell(std::size_t row, std::size_t column) const {
   const Cell& c = cells_.at(row * header_.size() + column);
+  if (c.offset >= text_.size())
+    return std::string_view(unquoted_).substr(c.offset - text_.size(), c.size);
   return std::string_view(text_).substr(c.offset, c.size);
 }
 

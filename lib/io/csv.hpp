@@ -32,7 +32,9 @@ class CsvTable {
   // `source` names the input in messages (a path, or "<stdin>"). The separator comes from
   // the header line: a comma; else a tab (TSV), else a semicolon, whose files write
   // numbers with a decimal comma. read(): gzip-compressed files are inflated first.
-  static CsvTable parse(std::string_view text, std::string source, CsvOptions options = {});
+  // The table keeps `text` and its cells are views into it (a copy of every cell cost a
+  // fifth of the parse).
+  static CsvTable parse(std::string text, std::string source, CsvOptions options = {});
   // Reads `path` ("-" for stdin) and parses it.
   static CsvTable read(const std::string& path, CsvOptions options = {});
   // The table of samples a reader of a binary format has decoded (columns of equal
@@ -68,13 +70,13 @@ class CsvTable {
   std::string source_;
   std::vector<std::string> header_;
   std::size_t header_line_ = 0;
-  // Every cell's text back to back (a string per cell cost a third of the parse), and
-  // each cell's place in it, row-major, rows() * columns().
+  // The input, the text of its quoted cells unquoted, and each cell's place, row-major,
+  // rows() * columns(): an offset into the input, or from text_.size() on into unquoted_.
   struct Cell {
     std::size_t offset;
     std::uint32_t size, column;  // column: 1-based character column in its line
   };
-  std::string text_;
+  std::string text_, unquoted_;
   std::vector<Cell> cells_;
   std::vector<std::size_t> row_line_;  // 1-based input line of each row
   char delimiter_ = ',';               // ',', or '\t' or ';' (see parse)

@@ -51,6 +51,8 @@ TimeAxis read_sample_times(const CsvTable& table, const SampleClock& clock) {
   const double rate = check_range(clock.rates, *clock.rate_hz, "sampling rate");
   TimeAxis axis;
   axis.source = table.source();
+  axis.t_s.reserve(table.rows());
+  axis.line.reserve(table.rows());
   for (std::size_t i = 0; i < table.rows(); ++i) {
     axis.t_s.push_back(static_cast<double>(i) / rate);
     axis.line.push_back(table.line(i));
