@@ -18,6 +18,12 @@ option(SAFEROUTE_BENCHMARKS "Build the Google Benchmark kernels" ON)
 option(SAFEROUTE_NATIVE "Use the build machine's vector instructions (-march=native)" OFF)
 option(SAFEROUTE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SAFEROUTE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+# The C++ runtime linked into the tools that use no shared C++ library: loading the shared
+# one took 1.2 of eda-preprocess's 25 ms on a 150 s recording (off for the sanitizers).
+option(SAFEROUTE_STATIC_CXX_RUNTIME "Link libstdc++ and libgcc statically into the tools" ON)
+if(SAFEROUTE_SANITIZE OR SAFEROUTE_FUZZ)
+  set(SAFEROUTE_STATIC_CXX_RUNTIME OFF)
+endif()
 
 # make sanitize and make fuzz: every report is fatal (-fno-sanitize-recover), so a test that
 # triggers one fails.
@@ -58,7 +64,9 @@ set(BIOSIG_SONAME "${CMAKE_MATCH_1}")
 if(NOT BIOSIG_SONAME)
   message(FATAL_ERROR "no SONAME found in ${BIOSIG_LIBRARY} (objdump -p)")
 endif()
-# libxdf (Debian's libxdf-dev) reads Lab Streaming Layer recordings.
+# libxdf (Debian's libxdf-dev) reads Lab Streaming Layer recordings, from a plugin of ours
+# (lib/formats/xdf_plugin.cpp) that read_xdf opens when it reads one: libxdf and pugixml are
+# C++ libraries on the shared C++ runtime, which the tools can then do without.
 find_library(XDF_LIBRARY xdf REQUIRED)
 find_path(XDF_INCLUDE_DIR xdf.h REQUIRED)
 
@@ -88,6 +96,12 @@ endif()
 # BUILD_TESTING (CTest's option, on by default): the tests, and Catch2 with them.
 include(CTest)
 include(GNUInstallDirs)
+# Plugins (the XDF reader): installed under LIBDIR/saferoute and found from the executable's
+# own directory; this build tree has them at the same place relative to its bin.
+set(SAFEROUTE_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/saferoute)
+file(RELATIVE_PATH SAFEROUTE_PLUGIN_RELATIVE_DIR ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${SAFEROUTE_PLUGIN_INSTALL_DIR})
+set(SAFEROUTE_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/${SAFEROUTE_PLUGIN_INSTALL_DIR})
 add_subdirectory(lib)
 add_subdirectory(tools)
 add_subdirectory(docs/man)

@@ -36,6 +36,13 @@ for t in "${tools[@]}"; do
            printf '%s\n' \"\${COMPREPLY[@]}\"" | sort -u >"$TMP/completed"
   check "$t -- completes every option of --help" bash -c "comm -23 '$TMP/help-options' '$TMP/completed' | (! grep -q .)"
 done
+# XDF is read by the installed plugin (the tools run on the static C++ runtime, libxdf on
+# the shared one): the one under the prefix is the one loaded.
+"$PY" "$SRC/tests/tools/write_xdf.py" "$SRC/tests/data/eda/A_eventrelated_100hz.csv" "$TMP/a.xdf" >/dev/null
+LD_DEBUG=files "$PREFIX/bin/eda-preprocess" "$TMP/a.xdf" -q -o "$TMP/xdf.csv" 2>"$TMP/loaded"
+check "the installed eda-preprocess reads XDF" test -s "$TMP/xdf.csv"
+check "through the installed XDF plugin" grep -q "file=$PREFIX/.*/saferoute/saferoute-xdf.so" "$TMP/loaded"
+check "eda-preprocess is on the static C++ runtime" bash -c "! ldd '$PREFIX/bin/eda-preprocess' | grep -q libstdc++"
 bash -c "source '$PREFIX/share/bash-completion/completions/eda-preprocess'
          COMP_WORDS=(eda-preprocess --method c); COMP_CWORD=2; _saferoute_eda_preprocess
          printf '%s\n' \"\${COMPREPLY[@]}\"" >"$TMP/completed"

@@ -1,0 +1,78 @@
+// saferoute-xdf.so: libxdf behind the C interface of xdf_plugin.h. Built on the shared C++
+// runtime that libxdf needs; every exception stays in here.
+#include "formats/xdf_plugin.h"
+
+#include <xdf.h>
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+void set_error(char* error, std::size_t size, const std::string& message) {
+  if (size > 0) std::snprintf(error, size, "%s", message.c_str());
+}
+
+// libxdf's parse, its progress messages on std::cout (this runtime's) kept off stdout.
+int load_quietly(Xdf& xdf, const std::string& path) {
+  std::ostringstream quiet;
+  std::streambuf* saved = std::cout.rdbuf(quiet.rdbuf());
+  int rc = 0;
+  try {
+    rc = xdf.load_xdf(path);
+  } catch (...) {  // libxdf throws whatever its parsing meets
+    rc = -1;
+  }
+  std::cout.rdbuf(saved);
+  return rc;
+}
+
+void report(const Xdf::Stream& s, saferoute_xdf_stream_fn each, void* context) {
+  std::vector<std::string> labels;
+  for (std::size_t c = 0; c < s.time_series.size(); ++c) {
+    std::string label;
+    if (c < s.info.channels.size()) {
+      const auto found = s.info.channels[c].find("label");
+      if (found != s.info.channels[c].end()) label = found->second;
+    }
+    labels.push_back(label);
+  }
+  std::vector<const char*> label_texts;
+  std::vector<const double*> channels;
+  std::vector<std::vector<double>> values;  // libxdf's samples as doubles
+  for (std::size_t c = 0; c < s.time_series.size(); ++c) {
+    label_texts.push_back(labels[c].c_str());
+    values.emplace_back(s.time_series[c].begin(), s.time_series[c].end());
+  }
+  for (const std::vector<double>& v : values) channels.push_back(v.data());
+  const saferoute_xdf_stream view{
+      s.info.name.c_str(),  s.info.type.c_str(),
+      s.info.nominal_srate, labels.size(),
+      label_texts.data(),   s.time_stamps.size(),
+      s.time_stamps.data(), channels.empty() ? nullptr : channels.data()};
+  each(context, &view);
+}
+
+}  // namespace
+
+extern "C" int saferoute_xdf_read(const char* path, saferoute_xdf_stream_fn each, void* context,
+                                  char* error, std::size_t error_size) {
+  try {
+    Xdf xdf;
+    if (load_quietly(xdf, path) != 0 || xdf.streams.empty()) {
+      set_error(error, error_size, "not an XDF file libxdf can read");
+      return 1;
+    }
+    for (const Xdf::Stream& s : xdf.streams) report(s, each, context);
+    return 0;
+  } catch (const std::exception& e) {
+    set_error(error, error_size, e.what());
+  } catch (...) {
+    set_error(error, error_size, "unknown failure");
+  }
+  return -1;
+}
