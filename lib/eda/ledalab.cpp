@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <span>
 
@@ -283,61 +284,50 @@ double largest_excess(const std::vector<double>& y, const std::vector<double>& d
 Tonic interimpulse_fit(const std::vector<double>& t, const std::vector<double>& d,
                        const std::vector<double>& s, const Impulses& imp, double rate,
                        const CutKernel& kernel) {
-  std::vector<std::size_t> gaps;  // 1-based
+  // Ledalab's list of inter-impulse samples, as how often each sample is in it (before[1]
+  // is listed twice: once on its own, once in the first gap). Read in time order, a sample
+  // as often as it is listed, it is Ledalab's list sorted (t increases with the index, and
+  // equal entries are the same sample).
+  std::vector<std::uint8_t> listed(t.size(), 0);
   if (imp.peak.size() > 2) {
-    gaps.push_back(imp.before[1]);
+    ++listed[imp.before[1] - 1];
     for (std::size_t i = 0; i + 1 < imp.peak.size(); ++i)
-      for (std::size_t j = imp.after[i]; j <= imp.before[i + 1]; ++j) gaps.push_back(j);
+      for (std::size_t j = imp.after[i]; j <= imp.before[i + 1]; ++j) ++listed[j - 1];
     const double end = static_cast<double>(s.size()) - rate;
-    for (std::size_t j = imp.after.back(); static_cast<double>(j) <= end; ++j) gaps.push_back(j);
+    for (std::size_t j = imp.after.back(); static_cast<double>(j) <= end; ++j) ++listed[j - 1];
   } else {
-    for (std::size_t j = 1; j <= t.size(); ++j)
-      if (t[j - 1] > 0.0) gaps.push_back(j);
+    for (std::size_t j = 0; j < t.size(); ++j) listed[j] = t[j] > 0.0 ? 1 : 0;
   }
   Tonic tonic;
   const double last = t[t.size() - 2];
   for (double g = 0.0; g <= last * (1.0 + 1e-12); g += kGrid_s) tonic.knots_t.push_back(g);
   tonic.knots_t.push_back(t.back());
   const std::size_t m = tonic.knots_t.size();
-  // The inter-impulse samples in time order (a window's mean does not depend on the order).
-  // (t increases with the index, so sorting the indices sorts by time.) After the first,
-  // the indices come in increasing order: the first goes before its equal, where a stable
-  // sort puts it.
-  if (gaps.size() > 1 && std::is_sorted(gaps.begin() + 1, gaps.end())) {
-    std::rotate(gaps.begin(), gaps.begin() + 1,
-                std::lower_bound(gaps.begin() + 1, gaps.end(), gaps[0]));
-  } else {
-    std::stable_sort(gaps.begin(), gaps.end());
-  }
-  std::vector<std::pair<double, double>> between;
-  between.reserve(gaps.size());
-  for (std::size_t j : gaps) between.emplace_back(t[j - 1], s[j - 1]);
   for (std::size_t i = 0; i < m; ++i) {
     const double g = tonic.knots_t[i];
     // The window (low, high] of the knot; the last one's is (low, high) (Ledalab's).
     double low = g - kWindow_s / 2.0, high = g + kWindow_s / 2.0;
     if (i == 0) low = 1.0, high = g + kWindow_s;
     if (i == m - 1) low = g - kWindow_s, high = t.back() - 1.0;
-    const bool open_high = i == m - 1;
-    const auto in_window = [&](auto begin, auto end, auto time_of) {
-      const auto from = std::upper_bound(begin, end, low,
-                                         [&](double v, const auto& e) { return v < time_of(e); });
-      const auto to =
-          open_high ? std::lower_bound(from, end, high,
-                                       [&](const auto& e, double v) { return time_of(e) < v; })
-                    : std::upper_bound(from, end, high,
-                                       [&](double v, const auto& e) { return v < time_of(e); });
-      return std::make_pair(from, to);
-    };
-    const auto [b0, b1] =
-        in_window(between.begin(), between.end(), [](const auto& e) { return e.first; });
+    const auto from =
+        static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), low) - t.begin());
+    const auto to = static_cast<std::size_t>(
+        (i == m - 1
+             ? std::lower_bound(t.begin() + static_cast<std::ptrdiff_t>(from), t.end(), high)
+             : std::upper_bound(t.begin() + static_cast<std::ptrdiff_t>(from), t.end(), high)) -
+        t.begin());
+    // The mean of the listed samples in the window, in Ledalab's order (the same sums).
     double level = 0.0;
-    if (b1 - b0 > 2) {
-      for (auto e = b0; e != b1; ++e) level += e->second;
-      level /= static_cast<double>(b1 - b0);
+    std::size_t count = 0;
+    for (std::size_t j = from; j < to; ++j) {
+      for (std::uint8_t c = 0; c < listed[j]; ++c) level += s[j];
+      count += listed[j];
+    }
+    if (count > 2) {
+      level /= static_cast<double>(count);
     } else {
-      const auto [a0, a1] = in_window(t.begin(), t.end(), [](double v) { return v; });
-      level = median_of({s.begin() + (a0 - t.begin()), s.begin() + (a1 - t.begin())});
+      level = median_of({s.begin() + static_cast<std::ptrdiff_t>(from),
+                         s.begin() + static_cast<std::ptrdiff_t>(to)});
     }
     tonic.knots_v.push_back(std::min(level, d[time_index(t, g)]));
   }
