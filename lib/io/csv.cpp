@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -309,12 +310,38 @@ __extension__ using Uint128 = unsigned __int128;  // GCC's and Clang's, on 64-bi
 struct FixedDigits {
   std::uint64_t whole, fraction;
 };
+constexpr auto kPowersOf10 = [] {
+  std::array<std::uint64_t, 18> p{};
+  p[0] = 1;
+  for (std::size_t i = 1; i < p.size(); ++i) p[i] = p[i - 1] * 10;
+  return p;
+}();
+
+// Where |value| 10^decimals < 2^51, its nearest integer, half to even, in a few
+// operations: p = |value| 10^d rounded, and e = |value| 10^d - p exactly (an FMA's
+// residual), |e| <= ulp(p) / 2 <= 1/8. Unless p is halfway between integers, p + e rounds
+// as p does (p is a multiple of its ulp, so |p - round(p)| <= 1/2 - ulp(p)); halfway, e
+// decides, and an exact tie (e = 0) went to the even one with p.
+std::optional<FixedDigits> fixed_digits_fast(double magnitude, int decimals) {
+  const std::uint64_t unit = kPowersOf10[static_cast<std::size_t>(decimals)];
+  const double scale = static_cast<double>(unit);  // exact: 10^17 < 2^57 has 17 zero bits
+  const double p = magnitude * scale;
+  if (!(p < 0x1p51)) return std::nullopt;
+  const double e = std::fma(magnitude, scale, -p);
+  double n = std::nearbyint(p);
+  const double off = p - n;  // exact
+  if (off == 0.5 && e > 0.0) n += 1.0;
+  if (off == -0.5 && e < 0.0) n -= 1.0;
+  const auto whole_and_fraction = static_cast<std::uint64_t>(n);
+  return FixedDigits{whole_and_fraction / unit, whole_and_fraction % unit};
+}
+
 std::optional<FixedDigits> fixed_digits(double value, int decimals) {
   const double magnitude = std::abs(value);
   if (decimals < 0 || decimals > 17 || !(magnitude < 0x1p52)) return std::nullopt;
+  if (const auto fast = fixed_digits_fast(magnitude, decimals)) return fast;
   const double floor = std::floor(magnitude);
-  std::uint64_t unit = 1;
-  for (int i = 0; i < decimals; ++i) unit *= 10;
+  const std::uint64_t unit = kPowersOf10[static_cast<std::size_t>(decimals)];
   FixedDigits d{static_cast<std::uint64_t>(floor), 0};
   // fraction = m 2^-shift from its bits (frexp and ldexp are calls: a third of the time).
   const auto bits = std::bit_cast<std::uint64_t>(magnitude - floor);

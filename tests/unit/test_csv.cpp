@@ -102,10 +102,21 @@ std::string reference_fixed(double value, int decimals) {
 TEST_CASE("format_fixed's integer path is to_chars's correctly rounded text", "[io][csv]") {
   // Exact ties (1/128 x 10^6 = 7812.5, rounded to even), carries into the whole part,
   // subnormals, values just below and at 2^52 (where the general path takes over).
-  std::vector<double> values = {0.0078125,     0.0234375,   -0.0078125,    0.9999995,
-                                0.99999949999, 1.0 - 1e-17, 4.9e-324,      -0.0,
-                                0x1p52 - 0.5,  0x1p52,      1e300,         123456789.0000005,
-                                0.5,           -2.5,        1.000000500001};
+  std::vector<double> values = {
+      0.0078125, 0.0234375, -0.0078125,     0.9999995, 0.99999949999, 1.0 - 1e-17,
+      4.9e-324,  -0.0,      0x1p52 - 0.5,   0x1p52,    1e300,         123456789.0000005,
+      0.5,       -2.5,      1.000000500001, 0.25,      0.125,         0.375};
+  // Around the ties, where the product's rounding error decides; and on both sides of
+  // 2^51 / 10^decimals, where the short path for |value| 10^decimals < 2^51 ends.
+  for (const double tie : {0.0078125, 0.0234375, 0.25, 0.125, 2.5, 0.9999995}) {
+    values.push_back(std::nextafter(tie, 0.0));
+    values.push_back(std::nextafter(tie, 1e9));
+  }
+  for (const double power : {1.0, 10.0, 1e3, 1e6, 1e9, 1e17}) {
+    const double edge = 0x1p51 / power;
+    for (const double v : {std::nextafter(edge, 0.0), edge, std::nextafter(edge, 1e300)})
+      values.push_back(v), values.push_back(v + 0.5 / power);
+  }
   std::uint64_t state = 7;
   for (int i = 0; i < 200000; ++i) {  // random bits: every exponent, both signs
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
