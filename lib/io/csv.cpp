@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 #include <system_error>
@@ -359,6 +360,11 @@ std::optional<FixedDigits> fixed_digits(double value, int decimals) {
   return d;
 }
 
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
 // Fixed-point text of `value` without its trailing zeros, into `buffer` (kFixedBuffer
 // bytes: enough for any finite double at up to 17 decimals).
 constexpr std::size_t kFixedBuffer = 400;
@@ -368,17 +374,17 @@ std::string_view fixed_text(double value, int decimals, char* buffer) {
     char* p = buffer;
     if (value < 0 && (d->whole != 0 || fraction != 0)) *p++ = '-';  // "-0" is written "0"
     p = std::to_chars(p, buffer + kFixedBuffer, d->whole).ptr;
-    int digits = decimals;
-    while (digits > 0 && fraction % 10 == 0) fraction /= 10, --digits;
-    if (digits > 0) {  // the fraction's digits, two at a time, after its leading zeros
+    if (decimals > 0) {
+      // Every digit of the fraction (its leading zeros too), two at a time from a table,
+      // then the trailing zeros cut off the text (cheaper than dividing them off first).
+      char* const point = p;
       *p++ = '.';
-      for (int i = digits; i >= 2; i -= 2, fraction /= 100) {
-        const auto pair = static_cast<unsigned>(fraction % 100);
-        p[i - 2] = static_cast<char>('0' + pair / 10);
-        p[i - 1] = static_cast<char>('0' + pair % 10);
-      }
-      if (digits % 2 == 1) p[0] = static_cast<char>('0' + fraction);
-      p += digits;
+      for (int i = decimals; i >= 2; i -= 2, fraction /= 100)
+        std::memcpy(p + i - 2, &kDigitPairs[2 * (fraction % 100)], 2);
+      if (decimals % 2 == 1) p[0] = static_cast<char>('0' + fraction);
+      p += decimals;
+      while (p[-1] == '0') --p;
+      if (p - 1 == point) --p;
     }
     return {buffer, static_cast<std::size_t>(p - buffer)};
   }
