@@ -3,6 +3,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +21,9 @@
 #include "io/error.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 namespace saferoute::cli {
 namespace {
@@ -37,6 +42,30 @@ void keep_freed_memory() {
   mallopt(M_TRIM_THRESHOLD, kTrimAbove);
 #endif
 }
+
+}  // namespace
+
+void prefault_heap(std::size_t bytes) {
+#if defined(__GLIBC__) && defined(MADV_POPULATE_WRITE)
+  keep_freed_memory();  // else the block is mapped on its own, and unmapped when freed
+  constexpr std::size_t kMost = std::size_t{16} << 20;  // under keep_freed_memory's 32 MB
+  bytes = std::min(bytes, kMost);
+  if (bytes == 0) return;
+  // Freed, the block stays at the top of the heap (keep_freed_memory), where the next
+  // allocations are made.
+  void* block = std::malloc(bytes);
+  if (block == nullptr) return;
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const auto start = reinterpret_cast<std::uintptr_t>(block);
+  const std::uintptr_t from = (start + page - 1) / page * page, to = (start + bytes) / page * page;
+  if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
+  std::free(block);
+#else
+  (void)bytes;
+#endif
+}
+
+namespace {
 
 int code(io::ExitCode c) {
   return static_cast<int>(c);

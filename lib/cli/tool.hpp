@@ -34,6 +34,12 @@ void check_one_stdout(const std::vector<Output>& outputs);
 // synchronised with stdio it reports none. Call first in main, before any I/O.
 void use_own_stdin_buffer();
 
+// Backs `bytes` (at most 16 MB) of the heap with memory now, in one call, and leaves them
+// free for the run's allocations: on the virtual machines of `make bench` a page faulted in
+// on first touch costs 8 us, one of a batch 0.5 us. Linux (5.14 and later) only; elsewhere
+// and on failure it does nothing.
+void prefault_heap(std::size_t bytes);
+
 // Adds the options every tool has (--quiet, --version) and the help footer on exit codes.
 // `footer` comes first in the footer: formats of inputs and outputs, examples.
 void add_common_options(CLI::App& app, const std::string& footer = "");

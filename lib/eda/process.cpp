@@ -177,6 +177,13 @@ void process_segments(Processed& p, const std::vector<Recording>& parts, const P
 
 }  // namespace
 
+std::size_t working_memory_bytes(const std::string& path) {
+  constexpr std::uintmax_t kPerFileByte = 8;
+  std::error_code ec;
+  const std::uintmax_t size = path == "-" ? 0 : fs::file_size(path, ec);
+  return ec ? 0 : static_cast<std::size_t>(kPerFileByte * size);
+}
+
 Processed process_recording(const std::string& path, const std::string& events_path,
                             const ProcessOptions& o) {
   Processed p;

@@ -55,6 +55,11 @@ const char* method_name(Method method);
 // The method's settings, as the report records them.
 io::Json method_options(const ProcessOptions& options);
 
+// The heap a run on the file at `path` uses, from the file's size (0 for stdin or a file
+// that is not there): eight times it, measured on CSV recordings at 100 Hz (recording A,
+// 0.28 MB, needs 2 MB; B, 0.60 MB, 5 MB), for cli::prefault_heap.
+std::size_t working_memory_bytes(const std::string& path);
+
 // `events_path` may be empty. The events file is read before the decomposition, so that a
 // bad one fails fast.
 Processed process_recording(const std::string& path, const std::string& events_path,

@@ -1,12 +1,16 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cstring>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/tool.hpp"
 #include "io/log.hpp"
+
+#include <sys/resource.h>
 
 using namespace saferoute;
 
@@ -104,4 +108,28 @@ TEST_CASE("the library's option references are spelled as the running tool spell
   }
   CHECK(io::spelled(message) == "give the rate with --rate or use --ignore-time");
   CHECK(io::spelled("no option named") == "no option named");
+}
+
+namespace {
+long minor_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
+}  // namespace
+
+TEST_CASE("prefault_heap backs the memory the next allocations are given", "[cli]") {
+  constexpr std::size_t kBytes = std::size_t{8} << 20, kPages = kBytes / 4096;
+  saferoute::cli::prefault_heap(kBytes + (std::size_t{1} << 20));
+  const long before = minor_faults();
+  const std::unique_ptr<char[]> block(new char[kBytes]);
+  std::memset(block.get(), 1, kBytes);  // every page touched
+  const long faults = minor_faults() - before;
+  // Without it, each of the 2048 pages faults on its first touch. (AddressSanitizer's
+  // allocator quarantines a freed block instead of reusing it.)
+#if !defined(__SANITIZE_ADDRESS__)
+  CHECK(faults < static_cast<long>(kPages / 10));
+#else
+  CHECK(faults >= 0);
+#endif
 }

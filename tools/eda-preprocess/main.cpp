@@ -234,6 +234,7 @@ int main(int argc, char** argv) {
       return;
     }
     eda::check_plot_path(plot);
+    cli::prefault_heap(eda::working_memory_bytes(input));
     const eda::Processed processed = eda::process_recording(input, events, process);
     const eda::Recording& recording = processed.recording;
     const eda::Decomposition& d = processed.decomposition;
