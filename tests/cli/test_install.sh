@@ -7,7 +7,7 @@ source "$(dirname "$0")/lib.sh"
 BUILD=$(dirname "$BIN")
 PREFIX="$TMP/prefix"
 cmake --install "$BUILD" --prefix "$PREFIX" >/dev/null
-tools=(vr-simulate eda-preprocess feature-extract hmm-fit arousal-eval arousal-track subject-split path-plan path-eval path-follow)
+tools=(vr-simulate eda-preprocess eda-track feature-extract hmm-fit arousal-eval arousal-track subject-split path-plan path-eval path-follow)
 version=$(sed -nE 's/^project\(saferoute VERSION ([0-9.]+).*/\1/p' "$SRC/CMakeLists.txt")
 check "the schemas are installed" test -f "$PREFIX/share/saferoute/schemas/path.schema.json"
 # The options of the option lines of a text (an indented line that starts with a dash),
