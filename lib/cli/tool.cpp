@@ -43,30 +43,6 @@ void keep_freed_memory() {
 #endif
 }
 
-}  // namespace
-
-void prefault_heap(std::size_t bytes) {
-#if defined(__GLIBC__) && defined(MADV_POPULATE_WRITE)
-  keep_freed_memory();  // else the block is mapped on its own, and unmapped when freed
-  constexpr std::size_t kMost = std::size_t{16} << 20;  // under keep_freed_memory's 32 MB
-  bytes = std::min(bytes, kMost);
-  if (bytes == 0) return;
-  // Freed, the block stays at the top of the heap (keep_freed_memory), where the next
-  // allocations are made.
-  void* block = std::malloc(bytes);
-  if (block == nullptr) return;
-  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-  const auto start = reinterpret_cast<std::uintptr_t>(block);
-  const std::uintptr_t from = (start + page - 1) / page * page, to = (start + bytes) / page * page;
-  if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
-  std::free(block);
-#else
-  (void)bytes;
-#endif
-}
-
-namespace {
-
 int code(io::ExitCode c) {
   return static_cast<int>(c);
 }
@@ -131,6 +107,26 @@ int parse_failure(CLI::App& app, const CLI::ParseError& e) {
   return code(io::ExitCode::usage);
 }
 }  // namespace
+
+void prefault_heap(std::size_t bytes) {
+#if defined(__GLIBC__) && defined(MADV_POPULATE_WRITE)
+  keep_freed_memory();  // else the block is mapped on its own, and unmapped when freed
+  constexpr std::size_t kMost = std::size_t{16} << 20;  // under keep_freed_memory's 32 MB
+  bytes = std::min(bytes, kMost);
+  if (bytes == 0) return;
+  // Freed, the block stays at the top of the heap (keep_freed_memory), where the next
+  // allocations are made.
+  void* block = std::malloc(bytes);
+  if (block == nullptr) return;
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const auto start = reinterpret_cast<std::uintptr_t>(block);
+  const std::uintptr_t from = (start + page - 1) / page * page, to = (start + bytes) / page * page;
+  if (to > from) madvise(reinterpret_cast<void*>(from), to - from, MADV_POPULATE_WRITE);
+  std::free(block);
+#else
+  (void)bytes;
+#endif
+}
 
 void check_one_stdout(const std::vector<Output>& outputs) {
   std::vector<std::string> to_stdout;
