@@ -32,28 +32,22 @@ int load_quietly(Xdf& xdf, const std::string& path) {
 }
 
 void report(const Xdf::Stream& s, saferoute_xdf_stream_fn each, void* context) {
-  std::vector<std::string> labels;
-  for (std::size_t c = 0; c < s.time_series.size(); ++c) {
-    std::string label;
+  const std::size_t count = s.time_series.size();
+  std::vector<std::string> labels(count);  // "" where the file gives none
+  std::vector<const char*> label_texts(count);
+  std::vector<const float*> channels(count);
+  for (std::size_t c = 0; c < count; ++c) {
     if (c < s.info.channels.size()) {
       const auto found = s.info.channels[c].find("label");
-      if (found != s.info.channels[c].end()) label = found->second;
+      if (found != s.info.channels[c].end()) labels[c] = found->second;
     }
-    labels.push_back(label);
+    label_texts[c] = labels[c].c_str();
+    channels[c] = s.time_series[c].data();
   }
-  std::vector<const char*> label_texts;
-  std::vector<const double*> channels;
-  std::vector<std::vector<double>> values;  // libxdf's samples as doubles
-  for (std::size_t c = 0; c < s.time_series.size(); ++c) {
-    label_texts.push_back(labels[c].c_str());
-    values.emplace_back(s.time_series[c].begin(), s.time_series[c].end());
-  }
-  for (const std::vector<double>& v : values) channels.push_back(v.data());
-  const saferoute_xdf_stream view{
-      s.info.name.c_str(),  s.info.type.c_str(),
-      s.info.nominal_srate, labels.size(),
-      label_texts.data(),   s.time_stamps.size(),
-      s.time_stamps.data(), channels.empty() ? nullptr : channels.data()};
+  const saferoute_xdf_stream view{s.info.name.c_str(),  s.info.type.c_str(),
+                                  s.info.nominal_srate, count,
+                                  label_texts.data(),   s.time_stamps.size(),
+                                  s.time_stamps.data(), count == 0 ? nullptr : channels.data()};
   each(context, &view);
 }
 

@@ -20,8 +20,8 @@ struct saferoute_xdf_stream {
   const char* const* labels; /* channel_count labels, "" where the file gives none */
   size_t sample_count;
   const double* time_s;          /* sample_count time stamps, clock offsets applied */
-  const double* const* channels; /* channel_count arrays of sample_count values; NULL for
-                                    a stream of strings */
+  const float* const* channels; /* channel_count arrays of sample_count values (libxdf's
+                                   own samples); NULL for a stream of strings */
 };
 
 typedef void (*saferoute_xdf_stream_fn)(void* context, const struct saferoute_xdf_stream* stream);
