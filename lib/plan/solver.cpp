@@ -890,6 +890,12 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
   if (earlier.usable()) {
     SolveOptions one = options;
     one.starts = 1;
+    // On the lower degree's pieces: elevated, each piece's control points are convex
+    // combinations of its old ones, so the optimum meets those rows as it did. The equal
+    // pieces that first_formulation would find for it are finer: three trees at N = 40
+    // started with 16 speed and 16 acceleration pieces (1,232 rows, 505 ms) where the
+    // degree-10 optimum's 6 and 8 (about 400 rows, 200 ms) are as tight (measured).
+    one.start_breaks = breaks_of(earlier.formulation->discretisation());
     one.initial_guess_name =
         "the degree-" + std::to_string(options.continuation_degree) + " optimum (elevated)";
     Problem finer = problem;

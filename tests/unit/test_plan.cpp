@@ -443,6 +443,15 @@ TEST_CASE("three trees and a person: tight guarantees, and N = 30 from any start
   for (const Attempt& a : thirty.attempts)
     if (a.degree == 10 && a.usable()) coarse_best = std::min(coarse_best, a.cost.total);
   CHECK(thirty.best.cost.total <= coarse_best * (1.0 + 1e-9));
+  // ... starting on the degree-10 optimum's pieces, which its elevation meets (not the
+  // finer equal pieces that would show it: 16 and 16).
+  p.degree = 10;
+  const Summary ten = solve(p, &m, SolveOptions{});
+  REQUIRE(ten.usable());
+  CHECK(thirty.refinements.front().speed_pieces == ten.refinements.back().speed_pieces);
+  CHECK(thirty.refinements.front().acceleration_pieces ==
+        ten.refinements.back().acceleration_pieces);
+  p.degree = 30;
   SolveOptions direct;
   direct.continuation_degree = 0;
   const Summary thirty_direct = solve(p, &m, direct);
