@@ -6,6 +6,7 @@
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "plan/nnls.hpp"
 #include "plan/verify.hpp"
 
 namespace saferoute::plan {
@@ -240,6 +241,62 @@ std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
       if (g(i) - lower(i) < o.clearance_window) imposed[static_cast<std::size_t>(row)] = 1;
   }
   return rows;
+}
+
+bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, double tolerance,
+                Duals& duals) {
+  const int n = f.variables(), m = f.constraints();
+  Eigen::VectorXd gradient;
+  f.cost(x, &gradient);
+  gradient /= f.reference_time();
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(m, n);
+  const Eigen::VectorXd values = f.jacobian_values(x);
+  const auto& structure = f.jacobian_structure();
+  for (std::size_t k = 0; k < structure.size(); ++k)
+    jacobian(structure[k].row, structure[k].column) += values(static_cast<Eigen::Index>(k));
+  const Eigen::VectorXd g = f.constraint_values(x);
+  Eigen::VectorXd row_lower, row_upper, lower, upper;
+  f.constraint_bounds(row_lower, row_upper);
+  f.variable_bounds(lower, upper);
+  // Each column a direction whose non-negative multiple may balance the gradient, with
+  // where its multiplier goes: Ipopt's grad + J' lambda - z_L + z_U = 0.
+  struct Column {
+    enum { row, lower_bound, upper_bound } kind;
+    int index;
+    double sign;
+  };
+  std::vector<Column> columns;
+  for (int i = 0; i < m; ++i) {
+    const bool equality = row_upper(i) - row_lower(i) <= active;
+    if (equality || g(i) >= row_upper(i) - active) columns.push_back({Column::row, i, 1.0});
+    if (equality || g(i) <= row_lower(i) + active) columns.push_back({Column::row, i, -1.0});
+  }
+  for (int i = 0; i < n; ++i) {
+    if (x(i) <= lower(i) + active) columns.push_back({Column::lower_bound, i, -1.0});
+    if (x(i) >= upper(i) - active) columns.push_back({Column::upper_bound, i, 1.0});
+  }
+  Eigen::MatrixXd a(n, static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const Column& k = columns[c];
+    a.col(static_cast<Eigen::Index>(c)) =
+        k.kind == Column::row ? Eigen::VectorXd(k.sign * jacobian.row(k.index).transpose())
+                              : Eigen::VectorXd(k.sign * Eigen::VectorXd::Unit(n, k.index));
+  }
+  const NonnegativeLeastSquares fit = nonnegative_least_squares(a, -gradient);
+  const double scale = std::max(gradient.cwiseAbs().maxCoeff(), 1e-300);
+  if (!fit.converged || (a * fit.y + gradient).cwiseAbs().maxCoeff() > tolerance * scale)
+    return false;
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m), z_lower = Eigen::VectorXd::Zero(n),
+                  z_upper = Eigen::VectorXd::Zero(n);
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const Column& k = columns[c];
+    const double y = fit.y(static_cast<Eigen::Index>(c));
+    if (k.kind == Column::row) lambda(k.index) += k.sign * y;
+    if (k.kind == Column::lower_bound) z_lower(k.index) += y;
+    if (k.kind == Column::upper_bound) z_upper(k.index) += y;
+  }
+  duals = f.duals(lambda, z_lower, z_upper);
+  return true;
 }
 
 Refinement measure(const Formulation& f, const Attempt& a, const SolveOptions& o) {

@@ -21,6 +21,15 @@ bool feasible_everywhere(const Formulation& f, const Eigen::VectorXd& x, double 
 // The largest violation of any row, imposed or not (scaled units; 0 when feasible).
 double violation(const Formulation& f, const Eigen::VectorXd& x);
 
+// Whether x is a first-order stationary (KKT) point of f: the gradient of Ipopt's objective
+// (J / T) is a combination of the gradients of the imposed rows and the bounds within
+// `active` of their bounds (scaled units), with the signs the bounds ask for, to `tolerance`
+// (max norm, relative to the gradient's). Then `duals` gets those multipliers. A refined
+// discretisation whose optimum is the last solution needs no solve (rest to rest at N = 5:
+// the speed pieces split twice, the second time to the same optimum).
+bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, double tolerance,
+                Duals& duals);
+
 // The clearance rows to impose: those already imposed and those within
 // SolveOptions::clearance_window of their bound at any of the points.
 std::map<std::string, std::vector<char>> near_rows(const Formulation& f,

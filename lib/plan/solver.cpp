@@ -783,8 +783,10 @@ void keep_or_polish(Session& session, const Attempt& kept) {
 void refine(Session& session) {
   Summary& s = session.summary;
   const SolveOptions& o = session.options;
+  bool solved = true;  // the pass's path was solved for on its discretisation
   for (int pass = 0;; ++pass) {
-    const Refinement r = measure(*session.f, s.best, o);
+    Refinement r = measure(*session.f, s.best, o);
+    if (!solved) r.iterations = 0;
     s.refinements.push_back(r);
     s.penalty_agrees = penalty_agrees(session.problem, r, o);
     s.hulls_tight = hulls_tight(r);
@@ -799,10 +801,21 @@ void refine(Session& session) {
     const Discretisation& then = next->discretisation();
     const bool moves = now.speed_breaks != then.speed_breaks ||
                        now.acceleration_breaks != then.acceleration_breaks;
+    const Eigen::VectorXd from_point = next->pack(s.best.trajectory);
+    Duals duals;
+    if (feasible_everywhere(*next, from_point, o.feasibility_tolerance) &&
+        stationary(*next, from_point, o.active_tolerance, o.stationarity_tolerance, duals)) {
+      s.best.cost = next->cost(from_point);
+      s.best.duals = std::move(duals);
+      session.f = next;
+      solved = false;
+      continue;
+    }
+    solved = true;
     Attempt a = session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves, &s.best.duals);
     // The last solution meets the refined rows too: a re-solve that ends worse than it
     // has left its basin (measured on a test problem: 7.97 to 9.10) and is done again warm.
-    const double from = next->cost(next->pack(s.best.trajectory)).total;
+    const double from = next->cost(from_point).total;
     if (moves && (!a.usable() || a.cost.total > from)) {
       Attempt warm =
           session.attempt(*next, s.best.trajectory, s.best.start, {}, true, &s.best.duals);

@@ -55,6 +55,13 @@ struct SolveOptions {
   // A converged point is accepted when every scaled constraint holds to this: a point
   // beyond it is a solver failure, not rounding.
   double feasibility_tolerance = 1e-6;
+  // A refined discretisation is not solved when the last solution, which meets its rows,
+  // is already stationary on it: the rows and bounds within `active_tolerance` of their
+  // bounds (scaled; 10 times the margin) balance the cost's gradient to
+  // `stationarity_tolerance` (relative, max norm: 100 times Ipopt's tol, as the rows'
+  // rounding allows, and 1e4 times below what moves t_f measurably).
+  double active_tolerance = 1e-6;
+  double stationarity_tolerance = 1e-6;
   // Initial guesses: smooth curves (cubic Hermite with the boundary velocities, plus a
   // bump to the side); each bowed guess swings out by this fraction of the chord more than
   // the last (0.25: the detours of an intersection's corners). Its duration is the least
@@ -154,7 +161,8 @@ struct Refinement {
   // and whether a piece with a gap above hull_agreement can still be split.
   double speed_hull_gap = 0.0, acceleration_hull_gap = 0.0;
   bool hulls_refinable = false;
-  int iterations = 0;                  // of the solve that produced this pass's path
+  int iterations = 0;  // of the solve that produced this pass's path; 0: none, the last
+                       // path was already stationary on it
   int imposed_rows = 0, all_rows = 0;  // constraint rows in the working set, and in all
 };
 

@@ -4,6 +4,7 @@
 
 #include "plan/dense_ldlt.hpp"
 #include "plan/kkt.hpp"
+#include "plan/nnls.hpp"
 #include "random/random.hpp"
 
 using namespace saferoute;
@@ -191,5 +192,48 @@ TEST_CASE("dense LDL': Bunch-Kaufman pivoting solves indefinite matrices with th
     Eigen::VectorXd x = b;
     f.solve(x);
     CHECK((a * x - b).norm() <= 1e-10 * (a.norm() * x.norm() + b.norm()));
+  }
+}
+
+TEST_CASE("non-negative least squares: its optimality conditions, and the best of all supports",
+          "[nnls]") {
+  using saferoute::plan::nonnegative_least_squares;
+  // A = I: the projection of b onto the non-negative orthant.
+  Eigen::VectorXd b(3), projected(3);
+  b << 1.5, -2.0, 0.25;
+  projected << 1.5, 0.0, 0.25;
+  CHECK((nonnegative_least_squares(Eigen::MatrixXd::Identity(3, 3), b).y - projected).norm() <
+        1e-14);
+  Rng rng(31);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int m = 4 + trial % 5, n = 2 + trial % 5;  // under- and overdetermined
+    Eigen::MatrixXd a(m, n);
+    Eigen::VectorXd rhs(m);
+    for (int i = 0; i < m; ++i) {
+      rhs(i) = rng.normal();
+      for (int j = 0; j < n; ++j) a(i, j) = rng.normal();
+    }
+    const auto fit = nonnegative_least_squares(a, rhs);
+    REQUIRE(fit.converged);
+    // Karush-Kuhn-Tucker: y >= 0, the gradient A'(b - A y) <= 0 where y = 0, = 0 where y > 0.
+    const Eigen::VectorXd w = a.transpose() * (rhs - a * fit.y);
+    for (int j = 0; j < n; ++j) {
+      CHECK(fit.y(j) >= 0.0);
+      CHECK(w(j) <= 1e-12);
+      if (fit.y(j) > 0.0) CHECK(std::abs(w(j)) <= 1e-12);
+    }
+    // No support does better: the least-squares solution of every subset of the columns
+    // that is non-negative has at least the residual found.
+    double best = rhs.norm();
+    for (int mask = 1; mask < (1 << n); ++mask) {
+      std::vector<Eigen::Index> columns;
+      for (int j = 0; j < n; ++j)
+        if (mask & (1 << j)) columns.push_back(j);
+      const Eigen::MatrixXd sub = a(Eigen::all, columns);
+      const Eigen::VectorXd z = sub.colPivHouseholderQr().solve(rhs);
+      if (z.minCoeff() >= 0.0) best = std::min(best, (sub * z - rhs).norm());
+    }
+    CHECK(fit.residual <= best + 1e-12);
+    CHECK(std::abs(fit.residual - (a * fit.y - rhs).norm()) <= 1e-14);
   }
 }

@@ -528,6 +528,55 @@ TEST_CASE("rest-to-rest minimum time along a line converges to the analytic opti
   }
 }
 
+TEST_CASE("a refinement that the last solution already solves is not solved again",
+          "[plan][stationary]") {
+  // Rest to rest at N = 5: the whole curves' hulls (16.67 s), then two speed pieces (the
+  // optimum, 14.42 s), then six, on which that optimum is still stationary.
+  Problem p = parse(line_problem(30.0, R"({"max_speed_mps": 3, "max_acceleration_mps2": 1})"));
+  p.degree = 5;
+  SolveOptions one;
+  one.starts = 1;
+  const Summary r = solve(p, nullptr, one);
+  INFO(r.brief_report());
+  REQUIRE(r.usable());
+  CHECK(r.hulls_tight);
+  REQUIRE(r.refinements.size() == 3);
+  CHECK(r.refinements[2].speed_pieces > r.refinements[1].speed_pieces);
+  CHECK(r.refinements[2].iterations == 0);
+  CHECK(r.attempts.size() == 2);
+  // The same optimum as a solve on the final pieces.
+  SolveOptions on_final = one;
+  on_final.start_breaks = breaks_of(r.formulation->discretisation());
+  on_final.max_refinements = 0;
+  const Summary direct = solve(p, nullptr, on_final);
+  REQUIRE(direct.usable());
+  CHECK(r.best.cost.total == Approx(direct.best.cost.total).epsilon(1e-7));
+
+  const Formulation& f = *r.formulation;
+  const Eigen::VectorXd x = f.pack(r.best.trajectory);
+  Duals duals;
+  REQUIRE(stationary(f, x, one.active_tolerance, one.stationarity_tolerance, duals));
+  // Upper bounds only: the rows' multipliers are non-negative, and some are positive.
+  CHECK(duals.rows.at("speed").minCoeff() >= 0.0);
+  CHECK(duals.rows.at("speed").maxCoeff() + duals.rows.at("acceleration").maxCoeff() > 0.0);
+  // Feasible but slower is not stationary; nor is the whole curves' optimum on two pieces.
+  Trajectory slower = r.best.trajectory;
+  slower.duration_s *= 1.01;
+  CHECK_FALSE(
+      stationary(f, f.pack(slower), one.active_tolerance, one.stationarity_tolerance, duals));
+  Problem whole = p;
+  SolveOptions unrefined = one;
+  unrefined.max_refinements = 0;
+  const Summary first = solve(whole, nullptr, unrefined);
+  REQUIRE(first.usable());
+  Discretisation two;
+  two.margin = one.constraint_margin;
+  two.speed_breaks = uniform_breaks(2);
+  const Formulation split(p, nullptr, two);
+  CHECK_FALSE(stationary(split, split.pack(first.best.trajectory), one.active_tolerance,
+                         one.stationarity_tolerance, duals));
+}
+
 TEST_CASE("a speed-limited detour around a circle converges to the shortest path",
           "[plan][analytic]") {
   // From (-10, 0) to (10, 0) around a disc of radius 3 at the origin: two tangents and
