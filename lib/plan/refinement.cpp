@@ -282,8 +282,18 @@ bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, d
         k.kind == Column::row ? Eigen::VectorXd(k.sign * jacobian.row(k.index).transpose())
                               : Eigen::VectorXd(k.sign * Eigen::VectorXd::Unit(n, k.index));
   }
-  const NonnegativeLeastSquares fit = nonnegative_least_squares(a, -gradient);
   const double scale = std::max(gradient.cwiseAbs().maxCoeff(), 1e-300);
+  // No combination of any signs does better than least squares: when even its residual
+  // is too large (its 2-norm over sqrt(n) bounds every max norm from below), no
+  // non-negative one will do, and one factorisation decides.
+  if (a.cols() > 0) {
+    const Eigen::VectorXd free = a.colPivHouseholderQr().solve(-gradient);
+    if ((a * free + gradient).norm() > std::sqrt(static_cast<double>(n)) * tolerance * scale)
+      return false;
+  } else if (gradient.cwiseAbs().maxCoeff() > tolerance * scale) {
+    return false;
+  }
+  const NonnegativeLeastSquares fit = nonnegative_least_squares(a, -gradient);
   if (!fit.converged || (a * fit.y + gradient).cwiseAbs().maxCoeff() > tolerance * scale)
     return false;
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m), z_lower = Eigen::VectorXd::Zero(n),

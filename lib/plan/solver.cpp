@@ -801,9 +801,16 @@ void refine(Session& session) {
     const Discretisation& then = next->discretisation();
     const bool moves = now.speed_breaks != then.speed_breaks ||
                        now.acceleration_breaks != then.acceleration_breaks;
+    // When only the pieces split, the last solution may still be optimal (rest to rest at
+    // N = 5: the second split keeps it); a refined penalty rule or cap moves the cost and
+    // its rows, and the check costs more than the warm re-solve it might save (19 ms on
+    // the intersection at N = 40 against a 5-iteration re-solve).
+    const bool only_pieces = moves && now.penalty_rule.breaks == then.penalty_rule.breaks &&
+                             now.penalty_rule.panel_nodes == then.penalty_rule.panel_nodes &&
+                             now.cap_peaks == then.cap_peaks;
     const Eigen::VectorXd from_point = next->pack(s.best.trajectory);
     Duals duals;
-    if (feasible_everywhere(*next, from_point, o.feasibility_tolerance) &&
+    if (only_pieces && feasible_everywhere(*next, from_point, o.feasibility_tolerance) &&
         stationary(*next, from_point, o.active_tolerance, o.stationarity_tolerance, duals)) {
       s.best.cost = next->cost(from_point);
       s.best.duals = std::move(duals);
