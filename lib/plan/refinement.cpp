@@ -243,67 +243,87 @@ std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
   return rows;
 }
 
-bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, double tolerance,
-                Duals& duals) {
-  const int n = f.variables(), m = f.constraints();
-  Eigen::VectorXd gradient;
-  f.cost(x, &gradient);
-  gradient /= f.reference_time();
-  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(m, n);
-  const Eigen::VectorXd values = f.jacobian_values(x);
-  const auto& structure = f.jacobian_structure();
-  for (std::size_t k = 0; k < structure.size(); ++k)
-    jacobian(structure[k].row, structure[k].column) += values(static_cast<Eigen::Index>(k));
+namespace {
+
+// A direction whose non-negative multiple may balance the cost's gradient at a point (a
+// row or a bound within reach of its bound, with the sign the bound asks for), and where
+// its multiplier goes in Ipopt's grad + J' lambda - z_L + z_U = 0.
+struct ActiveDirection {
+  enum Kind { row, lower_bound, upper_bound } kind;
+  int index;
+  double sign;
+};
+
+std::vector<ActiveDirection> active_directions(const Formulation& f, const Eigen::VectorXd& x,
+                                               double active) {
   const Eigen::VectorXd g = f.constraint_values(x);
   Eigen::VectorXd row_lower, row_upper, lower, upper;
   f.constraint_bounds(row_lower, row_upper);
   f.variable_bounds(lower, upper);
-  // Each column a direction whose non-negative multiple may balance the gradient, with
-  // where its multiplier goes: Ipopt's grad + J' lambda - z_L + z_U = 0.
-  struct Column {
-    enum { row, lower_bound, upper_bound } kind;
-    int index;
-    double sign;
-  };
-  std::vector<Column> columns;
-  for (int i = 0; i < m; ++i) {
-    const bool equality = row_upper(i) - row_lower(i) <= active;
-    if (equality || g(i) >= row_upper(i) - active) columns.push_back({Column::row, i, 1.0});
-    if (equality || g(i) <= row_lower(i) + active) columns.push_back({Column::row, i, -1.0});
+  std::vector<ActiveDirection> directions;
+  for (int i = 0; i < f.constraints(); ++i) {
+    const bool equality = row_upper(i) - row_lower(i) <= active;  // either sign
+    if (equality || g(i) >= row_upper(i) - active)
+      directions.push_back({ActiveDirection::row, i, 1.0});
+    if (equality || g(i) <= row_lower(i) + active)
+      directions.push_back({ActiveDirection::row, i, -1.0});
   }
-  for (int i = 0; i < n; ++i) {
-    if (x(i) <= lower(i) + active) columns.push_back({Column::lower_bound, i, -1.0});
-    if (x(i) >= upper(i) - active) columns.push_back({Column::upper_bound, i, 1.0});
+  for (int i = 0; i < f.variables(); ++i) {
+    if (x(i) <= lower(i) + active) directions.push_back({ActiveDirection::lower_bound, i, -1.0});
+    if (x(i) >= upper(i) - active) directions.push_back({ActiveDirection::upper_bound, i, 1.0});
   }
-  Eigen::MatrixXd a(n, static_cast<Eigen::Index>(columns.size()));
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    const Column& k = columns[c];
-    a.col(static_cast<Eigen::Index>(c)) =
-        k.kind == Column::row ? Eigen::VectorXd(k.sign * jacobian.row(k.index).transpose())
-                              : Eigen::VectorXd(k.sign * Eigen::VectorXd::Unit(n, k.index));
+  return directions;
+}
+
+// The directions as the columns of a matrix over the variables.
+Eigen::MatrixXd direction_matrix(const Formulation& f, const Eigen::VectorXd& x,
+                                 const std::vector<ActiveDirection>& directions) {
+  const int n = f.variables();
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(f.constraints(), n);
+  const Eigen::VectorXd values = f.jacobian_values(x);
+  const auto& structure = f.jacobian_structure();
+  for (std::size_t k = 0; k < structure.size(); ++k)
+    jacobian(structure[k].row, structure[k].column) += values(static_cast<Eigen::Index>(k));
+  Eigen::MatrixXd a(n, static_cast<Eigen::Index>(directions.size()));
+  for (std::size_t c = 0; c < directions.size(); ++c) {
+    const ActiveDirection& d = directions[c];
+    if (d.kind == ActiveDirection::row)
+      a.col(static_cast<Eigen::Index>(c)) = d.sign * jacobian.row(d.index).transpose();
+    else
+      a.col(static_cast<Eigen::Index>(c)) = d.sign * Eigen::VectorXd::Unit(n, d.index);
   }
+  return a;
+}
+
+}  // namespace
+
+bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, double tolerance,
+                Duals& duals) {
+  const int n = f.variables();
+  Eigen::VectorXd gradient;
+  f.cost(x, &gradient);
+  gradient /= f.reference_time();
   const double scale = std::max(gradient.cwiseAbs().maxCoeff(), 1e-300);
+  const std::vector<ActiveDirection> directions = active_directions(f, x, active);
+  const Eigen::MatrixXd a = direction_matrix(f, x, directions);
   // No combination of any signs does better than least squares: when even its residual
   // is too large (its 2-norm over sqrt(n) bounds every max norm from below), no
   // non-negative one will do, and one factorisation decides.
-  if (a.cols() > 0) {
-    const Eigen::VectorXd free = a.colPivHouseholderQr().solve(-gradient);
-    if ((a * free + gradient).norm() > std::sqrt(static_cast<double>(n)) * tolerance * scale)
-      return false;
-  } else if (gradient.cwiseAbs().maxCoeff() > tolerance * scale) {
-    return false;
-  }
+  const Eigen::VectorXd free =
+      a.cols() > 0 ? Eigen::VectorXd(a.colPivHouseholderQr().solve(-gradient)) : Eigen::VectorXd();
+  const double free_residual = a.cols() > 0 ? (a * free + gradient).norm() : gradient.norm();
+  if (free_residual > std::sqrt(static_cast<double>(n)) * tolerance * scale) return false;
   const NonnegativeLeastSquares fit = nonnegative_least_squares(a, -gradient);
   if (!fit.converged || (a * fit.y + gradient).cwiseAbs().maxCoeff() > tolerance * scale)
     return false;
-  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m), z_lower = Eigen::VectorXd::Zero(n),
-                  z_upper = Eigen::VectorXd::Zero(n);
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    const Column& k = columns[c];
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(f.constraints()),
+                  z_lower = Eigen::VectorXd::Zero(n), z_upper = Eigen::VectorXd::Zero(n);
+  for (std::size_t c = 0; c < directions.size(); ++c) {
+    const ActiveDirection& d = directions[c];
     const double y = fit.y(static_cast<Eigen::Index>(c));
-    if (k.kind == Column::row) lambda(k.index) += k.sign * y;
-    if (k.kind == Column::lower_bound) z_lower(k.index) += y;
-    if (k.kind == Column::upper_bound) z_upper(k.index) += y;
+    if (d.kind == ActiveDirection::row) lambda(d.index) += d.sign * y;
+    if (d.kind == ActiveDirection::lower_bound) z_lower(d.index) += y;
+    if (d.kind == ActiveDirection::upper_bound) z_upper(d.index) += y;
   }
   duals = f.duals(lambda, z_lower, z_upper);
   return true;

@@ -58,8 +58,9 @@ struct SolveOptions {
   // A refined discretisation is not solved when the last solution, which meets its rows,
   // is already stationary on it: the rows and bounds within `active_tolerance` of their
   // bounds (scaled; 10 times the margin) balance the cost's gradient to
-  // `stationarity_tolerance` (relative, max norm: 100 times Ipopt's tol, as the rows'
-  // rounding allows, and 1e4 times below what moves t_f measurably).
+  // `stationarity_tolerance` (relative, max norm; 100 times Ipopt's tol: where a split
+  // kept the optimum the residual was 1e-16, where the solution moved 0.45 to 1, rest to
+  // rest at N = 5 to 40).
   double active_tolerance = 1e-6;
   double stationarity_tolerance = 1e-6;
   // Initial guesses: smooth curves (cubic Hermite with the boundary velocities, plus a
