@@ -309,9 +309,10 @@ bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, d
   // No combination of any signs does better than least squares: when even its residual
   // is too large (its 2-norm over sqrt(n) bounds every max norm from below), no
   // non-negative one will do, and one factorisation decides.
-  const Eigen::VectorXd free =
-      a.cols() > 0 ? Eigen::VectorXd(a.colPivHouseholderQr().solve(-gradient)) : Eigen::VectorXd();
-  const double free_residual = a.cols() > 0 ? (a * free + gradient).norm() : gradient.norm();
+  double free_residual = gradient.norm();
+  if (a.cols() > 0)
+    free_residual =
+        (a * Eigen::VectorXd(a.colPivHouseholderQr().solve(-gradient)) + gradient).norm();
   if (free_residual > std::sqrt(static_cast<double>(n)) * tolerance * scale) return false;
   const NonnegativeLeastSquares fit = nonnegative_least_squares(a, -gradient);
   if (!fit.converged || (a * fit.y + gradient).cwiseAbs().maxCoeff() > tolerance * scale)

@@ -564,10 +564,9 @@ TEST_CASE("a refinement that the last solution already solves is not solved agai
   slower.duration_s *= 1.01;
   CHECK_FALSE(
       stationary(f, f.pack(slower), one.active_tolerance, one.stationarity_tolerance, duals));
-  Problem whole = p;
   SolveOptions unrefined = one;
   unrefined.max_refinements = 0;
-  const Summary first = solve(whole, nullptr, unrefined);
+  const Summary first = solve(p, nullptr, unrefined);
   REQUIRE(first.usable());
   Discretisation two;
   two.margin = one.constraint_margin;
