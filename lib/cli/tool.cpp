@@ -128,19 +128,34 @@ void prefault_heap(std::size_t bytes) {
 #endif
 }
 
-void check_one_stdout(const std::vector<Output>& outputs) {
+void check_files(const std::vector<io::NamedFile>& inputs,
+                 const std::vector<io::NamedFile>& outputs) {
+  std::vector<io::NamedFile> given;
   std::vector<std::string> to_stdout;
-  for (const Output& o : outputs)
-    if (o.file == "-") to_stdout.push_back(o.option);
-  if (to_stdout.size() < 2) return;
-  std::string names = to_stdout[0];
-  for (std::size_t i = 1; i < to_stdout.size(); ++i)
-    names += (i + 1 == to_stdout.size() ? " and " : ", ") + to_stdout[i];
-  const bool two = to_stdout.size() == 2;
-  throw io::Error(io::ExitCode::usage,
-                  names + (two ? " both" : " all") +
-                      " write to stdout (-), where their data would mix: give " +
-                      (two ? "one" : "all but one") + " of them a file");
+  for (const io::NamedFile& o : outputs) {
+    if (o.path.empty()) continue;
+    given.push_back(o);
+    if (o.path == "-") to_stdout.push_back(o.option);
+  }
+  if (to_stdout.size() >= 2) {
+    std::string names = to_stdout[0];
+    for (std::size_t i = 1; i < to_stdout.size(); ++i)
+      names += (i + 1 == to_stdout.size() ? " and " : ", ") + to_stdout[i];
+    const bool two = to_stdout.size() == 2;
+    throw io::Error(io::ExitCode::usage,
+                    names + (two ? " both" : " all") +
+                        " write to stdout (-), where their data would mix: give " +
+                        (two ? "one" : "all but one") + " of them a file");
+  }
+  io::check_no_overlap(inputs, given);
+  for (const io::NamedFile& o : given) io::check_writable(o.path);
+}
+
+std::vector<io::NamedFile> named_files(const std::string& option,
+                                       const std::vector<std::string>& paths) {
+  std::vector<io::NamedFile> files;
+  for (const std::string& path : paths) files.push_back({option, path});
+  return files;
 }
 
 void use_own_stdin_buffer() {

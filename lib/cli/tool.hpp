@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "io/ranges.hpp"
 
 namespace saferoute::cli {
@@ -21,13 +22,16 @@ namespace saferoute::cli {
 int run_tool(CLI::App& app, int argc, char** argv, const std::function<void()>& body,
              io::Spellings spellings = {});
 
-// Fails with a usage error when more than one of a tool's outputs (option name, file) is
-// stdout ("-"): their data would be mixed.
-struct Output {
-  std::string option;
-  const std::string& file;
-};
-void check_one_stdout(const std::vector<Output>& outputs);
+// The files a run names: its inputs and its outputs (option, path; an empty path is an
+// option not given). Before any work: a usage error when more than one output is stdout
+// ("-", where their data would mix), when an output is an input or another output
+// (io::check_no_overlap), and an I/O error when an output cannot be written
+// (io::check_writable: its folder missing, say).
+void check_files(const std::vector<io::NamedFile>& inputs,
+                 const std::vector<io::NamedFile>& outputs);
+// The files of a list option, each named by the option.
+std::vector<io::NamedFile> named_files(const std::string& option,
+                                       const std::vector<std::string>& paths);
 
 // For a tool that reads a live stream: gives std::cin a buffer of its own, so that a reader
 // can tell when the next row has not arrived yet (and only then flush its output):

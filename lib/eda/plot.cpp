@@ -10,6 +10,7 @@
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/file.hpp"
 #include "io/log.hpp"
 
 namespace saferoute::eda {
@@ -46,8 +47,9 @@ std::string plot_title(const std::string& name, const std::string& method, const
          io::format_general(d.tau2_s, 3) + " s, " + std::to_string(d.scrs.size()) + " SCRs";
 }
 
-void write_plot(const std::string& path, const std::string& title, const Recording& r,
-                const Decomposition& d, const std::vector<Event>& events, const EventWindow& w) {
+std::string draw_plot(const std::string& path, const std::string& title, const Recording& r,
+                      const Decomposition& d, const std::vector<Event>& events,
+                      const EventWindow& w) {
   check_plot_path(path);
   const std::string extension = fs::path(path).extension().string();
   // A folder of its own per plot (a folder run draws on several threads at once).
@@ -80,7 +82,7 @@ void write_plot(const std::string& path, const std::string& title, const Recordi
   }
   write_file(folder / "samples.dat", samples);
   write_file(folder / "scrs.dat", scrs.empty() ? std::string("nan nan\n") : scrs);
-  const std::string target = path + ".tmp." + std::to_string(::getpid()) + extension;
+  const std::string target = (folder / ("plot" + extension)).string();
   const std::string terminal = extension == ".png" ? "pngcairo size 1400,800 font 'Sans,11'"
                                                    : "pdfcairo size 14,8 font 'Sans,9'";
   const std::string data = (folder / "").string();
@@ -129,9 +131,7 @@ void write_plot(const std::string& path, const std::string& title, const Recordi
                                         : "gnuplot failed: " + output,
                     {path});
   }
-  fs::rename(target, path, ec);
-  if (ec)
-    throw io::Error(io::ExitCode::io, "cannot move the plot into place: " + ec.message(), {path});
+  return io::read_text(target);
 }
 
 }  // namespace saferoute::eda

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include "eda/plot.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/json.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "model/parallel.hpp"
 
 namespace saferoute::eda {
@@ -235,16 +238,25 @@ std::string events_of(const fs::path& recording, const std::string& fallback) {
   return fallback;
 }
 
+// One recording of a folder and what it becomes.
+struct BatchItem {
+  fs::path recording;
+  std::string events;  // its events file, or the one for all, or ""
+  std::string name;    // the outputs' stem
+  fs::path base;       // out_dir / name
+};
+
 struct Outcome {
-  std::string name, status = "ok";
+  std::string status = "ok";
   Processed processed;
 };
 
-}  // namespace
-
-std::string process_folder(const std::string& folder, const std::string& out_dir,
-                           const std::string& events_path, const ProcessOptions& o, int threads,
-                           const std::string& plots) {
+// Every recording of `folder` with its outputs, checked before anything is written: two
+// recordings of one name (P01.csv and P01.tsv), or an output that is an input (a recording,
+// a BIDS sidecar, an events file: -o onto the folder itself), refuse the whole batch.
+std::vector<BatchItem> plan_batch(const std::string& folder, const std::string& out_dir,
+                                  const std::string& events_path, const ProcessOptions& o,
+                                  const std::string& plots) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
     throw io::Error(io::ExitCode::no_input, "no such folder", {folder});
@@ -253,34 +265,75 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
     if (entry.is_regular_file() && is_recording(entry.path())) files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   if (files.empty()) io::fail_data("no recordings in the folder", {folder});
+  std::vector<BatchItem> items;
+  std::map<std::string, fs::path> by_name;
+  std::vector<io::NamedFile> inputs, outputs{{"the summary", summary_path(out_dir)}};
+  if (!events_path.empty()) inputs.push_back({io::option("events"), events_path});
+  for (const fs::path& file : files) {
+    BatchItem item{file, events_of(file, events_path), stem_of(file), {}};
+    item.base = fs::path(out_dir) / item.name;
+    if (const auto [at, added] = by_name.emplace(item.name, file); !added)
+      io::fail_usage("the recordings " + at->second.string() + " and " + file.string() +
+                     " would both be written as " + item.base.string() +
+                     ".csv and .json: rename one, or decompose them into separate folders");
+    for (const std::string& read : files_read(file.string(), o.reading))
+      inputs.push_back({read == file.string() ? "the recording" : "its sidecar", read});
+    if (!item.events.empty()) inputs.push_back({"the events", item.events});
+    for (const std::string& extension : {std::string("csv"), std::string("json"), plots})
+      if (!extension.empty())
+        outputs.push_back({"the output", item.base.string() + "." + extension});
+    items.push_back(std::move(item));
+  }
+  io::check_no_overlap(inputs, outputs);
+  return items;
+}
+
+// The recording's outputs, all or none: <name>.csv, <name>.json, and the plot (drawn first:
+// if gnuplot fails, nothing of the recording is written).
+void write_batch_outputs(const BatchItem& item, const Processed& p, const ProcessOptions& o,
+                         const std::string& plots) {
+  io::OutputSet outputs;
+  if (!plots.empty()) {
+    const std::string plot = item.base.string() + "." + plots;
+    outputs.add_text(plot,
+                     draw_plot(plot, plot_title(item.name, method_name(o.method), p.decomposition),
+                               p.recording, p.decomposition, p.events.events, o.window));
+  }
+  outputs.add_generated(item.base.string() + ".csv", [&](std::ostream& csv) {
+    write_decomposition_csv(csv, p.recording, p.decomposition);
+  });
+  const io::Json report = report_json(method_name(o.method), p.recording, p.decomposition,
+                                      method_options(o), p.segments);
+  outputs.add_text(item.base.string() + ".json",
+                   io::json_text(report, item.base.string() + ".json"));
+  outputs.commit();
+}
+
+}  // namespace
+
+std::string summary_path(const std::string& out_dir) {
+  return (fs::path(out_dir) / "summary.csv").string();
+}
+
+void process_folder(const std::string& folder, const std::string& out_dir,
+                    const std::string& events_path, const ProcessOptions& o, int threads,
+                    const std::string& plots) {
+  const std::vector<BatchItem> items = plan_batch(folder, out_dir, events_path, o, plots);
+  std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw io::Error(io::ExitCode::io, "cannot create the folder: " + ec.message(), {out_dir});
-  std::vector<Outcome> outcomes(files.size());
+  std::vector<Outcome> outcomes(items.size());
   // The recordings are the lanes: each decomposition's own starts then run one by one.
   ProcessOptions one_lane = o;
   one_lane.cda.threads = 1;
-  model::run_lanes(files.size(), threads, [&](std::size_t i) {
+  model::run_lanes(items.size(), threads, [&](std::size_t i) {
     Outcome& out = outcomes[i];
-    out.name = stem_of(files[i]);
     try {
-      out.processed =
-          process_recording(files[i].string(), events_of(files[i], events_path), one_lane);
-      const fs::path base = fs::path(out_dir) / out.name;
-      const Processed& p = out.processed;
-      if (!plots.empty()) {  // first: if gnuplot fails, nothing of the recording is written
-        write_plot(base.string() + "." + plots,
-                   plot_title(out.name, method_name(o.method), p.decomposition), p.recording,
-                   p.decomposition, p.events.events, o.window);
-      }
-      io::write_generated(base.string() + ".csv", [&](std::ostream& csv) {
-        write_decomposition_csv(csv, p.recording, p.decomposition);
-      });
-      io::write_json(base.string() + ".json",
-                     report_json(method_name(o.method), p.recording, p.decomposition,
-                                 method_options(o), p.segments));
+      out.processed = process_recording(items[i].recording.string(), items[i].events, one_lane);
+      write_batch_outputs(items[i], out.processed, o, plots);
     } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
       out.status = "failed: " + io::spelled(e.what());
-      io::warn(files[i].string() + ": " + e.what() + " (skipped)");
+      io::warn(items[i].recording.string() + ": " + e.what() + " (skipped)");
     }
   });
   io::CsvWriter w({{"recording", 0},
@@ -295,10 +348,11 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
                    {"amplitude_sum_uS", 6},
                    {"iscr_uS", 6},
                    {"latency_s", 3}});
-  for (const Outcome& out : outcomes) {
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const Outcome& out = outcomes[i];
     const Decomposition& d = out.processed.decomposition;
     const auto head = [&] {
-      w.add(out.name).add(out.status).add(method_name(o.method));
+      w.add(items[i].name).add(out.status).add(method_name(o.method));
       if (out.status != "ok") {
         w.add_empty().add_empty().add_empty();
       } else {
@@ -323,7 +377,7 @@ std::string process_folder(const std::string& folder, const std::string& out_dir
       w.end_row();
     }
   }
-  return std::move(w).text();
+  io::write_text(summary_path(out_dir), std::move(w).text());
 }
 
 }  // namespace saferoute::eda

@@ -67,16 +67,23 @@ Processed process_recording(const std::string& path, const std::string& events_p
 
 // A folder: every recording in it (by extension: .csv, .tsv, their .gz, .edf, .bdf, .gdf,
 // .acq; files named *events* are events, not recordings) decomposed into out_dir as
-// <name>.csv and <name>.json, each with its events (BIDS's sibling *_events.tsv for a
+// <name>.csv and <name>.json (all of a recording's outputs or none), each with its events (BIDS's
+// sibling *_events.tsv for a
 // *_physio file, else <name>_events.tsv or .csv beside it, else `events_path` for all).
 // With `plots` "png" or "pdf", each recording is drawn into <name>.png or .pdf too
-// (write_plot). On `threads` threads (0: all cores). A recording that fails is reported on stderr
-// and in the summary, and the others go on. Returns the summary: one row per recording and event
+// (draw_plot). Before any work, Error(usage) when two recordings share a name (P01.csv and
+// P01.tsv) or an output would land on an input (a recording, a BIDS sidecar, an events file;
+// -o onto the folder itself): nothing is written. On `threads` threads (0: all cores). A
+// recording that fails is reported on stderr and in the summary, and the others go on.
+// Writes the summary to summary_path(out_dir): one row per recording and event
 // (long format; one row with empty event cells for a recording without events):
 // recording, status, method, tau1_s, tau2_s, scr_count, then the event's onset_s, label,
 // scr_count_window, amplitude_sum_uS, iscr_uS, latency_s.
-std::string process_folder(const std::string& folder, const std::string& out_dir,
-                           const std::string& events_path, const ProcessOptions& options,
-                           int threads = 0, const std::string& plots = "");
+void process_folder(const std::string& folder, const std::string& out_dir,
+                    const std::string& events_path, const ProcessOptions& options, int threads = 0,
+                    const std::string& plots = "");
+
+// OUTDIR/summary.csv.
+std::string summary_path(const std::string& out_dir);
 
 }  // namespace saferoute::eda

@@ -149,10 +149,21 @@ std::optional<std::size_t> choose_label(const std::vector<std::string>& labels,
                 where);
 }
 
+bool is_bids(const std::string& path, const ReadOptions& o) {
+  return o.format == RecordingFormat::bids ||
+         (o.format == RecordingFormat::automatic && path != "-" &&
+          (path.ends_with("_physio.tsv") || path.ends_with("_physio.tsv.gz")));
+}
+
+// X_physio.tsv[.gz] -> X_physio.json.
+std::string bids_sidecar(const std::string& path) {
+  const std::size_t extension = path.ends_with(".gz") ? 7 : 4;
+  return path.substr(0, path.size() - std::min(path.size(), extension)) + ".json";
+}
+
 // BIDS physio: the sidecar names the columns and states the rate and start.
 Loaded load_bids(const std::string& path, const std::string& text, const ReadOptions& o) {
-  const std::string stem = path.substr(0, path.size() - (path.ends_with(".gz") ? 3 : 0) - 4);
-  const std::string sidecar = stem + ".json";
+  const std::string sidecar = bids_sidecar(path);
   const io::Json meta = io::read_json(sidecar);
   const io::JsonReader r{io::display_name(sidecar)};
   const double rate =
@@ -310,9 +321,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
   if (format == RecordingFormat::automatic && path.ends_with(".xdf")) format = RecordingFormat::xdf;
   if (format == RecordingFormat::biosig) return load_biosig(path, o);
   if (format == RecordingFormat::xdf) return load_xdf(path, o);
-  if (format == RecordingFormat::automatic && path != "-" &&
-      (path.ends_with("_physio.tsv") || path.ends_with("_physio.tsv.gz")))
-    format = RecordingFormat::bids;
+  if (format == RecordingFormat::automatic && is_bids(path, o)) format = RecordingFormat::bids;
   std::string text = io::read_text(path);
   if (format == RecordingFormat::automatic) {
     format = looks_like_e4(text) ? RecordingFormat::e4 : RecordingFormat::csv;
@@ -360,6 +369,11 @@ Recording resampled(const Recording& r, const ReadOptions& o) {
 }
 
 }  // namespace
+
+std::vector<std::string> files_read(const std::string& path, const ReadOptions& o) {
+  if (is_bids(path, o)) return {path, bids_sidecar(path)};
+  return {path};
+}
 
 Recording read_recording(const std::string& path, const ReadOptions& o) {
   const Loaded loaded = load(path, o);

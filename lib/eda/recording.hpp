@@ -78,6 +78,9 @@ inline constexpr double kPlausibleRateLow_Hz = 1.0, kPlausibleRateHigh_Hz = 1e4;
 // outside 0 to 100 uS (a conductance unit to state).
 Recording read_recording(const std::string& path, const ReadOptions& options);
 
+// The files read_recording reads for `path`: the file, and a BIDS recording's sidecar.
+std::vector<std::string> files_read(const std::string& path, const ReadOptions& options);
+
 // The decomposition as CSV, written to `out` a block of rows at a time: t_s, sc_uS,
 // tonic_uS, phasic_uS, driver (uS/s).
 void write_decomposition_csv(std::ostream& out, const Recording& recording, const Decomposition& d);

@@ -19,7 +19,7 @@ void default_path(std::string& path, const fs::path& folder, const char* name,
 
 }  // namespace
 
-SessionInputs load_session(SessionPaths paths) {
+SessionPaths resolve_session_paths(SessionPaths paths) {
   fs::path folder = paths.folder.empty() ? fs::path() : fs::path(paths.folder).lexically_normal();
   if (!folder.empty() && folder.filename().empty()) folder = folder.parent_path();  // "P01/"
   if (!folder.empty()) {
@@ -43,7 +43,11 @@ SessionInputs load_session(SessionPaths paths) {
     if (paths.subject.empty())
       io::fail_usage("cannot tell the subject id: give " + io::option("subject"));
   }
+  return paths;
+}
 
+SessionInputs load_session(SessionPaths paths) {
+  paths = resolve_session_paths(std::move(paths));
   SessionInputs in;
   in.subject = paths.subject;
   in.robot = read_position_track(paths.robot, paths.units, paths.robot_stream, "robot");

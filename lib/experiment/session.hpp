@@ -22,6 +22,11 @@ struct SessionPaths {
   FileUnits units;  // of the robot and head tracks, the events and the phasic signal
 };
 
+// The paths with their defaults filled in from the participant folder (robot.csv,
+// events.csv, head.csv, ../study.json where they exist) and the subject id. Error(usage)
+// when a needed file is not named and cannot be found, or the subject id cannot be told.
+SessionPaths resolve_session_paths(SessionPaths paths);
+
 // Resolves the defaults and reads every file. Error(usage) when a needed file is not
 // named and cannot be found; Error(no_input) / Error(data) from the readers.
 SessionInputs load_session(SessionPaths paths);

@@ -1,14 +1,18 @@
 #include "formats/xdf.hpp"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <exception>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 
+#include "formats/xdf_chunks.hpp"
 #include "formats/xdf_plugin.h"
 #include "io/error.hpp"
 #include "io/file.hpp"
+#include "io/log.hpp"
 
 namespace saferoute::formats {
 namespace {
@@ -69,6 +73,44 @@ void collect(void* context, const saferoute_xdf_stream* s) {
   }
 }
 
+// A file of its own in the temporary folder, removed with this object.
+struct TemporaryCopy {
+  std::string path;
+  TemporaryCopy(const std::string& bytes, const std::string& source) {
+    std::string name = (fs::temp_directory_path() / "saferoute-xdf.XXXXXX").string();
+    const int fd = ::mkstemp(name.data());
+    if (fd < 0) throw io::Error(io::ExitCode::io, "cannot create a temporary copy", {source});
+    path = name;
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t wrote = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (wrote <= 0) break;
+      done += static_cast<std::size_t>(wrote);
+    }
+    if (::close(fd) != 0 || done != bytes.size())
+      throw io::Error(io::ExitCode::io, "cannot write a temporary copy", {source});
+  }
+  ~TemporaryCopy() {
+    if (!path.empty()) ::unlink(path.c_str());
+  }
+  TemporaryCopy(const TemporaryCopy&) = delete;
+  TemporaryCopy& operator=(const TemporaryCopy&) = delete;
+};
+
+// The streams that hold no samples (libxdf's clock synchronisation dies on them), each
+// named in a warning; Error(data) when no stream holds any.
+std::vector<std::uint32_t> empty_streams(const XdfLayout& layout, const std::string& source) {
+  std::vector<std::uint32_t> empty;
+  for (const auto& [id, stream] : layout.streams) {
+    if (stream.samples > 0) continue;
+    empty.push_back(id);
+    io::warn(source + ": stream " + std::to_string(id) +
+             (stream.name.empty() ? "" : " (" + stream.name + ")") + " holds no samples: left out");
+  }
+  if (empty.size() == layout.streams.size()) io::fail_data("no stream holds samples", {source});
+  return empty;
+}
+
 }  // namespace
 
 std::vector<XdfStream> read_xdf(const std::string& path) {
@@ -76,11 +118,21 @@ std::vector<XdfStream> read_xdf(const std::string& path) {
   static std::mutex library;
   const std::lock_guard<std::mutex> one_at_a_time(library);
   const std::string source = io::display_name(path);
-  if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
+  // Checked by our own reader first; libxdf reads a copy when it needs one: without the
+  // streams it cannot take, inflated, or from a pipe.
+  const std::string bytes = io::read_text(path);
+  const XdfLayout layout = scan_xdf(bytes, source);
+  const std::vector<std::uint32_t> empty = empty_streams(layout, source);
+  std::error_code ec;
+  const bool as_is =
+      empty.empty() && io::file_exists(path) && fs::file_size(path, ec) == bytes.size();
+  std::optional<TemporaryCopy> copy;
+  if (!as_is) copy.emplace(empty.empty() ? bytes : without_streams(bytes, layout, empty), source);
+  const std::string readable = as_is ? path : copy->path;
   const ReadFunction read = plugin_reader();
   Collected collected;
   char error[512] = "";
-  const int rc = read(path.c_str(), collect, &collected, error, sizeof error);
+  const int rc = read(readable.c_str(), collect, &collected, error, sizeof error);
   if (collected.failure) std::rethrow_exception(collected.failure);
   if (rc == 1) io::fail_data(error, {source});
   if (rc != 0)

@@ -16,7 +16,9 @@ struct XdfStream {
   std::vector<std::vector<double>> channels;  // per channel; empty for string streams
 };
 
-// Every stream of the file, with libxdf's clock synchronisation applied. Error(no_input)
+// Every stream of the file that holds samples (scan_xdf checks the file first; a stream
+// without samples is left out with a warning), with libxdf's clock synchronisation
+// applied; a pipe or a gzip file is read too. Error(no_input)
 // for a missing file, Error(data) for one libxdf cannot read. libxdf keeps global state
 // and prints its progress on stdout: one file is read at a time, and its messages are kept
 // off the data.

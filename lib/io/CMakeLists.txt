@@ -6,7 +6,7 @@ add_custom_target(saferoute_commit
           -P ${PROJECT_SOURCE_DIR}/cmake/write_commit.cmake
   BYPRODUCTS ${commit_source}
   COMMENT "" VERBATIM)
-add_library(saferoute_io STATIC error.cpp file.cpp log.cpp csv.cpp json.cpp ranges.cpp time_axis.cpp
+add_library(saferoute_io STATIC error.cpp file.cpp output.cpp log.cpp csv.cpp json.cpp ranges.cpp time_axis.cpp
                                 ${commit_source})
 add_dependencies(saferoute_io saferoute_commit)
 target_include_directories(saferoute_io PUBLIC ${PROJECT_SOURCE_DIR}/lib

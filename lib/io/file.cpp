@@ -1,5 +1,7 @@
 #include "io/file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -135,6 +137,41 @@ std::ifstream open_input(const std::string& path) {
   return in;
 }
 
+// The largest input read whole, raw or inflated: far above any recording or document.
+constexpr std::size_t kMaxInput = kMaxInflated;
+
+// Everything `fd` gives until end of file, in one read of the size when it is a regular
+// file (a character iterator took 0.1 s for 20 MB), else block by block: a pipe, a FIFO,
+// <(...), /dev/stdin or a device has no size to ask for.
+std::string read_descriptor(int fd, const std::string& source) {
+  struct stat info {};
+  std::string content;
+  if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) {
+    if (static_cast<std::uint64_t>(info.st_size) > kMaxInput)
+      fail_data("larger than 4 GiB", {source});
+    content.reserve(static_cast<std::size_t>(info.st_size) + 1);
+  }
+  constexpr std::size_t kBlock = std::size_t{1} << 16;
+  for (;;) {
+    if (content.capacity() - content.size() < kBlock)
+      content.reserve(2 * content.capacity() + kBlock);
+    const std::size_t at = content.size();
+    // Within the reserved capacity, so the resize never reallocates.
+    content.resize(content.capacity());
+    const ssize_t got = ::read(fd, content.data() + at, content.size() - at);
+    if (got < 0 && errno == EINTR) {
+      content.resize(at);
+      continue;
+    }
+    if (got < 0)
+      throw Error(ExitCode::io, std::string("read failed: ") + std::strerror(errno), {source});
+    content.resize(at + static_cast<std::size_t>(got));
+    if (got == 0) break;
+    if (content.size() > kMaxInput) fail_data("larger than 4 GiB", {source});
+  }
+  return content;
+}
+
 }  // namespace
 
 InputStream::InputStream(const std::string& path) : path_(path), stdin_(std::cin) {
@@ -145,101 +182,28 @@ InputStream::InputStream(const std::string& path) : path_(path), stdin_(std::cin
 }
 
 std::string read_text(const std::string& path) {
+  std::string content;
   if (path == "-") {
     check_stdin_piped();
-    std::ostringstream buffer;
-    buffer << std::cin.rdbuf();
-    if (std::cin.bad()) throw Error(ExitCode::io, "cannot read", {"<stdin>"});
-    std::string content = std::move(buffer).str();
-    if (gzipped(content)) return gunzip(content, "<stdin>");
-    return content;
+    content = read_descriptor(STDIN_FILENO, "<stdin>");
+  } else {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw Error(ExitCode::no_input, "is a directory", {path});
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+      if (errno == ENOENT) throw Error(ExitCode::no_input, "no such file", {path});
+      throw Error(ExitCode::no_input, std::string("cannot open: ") + std::strerror(errno), {path});
+    }
+    try {
+      content = read_descriptor(fd, path);
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
+    ::close(fd);
   }
-  std::ifstream in = open_input(path);
-  std::error_code ec;
-  // In one read of the file's size (a character iterator took 0.1 s for 20 MB).
-  std::string content(static_cast<std::size_t>(fs::file_size(path, ec)), '\0');
-  if (ec) content.clear();
-  in.read(content.data(), static_cast<std::streamsize>(content.size()));
-  if (in.bad() || static_cast<std::size_t>(in.gcount()) != content.size())
-    throw Error(ExitCode::io, "read failed", {path});
-  if (in.peek() != std::char_traits<char>::eof()) {  // it grew, or has no size (a pipe)
-    content.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error(ExitCode::io, "read failed", {path});
-  }
-  if (gzipped(content)) return gunzip(content, path);
+  if (gzipped(content)) return gunzip(content, display_name(path));
   return content;  // moved (a conditional expression would copy it)
-}
-
-namespace {
-
-void flush_stdout() {
-  std::cout.flush();
-  if (!std::cout) throw Error(ExitCode::io, "write failed", {"<stdout>"});
-}
-
-void write_stdout(const std::string& content) {
-  std::cout.write(content.data(), static_cast<std::streamsize>(content.size()));
-  flush_stdout();
-}
-
-// A temporary name beside the target, so that rename() stays within one file system.
-std::string temporary_name(const std::string& path) {
-  return path + ".tmp." + std::to_string(::getpid());
-}
-
-// `write` into a temporary file beside `path`, renamed over it once complete: a reader
-// never sees a half-written file, and a failed run leaves none (an older file stays). The
-// file is not fsynced, as GDAL's and htslib's outputs are not: the rename is atomic, and
-// durability across a power cut is left to the file system (a sync cost 1 to 2 ms a file,
-// more than eda-preprocess's whole output takes to write).
-void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  const std::string tmp = temporary_name(path);
-  std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-  if (!f) throw Error(ExitCode::io, std::string("cannot create: ") + std::strerror(errno), {path});
-  const auto fail = [&](const std::string& why) {
-    std::remove(tmp.c_str());
-    throw Error(ExitCode::io, why, {path});
-  };
-  try {
-    write(f);
-  } catch (...) {
-    f.close();
-    std::remove(tmp.c_str());
-    throw;
-  }
-  f.flush();
-  f.close();
-  if (f.fail()) fail(std::string("write failed: ") + std::strerror(errno));
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    fail(std::string("cannot rename into place: ") + std::strerror(errno));
-}
-
-}  // namespace
-
-void write_text(const std::string& path, const std::string& content) {
-  if (path == "-") return write_stdout(content);
-  write_atomically(path, [&](std::ostream& out) {
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-  });
-}
-
-void write_streamed(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  if (path == "-") {
-    write(std::cout);
-    return;
-  }
-  // Collected until the end: an interrupted live run leaves no temporary file behind.
-  std::ostringstream rows;
-  write(rows);
-  write_text(path, rows.str());
-}
-
-void write_generated(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  if (path == "-") {
-    write(std::cout);
-    return flush_stdout();
-  }
-  write_atomically(path, write);
 }
 
 bool file_exists(const std::string& path) {

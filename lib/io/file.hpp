@@ -1,5 +1,5 @@
-// Whole-file input and atomic output. "-" means stdin / stdout everywhere, so no tool
-// has to think about it (as htslib's hopen does).
+// Whole-file and streamed input (output: io/output.hpp). "-" means stdin everywhere, so no
+// tool has to think about it (as htslib's hopen does).
 #pragma once
 
 #include <fstream>
@@ -12,8 +12,9 @@ namespace saferoute::io {
 // The name used in messages: "<stdin>" / "<stdout>" for "-", else the path itself.
 std::string display_name(const std::string& path, bool output = false);
 
-// Reads a whole file (or stdin for "-"). Throws Error(no_input) if it does not exist or
-// cannot be opened, Error(io) if reading fails.
+// Reads a whole file (or stdin for "-"), gzip inflated, until its end: a named pipe,
+// <(...), /dev/stdin or a device is read like a file. Throws Error(no_input) if it does not
+// exist or cannot be opened, Error(io) if reading fails, Error(data) beyond 4 GiB.
 std::string read_text(const std::string& path);
 
 // A file (or stdin for "-") read as it arrives, line by line, for live input: the same
@@ -28,21 +29,6 @@ class InputStream {
   std::ifstream file_;
   std::istream& stdin_;
 };
-
-// The output of a live tool: `write` writes rows as they come; to stdout ("-") they go out
-// at once, to a file they are collected and written atomically at the end (write_text), so
-// that a run stopped early leaves nothing behind.
-void write_streamed(const std::string& path, const std::function<void(std::ostream&)>& write);
-
-// A large output that `write` generates block by block: straight into the temporary file
-// that write_text would fill (atomic in the same way), never whole in memory; "-" writes
-// to stdout and flushes.
-void write_generated(const std::string& path, const std::function<void(std::ostream&)>& write);
-
-// Writes `content` to `path` atomically: to a temporary file in the same folder, flushed
-// and closed (not fsynced), then renamed over `path`. On failure nothing is left at `path` (an
-// older file there stays untouched) and Error(io) is thrown. "-" writes to stdout and flushes.
-void write_text(const std::string& path, const std::string& content);
 
 // True if `path` names an existing regular file (never true for "-").
 bool file_exists(const std::string& path);

@@ -5,6 +5,7 @@
 
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/output.hpp"
 
 namespace saferoute::io {
 

@@ -425,6 +425,7 @@ namespace {
 void check_path_format(const ProblemReader& r, const io::Json& path) {
   if (!path.is_object() || !path.contains("format") || path["format"] != kPathFormat)
     r.fail("/format", "must be \"" + std::string(kPathFormat) + "\" (is this path-plan's output?)");
+  if (path.contains("format_version")) r.integer(path["format_version"], "/format_version", 1, 1);
 }
 }  // namespace
 

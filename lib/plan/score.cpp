@@ -115,11 +115,16 @@ PathScore score_flight(const Problem& problem, const std::vector<FlightSample>& 
                        const model::ArousalModel& model, const ScoreSettings& settings) {
   const ArousalField field(model);
   PathScore score;
-  score.duration_s = flight.back().t_s - flight.front().t_s;
+  // The step from sample i to i + 1, or 0 across a hole.
+  const auto flown_step = [&](std::size_t i) {
+    const double dt = flight[i + 1].t_s - flight[i].t_s;
+    return dt > settings.max_gap_s ? 0.0 : dt;
+  };
+  for (std::size_t i = 0; i + 1 < flight.size(); ++i) score.duration_s += flown_step(i);
   const auto trapezoid = [&](const std::vector<double>& f) {
     double sum = 0.0;
     for (std::size_t i = 0; i + 1 < flight.size(); ++i)
-      sum += 0.5 * (f[i] + f[i + 1]) * (flight[i + 1].t_s - flight[i].t_s);
+      sum += 0.5 * (f[i] + f[i + 1]) * flown_step(i);
     return sum;
   };
   std::vector<double> excess_squared(flight.size(), 0.0);
@@ -139,7 +144,7 @@ PathScore score_flight(const Problem& problem, const std::vector<FlightSample>& 
     s.arousal_peak = *std::max_element(f.begin(), f.end());
     for (std::size_t i = 0; i + 1 < flight.size(); ++i) {
       const double a = f[i] - settings.above, b = f[i + 1] - settings.above;
-      const double dt = flight[i + 1].t_s - flight[i].t_s;
+      const double dt = flown_step(i);
       if (a > 0.0 && b > 0.0)
         s.time_above_s += dt;
       else if ((a > 0.0) != (b > 0.0))
@@ -169,6 +174,17 @@ std::vector<FlightSample> read_flight(const std::string& path) {
     io::fail_data("a flight needs two samples or more", table.header_location());
   for (std::size_t i = 0; i < flight.size(); ++i) flight[i].t_s = time.t_s[i];
   return flight;
+}
+
+FlightGaps flight_gaps(const std::vector<FlightSample>& flight, double max_gap_s) {
+  FlightGaps gaps;
+  for (std::size_t i = 0; i + 1 < flight.size(); ++i) {
+    const double dt = flight[i + 1].t_s - flight[i].t_s;
+    if (dt <= max_gap_s) continue;
+    ++gaps.count;
+    gaps.longest_s = std::max(gaps.longest_s, dt);
+  }
+  return gaps;
 }
 
 std::string scores_csv(const Problem& problem, const std::vector<NamedPath>& paths,

@@ -16,6 +16,7 @@ struct ScoreSettings {
   double threshold = 0.0;  // b_a of the penalty (arousal units)
   double gamma = 0.0;      // its weight (1/arousal^2)
   double above = 0.0;      // the level for time_above_s (arousal units)
+  double max_gap_s = 1.0;  // flights: a longer step between samples is a hole, not flown
 };
 
 struct HumanScore {
@@ -47,11 +48,20 @@ struct FlightSample {
 };
 // The same figures on the samples: the distance and the peak at them, the integrals and
 // the time above by the trapezoidal rule (the level's crossings interpolated linearly).
+// A step longer than settings.max_gap_s is a hole in the record (a dropped stream): it is
+// not integrated over and not counted in duration_s, so that a flight with holes scores
+// as its flown pieces together.
 PathScore score_flight(const Problem& problem, const std::vector<FlightSample>& flight,
                        const model::ArousalModel& model, const ScoreSettings& settings);
 // A flight CSV: t_s, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps (other columns ignored; path-
 // plan's samples CSV is one), at least two rows, times increasing.
 std::vector<FlightSample> read_flight(const std::string& path);
+// The steps of `flight` longer than `max_gap_s`: how many, and the longest (s).
+struct FlightGaps {
+  std::size_t count = 0;
+  double longest_s = 0.0;
+};
+FlightGaps flight_gaps(const std::vector<FlightSample>& flight, double max_gap_s);
 
 struct NamedPath {
   std::string name;

@@ -2,12 +2,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "experiment/study.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "io/version.hpp"
 #include "model/model_json.hpp"
 #include "sim/truth.hpp"
@@ -112,8 +114,8 @@ void make_folder(const fs::path& path) {
 
 }  // namespace
 
-void write_simulated_study(const std::string& folder, const StudyOptions& o, bool replace,
-                           const std::function<void(std::size_t, std::size_t)>& progress) {
+void check_study_folder(const std::string& folder, bool replace,
+                        const std::vector<std::string>& inputs) {
   const fs::path target = fs::path(folder).lexically_normal();
   std::error_code ec;
   if (fs::exists(target, ec) && !replace) {
@@ -121,6 +123,33 @@ void write_simulated_study(const std::string& folder, const StudyOptions& o, boo
                     "output folder exists (use " + io::option("force") + " to replace it)",
                     {folder});
   }
+  if (fs::exists(target, ec) && !fs::is_directory(target, ec))
+    throw io::Error(io::ExitCode::usage, "not a folder: give a new folder", {folder});
+  // Replacing is for a study this tool wrote, never for a folder of the user's own.
+  if (fs::exists(target, ec) && !fs::is_empty(target, ec) && !fs::exists(target / "study.json", ec))
+    throw io::Error(io::ExitCode::usage,
+                    "the folder holds no study.json, so it is not a simulated study: refusing "
+                    "to replace it (give a new folder)",
+                    {folder});
+  const fs::path resolved = fs::weakly_canonical(fs::absolute(target, ec), ec);
+  for (const std::string& input : inputs) {
+    if (input.empty() || input == "-") continue;
+    const fs::path in = fs::weakly_canonical(fs::absolute(input, ec), ec);
+    const auto [end, _] = std::mismatch(resolved.begin(), resolved.end(), in.begin(), in.end());
+    if (end == resolved.end())
+      throw io::Error(io::ExitCode::usage,
+                      "the input " + input +
+                          " is inside the folder that would be replaced: "
+                          "move it out, or give a new folder",
+                      {folder});
+  }
+}
+
+void write_simulated_study(const std::string& folder, const StudyOptions& o, bool replace,
+                           const std::function<void(std::size_t, std::size_t)>& progress) {
+  check_study_folder(folder, replace, {});
+  const fs::path target = fs::path(folder).lexically_normal();
+  std::error_code ec;
   if (!target.parent_path().empty()) make_folder(target.parent_path());
   TemporaryFolder tmp{fs::path(target.string() + ".tmp." + std::to_string(::getpid()))};
   fs::remove_all(tmp.path, ec);

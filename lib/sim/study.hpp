@@ -27,9 +27,14 @@ std::string robot_csv(const ParticipantRecording& r);
 std::string events_csv(const ParticipantRecording& r);
 std::string truth_csv(const ParticipantRecording& r);
 
-// Simulates and writes the study to `folder`. The folder appears complete or not at all:
-// it is built beside the target and renamed into place. An existing folder is an error
-// unless `replace` is set. `progress` is called after each participant.
+// Error(usage) unless `folder` can be written or replaced: it does not exist, or `replace`
+// is set and it is a study (it holds study.json) or empty, and none of `inputs` lies in it.
+void check_study_folder(const std::string& folder, bool replace,
+                        const std::vector<std::string>& inputs);
+
+// Simulates and writes the study to `folder` (check_study_folder first). The folder appears
+// complete or not at all: it is built beside the target and renamed into place. An existing folder
+// is an error unless `replace` is set. `progress` is called after each participant.
 void write_simulated_study(
     const std::string& folder, const StudyOptions& options, bool replace,
     const std::function<void(std::size_t done, std::size_t total)>& progress = {});

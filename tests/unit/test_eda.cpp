@@ -19,6 +19,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/json.hpp"
+#include "io/output.hpp"
 #include "random/random.hpp"
 #include "signal/bateman.hpp"
 #include "sim/participant.hpp"

@@ -10,6 +10,7 @@
 #include "formats/xdf.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
+#include "io/output.hpp"
 #include "support.hpp"
 
 using namespace saferoute;

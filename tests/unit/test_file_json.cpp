@@ -6,6 +6,7 @@
 
 #include "io/file.hpp"
 #include "io/json.hpp"
+#include "io/output.hpp"
 #include "support.hpp"
 
 namespace fs = std::filesystem;

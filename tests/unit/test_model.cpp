@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/file.hpp"
+#include "io/output.hpp"
 #include "model/basis.hpp"
 #include "model/dataset.hpp"
 #include "model/design.hpp"

@@ -4,6 +4,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "model/dataset.hpp"
 #include "model/evaluate.hpp"
 #include "model/model_json.hpp"
@@ -47,7 +48,10 @@ int main(int argc, char** argv) {
       "is only approximate: the baseline lies on the boundary of the HMM's parameter space.\n"
       "Example: arousal-eval --model gauss.json --model hmm.json samples.csv --subjects test.txt");
   return cli::run_tool(app, argc, argv, [&] {
-    cli::check_one_stdout({{"-o", output}, {"--predictions", predictions}});
+    std::vector<io::NamedFile> read = cli::named_files("samples", inputs);
+    for (const io::NamedFile& m : cli::named_files("--model", model_files)) read.push_back(m);
+    read.push_back({"--subjects", subjects});
+    cli::check_files(read, {{"-o", output}, {"--predictions", predictions}});
     std::vector<model::NamedModel> models;
     const std::vector<std::string> names = cli::stem_names(model_files, "models");
     for (std::size_t m = 0; m < model_files.size(); ++m)
@@ -56,9 +60,11 @@ int main(int argc, char** argv) {
     std::vector<model::Evaluation> evals;
     for (const model::NamedModel& m : models)
       evals.push_back(model::evaluate(m.model, data, threads));
+    io::OutputSet outputs;
     if (!predictions.empty())
-      io::write_text(predictions, model::predictions_csv(models, evals, data));
-    io::write_text(output, model::comparison_csv(models, evals, data));
+      outputs.add_text(predictions, model::predictions_csv(models, evals, data));
+    outputs.add_text(output, model::comparison_csv(models, evals, data));
+    outputs.commit();
     io::info("evaluated " + io::count_of(models.size(), "model") + " on " +
              io::count_of(data.size(), "sample") + " of " +
              io::count_of(data.subject_count(), "subject"));

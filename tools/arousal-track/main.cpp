@@ -6,6 +6,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "model/model_json.hpp"
 #include "model/track.hpp"
 
@@ -68,6 +69,8 @@ int main(int argc, char** argv) {
       io::fail_usage("--phasic and --y-scale go together");
     if (phasic_file == "-" && input == "-")
       io::fail_usage("the samples and --phasic cannot both be stdin");
+    cli::check_files({{"samples", input}, {"--model", model_file}, {"--phasic", phasic_file}},
+                     {{"-o", output}});
     const model::ArousalModel model = model::read_model(model_file);
     io::InputStream in(input);
     std::optional<io::InputStream> phasic_in;

@@ -11,6 +11,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 
 using namespace saferoute;
 
@@ -200,7 +201,6 @@ int main(int argc, char** argv) {
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "
                           "P01/eda-report.json --events P01/events.csv --measures P01/scr.csv");
   return cli::run_tool(app, argc, argv, [&] {
-    cli::check_one_stdout({{"-o", output}, {"--report", report}, {"--measures", measures}});
     if (batch.empty() && events.empty() != measures.empty())
       io::fail_usage("--events and --measures go together");
     if (batch.empty() && !plots.empty())
@@ -227,13 +227,15 @@ int main(int argc, char** argv) {
     cda.threads = threads;  // the tau fit's starts (with --batch, the recordings instead)
     if (!batch.empty()) {
       if (output == "-") io::fail_usage("--batch needs -o OUTDIR, the folder to write into");
-      const std::string summary =
-          eda::process_folder(batch, output, events, process, threads, plots);
-      io::write_text((std::filesystem::path(output) / "summary.csv").string(), summary);
+      eda::process_folder(batch, output, events, process, threads, plots);
       io::info("processed the folder " + batch + " into " + output);
       return;
     }
     eda::check_plot_path(plot);
+    std::vector<io::NamedFile> read = cli::named_files("input", eda::files_read(input, reading));
+    read.push_back({"--events", events});
+    cli::check_files(
+        read, {{"-o", output}, {"--report", report}, {"--measures", measures}, {"--plot", plot}});
     cli::prefault_heap(eda::working_memory_bytes(input));
     const eda::Processed processed = eda::process_recording(input, events, process);
     const eda::Recording& recording = processed.recording;
@@ -241,20 +243,26 @@ int main(int argc, char** argv) {
     const eda::EventFile& event_file = processed.events;
     const std::vector<eda::EventMeasures>& per_event = processed.measures;
     const std::string method = eda::method_name(process.method);
-    // The plot first: if gnuplot fails, no other output is written.
+    // All outputs or none; the plot first: if gnuplot fails, no other output is written.
+    io::OutputSet outputs;
     if (!plot.empty()) {
-      eda::write_plot(
-          plot,
-          eda::plot_title(input == "-" ? std::string("stdin") : io::display_name(input), method, d),
-          recording, d, event_file.events, process.window);
+      outputs.add_text(plot, eda::draw_plot(plot,
+                                            eda::plot_title(input == "-" ? std::string("stdin")
+                                                                         : io::display_name(input),
+                                                            method, d),
+                                            recording, d, event_file.events, process.window));
     }
-    if (!report.empty())
-      io::write_json(report, eda::report_json(method, recording, d, eda::method_options(process),
-                                              processed.segments));
+    if (!report.empty()) {
+      outputs.add_text(
+          report, io::json_text(eda::report_json(method, recording, d, eda::method_options(process),
+                                                 processed.segments),
+                                report));
+    }
     if (!measures.empty())
-      io::write_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
-    io::write_generated(
+      outputs.add_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
+    outputs.add_generated(
         output, [&](std::ostream& out) { eda::write_decomposition_csv(out, recording, d); });
+    outputs.commit();
     io::info(method + ": tau " + io::format_general(d.tau1_s, 4) + ", " +
              io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs" +
              (processed.segments.empty() ? ""

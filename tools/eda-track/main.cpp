@@ -6,6 +6,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 
 using namespace saferoute;
 
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, argc, argv, [&] {
     if (!(options.cda.tau2_s > options.cda.tau1_s))
       io::fail_usage("--tau2 must be greater than --tau1");
+    cli::check_files({{"input", input}}, {{"-o", output}});
     io::InputStream in(input);
     std::size_t count = 0;
     io::write_streamed(output, [&](std::ostream& out) {

@@ -6,6 +6,7 @@
 #include "experiment/session.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 
 using namespace saferoute;
 
@@ -137,6 +138,13 @@ int main(int argc, char** argv) {
         options.keep_baseline = baseline == "keep";
         options.normalise = normalise == "none" ? experiment::Normalisation::none
                                                 : experiment::Normalisation::std_dev;
+        paths = experiment::resolve_session_paths(std::move(paths));
+        cli::check_files({{"--robot", paths.robot},
+                          {"--events", paths.events},
+                          {"--head", paths.head},
+                          {"--study", paths.study},
+                          {"--phasic", paths.phasic}},
+                         {{"-o", output}});
         const experiment::SessionInputs session = experiment::load_session(paths);
         const experiment::Samples samples = experiment::extract_samples(session, options);
         if (samples.uncovered > 0) {

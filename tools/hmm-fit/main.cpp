@@ -3,6 +3,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "model/dataset.hpp"
 #include "model/em.hpp"
 #include "model/evaluate.hpp"
@@ -155,7 +156,9 @@ int main(int argc, char** argv) {
           "arousal-eval and path-plan)");
       kind = deprecated_kind;
     }
-    cli::check_one_stdout({{"-o", output}, {"--posteriors", posteriors}});
+    std::vector<io::NamedFile> read = cli::named_files("samples", inputs);
+    read.push_back({"--subjects", subjects});
+    cli::check_files(read, {{"-o", output}, {"--posteriors", posteriors}});
     o.kind = kind == "gaussian" ? model::ModelKind::gaussian : model::ModelKind::hmm;
     if (extrapolation == "none") o.extrapolation_margin = -1.0;
     o.accelerate = acceleration == "squarem";
@@ -198,9 +201,11 @@ int main(int argc, char** argv) {
       io::warn("not converged after " + std::to_string(fitted.model.fit.iterations) +
                " iterations (raise --max-iter)");
     }
+    io::OutputSet outputs;
     if (!posteriors.empty())
-      io::write_text(posteriors, model::posteriors_csv(data, fitted.p_attentive));
-    io::write_json(output, model::model_to_json(fitted.model));
+      outputs.add_text(posteriors, model::posteriors_csv(data, fitted.p_attentive));
+    outputs.add_text(output, io::json_text(model::model_to_json(fitted.model), output));
+    outputs.commit();
     io::info(std::string(model::kind_name(o.kind)) + " fitted to " +
              io::count_of(data.size(), "sample") + " of " +
              io::count_of(data.subject_count(), "subject") + ": log-likelihood " +

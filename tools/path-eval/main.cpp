@@ -5,6 +5,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "model/model_json.hpp"
 #include "plan/score.hpp"
 
@@ -53,6 +54,14 @@ int main(int argc, char** argv) {
                  "The level for time_above (arousal units), -1e6 to 1e6; default: b_a")
       ->type_name("A")
       ->check(cli::within(io::range::target));
+  double max_gap = plan::ScoreSettings{}.max_gap_s;
+  app.add_option("--max-gap", max_gap,
+                 "--flight: a step between samples longer than this (s, above 0 and up to 1e6) "
+                 "is a hole in the record, with a warning: it is not integrated over and not "
+                 "counted in duration_s (the pieces are scored together)")
+      ->type_name("S")
+      ->check(cli::real(0.0, 1e6, true))
+      ->capture_default_str();
   cli::add_threads_option(app, threads);
   cli::add_output_option(app, output, "The table (CSV), or - for stdout");
   cli::add_common_options(
@@ -68,9 +77,15 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, argc, argv, [&] {
     if (path_files.empty() && flight_files.empty())
       io::fail_usage("give path documents, or flights with --flight");
+    std::vector<io::NamedFile> read = cli::named_files("path", path_files);
+    for (const auto& list :
+         {cli::named_files("--flight", flight_files), cli::named_files("--model", model_files)})
+      read.insert(read.end(), list.begin(), list.end());
+    read.push_back({"--problem", problem_file});
+    cli::check_files(read, {{"-o", output}});
     const plan::Problem problem = plan::read_problem(problem_file);
     plan::ScoreSettings settings{threshold.value_or(problem.threshold),
-                                 gamma.value_or(problem.gamma), 0.0};
+                                 gamma.value_or(problem.gamma), 0.0, max_gap};
     settings.above = above.value_or(settings.threshold);
     std::vector<model::ArousalModel> models;
     for (const std::string& file : model_files) models.push_back(model::read_model(file));
@@ -86,8 +101,17 @@ int main(int argc, char** argv) {
       paths.push_back({path_names[p], {g.control_points, g.duration_s}, {}});
     }
     const std::vector<std::string> flight_names = cli::stem_names(flight_files, "flights");
-    for (std::size_t f = 0; f < flight_files.size(); ++f)
+    for (std::size_t f = 0; f < flight_files.size(); ++f) {
       paths.push_back({flight_names[f], {}, plan::read_flight(flight_files[f])});
+      if (const plan::FlightGaps gaps = plan::flight_gaps(paths.back().flight, max_gap);
+          gaps.count > 0) {
+        io::warn(io::display_name(flight_files[f]) + ": " + io::count_of(gaps.count, "step") +
+                 " longer than --max-gap " + io::format_general(max_gap, 6) + " s (the longest " +
+                 io::format_general(gaps.longest_s, 6) +
+                 " s): holes in the record, not integrated over; scored as its " +
+                 std::to_string(gaps.count + 1) + " flown pieces");
+      }
+    }
     io::write_text(output, plan::scores_csv(problem, paths, named_models, settings, threads));
     io::info("scored " + io::count_of(paths.size(), "path") + " under " +
              io::count_of(models.size(), "model"));

@@ -7,6 +7,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "plan/follow.hpp"
 
 using namespace saferoute;
@@ -66,7 +67,8 @@ int main(int argc, char** argv) {
                           "Example: drone-state-source | path-follow --problem problem.json "
                           "--model hmm.json --replans replans.csv | drone-controller");
   return cli::run_tool(app, argc, argv, [&] {
-    cli::check_one_stdout({{"-o", output}, {"--replans", replans}});
+    cli::check_files({{"states", input}, {"--problem", problem_file}, {"--model", model_file}},
+                     {{"-o", output}, {"--replans", replans}});
     const plan::Problem problem = plan::read_problem(problem_file);
     const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
     io::InputStream in(input);

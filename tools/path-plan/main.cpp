@@ -6,6 +6,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "plan/output.hpp"
 
 using namespace saferoute;
@@ -130,7 +131,8 @@ int main(int argc, char** argv) {
       "Example: path-plan --problem problem.json --model hmm.json -o path.json --samples 500 \\\n"
       "           --samples-out path.csv");
   return cli::run_tool(app, argc, argv, [&] {
-    cli::check_one_stdout(
+    cli::check_files(
+        {{"--problem", problem_file}, {"--initial", initial_file}, {"--model", model_file}},
         {{"-o", output}, {"--samples-out", samples_out}, {"--hulls-out", hulls_out}});
     plan::Problem problem = plan::read_problem(problem_file);
     plan::apply_overrides(overrides, problem);
@@ -149,10 +151,13 @@ int main(int argc, char** argv) {
     plan::warn_unsettled(result);
     const std::string document = io::json_text(plan::path_to_json(options, result, check), output);
     const plan::Formulation& formulation = *result.formulation;
+    io::OutputSet outputs;
     if (samples > 0)
-      io::write_text(samples_out, plan::samples_csv(formulation, result.best.trajectory, samples));
-    if (hulls >= 0) io::write_text(hulls_out, plan::hulls_csv(result.best.trajectory, hulls));
-    io::write_text(output, document);
+      outputs.add_text(samples_out,
+                       plan::samples_csv(formulation, result.best.trajectory, samples));
+    if (hulls >= 0) outputs.add_text(hulls_out, plan::hulls_csv(result.best.trajectory, hulls));
+    outputs.add_text(output, document);
+    outputs.commit();
     io::info(result.brief_report());
   });
 }

@@ -4,6 +4,7 @@
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
+#include "io/output.hpp"
 #include "model/dataset.hpp"
 #include "model/evaluate.hpp"
 
@@ -42,10 +43,13 @@ int main(int argc, char** argv) {
                           "Example: subject-split samples.csv --test-count 18 --seed 1 --train "
                           "train.txt --test test.txt");
   return cli::run_tool(app, argc, argv, [&] {
+    cli::check_files(cli::named_files("samples", inputs), {{"--train", train}, {"--test", test}});
     const model::Dataset data = model::read_samples(inputs);
     const model::SubjectSplit split = model::split_subjects(data.subjects, test_count, seed);
-    io::write_text(train, model::subject_list_text(split.train));
-    io::write_text(test, model::subject_list_text(split.test));
+    io::OutputSet lists;
+    lists.add_text(train, model::subject_list_text(split.train));
+    lists.add_text(test, model::subject_list_text(split.test));
+    lists.commit();
     io::info(std::to_string(split.train.size()) + " training and " +
              io::count_of(split.test.size(), "test subject"));
   });

@@ -66,11 +66,18 @@ int main(int argc, char** argv) {
     sim::StudyOptions options;
     options.subjects = subjects;
     options.seed = seed;
+    if (!print_params && !output.empty()) sim::check_study_folder(output, force, {params_file});
     io::Json overrides = params_file.empty() ? io::Json::object() : io::read_json(params_file);
-    if (app.count("--rate")) overrides["eda"]["rate_hz"] = eda_rate;
-    if (app.count("--robot-rate")) overrides["tracking"]["robot_rate_hz"] = robot_rate;
+    // The file checked on its own first: an option merged into a value of the wrong type
+    // would hide it, or fail inside the JSON library.
     options.parameters =
         sim::parameters_from_json(overrides, params_file.empty() ? "--params" : params_file);
+    if (app.count("--rate") + app.count("--robot-rate") > 0) {
+      io::Json merged = sim::to_json(options.parameters);
+      if (app.count("--rate")) merged["eda"]["rate_hz"] = eda_rate;
+      if (app.count("--robot-rate")) merged["tracking"]["robot_rate_hz"] = robot_rate;
+      options.parameters = sim::parameters_from_json(merged, "--rate and --robot-rate");
+    }
     if (print_params) {
       std::cout << io::json_text(sim::to_json(options.parameters), "-");
       return;
