@@ -11,7 +11,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(SAFEROUTE_WERROR "Treat compiler warnings as errors" ON)
+# Off for a user's or a packager's build (make install, a plain cmake): a newer or older
+# compiler's new warning must not stop an install; on where the project's own developers
+# build (make, make test, CI).
+option(SAFEROUTE_WERROR "Treat compiler warnings as errors" OFF)
 option(SAFEROUTE_BENCHMARKS "Build the Google Benchmark kernels" ON)
 # Off by default, so that an installed binary runs on any x86-64; the Makefile's own
 # build (make, make test, make bench) turns it on.

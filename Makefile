@@ -23,7 +23,7 @@ deps:
 # (NATIVE=ON); make install builds a portable copy of its own.
 NATIVE ?= ON
 $(BUILD)/CMakeCache.txt: CMakeLists.txt | deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSAFEROUTE_NATIVE=$(NATIVE)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DSAFEROUTE_NATIVE=$(NATIVE) -DSAFEROUTE_WERROR=ON
 
 configure: $(BUILD)/CMakeCache.txt
 
@@ -56,7 +56,7 @@ fuzz: build
 # heavy tests at reduced size (SAFEROUTE_REDUCED); any report fails the test.
 sanitize: deps
 	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DSAFEROUTE_SANITIZE=ON -DSAFEROUTE_NATIVE=OFF \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DSAFEROUTE_SANITIZE=ON -DSAFEROUTE_NATIVE=OFF -DSAFEROUTE_WERROR=ON \
 	  -DSAFEROUTE_BENCHMARKS=OFF
 	cmake --build build-sanitize -j$(JOBS)
 	SAFEROUTE_REDUCED=1 ASAN_OPTIONS=detect_leaks=1:suppressions=$(CURDIR)/tests/sanitize/asan.supp \

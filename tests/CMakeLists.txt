@@ -10,6 +10,7 @@ endfunction()
 saferoute_unit_test(test_csv saferoute_io)
 saferoute_unit_test(test_file_json saferoute_io)
 saferoute_unit_test(test_cli saferoute_cli)
+saferoute_unit_test(test_formats saferoute_formats)
 saferoute_unit_test(test_signal saferoute_signal)
 saferoute_unit_test(test_features saferoute_features)
 saferoute_unit_test(test_sim saferoute_sim)
@@ -37,6 +38,8 @@ foreach(script ${cli_tests})
     ENVIRONMENT "BIN=${PROJECT_BINARY_DIR}/bin;SRC=${PROJECT_SOURCE_DIR}"
     TIMEOUT ${cli_timeout})
 endforeach()
+# In CI, test_install runs make install in a clean copy: a portable build of its own.
+set_tests_properties("cli: test_install" PROPERTIES TIMEOUT 1800)
 
 # Layers: the library names no flag and no exit status (tests/style/check_lib_names_no_flag.py).
 add_test(NAME "style: library without flags" COMMAND /usr/bin/python3

@@ -26,6 +26,7 @@ struct Reader {
   std::string_view bytes;
   const std::string& source;
   std::size_t at = 0;
+  std::size_t chunk_end = 0;  // of the chunk being read, once its length is known
 
   [[noreturn]] void fail(const std::string& what, std::size_t where) const {
     io::fail_data("XDF byte " + std::to_string(where) + ": " + what, {source});
@@ -33,7 +34,7 @@ struct Reader {
   void need(std::uint64_t n, std::size_t end, const char* what) const {
     if (n > end - at)
       fail(std::string(what) + " runs past the end of " +
-               (end == bytes.size() ? "the file (truncated?)" : "its chunk"),
+               (end == chunk_end ? "its chunk" : "the file (truncated?)"),
            at);
   }
   std::uint64_t little_endian(int width, std::size_t end, const char* what) {
@@ -134,6 +135,7 @@ XdfLayout scan_xdf(std::string_view bytes, const std::string& source) {
     if (length < 2) r.fail("a chunk shorter than its tag", begin);
     r.need(length, bytes.size(), "the chunk");
     const std::size_t end = r.at + length;
+    r.chunk_end = end;
     const auto tag = static_cast<std::uint16_t>(r.little_endian(2, end, "the tag"));
     if (layout.chunks.empty() && tag != file_header)
       r.fail("the first chunk is not the file header", begin);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ostream>
 
 #include "bernstein/bernstein.hpp"
@@ -64,20 +65,79 @@ void Follower::adopt(const Summary& s) {
   breaks_ = breaks_of(s.formulation->discretisation());
 }
 
+std::optional<std::string> Follower::stream_break(const Observation& o) const {
+  const double max_gap_s = options_.max_gap_periods * options_.period_s;
+  if (o.t_s - last_seen_s_ > max_gap_s) {
+    return "a gap of " + io::format_general(o.t_s - last_seen_s_, 6) + " s in the stream (more than " +
+           io::format_general(options_.max_gap_periods, 6) + " periods)";
+  }
+  double speed = base_.max_speed_mps.value_or(0.0);
+  if (!base_.max_speed_mps) {
+    const bernstein::Points v = plan_.velocity_points();
+    for (Eigen::Index k = 0; k < v.rows(); ++k) speed = std::max(speed, v.row(k).norm());
+  }
+  const double elapsed = o.t_s - plan_start_s_;
+  const Eigen::VectorXd planned =
+      StateEvaluator(plan_, false).at(std::clamp(elapsed / plan_.duration_s, 0.0, 1.0)).position;
+  const double off = (o.position - planned).norm();
+  if (off > speed * max_gap_s) {
+    return "the drone is " + io::format_general(off, 4) + " m from the plan in force (more than " +
+           io::format_general(speed * max_gap_s, 4) + " m, " +
+           io::format_general(options_.max_gap_periods, 6) + " periods at " +
+           io::format_general(speed, 4) + " m/s)";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Follower::person_inside_clearance(const Observation& o) const {
+  const Eigen::Vector3d drone = to_world(base_, o.position, false);
+  for (std::size_t h = 0; h < o.humans.size(); ++h) {
+    const double d = (drone - o.humans[h].head_m).norm();
+    if (d < o.humans[h].clearance_m) {
+      return "person " + std::to_string(h + 1) + " is " + io::format_general(d, 3) +
+             " m from the drone, inside their " + io::format_general(o.humans[h].clearance_m, 3) +
+             " m clearance: no plan can start there";
+    }
+  }
+  return std::nullopt;
+}
+
 std::optional<Replan> Follower::observe(const Observation& o) {
   if (!started_) {  // the plan's t = 0 is the first observation's time
     started_ = true;
-    plan_start_s_ = last_replan_s_ = o.t_s;
+    plan_start_s_ = last_replan_s_ = last_seen_s_ = o.t_s;
+    if (const auto why = stream_break(o)) return replan_fresh(o, "the first state: " + *why);
     return std::nullopt;
   }
+  const std::optional<std::string> broken = stream_break(o);
+  last_seen_s_ = o.t_s;
+  if (holding_) {
+    hold_ = o;  // brake from where the drone is now
+    if (o.t_s - last_replan_s_ < options_.period_s - 1e-9) return std::nullopt;
+    return replan_fresh(o, "holding");
+  }
+  if (broken) return replan_fresh(o, *broken);
   const double elapsed = o.t_s - plan_start_s_;
   // Replans are due every period (to a nanosecond, as input clocks are decimal) until the
   // flight's final part.
   if (o.t_s - last_replan_s_ < options_.period_s - 1e-9 ||
       plan_.duration_s - elapsed < std::max(options_.period_s, options_.final_s))
     return std::nullopt;
-  last_replan_s_ = o.t_s;
+  return replan_warm(o);
+}
 
+Replan Follower::replan_warm(const Observation& o) {
+  last_replan_s_ = o.t_s;
+  const double elapsed = o.t_s - plan_start_s_;
+  Replan r;
+  r.t_s = o.t_s;
+  // A start inside a clearance has no plan, and a head at the drone's position has no
+  // direction to move away in (the solver would meet 0/0).
+  if (const auto why = person_inside_clearance(o)) {
+    r.outcome = "kept the previous plan: " + *why;
+    r.duration_s = plan_.duration_s - elapsed;
+    return r;
+  }
   Problem p = base_;
   p.start = {o.position, o.velocity};
   p.humans = o.humans;
@@ -102,8 +162,6 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   const auto wall_s = [&] {  // since the replan began
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   };
-  Replan r;
-  r.t_s = o.t_s;
   try {
     const Summary s = solve(p, model_, solve_options);
     r.iterations = s.iterations();
@@ -128,6 +186,52 @@ std::optional<Replan> Follower::observe(const Observation& o) {
   return r;
 }
 
+Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
+  last_replan_s_ = o.t_s;
+  if (!holding_) io::warn("t = " + io::format_general(o.t_s, 6) + " s: " + why + ": the old plan is dropped");
+  Replan r;
+  r.t_s = o.t_s;
+  r.fresh = true;
+  std::string failure;
+  if (const auto inside = person_inside_clearance(o)) {
+    failure = *inside;
+  } else {
+    Problem p = base_;
+    p.start = {o.position, o.velocity};
+    p.humans = o.humans;
+    p.initial_guess.reset();
+    SolveOptions solve_options = options_.solve;
+    const auto began = std::chrono::steady_clock::now();
+    solve_options.deadline = began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                         std::chrono::duration<double>(options_.recovery_budget_s));
+    try {
+      const Summary s = solve(p, model_, solve_options);
+      r.iterations = s.iterations();
+      if (const auto unsound_because = unsound(s)) failure = *unsound_because;
+      if (failure.empty()) {
+        adopt(s);
+        plan_start_s_ = o.t_s;
+        ++plans_;
+      }
+    } catch (const io::Error& e) {
+      failure = e.what();
+    }
+    r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+  }
+  r.adopted = failure.empty();
+  if (r.adopted) {
+    if (holding_) io::warn("t = " + io::format_general(o.t_s, 6) + " s: a fresh plan ends the hold");
+    holding_ = false;
+    r.outcome = "planned afresh: " + why;
+    r.duration_s = plan_.duration_s;
+    return r;
+  }
+  holding_ = true;
+  hold_ = o;
+  r.outcome = "holding (braking to a stop where the drone is): " + why + "; no fresh plan: " + failure;
+  return r;
+}
+
 ReplanLog::ReplanLog()
     : rows_({{"t_s", 6},
              {"adopted", 0},
@@ -140,12 +244,32 @@ void ReplanLog::record(const Replan& r) {
   rows_.add(r.t_s).add(r.adopted ? 1 : 0).add(r.solve_time_s * 1e3).add(r.iterations);
   rows_.add(r.duration_s).add(r.outcome);
   rows_.end_row();
+  const bool was_holding = holding_;
+  holding_ = r.fresh && !r.adopted;
   if (r.adopted) return;
   ++kept_;
-  io::warn("t = " + io::format_general(r.t_s, 6) + " s: " + r.outcome);
+  if (!was_holding || !holding_)  // a hold is told when it begins, not at every period
+    io::warn("t = " + io::format_general(r.t_s, 6) + " s: " + r.outcome);
 }
 
 State Follower::command(double t_s) const {
+  if (holding_) {
+    // Braking along the velocity at the acceleration limit (at once without one) from the
+    // last state: a command the drone can follow from where it is.
+    const double speed = hold_.velocity.norm();
+    const double braking = base_.max_acceleration_mps2.value_or(INFINITY);
+    const double stop_s = speed > 0.0 ? speed / braking : 0.0;
+    const double tau = std::clamp(t_s - hold_.t_s, 0.0, stop_s);
+    const Eigen::VectorXd direction =
+        speed > 0.0 ? Eigen::VectorXd(hold_.velocity / speed) : Eigen::VectorXd::Zero(hold_.velocity.size());
+    State c;
+    c.t_s = t_s;
+    c.position = hold_.position + direction * (speed * tau - 0.5 * (std::isfinite(braking) ? braking : 0.0) * tau * tau);
+    c.velocity = direction * (speed - (std::isfinite(braking) ? braking * tau : speed));
+    c.acceleration = t_s - hold_.t_s < stop_s ? Eigen::VectorXd(-braking * direction)
+                                              : Eigen::VectorXd::Zero(hold_.velocity.size());
+    return c;
+  }
   const StateEvaluator states(plan_, true);
   return states.at((t_s - plan_start_s_) / plan_.duration_s);
 }

@@ -35,6 +35,13 @@ struct FollowOptions {
   // The last part of the flight is flown on the plan in force: a replan of under a second
   // gains little, and its problem is badly scaled (one at 0.6 s to go took 1200 iterations).
   double final_s = 1.0;
+  // A broken stream: a state more than this many periods after the last one, or farther
+  // from the plan in force than the drone flies in as many periods at its speed limit (the
+  // plan's top speed without one), is not flown on the old plan: a fresh plan is made from
+  // that state (no warm start, within recovery_budget_s), and while none can be made the
+  // command is to hold (brake to a stop at the acceleration limit where the drone is).
+  double max_gap_periods = 10.0;
+  double recovery_budget_s = 1.0;
   SolveOptions solve;  // for every solve; replans take one start (the warm one)
 };
 
@@ -53,10 +60,12 @@ struct Replan {
   double solve_time_s = 0.0;
   int iterations = 0;
   double duration_s = 0.0;  // the plan's remaining flight time after it (s)
+  bool fresh = false;       // a plan from scratch after a broken stream (or a hold)
 };
 
 // The replans as CSV (t_s, adopted, solve_time_ms, iterations, remaining_s, outcome), and
-// a warning on stderr for each one that kept the previous plan.
+// a warning on stderr for each one that kept the previous plan (for a hold, when it
+// begins).
 class ReplanLog {
  public:
   ReplanLog();
@@ -68,6 +77,7 @@ class ReplanLog {
  private:
   io::CsvWriter rows_;
   int kept_ = 0;
+  bool holding_ = false;
 };
 
 class Follower {
@@ -78,9 +88,10 @@ class Follower {
   // The observation at t; replans when a period has passed since the last one (and the
   // flight is not over). The returned replan is empty when none was due.
   std::optional<Replan> observe(const Observation& observation);
-  // The commanded state at input time t (the plan's, clamped to its end), in world
-  // coordinates through State's fields.
+  // The commanded state at input time t (the plan's, clamped to its end; while holding, the
+  // braking from the last state), in the planning space.
   State command(double t_s) const;
+  bool holding() const { return holding_; }
   int plans() const { return plans_; }  // how many plans have been in force
   const Problem& problem() const { return base_; }
   double period_s() const { return options_.period_s; }
@@ -90,12 +101,19 @@ class Follower {
   const model::ArousalModel* model_;
   FollowOptions options_;
   void adopt(const Summary& solved);
+  std::optional<std::string> stream_break(const Observation& o) const;
+  std::optional<std::string> person_inside_clearance(const Observation& o) const;
+  Replan replan_fresh(const Observation& o, const std::string& why);
+  Replan replan_warm(const Observation& o);
 
   Trajectory plan_;
   PieceBreaks breaks_;         // the plan's pieces (its formulation's)
   double plan_start_s_ = 0.0;  // input time of the plan's t = 0
   double last_replan_s_ = 0.0;
+  double last_seen_s_ = 0.0;  // the last observation's time
   bool started_ = false;
+  bool holding_ = false;
+  Observation hold_;  // while holding: the last state, braked from
   int plans_ = 1;
 };
 

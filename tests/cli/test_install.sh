@@ -1,12 +1,27 @@
 #!/usr/bin/env bash
 # Installed as a user installs it: the tools, man pages, bash completions and schemas under a
-# prefix (cmake --install of this build, the rules make install uses), each tool reporting
-# its name, version and commit; every man page renders without a warning and lists the
-# same options as --help; the completion of each tool offers its options and their values.
+# prefix, each tool reporting its name, version and commit; every man page renders without a
+# warning and lists the same options as --help; the completion of each tool offers its
+# options and their values. In CI (CI=true, or SAFEROUTE_CLEAN_INSTALL=1) by the command a
+# user runs, `make install PREFIX=...`, in a clean copy of the tree's files (a portable
+# build of its own, about 4 minutes on 2 cores); elsewhere by cmake --install of this build,
+# the same rules.
 source "$(dirname "$0")/lib.sh"
 BUILD=$(dirname "$BIN")
 PREFIX="$TMP/prefix"
-cmake --install "$BUILD" --prefix "$PREFIX" >/dev/null
+if [ "${CI:-}" = true ] || [ -n "${SAFEROUTE_CLEAN_INSTALL:-}" ]; then
+  mkdir "$TMP/src"
+  if git -C "$SRC" rev-parse --git-dir >/dev/null 2>&1; then  # the files a clone has
+    git -C "$SRC" ls-files -z | (cd "$SRC" && tar --null -T - -cf -) | tar -xf - -C "$TMP/src"
+  else
+    tar -C "$SRC" --exclude='./build*' --exclude=./out -cf - . | tar -xf - -C "$TMP/src"
+  fi
+  make -C "$TMP/src" install PREFIX="$PREFIX" >"$TMP/install.log" 2>&1 ||
+    fail "make install from a clean copy failed: $(tail -30 "$TMP/install.log")"
+  checks=$((checks + 1))
+else
+  cmake --install "$BUILD" --prefix "$PREFIX" >/dev/null
+fi
 tools=(vr-simulate eda-preprocess eda-track feature-extract hmm-fit arousal-eval arousal-track subject-split path-plan path-eval path-follow)
 version=$(sed -nE 's/^project\(saferoute VERSION ([0-9.]+).*/\1/p' "$SRC/CMakeLists.txt")
 check "the schemas are installed" test -f "$PREFIX/share/saferoute/schemas/path.schema.json"

@@ -69,4 +69,23 @@ expect 65 "three.json: '/dimension' is 3, the problem's is 2" "$BIN/path-eval" "
 printf '{"format": "saferoute-path", "duration_s": 5, "control_points_m": [[0, 0], [1, 1]]}' > "$TMP/short.json"
 expect 65 "short.json: '/control_points_m' must list 4 to" "$BIN/path-eval" "$TMP/short.json" --model "$truth" --problem "$problem"
 check "failed runs write nothing on stdout" test ! -s "$TMP/out"
+# A flight with a 1 h hole (a dropped stream): a warning, and the hole is neither flown nor
+# integrated over: the duration and the integrals lose just the one step it replaced.
+"$BIN/path-plan" --problem "$problem" --model "$truth" --threshold 2.5 -q --samples 401 \
+  --samples-out "$TMP/flight.csv" -o /dev/null
+awk -F, 'NR > 202 { $1 = sprintf("%.4f", $1 + 3600) } 1' OFS=, "$TMP/flight.csv" >"$TMP/holed.csv"
+expect 0 "holed.csv: 1 step longer than --max-gap 1 s \(the longest 3600.[0-9]+ s\): holes in the record, not integrated over; scored as its 2 flown pieces" \
+  "$BIN/path-eval" --flight "$TMP/flight.csv" --flight "$TMP/holed.csv" --model "$truth" --problem "$problem" --threshold 0
+"$PY" - "$TMP/out" "$TMP/flight.csv" <<'PYEOF' || fail "the holed flight's scores"
+import csv, sys
+rows = {r["path"]: r for r in csv.DictReader(open(sys.argv[1]))}
+t = [float(r["t_s"]) for r in csv.DictReader(open(sys.argv[2]))]
+step = t[201] - t[200]
+whole, holed = rows["flight"], rows["holed"]
+assert abs(float(holed["duration_s"]) - (float(whole["duration_s"]) - step)) < 1e-5, (holed, step)
+# The integral loses one trapezoid of the flight's 400: at most the peak times the step.
+lost = float(whole["arousal_integral_h1"]) - float(holed["arousal_integral_h1"])
+assert 0 <= lost <= float(whole["arousal_peak_h1"]) * step + 1e-9, lost
+PYEOF
+checks=$((checks + 1))
 done_testing

@@ -44,6 +44,60 @@ import csv, math, sys
 for r in csv.DictReader(open(sys.argv[1])):
     assert math.hypot(float(r['vx_mps']), float(r['vy_mps'])) <= 4 * (1 + 1e-6)
     assert math.hypot(float(r['ax_mps2']), float(r['ay_mps2'])) <= 2 * (1 + 1e-6)" "$TMP/starved.csv"
+# Broken streams, from the recorded one: a 1 h gap, every state 500 m off (the first one
+# far from the problem's start), and the person standing at the drone for four rows. No
+# command is farther from the reported state than a period at the acceleration limit
+# allows (the commanded position within a_max T^2 / 2 of p + v T), none breaks a limit, none
+# is NaN, and a warning says what happened.
+"$PY" - "$TMP/states.csv" "$TMP" <<'PYEOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+def write(name, rs):
+    with open(f"{sys.argv[2]}/{name}.csv", "w") as out:
+        w = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rs)
+gap = [dict(r) for r in rows]
+for r in gap[12:]:
+    r["t_s"] = "%.6f" % (float(r["t_s"]) + 3600)
+write("gap", gap)
+jump = [dict(r, x_m="%.6f" % (float(r["x_m"]) + 500)) for r in rows]
+write("jump", jump)
+person = [dict(r) for r in rows]
+for r in person[10:14]:
+    r["h1_x_m"], r["h1_y_m"] = r["x_m"], r["y_m"]
+write("person", person)
+PYEOF
+reachable() {  # reachable STATES COMMANDS SLACK_M
+  "$PY" - "$@" <<'PYEOF'
+import csv, math, sys
+period, v_max, a_max, slack = 0.3, 4.0, 2.0, float(sys.argv[3])
+states, commands = list(csv.DictReader(open(sys.argv[1]))), list(csv.DictReader(open(sys.argv[2])))
+assert len(states) == len(commands) > 20
+for s, c in zip(states, commands):
+    assert all(math.isfinite(float(v)) for v in c.values()), c
+    off = math.hypot(float(c["x_m"]) - float(s["x_m"]) - float(s["vx_mps"]) * period,
+                     float(c["y_m"]) - float(s["y_m"]) - float(s["vy_mps"]) * period)
+    assert off <= 0.5 * a_max * period ** 2 + slack, (s["t_s"], off)
+    assert math.hypot(float(c["vx_mps"]), float(c["vy_mps"])) <= v_max * (1 + 1e-6), c
+    assert math.hypot(float(c["ax_mps2"]), float(c["ay_mps2"])) <= a_max * (1 + 1e-6), c
+PYEOF
+}
+follow=("$BIN/path-follow" --problem "$TMP/walking.json" --period 0.3 --budget 30)
+expect 0 "t = 3603.6 s: a gap of 3600.3 s in the stream \(more than 10 periods\): the old plan is dropped" \
+  "${follow[@]}" "$TMP/gap.csv" -o "$TMP/gap-commands.csv"
+check "after the gap: commands from where the drone is" reachable "$TMP/gap.csv" "$TMP/gap-commands.csv" 1e-5
+expect 0 "t = 0 s: holding \(braking to a stop where the drone is\): the first state: the drone is 500 m from the plan" \
+  "${follow[@]}" "$TMP/jump.csv" --replans "$TMP/jump-replans.csv" -o "$TMP/jump-commands.csv"
+check "a hold is told once, not at every period" test "$(grep -c holding "$TMP/err")" = 1
+check "500 m off: braking from the reported states" reachable "$TMP/jump.csv" "$TMP/jump-commands.csv" 1e-5
+check "every replan of the hold is logged" test "$(grep -c holding "$TMP/jump-replans.csv")" -gt 30
+expect 0 "t = 3 s: kept the previous plan: person 1 is 0 m from the drone, inside their 3 m clearance" \
+  "${follow[@]}" "$TMP/person.csv" -o "$TMP/person-commands.csv"
+check "no NaN reaches the optimiser" bash -c "! grep -q Invalid_Number '$TMP/err'"
+# The plan kept for those rows was made at the last replan (2.7 s): the drone's recorded
+# states, flown on later plans, are 2 cm from it.
+check "the person at the drone: the plan in force" reachable "$TMP/person.csv" "$TMP/person-commands.csv" 0.05
 # make closed-loop's comparison under the sample study's truth: the open-loop plan made
 # for the person standing where they start passes inside their clearance; the replanning
 # flight and the oracle's (planned knowing the walk) keep it, and the replanning flight's

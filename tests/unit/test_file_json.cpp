@@ -1,8 +1,12 @@
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <thread>
 
 #include "io/file.hpp"
 #include "io/json.hpp"
@@ -117,4 +121,152 @@ TEST_CASE("JSON output refuses NaN and infinities, naming the member", "[io][jso
   write_json(target.string(), doc);
   CHECK(fs::exists(target));
   fs::remove_all(target.parent_path());
+}
+
+namespace {
+bool is_root() {
+  return ::geteuid() == 0;
+}
+}  // namespace
+
+TEST_CASE("read_text reads a named pipe to its end", "[io][file]") {
+  const fs::path fifo = scratch("in.fifo");
+  fs::remove(fifo);
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  std::string text(300000, 'x');  // more than a pipe's buffer
+  text += "\nend\n";
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+  CHECK(read_text(fifo.string()) == text);
+  writer.join();
+  fs::remove_all(fifo.parent_path());
+}
+
+TEST_CASE("resolve_output follows links to what a write reaches", "[io][output]") {
+  CHECK(resolve_output("-").kind == OutputTarget::Kind::standard_output);
+  CHECK(resolve_output("/dev/stdout").kind == OutputTarget::Kind::descriptor);
+  CHECK(resolve_output("/dev/stdout").descriptor == 1);
+  CHECK(resolve_output("/dev/fd/7").descriptor == 7);
+  CHECK(resolve_output("/dev/null").kind == OutputTarget::Kind::direct);
+  const fs::path link = scratch("to-stdout");
+  fs::remove(link);
+  fs::create_symlink("/proc/self/fd/1", link);
+  CHECK(resolve_output(link.string()).kind == OutputTarget::Kind::descriptor);
+  const fs::path target = scratch("real.csv"), file_link = scratch("link.csv");
+  fs::remove(file_link);
+  fs::create_symlink(target.filename(), file_link);  // relative, and dangling for now
+  const OutputTarget t = resolve_output(file_link.string());
+  CHECK(t.kind == OutputTarget::Kind::replaced);
+  CHECK(t.path == target.string());
+  saferoute::testing::error_message([] { resolve_output(fs::temp_directory_path().string()); },
+                                    ExitCode::io);
+  fs::remove_all(target.parent_path());
+}
+
+TEST_CASE("an output through a symbolic link replaces its target and keeps the link",
+          "[io][output]") {
+  const fs::path target = scratch("target.csv"), link = scratch("link.csv");
+  write_text(target.string(), "old\n");
+  fs::remove(link);
+  fs::create_symlink(target, link);
+  write_text(link.string(), "new\n");
+  CHECK(fs::is_symlink(link));
+  CHECK(read_text(target.string()) == "new\n");
+  fs::remove_all(target.parent_path());
+}
+
+TEST_CASE("an output to a FIFO is streamed to its reader, no temporary beside it",
+          "[io][output]") {
+  const fs::path fifo = scratch("out.fifo");
+  fs::remove(fifo);
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  std::string received;
+  std::thread reader([&] { received = read_text(fifo.string()); });
+  write_generated(fifo.string(), [](std::ostream& out) {
+    for (int i = 0; i < 20000; ++i) out << i << '\n';
+  });
+  reader.join();
+  CHECK(received.size() > 100000);
+  CHECK(received.substr(0, 4) == "0\n1\n");
+  CHECK(fs::is_fifo(fifo));
+  for (const auto& entry : fs::directory_iterator(fifo.parent_path()))
+    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+  fs::remove_all(fifo.parent_path());
+}
+
+TEST_CASE("a full device is an I/O error naming it, and the set's other outputs are not written",
+          "[io][output]") {
+  if (!is_root()) {
+    WARN("skipped: mknod of a full device needs root");
+    return;
+  }
+  const fs::path full = scratch("full"), other = scratch("other.csv");
+  fs::remove(full);
+  REQUIRE(::mknod(full.c_str(), S_IFCHR | 0600, makedev(1, 7)) == 0);  // as /dev/full
+  {
+    OutputSet set;
+    set.add_text(other.string(), "a\n");
+    set.add_text(full.string(), "b\n");
+    const std::string message =
+        saferoute::testing::error_message([&] { set.commit(); }, ExitCode::io);
+    CHECK(message.find(full.string()) != std::string::npos);
+    CHECK(message.find("No space left") != std::string::npos);
+  }
+  CHECK_FALSE(fs::exists(other));
+  CHECK(fs::is_character_file(full));  // the node stays a node
+  for (const auto& entry : fs::directory_iterator(full.parent_path()))
+    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+  fs::remove_all(full.parent_path());
+}
+
+TEST_CASE("an output set whose writer fails leaves none of its files", "[io][output]") {
+  const fs::path a = scratch("a.csv"), b = scratch("b.csv");
+  {
+    OutputSet set;
+    set.add_text(a.string(), "a\n");
+    CHECK_THROWS_AS(set.add_generated(b.string(),
+                                      [](std::ostream&) { throw Error(ExitCode::data, "bad"); }),
+                    Error);
+  }
+  CHECK_FALSE(fs::exists(a));
+  CHECK_FALSE(fs::exists(b));
+  CHECK(fs::is_empty(a.parent_path()));
+  fs::remove_all(a.parent_path());
+}
+
+TEST_CASE("check_no_overlap refuses an output on an input, however it is named",
+          "[io][output]") {
+  const fs::path input = scratch("in.csv");
+  write_text(input.string(), "x\n");
+  const fs::path hard = scratch("hard.csv"), soft = scratch("soft.csv");
+  fs::remove(hard);
+  fs::remove(soft);
+  fs::create_hard_link(input, hard);
+  fs::create_symlink(input, soft);
+  const std::string dotted = (input.parent_path() / ".." / input.parent_path().filename() /
+                              input.filename())
+                                 .string();
+  for (const std::string& out : {input.string(), hard.string(), soft.string(), dotted}) {
+    const std::string message = saferoute::testing::error_message(
+        [&] { check_no_overlap({{"input", input.string()}}, {{"-o", out}}); }, ExitCode::usage);
+    CHECK(message.find("would overwrite an input (input " + input.string() + ")") !=
+          std::string::npos);
+  }
+  // Two outputs to one new file.
+  const std::string fresh = scratch("new.csv").string();
+  saferoute::testing::error_message(
+      [&] { check_no_overlap({}, {{"-o", fresh}, {"--report", fresh}}); }, ExitCode::usage);
+  // Devices, descriptors and stdout are no files to overwrite.
+  check_no_overlap({{"input", "-"}}, {{"-o", "-"}, {"--report", "/dev/null"}, {"--x", "/dev/null"}});
+  check_no_overlap({{"input", input.string()}}, {{"-o", scratch("other.csv").string()}});
+  fs::remove_all(input.parent_path());
+}
+
+TEST_CASE("check_writable fails at once for a missing folder", "[io][output]") {
+  const std::string message = saferoute::testing::error_message(
+      [] { check_writable("/no/such/folder/out.csv"); }, ExitCode::io);
+  CHECK(message.find("no such folder") != std::string::npos);
+  check_writable(scratch("fine.csv").string());
+  check_writable("-");
+  check_writable("/dev/null");
+  fs::remove_all(scratch("").parent_path());
 }

@@ -55,6 +55,19 @@ int main(int argc, char** argv) {
       ->type_name("N")
       ->check(cli::integer(0, 100))
       ->capture_default_str();
+  app.add_option("--max-gap-periods", options.max_gap_periods,
+                 "A broken stream: a state more than N periods after the last, or farther from "
+                 "the plan than the drone flies in N periods at its speed limit, gets a fresh "
+                 "plan from that state (a warning says why), and a hold (braking to a stop at "
+                 "the acceleration limit) while none can be made; 1 to 1e6")
+      ->type_name("N")
+      ->check(cli::real(1.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--recovery-budget", options.recovery_budget_s,
+                 "Wall time in s for a fresh plan after a broken stream, 1e-6 to 3600")
+      ->type_name("S")
+      ->check(cli::real(1e-6, 3600.0))
+      ->capture_default_str();
   app.add_option("--replans", replans,
                  "Write each replan as CSV: t_s, adopted, solve_time_ms, iterations, "
                  "remaining_s, outcome (solve times vary with the machine; stdout does not)")

@@ -1,0 +1,132 @@
+// XDF's chunk structure (formats/xdf_chunks), on files built here byte by byte from the
+// format's specification, independently of the reader under test.
+#include <catch2/catch.hpp>
+#include <cstdint>
+#include <string>
+
+#include "formats/xdf_chunks.hpp"
+#include "support.hpp"
+
+using namespace saferoute;
+using namespace saferoute::formats;
+
+namespace {
+
+std::string little_endian(std::uint64_t value, int width) {
+  std::string out;
+  for (int i = 0; i < width; ++i) out += static_cast<char>((value >> (8 * i)) & 0xff);
+  return out;
+}
+
+// A chunk: its length (4 bytes wide), tag and content.
+std::string chunk(std::uint16_t tag, const std::string& content) {
+  return std::string(1, '\x04') + little_endian(content.size() + 2, 4) + little_endian(tag, 2) +
+         content;
+}
+
+std::string stream_header(std::uint32_t id, const std::string& name, int channels,
+                          const std::string& format) {
+  return chunk(2, little_endian(id, 4) + "<?xml version=\"1.0\"?><info><name>" + name +
+                      "</name><channel_count>" + std::to_string(channels) +
+                      "</channel_count><channel_format>" + format +
+                      "</channel_format><nominal_srate>10</nominal_srate></info>");
+}
+
+// `count` samples of two float32 channels, each with its time stamp.
+std::string float_samples(std::uint32_t id, int count) {
+  std::string content = little_endian(id, 4) + "\x01" + little_endian(count, 1);
+  for (int s = 0; s < count; ++s) content += "\x08" + std::string(8, '\0') + std::string(8, '\1');
+  return chunk(3, content);
+}
+
+std::string string_samples(std::uint32_t id) {
+  // One sample: no time stamp (a zero byte), one string of 5 bytes.
+  return chunk(3, little_endian(id, 4) + "\x01\x01" + std::string(1, '\0') + "\x01\x05" + "hello");
+}
+
+std::string clock_offset(std::uint32_t id) {
+  return chunk(4, little_endian(id, 4) + std::string(16, '\0'));
+}
+
+// A file with a data stream (1: 3 samples), a string stream (2: 1 sample) and a stream
+// that holds none (3), with clock offsets and footers.
+std::string example_file() {
+  return "XDF:" + chunk(1, "<?xml version=\"1.0\"?><info><version>1.0</version></info>") +
+         stream_header(1, "SC", 2, "float32") + stream_header(2, "Markers", 1, "string") +
+         stream_header(3, "Empty", 1, "double64") + float_samples(1, 2) + string_samples(2) +
+         float_samples(1, 1) + clock_offset(1) + clock_offset(3) + chunk(5, std::string(16, 'b')) +
+         chunk(6, little_endian(1, 4) + "<info/>") + chunk(6, little_endian(3, 4) + "<info/>");
+}
+
+}  // namespace
+
+TEST_CASE("scan_xdf counts every stream's samples", "[formats][xdf]") {
+  const std::string file = example_file();
+  const XdfLayout layout = scan_xdf(file, "f.xdf");
+  REQUIRE(layout.streams.size() == 3);
+  CHECK(layout.streams.at(1).name == "SC");
+  CHECK(layout.streams.at(1).samples == 3);
+  CHECK(layout.streams.at(2).samples == 1);
+  CHECK(layout.streams.at(3).samples == 0);
+  CHECK(layout.chunks.size() == 12);
+  CHECK(layout.chunks.back().end == file.size());
+}
+
+TEST_CASE("without_streams drops every chunk of a stream and nothing else", "[formats][xdf]") {
+  const std::string file = example_file();
+  const XdfLayout layout = scan_xdf(file, "f.xdf");
+  const std::string kept = without_streams(file, layout, {3});
+  const XdfLayout after = scan_xdf(kept, "kept.xdf");
+  CHECK(after.streams.size() == 2);
+  CHECK(after.chunks.size() == layout.chunks.size() - 3);  // header, offset, footer
+  CHECK(after.streams.at(1).samples == 3);
+  CHECK(without_streams(file, layout, {}) == file);
+}
+
+TEST_CASE("every truncation of a file is refused with the byte where it ends, never read past",
+          "[formats][xdf]") {
+  const std::string file = example_file();
+  const XdfLayout layout = scan_xdf(file, "f.xdf");
+  std::size_t refused = 0, boundaries = 0;
+  for (std::size_t n = 0; n < file.size(); ++n) {
+    bool at_boundary = n == 4;
+    for (const XdfChunkSpan& c : layout.chunks) at_boundary = at_boundary || c.end == n;
+    if (at_boundary) {  // a shorter file, complete up to there
+      ++boundaries;
+      if (n >= layout.chunks.front().end) CHECK_NOTHROW(scan_xdf(file.substr(0, n), "t.xdf"));
+      continue;
+    }
+    // A copy of exactly n bytes, so that an over-read is one past the allocation.
+    const std::string prefix = file.substr(0, n);
+    const std::string message = testing::error_message([&] { scan_xdf(prefix, "t.xdf"); });
+    CHECK(message.rfind("t.xdf: ", 0) == 0);
+    ++refused;
+  }
+  CHECK(boundaries == layout.chunks.size());  // the magic's end and every chunk's but the last
+  CHECK(refused == file.size() - boundaries);
+}
+
+TEST_CASE("scan_xdf refuses what libxdf could not take", "[formats][xdf]") {
+  const std::string start = "XDF:" + chunk(1, "<info/>");
+  const auto refused = [](const std::string& bytes, const std::string& why) {
+    const std::string message = testing::error_message([&] { scan_xdf(bytes, "d.xdf"); });
+    INFO(message);
+    CHECK(message.find(why) != std::string::npos);
+  };
+  refused("PK\x03\x04", "not an XDF file");
+  refused("XDF:" + stream_header(1, "x", 1, "float32"), "the first chunk is not the file header");
+  refused(start + float_samples(1, 1), "before its header");
+  refused(start + stream_header(1, "x", 2, "float32") + stream_header(1, "y", 2, "float32"),
+          "a second header");
+  refused(start + stream_header(1, "x", 0, "float32"), "channel count");
+  refused(start + stream_header(1, "x", 2, "float128"), "unknown channel format 'float128'");
+  refused(start + stream_header(1, "x", 1, "float32") + float_samples(1, 1),
+          "bytes left after the chunk's 1 samples");  // 2 channels' bytes for 1 channel
+  refused(start + stream_header(1, "x", 3, "float32") + float_samples(1, 1),
+          "runs past the end of its chunk");
+  refused(start + stream_header(1, "x", 2, "float32") +
+              chunk(4, little_endian(1, 4) + std::string(8, '\0')),
+          "a clock offset of 8 bytes");
+  refused(start + std::string("\x03", 1) + little_endian(10, 3), "3 bytes wide");
+  refused(start + std::string("\x01\x01", 2), "shorter than its tag");
+}
