@@ -1,6 +1,6 @@
 # libFuzzer targets (make fuzz): built with clang, -fsanitize=fuzzer plus the sanitizers the
 # whole build uses (SAFEROUTE_SANITIZE). Each links the one library module it exercises.
-foreach(target csv json study model problem path)
+foreach(target csv json study model problem path xdf biosig)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
@@ -11,3 +11,5 @@ target_link_libraries(fuzz_study PRIVATE saferoute_experiment)
 target_link_libraries(fuzz_model PRIVATE saferoute_model)
 target_link_libraries(fuzz_problem PRIVATE saferoute_plan)
 target_link_libraries(fuzz_path PRIVATE saferoute_plan)
+target_link_libraries(fuzz_xdf PRIVATE saferoute_formats)
+target_link_libraries(fuzz_biosig PRIVATE saferoute_eda)
