@@ -68,8 +68,9 @@ void Follower::adopt(const Summary& s) {
 std::optional<std::string> Follower::stream_break(const Observation& o) const {
   const double max_gap_s = options_.max_gap_periods * options_.period_s;
   if (o.t_s - last_seen_s_ > max_gap_s) {
-    return "a gap of " + io::format_general(o.t_s - last_seen_s_, 6) + " s in the stream (more than " +
-           io::format_general(options_.max_gap_periods, 6) + " periods)";
+    return "a gap of " + io::format_general(o.t_s - last_seen_s_, 6) +
+           " s in the stream (more than " + io::format_general(options_.max_gap_periods, 6) +
+           " periods)";
   }
   double speed = base_.max_speed_mps.value_or(0.0);
   if (!base_.max_speed_mps) {
@@ -188,7 +189,8 @@ Replan Follower::replan_warm(const Observation& o) {
 
 Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
   last_replan_s_ = o.t_s;
-  if (!holding_) io::warn("t = " + io::format_general(o.t_s, 6) + " s: " + why + ": the old plan is dropped");
+  if (!holding_)
+    io::warn("t = " + io::format_general(o.t_s, 6) + " s: " + why + ": the old plan is dropped");
   Replan r;
   r.t_s = o.t_s;
   r.fresh = true;
@@ -202,8 +204,9 @@ Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
     p.initial_guess.reset();
     SolveOptions solve_options = options_.solve;
     const auto began = std::chrono::steady_clock::now();
-    solve_options.deadline = began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                         std::chrono::duration<double>(options_.recovery_budget_s));
+    solve_options.deadline =
+        began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double>(options_.recovery_budget_s));
     try {
       const Summary s = solve(p, model_, solve_options);
       r.iterations = s.iterations();
@@ -216,11 +219,13 @@ Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
     } catch (const io::Error& e) {
       failure = e.what();
     }
-    r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+    r.solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   }
   r.adopted = failure.empty();
   if (r.adopted) {
-    if (holding_) io::warn("t = " + io::format_general(o.t_s, 6) + " s: a fresh plan ends the hold");
+    if (holding_)
+      io::warn("t = " + io::format_general(o.t_s, 6) + " s: a fresh plan ends the hold");
     holding_ = false;
     r.outcome = "planned afresh: " + why;
     r.duration_s = plan_.duration_s;
@@ -228,7 +233,8 @@ Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
   }
   holding_ = true;
   hold_ = o;
-  r.outcome = "holding (braking to a stop where the drone is): " + why + "; no fresh plan: " + failure;
+  r.outcome =
+      "holding (braking to a stop where the drone is): " + why + "; no fresh plan: " + failure;
   return r;
 }
 
@@ -260,11 +266,13 @@ State Follower::command(double t_s) const {
     const double braking = base_.max_acceleration_mps2.value_or(INFINITY);
     const double stop_s = speed > 0.0 ? speed / braking : 0.0;
     const double tau = std::clamp(t_s - hold_.t_s, 0.0, stop_s);
-    const Eigen::VectorXd direction =
-        speed > 0.0 ? Eigen::VectorXd(hold_.velocity / speed) : Eigen::VectorXd::Zero(hold_.velocity.size());
+    const Eigen::VectorXd direction = speed > 0.0 ? Eigen::VectorXd(hold_.velocity / speed)
+                                                  : Eigen::VectorXd::Zero(hold_.velocity.size());
     State c;
     c.t_s = t_s;
-    c.position = hold_.position + direction * (speed * tau - 0.5 * (std::isfinite(braking) ? braking : 0.0) * tau * tau);
+    c.position =
+        hold_.position +
+        direction * (speed * tau - 0.5 * (std::isfinite(braking) ? braking : 0.0) * tau * tau);
     c.velocity = direction * (speed - (std::isfinite(braking) ? braking * tau : speed));
     c.acceleration = t_s - hold_.t_s < stop_s ? Eigen::VectorXd(-braking * direction)
                                               : Eigen::VectorXd::Zero(hold_.velocity.size());

@@ -15,10 +15,9 @@ namespace saferoute::fuzzing {
 
 inline std::string scratch_file(const std::uint8_t* data, std::size_t size,
                                 const std::string& extension) {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() /
-       ("saferoute-fuzz-" + std::to_string(::getpid()) + extension))
-          .string();
+  static const std::string path = (std::filesystem::temp_directory_path() /
+                                   ("saferoute-fuzz-" + std::to_string(::getpid()) + extension))
+                                      .string();
   std::ofstream(path, std::ios::binary | std::ios::trunc)
       .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;

@@ -174,8 +174,7 @@ TEST_CASE("an output through a symbolic link replaces its target and keeps the l
   fs::remove_all(target.parent_path());
 }
 
-TEST_CASE("an output to a FIFO is streamed to its reader, no temporary beside it",
-          "[io][output]") {
+TEST_CASE("an output to a FIFO is streamed to its reader, no temporary beside it", "[io][output]") {
   const fs::path fifo = scratch("out.fifo");
   fs::remove(fifo);
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
@@ -223,9 +222,9 @@ TEST_CASE("an output set whose writer fails leaves none of its files", "[io][out
   {
     OutputSet set;
     set.add_text(a.string(), "a\n");
-    CHECK_THROWS_AS(set.add_generated(b.string(),
-                                      [](std::ostream&) { throw Error(ExitCode::data, "bad"); }),
-                    Error);
+    CHECK_THROWS_AS(
+        set.add_generated(b.string(), [](std::ostream&) { throw Error(ExitCode::data, "bad"); }),
+        Error);
   }
   CHECK_FALSE(fs::exists(a));
   CHECK_FALSE(fs::exists(b));
@@ -233,8 +232,7 @@ TEST_CASE("an output set whose writer fails leaves none of its files", "[io][out
   fs::remove_all(a.parent_path());
 }
 
-TEST_CASE("check_no_overlap refuses an output on an input, however it is named",
-          "[io][output]") {
+TEST_CASE("check_no_overlap refuses an output on an input, however it is named", "[io][output]") {
   const fs::path input = scratch("in.csv");
   write_text(input.string(), "x\n");
   const fs::path hard = scratch("hard.csv"), soft = scratch("soft.csv");
@@ -242,21 +240,27 @@ TEST_CASE("check_no_overlap refuses an output on an input, however it is named",
   fs::remove(soft);
   fs::create_hard_link(input, hard);
   fs::create_symlink(input, soft);
-  const std::string dotted = (input.parent_path() / ".." / input.parent_path().filename() /
-                              input.filename())
-                                 .string();
+  const std::string dotted =
+      (input.parent_path() / ".." / input.parent_path().filename() / input.filename()).string();
   for (const std::string& out : {input.string(), hard.string(), soft.string(), dotted}) {
     const std::string message = saferoute::testing::error_message(
-        [&] { check_no_overlap({{"input", input.string()}}, {{"-o", out}}); }, ExitCode::usage);
+        [&] {
+          check_no_overlap({{"input", input.string()}}, {{"-o", out}});
+        },
+        ExitCode::usage);
     CHECK(message.find("would overwrite an input (input " + input.string() + ")") !=
           std::string::npos);
   }
   // Two outputs to one new file.
   const std::string fresh = scratch("new.csv").string();
   saferoute::testing::error_message(
-      [&] { check_no_overlap({}, {{"-o", fresh}, {"--report", fresh}}); }, ExitCode::usage);
+      [&] {
+        check_no_overlap({}, {{"-o", fresh}, {"--report", fresh}});
+      },
+      ExitCode::usage);
   // Devices, descriptors and stdout are no files to overwrite.
-  check_no_overlap({{"input", "-"}}, {{"-o", "-"}, {"--report", "/dev/null"}, {"--x", "/dev/null"}});
+  check_no_overlap({{"input", "-"}},
+                   {{"-o", "-"}, {"--report", "/dev/null"}, {"--x", "/dev/null"}});
   check_no_overlap({{"input", input.string()}}, {{"-o", scratch("other.csv").string()}});
   fs::remove_all(input.parent_path());
 }

@@ -2,6 +2,7 @@
 // states.
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "cli/tool.hpp"
 #include "io/csv.hpp"
@@ -89,10 +90,20 @@ int main(int argc, char** argv) {
     plan::ReplanLog log;
     const auto on_replan = [&](const plan::Replan& r) { log.record(r); };
     std::size_t rows = 0;
-    io::write_streamed(output, [&](std::ostream& out) {
+    const auto follow = [&](std::ostream& out) {
       rows = plan::follow_stream(in.stream(), io::display_name(input), out, follower, on_replan);
-    });
-    if (!replans.empty()) io::write_text(replans, log.csv());
+    };
+    // To stdout the commands go out as they are made; into a file they are kept and
+    // committed with the replans' log at the end (a run stopped early leaves neither).
+    std::ostringstream commands;
+    if (output == "-")
+      follow(std::cout);
+    else
+      follow(commands);
+    io::OutputSet outputs;
+    if (output != "-") outputs.add_text(output, std::move(commands).str());
+    if (!replans.empty()) outputs.add_text(replans, log.csv());
+    outputs.commit();
     io::info("followed " + io::count_of(rows, "state") + ": " +
              io::count_of(log.replans(), "replan") + ", " + std::to_string(log.kept()) +
              " kept the previous plan");
