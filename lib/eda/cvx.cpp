@@ -449,7 +449,8 @@ class Qp {
     add_bands(d0, d1, d2);
     for (Eigen::Index k = 0; k < nc(); ++k) {
       const auto [lo, hi] = basis_.support(k);
-      const auto r = [&](Eigen::Index i) {
+      // Captured by value: clang before 16 cannot capture a structured binding by reference.
+      const auto r = [&, lo = lo, hi = hi](Eigen::Index i) {
         return i >= lo && i < hi && i >= 2 ? basis_.at(i, k) : 0.0;
       };
       const auto [row_lo, row_hi] = coupled_rows(k);
