@@ -1,10 +1,13 @@
 #include "eda/recording.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <optional>
 
+#include "formats/edf.hpp"
 #include "formats/xdf.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -238,10 +241,23 @@ const Biosig& biosig(const io::Location& where = {}) {
   return functions;
 }
 
+// An EDF or BDF file (by its name, or by its content: libbiosig goes by the content) has
+// its header checked by our own reader first; libbiosig crashed on damaged ones.
+void check_edf_like(const std::string& path) {
+  std::string lower = path;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::string start(8, '\0');
+  std::ifstream(path, std::ios::binary).read(start.data(), 8);
+  if (lower.ends_with(".edf") || lower.ends_with(".bdf") || formats::looks_like_edf(start))
+    formats::read_edf_header(path);
+}
+
 Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   const std::lock_guard<std::mutex> one_at_a_time(library_reader());
   const std::string source = io::display_name(path);
   if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
+  check_edf_like(path);
   const Biosig& lib = biosig({source});
   HDRTYPE* hdr = lib.open(path.c_str(), "r", nullptr);
   struct Closer {

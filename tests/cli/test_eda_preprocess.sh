@@ -297,7 +297,19 @@ PYEOF
 done
 expect 65 "a.edf: no channel 'Temp' \\(channels: EDA, Resp; choose one with --column\\)" "$E" "$TMP/a.edf" --column Temp -o "$TMP/x.csv"
 printf 'not an edf' > "$TMP/bad.edf"
-expect 65 "bad.edf: not a recording libbiosig can read" "$E" "$TMP/bad.edf" -o "$TMP/x.csv"
+expect 65 "bad.edf: shorter than an EDF header \(256 bytes\)" "$E" "$TMP/bad.edf" -o "$TMP/x.csv"
+# An EDF file's header is checked before libbiosig opens it (libbiosig crashed on damaged
+# ones): another format under the name, a truncated file, a field that is not a number.
+head -c 1000 /dev/zero | tr '\0' 'x' >"$TMP/other.edf"
+expect 65 "other.edf: not an EDF or BDF file" "$E" "$TMP/other.edf" -o "$TMP/x.csv"
+head -c 5000 "$TMP/a.edf" >"$TMP/cut.edf"
+expect 65 "cut.edf: the EDF header states [0-9]+ data records, the file holds 10 \(truncated\?\)" "$E" "$TMP/cut.edf" -o "$TMP/x.csv"
+"$PY" -c "
+import sys
+b = bytearray(open(sys.argv[1], 'rb').read())
+b[252:256] = b'x   '
+open(sys.argv[2], 'wb').write(bytes(b))" "$TMP/a.edf" "$TMP/ns.edf"
+expect 65 "ns.edf: EDF header: the number of signals 'x' is not an integer" "$E" "$TMP/ns.edf" -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
 # A folder of 20 recordings in mixed formats and one damaged file: one summary table (one
 # row per recording and event), every good recording decomposed, the damaged one reported

@@ -1,9 +1,11 @@
-// XDF's chunk structure (formats/xdf_chunks), on files built here byte by byte from the
-// format's specification, independently of the reader under test.
+// XDF's chunk structure (formats/xdf_chunks) and the EDF header (formats/edf), on files
+// built here byte by byte from the formats' specifications, independently of the readers
+// under test.
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <string>
 
+#include "formats/edf.hpp"
 #include "formats/xdf_chunks.hpp"
 #include "support.hpp"
 
@@ -129,4 +131,72 @@ TEST_CASE("scan_xdf refuses what libxdf could not take", "[formats][xdf]") {
           "a clock offset of 8 bytes");
   refused(start + std::string("\x03", 1) + little_endian(10, 3), "3 bytes wide");
   refused(start + std::string("\x01\x01", 2), "shorter than its tag");
+}
+
+namespace {
+
+std::string edf_field(const std::string& text, std::size_t width) {
+  return (text + std::string(width, ' ')).substr(0, width);
+}
+
+// An EDF file of two signals (100 and 10 samples per 1 s record) and `records` records.
+std::string edf_file(int records) {
+  std::string h = edf_field("0", 8) + edf_field("X X X X", 80) + edf_field("Startdate X", 80) +
+                  edf_field("01.01.20", 8) + edf_field("10.00.00", 8) + edf_field("768", 8) +
+                  edf_field("", 44) + edf_field(std::to_string(records), 8) + edf_field("1", 8) +
+                  edf_field("2", 4);
+  const auto both = [&](const std::string& a, const std::string& b, std::size_t width) {
+    h += edf_field(a, width) + edf_field(b, width);
+  };
+  both("EDA", "Resp", 16);
+  both("", "", 80);
+  both("uS", "mV", 8);
+  both("0", "-1", 8);
+  both("40", "1", 8);
+  both("-32768", "-32768", 8);
+  both("32767", "32767", 8);
+  both("", "", 80);
+  both("100", "10", 8);
+  both("", "", 32);
+  return h + std::string(static_cast<std::size_t>(records) * 220, '\0');
+}
+
+}  // namespace
+
+TEST_CASE("check_edf_header reads a valid header and counts its records", "[formats][edf]") {
+  const std::string file = edf_file(3);
+  const EdfHeader h = check_edf_header(file, file.size(), "a.edf");
+  CHECK_FALSE(h.bdf);
+  CHECK(h.records == 3);
+  CHECK(h.record_duration_s == 1.0);
+  CHECK(h.samples_per_record == std::vector<long long>{100, 10});
+  std::string unknown = file;
+  unknown.replace(236, 8, edf_field("-1", 8));  // a recording stopped before the count
+  CHECK(check_edf_header(unknown, unknown.size(), "a.edf").records == 3);
+}
+
+TEST_CASE("every truncation of an EDF file and every bad field is refused", "[formats][edf]") {
+  const std::string file = edf_file(3);
+  for (std::size_t n = 0; n + 1 < 768 + 3 * 220; n += 7) {
+    const std::string prefix = file.substr(0, n);
+    testing::error_message([&] { check_edf_header(prefix, prefix.size(), "t.edf"); });
+  }
+  const auto refused = [&](std::size_t offset, const std::string& value, const std::string& why) {
+    std::string bad = file;
+    bad.replace(offset, value.size(), value);
+    const std::string message =
+        testing::error_message([&] { check_edf_header(bad, bad.size(), "b.edf"); });
+    INFO(message);
+    CHECK(message.find(why) != std::string::npos);
+  };
+  refused(0, "1", "not an EDF or BDF file");
+  refused(184, "512     ", "the header size '512' is outside 768 to 768");
+  refused(252, "0   ", "the number of signals '0' is outside 1");
+  refused(244, "0       ", "the record duration '0' is not above 0 s");
+  refused(244, "nan     ", "the record duration 'nan' is not a finite number");
+  refused(236, "4       ", "states 4 data records, the file holds 3");
+  refused(256 + 2 * (16 + 80 + 8) + 2 * 8 + 8, "-1      ", "the physical range of signal 2");
+  refused(256 + 2 * (16 + 80 + 8 + 8 + 8 + 8), "-40000  ", "the digital minimum of signal 1");
+  refused(256 + 2 * (16 + 80 + 8 + 8 + 8 + 8 + 8 + 80), "1e3     ",
+          "the samples per record of signal 1 '1e3' is not an integer");
 }
