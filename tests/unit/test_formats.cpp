@@ -196,7 +196,7 @@ TEST_CASE("every truncation of an EDF file and every bad field is refused", "[fo
   refused(244, "nan     ", "the record duration 'nan' is not a finite number");
   refused(236, "4       ", "states 4 data records, the file holds 3");
   refused(256 + 2 * (16 + 80 + 8) + 2 * 8 + 8, "-1      ", "the physical range of signal 2");
-  refused(256 + 2 * (16 + 80 + 8 + 8 + 8 + 8), "-40000  ", "the digital minimum of signal 1");
+  refused(256 + 2 * (16 + 80 + 8 + 8 + 8), "-40000  ", "the digital minimum of signal 1");
   refused(256 + 2 * (16 + 80 + 8 + 8 + 8 + 8 + 8 + 80), "1e3     ",
           "the samples per record of signal 1 '1e3' is not an integer");
 }
