@@ -98,12 +98,18 @@ int main(int argc, char** argv) {
     for (std::size_t p = 0; p < path_files.size(); ++p) {
       const plan::InitialGuess g = plan::path_trajectory(
           io::read_json(path_files[p]), io::display_name(path_files[p]), problem.dimension);
-      paths.push_back({path_names[p], {g.control_points, g.duration_s}, {}});
+      plan::NamedPath& path = paths.emplace_back();
+      path.name = path_names[p];
+      path.trajectory = {g.control_points, g.duration_s};
     }
     const std::vector<std::string> flight_names = cli::stem_names(flight_files, "flights");
     for (std::size_t f = 0; f < flight_files.size(); ++f) {
-      paths.push_back({flight_names[f], {}, plan::read_flight(flight_files[f])});
-      if (const plan::FlightGaps gaps = plan::flight_gaps(paths.back().flight, max_gap);
+      // Filled in place: a temporary NamedPath's empty trajectory moved into the vector gave
+      // GCC 12 a -Wmaybe-uninitialized false positive inside Eigen's storage.
+      plan::NamedPath& flight = paths.emplace_back();
+      flight.name = flight_names[f];
+      flight.flight = plan::read_flight(flight_files[f]);
+      if (const plan::FlightGaps gaps = plan::flight_gaps(flight.flight, max_gap);
           gaps.count > 0) {
         io::warn(io::display_name(flight_files[f]) + ": " + io::count_of(gaps.count, "step") +
                  " longer than --max-gap " + io::format_general(max_gap, 6) + " s (the longest " +
