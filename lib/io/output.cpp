@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <streambuf>
@@ -266,7 +267,7 @@ struct Identity {
   dev_t device = 0;
   ino_t inode = 0;
   std::string name;  // a file that does not exist yet
-  bool operator==(const Identity&) const = default;
+  auto operator<=>(const Identity&) const = default;
 };
 
 std::optional<Identity> identity_of(const std::string& path) {
@@ -292,19 +293,19 @@ std::string named(const NamedFile& f) {
 }  // namespace
 
 void check_no_overlap(const std::vector<NamedFile>& inputs, const std::vector<NamedFile>& outputs) {
-  std::vector<std::optional<Identity>> written;
+  // Each path's identity once, in a map (a batch names thousands of files).
+  std::map<Identity, const NamedFile*> read, written;
+  for (const NamedFile& in : inputs)
+    if (const std::optional<Identity> id = identity_of(in.path)) read.emplace(*id, &in);
   for (const NamedFile& out : outputs) {
     const std::optional<Identity> id = identity_of(out.path);
-    written.push_back(id);
     if (!id) continue;
-    for (std::size_t j = 0; j + 1 < written.size(); ++j)
-      if (written[j] == id)
-        fail_usage(named(outputs[j]) + " and " + named(out) +
-                   " are the same file: give each output its own path");
-    for (const NamedFile& in : inputs)
-      if (identity_of(in.path) == id)
-        fail_usage(named(out) + " would overwrite an input (" + named(in) +
-                   "): give the output another path");
+    if (const auto in = read.find(*id); in != read.end())
+      fail_usage(named(out) + " would overwrite an input (" + named(*in->second) +
+                 "): give the output another path");
+    if (const auto [other, added] = written.emplace(*id, &out); !added)
+      fail_usage(named(*other->second) + " and " + named(out) +
+                 " are the same file: give each output its own path");
   }
 }
 
