@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "formats/edf.hpp"
+#include "formats/isolated.hpp"
 #include "formats/xdf.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -253,12 +254,10 @@ void check_edf_like(const std::string& path) {
     formats::read_edf_header(path);
 }
 
-Loaded load_biosig(const std::string& path, const ReadOptions& o) {
-  const std::lock_guard<std::mutex> one_at_a_time(library_reader());
-  const std::string source = io::display_name(path);
-  if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
-  check_edf_like(path);
-  const Biosig& lib = biosig({source});
+// The chosen channel of a file libbiosig reads (in the reading child): the rate, then the
+// values in uS.
+std::string read_biosig_channel(const Biosig& lib, const std::string& path, const ReadOptions& o,
+                                const std::string& source) {
   HDRTYPE* hdr = lib.open(path.c_str(), "r", nullptr);
   struct Closer {
     HDRTYPE* h;
@@ -299,7 +298,23 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
   io::check_sample_count(static_cast<double>(rows / step), "the recording", {source});
   std::vector<double> values;
   for (std::size_t i = 0; i < rows; i += step) values.push_back(hdr->data.block[i] * scale);
-  return {io::CsvTable::of_numbers({"EDA"}, {values}, source, {false, 0}), "EDA", 0.0, rate};
+  return formats::Packer().number(rate).numbers(values).release();
+}
+
+// EDF, BDF, GDF, AcqKnowledge by libbiosig, in a child process (formats::run_isolated):
+// libbiosig has crashed on damaged files.
+Loaded load_biosig(const std::string& path, const ReadOptions& o) {
+  const std::lock_guard<std::mutex> one_at_a_time(library_reader());
+  const std::string source = io::display_name(path);
+  if (!io::file_exists(path)) throw io::Error(io::ExitCode::no_input, "no such file", {source});
+  check_edf_like(path);
+  const Biosig& lib = biosig({source});  // loaded here: no dlopen in the child
+  const std::string bytes = formats::run_isolated(
+      [&] { return read_biosig_channel(lib, path, o, source); }, source, "libbiosig");
+  formats::Unpacker reply(bytes);
+  const double rate = reply.number();
+  return {io::CsvTable::of_numbers({"EDA"}, {reply.numbers()}, source, {false, 0}), "EDA", 0.0,
+          rate};
 }
 
 // XDF (formats::read_xdf): the stream named or typed as `stream` says, else the first saying skin

@@ -6,7 +6,7 @@ target_include_directories(saferoute_xdf_plugin PRIVATE ${PROJECT_SOURCE_DIR}/li
 target_link_libraries(saferoute_xdf_plugin PRIVATE saferoute_warnings ${XDF_LIBRARY})
 install(TARGETS saferoute_xdf_plugin LIBRARY DESTINATION ${SAFEROUTE_PLUGIN_INSTALL_DIR})
 
-add_library(saferoute_formats STATIC edf.cpp xdf.cpp xdf_chunks.cpp)
+add_library(saferoute_formats STATIC edf.cpp isolated.cpp xdf.cpp xdf_chunks.cpp)
 target_compile_definitions(
   saferoute_formats PRIVATE SAFEROUTE_PLUGIN_RELATIVE_DIR="${SAFEROUTE_PLUGIN_RELATIVE_DIR}"
                             SAFEROUTE_PLUGIN_BUILD_DIR="${SAFEROUTE_PLUGIN_BUILD_DIR}")

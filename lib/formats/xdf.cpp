@@ -8,6 +8,7 @@
 #include <mutex>
 #include <optional>
 
+#include "formats/isolated.hpp"
 #include "formats/xdf_chunks.hpp"
 #include "formats/xdf_plugin.h"
 #include "io/error.hpp"
@@ -73,6 +74,49 @@ void collect(void* context, const saferoute_xdf_stream* s) {
   }
 }
 
+// The streams as the plugin's libxdf reads them (in the reading child).
+std::vector<XdfStream> read_with_plugin(ReadFunction read, const std::string& path,
+                                        const std::string& source) {
+  Collected collected;
+  char error[512] = "";
+  const int rc = read(path.c_str(), collect, &collected, error, sizeof error);
+  if (collected.failure) std::rethrow_exception(collected.failure);
+  if (rc == 1) io::fail_data(error, {source});
+  if (rc != 0)
+    throw io::Error(io::ExitCode::software, std::string("XDF plugin: ") + error, {source});
+  return std::move(collected.streams);
+}
+
+// The streams across the pipe from the reading child.
+std::string pack(const std::vector<XdfStream>& streams) {
+  Packer p;
+  p.count(streams.size());
+  for (const XdfStream& s : streams) {
+    p.text(s.name).text(s.type).number(s.nominal_rate_hz).numbers(s.time_s);
+    p.count(s.labels.size());
+    for (const std::string& label : s.labels) p.text(label);
+    p.count(s.channels.size());
+    for (const std::vector<double>& channel : s.channels) p.numbers(channel);
+  }
+  return p.release();
+}
+
+std::vector<XdfStream> unpack(const std::string& bytes) {
+  Unpacker u(bytes);
+  std::vector<XdfStream> streams(u.count());
+  for (XdfStream& s : streams) {
+    s.name = u.text();
+    s.type = u.text();
+    s.nominal_rate_hz = u.number();
+    s.time_s = u.numbers();
+    s.labels.resize(u.count());
+    for (std::string& label : s.labels) label = u.text();
+    s.channels.resize(u.count());
+    for (std::vector<double>& channel : s.channels) channel = u.numbers();
+  }
+  return streams;
+}
+
 // A file of its own in the temporary folder, removed with this object.
 struct TemporaryCopy {
   std::string path;
@@ -129,15 +173,10 @@ std::vector<XdfStream> read_xdf(const std::string& path) {
   std::optional<TemporaryCopy> copy;
   if (!as_is) copy.emplace(empty.empty() ? bytes : without_streams(bytes, layout, empty), source);
   const std::string readable = as_is ? path : copy->path;
-  const ReadFunction read = plugin_reader();
-  Collected collected;
-  char error[512] = "";
-  const int rc = read(readable.c_str(), collect, &collected, error, sizeof error);
-  if (collected.failure) std::rethrow_exception(collected.failure);
-  if (rc == 1) io::fail_data(error, {source});
-  if (rc != 0)
-    throw io::Error(io::ExitCode::software, std::string("XDF plugin: ") + error, {source});
-  return std::move(collected.streams);
+  const ReadFunction read = plugin_reader();  // loaded here: no dlopen in the child
+  const std::string reply = run_isolated(
+      [&] { return pack(read_with_plugin(read, readable, source)); }, source, "libxdf");
+  return unpack(reply);
 }
 
 std::string describe_streams(const std::vector<XdfStream>& streams) {

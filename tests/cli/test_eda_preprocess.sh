@@ -310,6 +310,16 @@ b = bytearray(open(sys.argv[1], 'rb').read())
 b[252:256] = b'x   '
 open(sys.argv[2], 'wb').write(bytes(b))" "$TMP/a.edf" "$TMP/ns.edf"
 expect 65 "ns.edf: EDF header: the number of signals 'x' is not an integer" "$E" "$TMP/ns.edf" -o "$TMP/x.csv"
+# A valid EDF whose second transducer field names another format: libbiosig guesses that
+# format from the string and crashes in fread (found by make fuzz); it reads in a child
+# process, so the tool reports the file instead of dying with it.
+"$PY" -c "
+import sys
+b = bytearray(open(sys.argv[1], 'rb').read())
+field = 256 + 2 * 16 + 80  # the second signal's transducer
+b[field:field + 19] = b'ALPHA-TRACE-MEDICAL'
+open(sys.argv[2], 'wb').write(bytes(b))" "$TMP/a.edf" "$TMP/alpha.edf"
+expect 65 "alpha.edf: (libbiosig failed on the file|not a recording libbiosig can read)" "$E" "$TMP/alpha.edf" -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
 # A folder of 20 recordings in mixed formats and one damaged file: one summary table (one
 # row per recording and event), every good recording decomposed, the damaged one reported

@@ -2,10 +2,13 @@
 // built here byte by byte from the formats' specifications, independently of the readers
 // under test.
 #include <catch2/catch.hpp>
+#include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 
 #include "formats/edf.hpp"
+#include "formats/isolated.hpp"
 #include "formats/xdf_chunks.hpp"
 #include "support.hpp"
 
@@ -199,4 +202,43 @@ TEST_CASE("every truncation of an EDF file and every bad field is refused", "[fo
   refused(256 + 2 * (16 + 80 + 8 + 8 + 8), "-40000  ", "the digital minimum of signal 1");
   refused(256 + 2 * (16 + 80 + 8 + 8 + 8 + 8 + 8 + 80), "1e3     ",
           "the samples per record of signal 1 '1e3' is not an integer");
+}
+
+TEST_CASE("run_isolated returns the child's result, passes its errors back, survives its crash",
+          "[formats][isolated]") {
+  const std::string bytes = run_isolated(
+      [] {
+        return Packer().number(2.5).text("ok").numbers({1, 2, 3}).release();
+      },
+      "f.dat", "libtest");
+  Unpacker u(bytes);
+  CHECK(u.number() == 2.5);
+  CHECK(u.text() == "ok");
+  CHECK(u.numbers() == std::vector<double>{1, 2, 3});
+  CHECK_THROWS_AS(u.count(), io::Error);  // nothing left
+  // An io::Error in the child: the same code, location and message here.
+  try {
+    run_isolated(
+        []() -> std::string {
+          io::fail_data("bad field", {"f.dat", 3, 7});
+        },
+        "f.dat", "libtest");
+    FAIL("no error");
+  } catch (const io::Error& e) {
+    CHECK(e.code() == io::ExitCode::data);
+    CHECK(std::string(e.what()) == "f.dat:3:7: bad field");
+  }
+  // A crash takes the child down, not this process.
+  const std::string message = testing::error_message([] {
+    run_isolated(
+        []() -> std::string {
+          std::raise(SIGSEGV);
+          return "";
+        },
+        "f.dat", "libtest");
+  });
+  // (signal 11; under AddressSanitizer, its report and exit status 1)
+  CHECK(message.find("f.dat: libtest failed on the file (") == 0);
+  testing::error_message(
+      [] { run_isolated([]() -> std::string { std::_Exit(9); }, "f.dat", "libtest"); });
 }
