@@ -169,6 +169,8 @@ through "a subject list" "$TMP/subjects.txt" "$BIN/hmm-fit" "$features" --subjec
 echo '{"eda": {"rate_hz": 8}}' >"$TMP/params.json"
 through "--params" "$TMP/params.json" "$BIN/vr-simulate" --params @ --print-params
 through "a recording" "$TMP/eda.csv" "$E" "${fast[@]}" @ --quiet
+through "an events file" "$STUDY/P01/events.csv" "$E" "${fast[@]}" "$TMP/eda.csv" --events @ --measures /dev/stdout -o /dev/null --quiet
+through "a phasic signal" "$STUDY/P01/truth.csv" "$BIN/feature-extract" "$STUDY/P01" --phasic @ --phasic-column driver_true --quiet
 "$PY" "$SRC/tests/tools/write_xdf.py" "$SRC/tests/data/eda/A_eventrelated_100hz.csv" "$TMP/a.xdf" >/dev/null
 through "an XDF recording" "$TMP/a.xdf" "$E" "${fast[@]}" @ --format xdf --quiet
 
