@@ -152,35 +152,39 @@ OutputSet::~OutputSet() {
 }
 
 void OutputSet::add_generated(const std::string& path, std::function<void(std::ostream&)> write) {
+  add(path, std::move(write), {});
+}
+
+void OutputSet::add_text(const std::string& path, std::string content) {
+  add(path, {}, std::move(content));
+}
+
+void OutputSet::add(const std::string& path, std::function<void(std::ostream&)> write,
+                    std::string content) {
   auto pending = std::make_unique<Pending>();
   pending->path = path;
   pending->target = resolve_output(path);
   if (pending->target.kind != OutputTarget::Kind::replaced) {
     pending->write = std::move(write);
+    pending->content = std::move(content);
     pending_.push_back(std::move(pending));
     return;
   }
   // Beside the target, so that rename() stays within one file system.
-  const std::string tmp = pending->target.path + ".tmp." + std::to_string(::getpid()) + "." +
-                          std::to_string(pending_.size());
+  const std::string& target = pending->target.path;
+  const std::string tmp =
+      target + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(pending_.size());
   std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
   if (!f) fail_io("cannot create: " + errno_text(), path);
   pending->temporary = tmp;
   pending_.push_back(std::move(pending));  // the destructor removes it from here on
-  write(f);
+  // A file replaced keeps its permissions (a private 0600 file stays private).
+  struct stat existing {};
+  if (::stat(target.c_str(), &existing) == 0) ::chmod(tmp.c_str(), existing.st_mode & 07777);
+  (write ? write : writer_of(content))(f);
   f.flush();
   f.close();
   if (f.fail()) fail_io("write failed: " + errno_text(), path);
-}
-
-void OutputSet::add_text(const std::string& path, std::string content) {
-  const OutputTarget target = resolve_output(path);
-  if (target.kind == OutputTarget::Kind::replaced) return add_generated(path, writer_of(content));
-  auto pending = std::make_unique<Pending>();
-  pending->path = path;
-  pending->target = target;
-  pending->content = std::move(content);
-  pending_.push_back(std::move(pending));
 }
 
 void OutputSet::commit() {

@@ -31,7 +31,8 @@ OutputTarget resolve_output(const std::string& path);
 // a temporary file beside it as it is added; commit() then writes the direct ones (stdout, a
 // device, a FIFO), every write and the close checked, and renames the temporaries into
 // place. An error before the renames leaves no file of the set behind (an older file stays
-// untouched); the destructor removes the temporaries of a set never committed. The
+// untouched); the destructor removes the temporaries of a set never committed. A replaced
+// file keeps its permissions. The
 // temporaries are not fsynced, as GDAL's and htslib's outputs are not: the rename is
 // atomic, and durability across a power cut is left to the file system (a sync cost 1 to
 // 2 ms a file, more than eda-preprocess's whole output takes to write).
@@ -50,6 +51,7 @@ class OutputSet {
 
  private:
   struct Pending;
+  void add(const std::string& path, std::function<void(std::ostream&)> write, std::string content);
   std::vector<std::unique_ptr<Pending>> pending_;
 };
 

@@ -274,3 +274,13 @@ TEST_CASE("check_writable fails at once for a missing folder", "[io][output]") {
   check_writable("/dev/null");
   fs::remove_all(scratch("").parent_path());
 }
+
+TEST_CASE("a replaced file keeps its permissions", "[io][output]") {
+  const fs::path target = scratch("private.csv");
+  write_text(target.string(), "old\n");
+  fs::permissions(target, fs::perms::owner_read | fs::perms::owner_write);
+  write_text(target.string(), "new\n");
+  CHECK(fs::status(target).permissions() == (fs::perms::owner_read | fs::perms::owner_write));
+  CHECK(read_text(target.string()) == "new\n");
+  fs::remove_all(target.parent_path());
+}
