@@ -116,11 +116,13 @@ Packer& Packer::text(std::string_view value) {
 
 Packer& Packer::numbers(const std::vector<double>& values) {
   count(values.size());
-  bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(double));
+  if (!values.empty())
+    bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(double));
   return *this;
 }
 
 void Unpacker::take(void* out, std::size_t size) {
+  if (size == 0) return;  // an empty array's data() may be null, which memcpy must not see
   if (bytes_.size() < size)
     throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
   std::memcpy(out, bytes_.data(), size);
