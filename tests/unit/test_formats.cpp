@@ -208,13 +208,14 @@ TEST_CASE("run_isolated returns the child's result, passes its errors back, surv
           "[formats][isolated]") {
   const std::string bytes = run_isolated(
       [] {
-        return Packer().number(2.5).text("ok").numbers({1, 2, 3}).release();
+        return Packer().number(2.5).text("ok").numbers({1, 2, 3}).numbers({}).release();
       },
       "f.dat", "libtest");
   Unpacker u(bytes);
   CHECK(u.number() == 2.5);
   CHECK(u.text() == "ok");
   CHECK(u.numbers() == std::vector<double>{1, 2, 3});
+  CHECK(u.numbers().empty());
   CHECK_THROWS_AS(u.count(), io::Error);  // nothing left
   // An io::Error in the child: the same code, location and message here.
   try {
