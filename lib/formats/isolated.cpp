@@ -36,8 +36,16 @@ std::string read_all(int fd) {
   }
 }
 
-// The child: `work`'s result or its io::Error, down the pipe; never returns.
+// Set by the sanitizers' runtime (the fuzzers install one that saves the input as a crash),
+// absent from other builds.
+extern "C" void __sanitizer_set_death_callback(void (*callback)()) __attribute__((weak));
+
+// The child: `work`'s result or its io::Error, down the pipe; never returns. A library that
+// dies here is the parent's to report: the default action for the deadly signals, and no
+// sanitizer's death callback (a fuzzer's would record the child's death as its own crash).
 [[noreturn]] void child(int fd, const std::function<std::string()>& work) {
+  for (const int deadly : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(deadly, SIG_DFL);
+  if (__sanitizer_set_death_callback != nullptr) __sanitizer_set_death_callback(nullptr);
   ::dup2(STDERR_FILENO, STDOUT_FILENO);
   std::string reply;
   try {

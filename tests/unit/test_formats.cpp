@@ -233,7 +233,6 @@ TEST_CASE("run_isolated returns the child's result, passes its errors back, surv
   const std::string message = testing::error_message([] {
     run_isolated(
         []() -> std::string {
-          std::signal(SIGSEGV, SIG_DFL);  // not the test runner's handler
           std::raise(SIGSEGV);
           return "";
         },
