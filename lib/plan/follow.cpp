@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <ostream>
 
 #include "bernstein/bernstein.hpp"
@@ -259,27 +258,26 @@ void ReplanLog::record(const Replan& r) {
 }
 
 State Follower::command(double t_s) const {
-  if (holding_) {
-    // Braking along the velocity at the acceleration limit (at once without one) from the
-    // last state: a command the drone can follow from where it is.
-    const double speed = hold_.velocity.norm();
-    const double braking = base_.max_acceleration_mps2.value_or(INFINITY);
-    const double stop_s = speed > 0.0 ? speed / braking : 0.0;
-    const double tau = std::clamp(t_s - hold_.t_s, 0.0, stop_s);
-    const Eigen::VectorXd direction = speed > 0.0 ? Eigen::VectorXd(hold_.velocity / speed)
-                                                  : Eigen::VectorXd::Zero(hold_.velocity.size());
-    State c;
-    c.t_s = t_s;
-    c.position =
-        hold_.position +
-        direction * (speed * tau - 0.5 * (std::isfinite(braking) ? braking : 0.0) * tau * tau);
-    c.velocity = direction * (speed - (std::isfinite(braking) ? braking * tau : speed));
-    c.acceleration = t_s - hold_.t_s < stop_s ? Eigen::VectorXd(-braking * direction)
-                                              : Eigen::VectorXd::Zero(hold_.velocity.size());
-    return c;
-  }
+  if (holding_) return braking(t_s);
   const StateEvaluator states(plan_, true);
   return states.at((t_s - plan_start_s_) / plan_.duration_s);
+}
+
+State Follower::braking(double t_s) const {
+  // Along the velocity at the acceleration limit from the last state (at once without a
+  // limit): a command the drone can follow from where it is.
+  const Eigen::Index n = hold_.velocity.size();
+  const double speed = hold_.velocity.norm();
+  State c{hold_.position, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), t_s};
+  if (speed == 0.0 || !base_.max_acceleration_mps2) return c;
+  const double a = *base_.max_acceleration_mps2;
+  const Eigen::VectorXd direction = hold_.velocity / speed;
+  const double elapsed = std::max(0.0, t_s - hold_.t_s), stop_s = speed / a;
+  const double tau = std::min(elapsed, stop_s);
+  c.position += direction * (speed * tau - 0.5 * a * tau * tau);
+  c.velocity = direction * (speed - a * tau);
+  if (elapsed < stop_s) c.acceleration = -a * direction;
+  return c;
 }
 
 namespace {

@@ -105,6 +105,7 @@ class Follower {
   std::optional<std::string> person_inside_clearance(const Observation& o) const;
   Replan replan_fresh(const Observation& o, const std::string& why);
   Replan replan_warm(const Observation& o);
+  State braking(double t_s) const;
 
   Trajectory plan_;
   PieceBreaks breaks_;         // the plan's pieces (its formulation's)
