@@ -119,17 +119,17 @@ long minor_faults() {
 }  // namespace
 
 TEST_CASE("prefault_heap backs the memory the next allocations are given", "[cli]") {
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer's allocator quarantines a freed block instead of reusing it.
+  WARN("skipped under AddressSanitizer: its allocator does not reuse the block");
+#else
   constexpr std::size_t kBytes = std::size_t{8} << 20, kPages = kBytes / 4096;
   saferoute::cli::prefault_heap(kBytes + (std::size_t{1} << 20));
   const long before = minor_faults();
   const std::unique_ptr<char[]> block(new char[kBytes]);
   std::memset(block.get(), 1, kBytes);  // every page touched
   const long faults = minor_faults() - before;
-  // Without it, each of the 2048 pages faults on its first touch. (AddressSanitizer's
-  // allocator quarantines a freed block instead of reusing it.)
-#if !defined(__SANITIZE_ADDRESS__)
+  // Without it, each of the 2048 pages faults on its first touch.
   CHECK(faults < static_cast<long>(kPages / 10));
-#else
-  CHECK(faults >= 0);
 #endif
 }
