@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cstring>
+#include <map>
+#include <optional>
+#include <vector>
 
 #include "io/error.hpp"
 
@@ -55,19 +58,72 @@ struct Reader {
   }
 };
 
-// The text of the first <tag>...</tag> in `xml`, or "".
-std::string element(std::string_view xml, const std::string& tag) {
-  const std::string open = "<" + tag + ">", close = "</" + tag + ">";
-  const std::size_t from = xml.find(open);
-  if (from == std::string_view::npos) return "";
-  const std::size_t to = xml.find(close, from + open.size());
-  if (to == std::string_view::npos) return "";
-  std::string_view text = xml.substr(from + open.size(), to - from - open.size());
+std::string_view trimmed(std::string_view text) {
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front())))
     text.remove_prefix(1);
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
     text.remove_suffix(1);
-  return std::string(text);
+  return text;
+}
+
+// The elements directly inside a stream header's root <info>, each (the first of a name)
+// with its text as pugixml gives it to libxdf: untrimmed, "" for an empty element. Nothing
+// when the header is not well-formed XML with a single <info> at its root, where libxdf's
+// parse and ours could disagree (a header libxdf reads as no channel format makes it read
+// the samples as chunks).
+std::optional<std::map<std::string, std::string, std::less<>>> info_fields(std::string_view xml) {
+  std::map<std::string, std::string, std::less<>> fields;
+  std::vector<std::string_view> open;  // the elements open at `at`
+  bool root = false;
+  std::size_t at = 0;
+  const auto skip_past = [&](std::string_view end) {
+    const std::size_t found = xml.find(end, at);
+    if (found == std::string_view::npos) return false;
+    at = found + end.size();
+    return true;
+  };
+  for (;;) {
+    const std::size_t lt = xml.find('<', at);
+    if (lt == std::string_view::npos) break;
+    if (open.empty() && !trimmed(xml.substr(at, lt - at)).empty()) return std::nullopt;
+    at = lt;
+    const std::string_view rest = xml.substr(at);
+    if (rest.starts_with("<?")) {
+      if (!skip_past("?>")) return std::nullopt;
+    } else if (rest.starts_with("<!--")) {
+      if (!skip_past("-->")) return std::nullopt;
+    } else if (rest.starts_with("<![CDATA[")) {
+      if (open.empty() || !skip_past("]]>")) return std::nullopt;
+    } else if (rest.starts_with("<!")) {
+      if (!skip_past(">")) return std::nullopt;
+    } else {
+      const std::size_t gt = xml.find('>', at);
+      if (gt == std::string_view::npos) return std::nullopt;
+      const bool closing = rest.starts_with("</");
+      const bool empty = !closing && xml[gt - 1] == '/';
+      std::string_view tag =
+          xml.substr(at + (closing ? 2 : 1), gt - at - (closing ? 2 : 1) - (empty ? 1 : 0));
+      const std::string_view name = tag.substr(0, tag.find_first_of(" \t\r\n"));
+      if (name.empty()) return std::nullopt;
+      at = gt + 1;
+      if (closing) {
+        if (open.empty() || open.back() != trimmed(tag)) return std::nullopt;
+        open.pop_back();
+        continue;
+      }
+      if (open.empty()) {
+        if (root || name != "info") return std::nullopt;
+        root = true;
+      }
+      if (open.size() == 1 && !fields.contains(name)) {
+        const std::size_t text_end = empty ? at : xml.find('<', at);
+        fields.emplace(std::string(name), std::string(xml.substr(at, text_end - at)));
+      }
+      if (!empty) open.push_back(name);
+    }
+  }
+  if (!root || !open.empty() || !trimmed(xml.substr(at)).empty()) return std::nullopt;
+  return fields;
 }
 
 // What a stream's header says of its samples: channels, and bytes per value (0: strings).
@@ -76,14 +132,19 @@ struct SampleShape {
   int value_bytes = 0;
 };
 
-SampleShape shape_of(std::string_view xml, const Reader& r, std::size_t where) {
+SampleShape shape_of(const std::map<std::string, std::string, std::less<>>& fields, const Reader& r,
+                     std::size_t where) {
   SampleShape shape;
-  const std::string count = element(xml, "channel_count");
+  const auto field = [&](const char* name) {
+    const auto found = fields.find(name);
+    return found == fields.end() ? std::string() : found->second;
+  };
+  const std::string count(trimmed(field("channel_count")));
   const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), shape.channels);
   if (count.empty() || ec != std::errc() || end != count.data() + count.size() ||
       shape.channels == 0 || shape.channels > kMostChannels)
     r.fail("a stream header without a channel count from 1 to 1048576 ('" + count + "')", where);
-  const std::string format = element(xml, "channel_format");
+  const std::string format = field("channel_format");
   const std::pair<const char*, int> sizes[] = {{"float32", 4}, {"double64", 8}, {"string", 0},
                                                {"int8", 1},    {"int16", 2},    {"int32", 4},
                                                {"int64", 8}};
@@ -151,8 +212,16 @@ XdfLayout scan_xdf(std::string_view bytes, const std::string& source) {
       stream.chunks.push_back(layout.chunks.size() - 1);
       const std::string_view content = bytes.substr(r.at, end - r.at);
       if (tag == stream_header) {
-        shapes[id] = shape_of(content, r, begin);
-        stream.name = element(content, "name");
+        // Zero bytes only at the end (padding): within the text, libxdf's parser and ours
+        // could take it to end in different places.
+        const std::string_view xml = content.substr(0, content.find('\0'));
+        const bool padded = content.find_first_not_of('\0', xml.size()) == std::string_view::npos;
+        const auto fields = padded ? info_fields(xml) : std::nullopt;
+        if (!fields)
+          r.fail("a stream header that is not well-formed XML with <info> at its root", begin);
+        shapes[id] = shape_of(*fields, r, begin);
+        if (const auto name = fields->find("name"); name != fields->end())
+          stream.name = trimmed(name->second);
       } else if (tag == samples) {
         stream.samples += count_samples(r, end, shapes[id]);
       } else if (tag == clock_offset && content.size() != 16) {

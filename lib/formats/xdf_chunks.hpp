@@ -33,7 +33,8 @@ struct XdfLayout {
 // Walks every chunk and every sample of `bytes`. Error(data) naming the byte offset for
 // anything libxdf could not take safely: no "XDF:" magic or file header first, a chunk
 // length that is not 1, 4 or 8 bytes wide or runs past the end (a truncated file), a
-// stream's chunk before its header or a second header, a header without a channel count
+// stream's chunk before its header or a second header, a header that is not well-formed
+// XML with <info> at its root, a header without a channel count
 // or with an unknown channel format, a Samples chunk whose samples do not fill it exactly,
 // a clock offset that is not two numbers.
 XdfLayout scan_xdf(std::string_view bytes, const std::string& source);

@@ -133,6 +133,29 @@ TEST_CASE("scan_xdf refuses what libxdf could not take", "[formats][xdf]") {
               chunk(4, little_endian(1, 4) + std::string(8, '\0')),
           "a clock offset of 8 bytes");
   refused(start + std::string("\x03", 1) + little_endian(10, 3), "3 bytes wide");
+  // Headers libxdf's pugixml could read otherwise than this check: only well-formed XML with
+  // <info> at its root, its fields its direct children, their text as it stands.
+  const auto raw_header = [](const std::string& xml) {
+    return chunk(2, little_endian(1, 4) + xml);
+  };
+  const std::string fields =
+      "<channel_count>1</channel_count><channel_format>float32</channel_format>";
+  refused(start + raw_header("<inao>" + fields + "</info>"), "not well-formed XML");
+  refused(start + raw_header("<info>" + fields), "not well-formed XML");
+  refused(start + raw_header("<info>" + fields + "</info><info/>"), "not well-formed XML");
+  refused(start + raw_header("<info>" + fields + "</info>" + std::string(1, '\0') + "x"),
+          "not well-formed XML");
+  refused(start + raw_header("<info><desc><channel_count>1</channel_count></desc>"
+                             "<channel_format>float32</channel_format></info>"),
+          "without a channel count");
+  refused(start + raw_header("<info><channel_count>1</channel_count>"
+                             "<channel_format> float32 </channel_format></info>"),
+          "unknown channel format ' float32 '");
+  // A prolog, a comment, attributes, an empty element, padding: as libxdf reads them.
+  const std::string padded =
+      start + raw_header("<?xml version=\"1.0\"?><!-- x --><info><desc a=\"1\"/>" + fields +
+                         "<name> SC </name></info>\n" + std::string(3, '\0'));
+  CHECK(scan_xdf(padded, "p.xdf").streams.at(1).name == "SC");
   refused(start + std::string("\x01\x01", 2), "shorter than its tag");
 }
 
