@@ -111,7 +111,7 @@ TEST_CASE("the library's option references are spelled as the running tool spell
 }
 
 namespace {
-long minor_faults() {
+[[maybe_unused]] long minor_faults() {  // unused under AddressSanitizer
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_minflt;
