@@ -11,6 +11,7 @@
 #include "formats/isolated.hpp"
 #include "formats/xdf_chunks.hpp"
 #include "formats/xdf_plugin.h"
+#include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/file.hpp"
 #include "io/log.hpp"
@@ -168,10 +169,13 @@ std::vector<XdfStream> read_xdf(const std::string& path) {
   const XdfLayout layout = scan_xdf(bytes, source);
   const std::vector<std::uint32_t> empty = empty_streams(layout, source);
   std::error_code ec;
-  const bool as_is =
-      empty.empty() && io::file_exists(path) && fs::file_size(path, ec) == bytes.size();
+  if (layout.unknown_chunks > 0)
+    io::warn(source + ": " + io::count_of(layout.unknown_chunks, "chunk") +
+             " of a tag XDF does not define: left out");
+  const bool trimmed = !empty.empty() || layout.unknown_chunks > 0;
+  const bool as_is = !trimmed && io::file_exists(path) && fs::file_size(path, ec) == bytes.size();
   std::optional<TemporaryCopy> copy;
-  if (!as_is) copy.emplace(empty.empty() ? bytes : without_streams(bytes, layout, empty), source);
+  if (!as_is) copy.emplace(trimmed ? without_streams(bytes, layout, empty) : bytes, source);
   const std::string readable = as_is ? path : copy->path;
   const ReadFunction read = plugin_reader();  // loaded here: no dlopen in the child
   const std::string reply = run_isolated(

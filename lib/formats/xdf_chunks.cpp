@@ -201,6 +201,7 @@ XdfLayout scan_xdf(std::string_view bytes, const std::string& source) {
     if (layout.chunks.empty() && tag != file_header)
       r.fail("the first chunk is not the file header", begin);
     layout.chunks.push_back({begin, end, tag});
+    if (tag < file_header || tag > stream_footer) ++layout.unknown_chunks;
     if (tag == stream_header || tag == samples || tag == clock_offset || tag == stream_footer) {
       const auto id = static_cast<std::uint32_t>(r.little_endian(4, end, "the stream id"));
       const bool known = shapes.contains(id);
@@ -238,6 +239,8 @@ XdfLayout scan_xdf(std::string_view bytes, const std::string& source) {
 std::string without_streams(std::string_view bytes, const XdfLayout& layout,
                             const std::vector<std::uint32_t>& drop) {
   std::vector<bool> dropped(layout.chunks.size(), false);
+  for (std::size_t c = 0; c < layout.chunks.size(); ++c)
+    dropped[c] = layout.chunks[c].tag < file_header || layout.chunks[c].tag > stream_footer;
   for (const std::uint32_t id : drop)
     if (const auto s = layout.streams.find(id); s != layout.streams.end())
       for (const std::size_t c : s->second.chunks) dropped[c] = true;

@@ -28,6 +28,7 @@ struct XdfChunkSpan {
 struct XdfLayout {
   std::vector<XdfChunkSpan> chunks;
   std::map<std::uint32_t, XdfStreamLayout> streams;  // by stream id
+  std::size_t unknown_chunks = 0;                    // of a tag the specification does not define
 };
 
 // Walks every chunk and every sample of `bytes`. Error(data) naming the byte offset for
@@ -40,7 +41,8 @@ struct XdfLayout {
 XdfLayout scan_xdf(std::string_view bytes, const std::string& source);
 
 // The file without the chunks of the streams in `drop` (their headers, samples, clock
-// offsets and footers): what libxdf reads when a stream holds no samples.
+// offsets and footers) and without chunks of unknown tags (libxdf 0.99 does not skip their
+// content): what libxdf reads when a stream holds no samples.
 std::string without_streams(std::string_view bytes, const XdfLayout& layout,
                             const std::vector<std::uint32_t>& drop);
 

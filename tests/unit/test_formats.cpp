@@ -86,6 +86,11 @@ TEST_CASE("without_streams drops every chunk of a stream and nothing else", "[fo
   CHECK(after.chunks.size() == layout.chunks.size() - 3);  // header, offset, footer
   CHECK(after.streams.at(1).samples == 3);
   CHECK(without_streams(file, layout, {}) == file);
+  // A chunk of a tag the specification does not define is counted and left out too.
+  const std::string odd = file + chunk(9, "??");
+  const XdfLayout odd_layout = scan_xdf(odd, "odd.xdf");
+  CHECK(odd_layout.unknown_chunks == 1);
+  CHECK(without_streams(odd, odd_layout, {}) == file);
 }
 
 TEST_CASE("every truncation of a file is refused with the byte where it ends, never read past",
