@@ -109,8 +109,7 @@ int main(int argc, char** argv) {
       plan::NamedPath& flight = paths.emplace_back();
       flight.name = flight_names[f];
       flight.flight = plan::read_flight(flight_files[f]);
-      if (const plan::FlightGaps gaps = plan::flight_gaps(flight.flight, max_gap);
-          gaps.count > 0) {
+      if (const plan::FlightGaps gaps = plan::flight_gaps(flight.flight, max_gap); gaps.count > 0) {
         io::warn(io::display_name(flight_files[f]) + ": " + io::count_of(gaps.count, "step") +
                  " longer than --max-gap " + io::format_general(max_gap, 6) + " s (the longest " +
                  io::format_general(gaps.longest_s, 6) +
