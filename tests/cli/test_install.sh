@@ -57,7 +57,11 @@ done
 LD_DEBUG=files "$PREFIX/bin/eda-preprocess" "$TMP/a.xdf" -q -o "$TMP/xdf.csv" 2>"$TMP/loaded"
 check "the installed eda-preprocess reads XDF" test -s "$TMP/xdf.csv"
 check "through the installed XDF plugin" grep -q "file=$PREFIX/.*/saferoute/saferoute-xdf.so" "$TMP/loaded"
-check "eda-preprocess is on the static C++ runtime" bash -c "! ldd '$PREFIX/bin/eda-preprocess' | grep -q libstdc++"
+if ldd "$PREFIX/bin/eda-preprocess" | grep -q libasan; then  # make sanitize: shared runtimes
+  echo "$(basename "$0"): a sanitized build: the static C++ runtime check is skipped" >&2
+else
+  check "eda-preprocess is on the static C++ runtime" bash -c "! ldd '$PREFIX/bin/eda-preprocess' | grep -q libstdc++"
+fi
 bash -c "source '$PREFIX/share/bash-completion/completions/eda-preprocess'
          COMP_WORDS=(eda-preprocess --method c); COMP_CWORD=2; _saferoute_eda_preprocess
          printf '%s\n' \"\${COMPREPLY[@]}\"" >"$TMP/completed"
