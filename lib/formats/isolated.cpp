@@ -123,9 +123,18 @@ Packer& Packer::text(std::string_view value) {
 }
 
 Packer& Packer::numbers(const std::vector<double>& values) {
-  count(values.size());
-  if (!values.empty())
-    bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(double));
+  return numbers(values.data(), values.size());
+}
+
+Packer& Packer::numbers(const double* values, std::size_t n) {
+  count(n);
+  if (n > 0) bytes_.append(reinterpret_cast<const char*>(values), n * sizeof(double));
+  return *this;
+}
+
+Packer& Packer::floats(const float* values, std::size_t n) {
+  count(n);
+  if (n > 0) bytes_.append(reinterpret_cast<const char*>(values), n * sizeof(float));
   return *this;
 }
 
@@ -155,6 +164,19 @@ std::string Unpacker::text() {
     throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
   std::string out(bytes_.substr(0, size));
   bytes_.remove_prefix(size);
+  return out;
+}
+
+std::vector<double> Unpacker::floats() {
+  const std::uint64_t size = count();
+  if (bytes_.size() / sizeof(float) < size)
+    throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
+  std::vector<double> out(size);
+  for (double& value : out) {
+    float f = 0.0f;
+    take(&f, sizeof f);
+    value = f;
+  }
   return out;
 }
 

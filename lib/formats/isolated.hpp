@@ -28,6 +28,11 @@ class Packer {
   Packer& count(std::uint64_t value);
   Packer& text(std::string_view value);
   Packer& numbers(const std::vector<double>& values);
+  Packer& numbers(const double* values, std::size_t count);
+  // Single-precision values, as a library stores them: half the bytes of doubles.
+  Packer& floats(const float* values, std::size_t count);
+  // Room for `bytes` more, so that a large reply is not copied as it grows.
+  void reserve(std::size_t bytes) { bytes_.reserve(bytes_.size() + bytes); }
   // The bytes written so far; the packer is empty after.
   std::string release() { return std::move(bytes_); }
 
@@ -44,6 +49,7 @@ class Unpacker {
   std::uint64_t count();
   std::string text();
   std::vector<double> numbers();
+  std::vector<double> floats();  // what Packer::floats wrote, as doubles
 
  private:
   void take(void* out, std::size_t size);

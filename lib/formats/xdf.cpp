@@ -52,32 +52,33 @@ ReadFunction plugin_reader() {
   return reader;
 }
 
-// The plugin's callback: copies the stream. Nothing may unwind through the plugin, so a
-// failure is kept and rethrown once the plugin has returned.
+// The plugin's callback, in the reading child: packs each stream for the way back (a flag,
+// then name, type, rate, time stamps, labels and channels; a zero flag ends the list).
+// Nothing may unwind through the plugin, so a failure is kept and rethrown once the plugin
+// has returned.
 struct Collected {
-  std::vector<XdfStream> streams;
+  Packer packer;
   std::exception_ptr failure;
 };
 void collect(void* context, const saferoute_xdf_stream* s) {
   auto& out = *static_cast<Collected*>(context);
   if (out.failure) return;
   try {
-    XdfStream x{s->name, s->type, s->nominal_rate_hz, {}, {s->time_s, s->time_s + s->sample_count},
-                {}};
-    for (std::size_t c = 0; c < s->channel_count; ++c) {
-      x.labels.emplace_back(s->labels[c]);
-      if (s->channels != nullptr)
-        x.channels.emplace_back(s->channels[c], s->channels[c] + s->sample_count);
-    }
-    out.streams.push_back(std::move(x));
+    const std::size_t n = s->sample_count, channels = s->channels ? s->channel_count : 0;
+    out.packer.reserve(256 + n * (sizeof(double) + channels * sizeof(float)));
+    out.packer.count(1).text(s->name).text(s->type).number(s->nominal_rate_hz);
+    out.packer.numbers(s->time_s, n).count(s->channel_count);
+    for (std::size_t c = 0; c < s->channel_count; ++c) out.packer.text(s->labels[c]);
+    out.packer.count(channels);
+    for (std::size_t c = 0; c < channels; ++c) out.packer.floats(s->channels[c], n);
   } catch (...) {
     out.failure = std::current_exception();
   }
 }
 
-// The streams as the plugin's libxdf reads them (in the reading child).
-std::vector<XdfStream> read_with_plugin(ReadFunction read, const std::string& path,
-                                        const std::string& source) {
+// The streams as the plugin's libxdf reads them, packed (in the reading child).
+std::string read_with_plugin(ReadFunction read, const std::string& path,
+                             const std::string& source) {
   Collected collected;
   char error[512] = "";
   const int rc = read(path.c_str(), collect, &collected, error, sizeof error);
@@ -85,27 +86,14 @@ std::vector<XdfStream> read_with_plugin(ReadFunction read, const std::string& pa
   if (rc == 1) io::fail_data(error, {source});
   if (rc != 0)
     throw io::Error(io::ExitCode::software, std::string("XDF plugin: ") + error, {source});
-  return std::move(collected.streams);
-}
-
-// The streams across the pipe from the reading child.
-std::string pack(const std::vector<XdfStream>& streams) {
-  Packer p;
-  p.count(streams.size());
-  for (const XdfStream& s : streams) {
-    p.text(s.name).text(s.type).number(s.nominal_rate_hz).numbers(s.time_s);
-    p.count(s.labels.size());
-    for (const std::string& label : s.labels) p.text(label);
-    p.count(s.channels.size());
-    for (const std::vector<double>& channel : s.channels) p.numbers(channel);
-  }
-  return p.release();
+  return collected.packer.count(0).release();
 }
 
 std::vector<XdfStream> unpack(const std::string& bytes) {
   Unpacker u(bytes);
-  std::vector<XdfStream> streams(u.count());
-  for (XdfStream& s : streams) {
+  std::vector<XdfStream> streams;
+  while (u.count() == 1) {
+    XdfStream& s = streams.emplace_back();
     s.name = u.text();
     s.type = u.text();
     s.nominal_rate_hz = u.number();
@@ -113,7 +101,7 @@ std::vector<XdfStream> unpack(const std::string& bytes) {
     s.labels.resize(u.count());
     for (std::string& label : s.labels) label = u.text();
     s.channels.resize(u.count());
-    for (std::vector<double>& channel : s.channels) channel = u.numbers();
+    for (std::vector<double>& channel : s.channels) channel = u.floats();
   }
   return streams;
 }
@@ -178,8 +166,8 @@ std::vector<XdfStream> read_xdf(const std::string& path) {
   if (!as_is) copy.emplace(trimmed ? without_streams(bytes, layout, empty) : bytes, source);
   const std::string readable = as_is ? path : copy->path;
   const ReadFunction read = plugin_reader();  // loaded here: no dlopen in the child
-  const std::string reply = run_isolated(
-      [&] { return pack(read_with_plugin(read, readable, source)); }, source, "libxdf");
+  const std::string reply =
+      run_isolated([&] { return read_with_plugin(read, readable, source); }, source, "libxdf");
   return unpack(reply);
 }
 
