@@ -97,6 +97,10 @@ check "the file opened for appending keeps its start" test "$(head -1 "$TMP/appe
 check "and holds both paths after it" test "$(grep -c '"format": "saferoute-path"' "$TMP/appended.json")" = 2
 check "the link to stdout is still a link" test -L "$TMP/stdout-link"
 
+# -o /dev/null: written, not replaced (the tools before this check replaced the system's
+# /dev/null with a regular file, as root).
+expect 0 "" "$E" "${fast[@]}" "$TMP/eda.csv" -o /dev/null --report /dev/null
+check "/dev/null is still a character device" test -c /dev/null
 # -o FIFO: the output streams to the reader; no file replaces the FIFO.
 mkfifo "$TMP/out.fifo"
 cat "$TMP/out.fifo" >"$TMP/from-fifo.csv" &
