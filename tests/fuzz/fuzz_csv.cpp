@@ -8,9 +8,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace saferoute::io;
   try {
-    const CsvTable table =
-        CsvTable::parse(std::string(reinterpret_cast<const char*>(data), size), "fuzz.csv",
-                        {.allow_repeated_header = size % 2 == 0});
+    const CsvTable table = CsvTable::parse(std::string(reinterpret_cast<const char*>(data), size),
+                                           "fuzz.csv", {.allow_repeated_header = size % 2 == 0});
     for (const std::string& name : table.header()) {
       try {
         table.numbers(name, range::position);
