@@ -127,23 +127,36 @@ Packer& Packer::numbers(const std::vector<double>& values) {
 }
 
 Packer& Packer::numbers(const double* values, std::size_t n) {
-  count(n);
-  if (n > 0) bytes_.append(reinterpret_cast<const char*>(values), n * sizeof(double));
-  return *this;
+  return array(values, n, sizeof(double));
 }
 
 Packer& Packer::floats(const float* values, std::size_t n) {
+  return array(values, n, sizeof(float));
+}
+
+Packer& Packer::array(const void* values, std::size_t n, std::size_t width) {
   count(n);
-  if (n > 0) bytes_.append(reinterpret_cast<const char*>(values), n * sizeof(float));
+  if (n > 0) bytes_.append(static_cast<const char*>(values), n * width);
   return *this;
 }
 
+namespace {
+[[noreturn]] void ran_short() {
+  throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
+}
+}  // namespace
+
 void Unpacker::take(void* out, std::size_t size) {
   if (size == 0) return;  // an empty array's data() may be null, which memcpy must not see
-  if (bytes_.size() < size)
-    throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
+  if (bytes_.size() < size) ran_short();
   std::memcpy(out, bytes_.data(), size);
   bytes_.remove_prefix(size);
+}
+
+std::uint64_t Unpacker::length(std::size_t width) {
+  const std::uint64_t n = count();
+  if (bytes_.size() / width < n) ran_short();
+  return n;
 }
 
 double Unpacker::number() {
@@ -159,33 +172,20 @@ std::uint64_t Unpacker::count() {
 }
 
 std::string Unpacker::text() {
-  const std::uint64_t size = count();
-  if (bytes_.size() < size)
-    throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
-  std::string out(bytes_.substr(0, size));
-  bytes_.remove_prefix(size);
+  std::string out(length(1), '\0');
+  take(out.data(), out.size());
   return out;
 }
 
 std::vector<double> Unpacker::floats() {
-  const std::uint64_t size = count();
-  if (bytes_.size() / sizeof(float) < size)
-    throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
-  std::vector<double> out(size);
-  for (double& value : out) {
-    float f = 0.0f;
-    take(&f, sizeof f);
-    value = f;
-  }
-  return out;
+  std::vector<float> stored(length(sizeof(float)));
+  take(stored.data(), stored.size() * sizeof(float));
+  return {stored.begin(), stored.end()};
 }
 
 std::vector<double> Unpacker::numbers() {
-  const std::uint64_t size = count();
-  if (bytes_.size() / sizeof(double) < size)
-    throw io::Error(io::ExitCode::software, "a reply from a reading process ran short");
-  std::vector<double> out(size);
-  take(out.data(), size * sizeof(double));
+  std::vector<double> out(length(sizeof(double)));
+  take(out.data(), out.size() * sizeof(double));
   return out;
 }
 

@@ -37,6 +37,7 @@ class Packer {
   std::string release() { return std::move(bytes_); }
 
  private:
+  Packer& array(const void* values, std::size_t count, std::size_t width);
   std::string bytes_;
 };
 
@@ -53,6 +54,7 @@ class Unpacker {
 
  private:
   void take(void* out, std::size_t size);
+  std::uint64_t length(std::size_t width);  // a count, checked against the bytes left
   std::string_view bytes_;
 };
 

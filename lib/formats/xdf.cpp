@@ -5,6 +5,7 @@
 
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <optional>
 
@@ -113,15 +114,15 @@ struct TemporaryCopy {
     std::string name = (fs::temp_directory_path() / "saferoute-xdf.XXXXXX").string();
     const int fd = ::mkstemp(name.data());
     if (fd < 0) throw io::Error(io::ExitCode::io, "cannot create a temporary copy", {source});
-    path = name;
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-      const ssize_t wrote = ::write(fd, bytes.data() + done, bytes.size() - done);
-      if (wrote <= 0) break;
-      done += static_cast<std::size_t>(wrote);
-    }
-    if (::close(fd) != 0 || done != bytes.size())
+    ::close(fd);  // created, private to this user; written through a stream
+    std::ofstream out(name, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) {  // the destructor does not run for an object never constructed
+      ::unlink(name.c_str());
       throw io::Error(io::ExitCode::io, "cannot write a temporary copy", {source});
+    }
+    path = name;
   }
   ~TemporaryCopy() {
     if (!path.empty()) ::unlink(path.c_str());
