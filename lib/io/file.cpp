@@ -149,23 +149,26 @@ std::string read_descriptor(int fd, const std::string& source) {
   if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode)) {
     if (static_cast<std::uint64_t>(info.st_size) > kMaxInput)
       fail_data("larger than 4 GiB", {source});
-    content.reserve(static_cast<std::size_t>(info.st_size) + 1);
+    content.reserve(static_cast<std::size_t>(info.st_size));
   }
   constexpr std::size_t kBlock = std::size_t{1} << 16;
   for (;;) {
-    if (content.capacity() - content.size() < kBlock)
-      content.reserve(2 * content.capacity() + kBlock);
-    const std::size_t at = content.size();
-    // Within the reserved capacity, so the resize never reallocates.
-    content.resize(content.capacity());
-    const ssize_t got = ::read(fd, content.data() + at, content.size() - at);
-    if (got < 0 && errno == EINTR) {
-      content.resize(at);
-      continue;
+    ssize_t got = 0;
+    if (content.size() == content.capacity()) {
+      // Full (a regular file read whole): a small read tells its end from more data, so
+      // that a file read in one go is not copied into a larger buffer for nothing.
+      char probe[kBlock];
+      got = ::read(fd, probe, sizeof probe);
+      if (got > 0) content.append(probe, static_cast<std::size_t>(got));
+    } else {
+      const std::size_t at = content.size();
+      content.resize(content.capacity());  // within the capacity: no reallocation
+      got = ::read(fd, content.data() + at, content.size() - at);
+      content.resize(at + static_cast<std::size_t>(std::max<ssize_t>(got, 0)));
     }
+    if (got < 0 && errno == EINTR) continue;
     if (got < 0)
       throw Error(ExitCode::io, std::string("read failed: ") + std::strerror(errno), {source});
-    content.resize(at + static_cast<std::size_t>(got));
     if (got == 0) break;
     if (content.size() > kMaxInput) fail_data("larger than 4 GiB", {source});
   }
