@@ -15,3 +15,6 @@ set_target_properties(saferoute_plan_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY $
 add_executable(saferoute_eda_bench eda.cpp)
 target_link_libraries(saferoute_eda_bench PRIVATE saferoute_eda saferoute_sim saferoute_warnings)
 set_target_properties(saferoute_eda_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+add_executable(saferoute_plan_family plan_family.cpp)
+target_link_libraries(saferoute_plan_family PRIVATE saferoute_plan saferoute_warnings)
+set_target_properties(saferoute_plan_family PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

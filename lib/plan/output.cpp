@@ -1,5 +1,7 @@
 #include "plan/output.hpp"
 
+#include <algorithm>
+
 #include "io/csv.hpp"
 #include "io/log.hpp"
 #include "io/version.hpp"
@@ -96,6 +98,10 @@ void report_failure(const Summary& r, const Verification& v) {
 }
 
 void warn_unsettled(const Summary& r) {
+  const bool stopped = std::any_of(r.attempts.begin(), r.attempts.end(), [](const Attempt& a) {
+    return a.termination == Termination::time_limit;
+  });
+  if (stopped) io::warn("the time limit stopped a solve: the path is the best found before it");
   const std::string after = " after " + std::to_string(r.refinements.size() - 1) + " refinements";
   if (!r.penalty_agrees)
     io::warn("the penalty by the optimiser's rule and by the dense rule still differ" + after);

@@ -240,6 +240,25 @@ void check_endpoints(const Problem& p, const ProblemReader& r) {
   }
 }
 
+// No person's head inside an obstacle at the start of the flight (a misplaced coordinate:
+// no flight can keep that person's clearance and the obstacle's at once).
+void check_people_outside_obstacles(const Problem& p, const ProblemReader& r) {
+  for (std::size_t i = 0; i < p.humans.size(); ++i) {
+    const Eigen::Vector3d head = p.humans[i].head_m;
+    for (std::size_t j = 0; j < p.obstacles.size(); ++j) {
+      const Obstacle& o = p.obstacles[j];
+      const double d = o.shape == Shape::sphere ? (head - o.center).norm()
+                                                : (head.head(2) - o.center.head(2)).norm();
+      if (d < o.radius_m) {
+        r.fail("/humans/" + std::to_string(i),
+               "has the head inside obstacle " + std::to_string(j + 1) + " (" +
+                   io::format_general(d, 4) + " m from its centre, radius " +
+                   io::format_general(o.radius_m, 4) + " m)");
+      }
+    }
+  }
+}
+
 // A tracked person's head is known until the track ends; a flight that cannot end by then
 // (the distance at the speed limit: a lower bound of any flight's time) has no plan.
 void check_tracks(const Problem& p, const ProblemReader& r) {
@@ -427,6 +446,7 @@ Problem read_document(const Json& doc, const std::string& source) {
     r.fail("/goal/position_m", "equals the start: there is nothing to plan");
   }
   check_endpoints(p, r);
+  check_people_outside_obstacles(p, r);
   check_tracks(p, r);
   return p;
 }

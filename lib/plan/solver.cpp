@@ -499,6 +499,8 @@ const char* termination_name(Termination t) {
       return "time_limit";
     case Termination::failed:
       return "failed";
+    case Termination::no_corridor:
+      return "no_corridor";
   }
   return "failed";
 }
@@ -532,13 +534,6 @@ std::string Summary::brief_report() const {
 
 namespace {
 
-// The largest speed and acceleration on the control points of the trajectory's derivative
-// curves: by the convex-hull property, bounds on the whole flight.
-std::pair<double, double> hull_speed_and_acceleration(const Trajectory& t) {
-  return {std::sqrt(t.velocity_points().rowwise().squaredNorm().maxCoeff()),
-          std::sqrt(t.acceleration_points().rowwise().squaredNorm().maxCoeff())};
-}
-
 // A smooth curve from start to goal: the cubic Hermite curve with the boundary velocities
 // over `duration_s`, plus `bow` times the bump 16 s^2 (1 - s)^2 along `side` (zero value and
 // slope at both ends, 1 in the middle), elevated to the problem's degree.
@@ -563,6 +558,7 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
     const InitialGuess g = elevated(*p.initial_guess, p.degree);
     guesses.push_back({g.control_points, g.duration_s});
   }
+  const std::size_t wanted = guesses.size() + static_cast<std::size_t>(count);
   const Eigen::VectorXd chord = p.goal.position - p.start.position;
   const double length = chord.norm();
   // The side to bow to: perpendicular to the chord, horizontal in 3-D.
@@ -573,25 +569,23 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
   } else {
     side(0) = 1.0;
   }
-  for (int g = 0; static_cast<int>(guesses.size()) < count; ++g) {
+  for (int g = 0; guesses.size() < wanted; ++g) {
     const double bow =
         (g % 2 == 1 ? 1.0 : -1.0) * ((g + 1) / 2) * options.bow_fraction * std::max(length, 1.0);
-    // The duration: the least that keeps the speed and acceleration on the derivative
-    // curves' control points within the limits (a few fixed-point steps: with boundary
-    // velocities the shape changes with the duration), times the slack factor.
-    double duration = straight_line_time(p, length * (1.0 + std::abs(bow) / std::max(length, 1.0)));
-    for (int step = 0; step < 50; ++step) {
-      const auto [speed, acceleration] =
-          hull_speed_and_acceleration(smooth_curve(p, duration, bow, side));
-      double stretch = 1.0;
-      if (p.max_speed_mps) stretch = std::max(stretch, speed / *p.max_speed_mps);
-      if (p.max_acceleration_mps2)
-        stretch = std::max(stretch, std::sqrt(acceleration / *p.max_acceleration_mps2));
-      if (stretch <= 1.0 + 1e-9) break;
-      duration *= stretch;
-    }
-    guesses.push_back(smooth_curve(p, options.guess_time_factor * duration, bow, side));
+    const auto curve = [&](double duration) { return smooth_curve(p, duration, bow, side); };
+    const double duration = least_feasible_duration(
+        p, curve, straight_line_time(p, length * (1.0 + std::abs(bow) / std::max(length, 1.0))));
+    guesses.push_back(curve(options.guess_time_factor * duration));
   }
+  return guesses;
+}
+
+std::vector<Trajectory> corridor_guesses(const Problem& p, const CorridorSearch& corridors,
+                                         const SolveOptions& options) {
+  std::vector<Trajectory> guesses;
+  if (p.dimension != 2 || p.degree < kLeastCorridorDegree) return guesses;
+  for (const Way& way : corridors.ways)
+    guesses.push_back(curve_along(p, way, options.guess_time_factor));
   return guesses;
 }
 
@@ -606,6 +600,7 @@ struct Session {
   // has the options' Hessian (set_barrier_start before each solve); `fallback` is the
   // limited-memory one.
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app, fallback;
+  int iteration_limit;                   // app's
   std::shared_ptr<const Formulation> f;  // the current discretisation
   Summary summary;
   bool found = false;  // a start converged
@@ -620,8 +615,10 @@ struct Session {
     summary.attempts.push_back(a);
   }
   // from_solution: the warm application, and with `duals` Ipopt's warm start from them.
+  // cap > 0: at most that many iterations, and no limited-memory retry.
   Attempt attempt(const Formulation& on, const Trajectory& from, int start,
-                  const Screening& screening, bool from_solution, const Duals* duals = nullptr);
+                  const Screening& screening, bool from_solution, const Duals* duals = nullptr,
+                  int cap = 0);
   Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a);
 };
 
@@ -639,14 +636,18 @@ void add_effort(Attempt& later, const Attempt& earlier) {
 // rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40; the intersection problem with the HMM
 // of `make bench`).
 Attempt Session::attempt(const Formulation& on, const Trajectory& from, int start,
-                         const Screening& screening, bool from_solution, const Duals* duals) {
+                         const Screening& screening, bool from_solution, const Duals* duals,
+                         int cap) {
   const Duals* multipliers = from_solution ? duals : nullptr;
   set_barrier_start(*app, multipliers != nullptr ? BarrierStart::point_and_multipliers
                           : from_solution        ? BarrierStart::point
                                                  : BarrierStart::guess);
+  if (cap > 0) set_option(*app, "max_iter", std::min(cap, iteration_limit));
   Attempt a = run_attempt(*app, on, on.pack(from), start, options, screening, multipliers);
+  if (cap > 0) set_option(*app, "max_iter", iteration_limit);
   if (a.usable() || a.termination == Termination::abandoned ||
-      a.termination == Termination::time_limit || !PlanningNlp::uses_exact_hessian(options))
+      a.termination == Termination::time_limit || cap > 0 ||
+      !PlanningNlp::uses_exact_hessian(options))
     return a;
   SolveOptions limited = options;
   limited.hessian = Hessian::limited_memory;
@@ -784,6 +785,13 @@ void refine(Session& session) {
   Summary& s = session.summary;
   const SolveOptions& o = session.options;
   bool solved = true;  // the pass's path was solved for on its discretisation
+  // Each re-solve may take as many iterations as the solve it refines took (at least
+  // SolveOptions::least_pass_iterations): the last solution meets every refined row, so a
+  // pass that does not converge by then ends the refinement with that solution, which
+  // costs less than the tail it cuts.
+  // (The limited-memory Hessian, a comparison, needs many more iterations: uncapped.)
+  const int cap =
+      PlanningNlp::uses_exact_hessian(o) ? std::max(o.least_pass_iterations, s.best.iterations) : 0;
   for (int pass = 0;; ++pass) {
     Refinement r = measure(*session.f, s.best, o);
     if (!solved) r.iterations = 0;
@@ -819,13 +827,14 @@ void refine(Session& session) {
       continue;
     }
     solved = true;
-    Attempt a = session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves, &s.best.duals);
+    Attempt a =
+        session.attempt(*next, s.best.trajectory, s.best.start, {}, !moves, &s.best.duals, cap);
     // The last solution meets the refined rows too: a re-solve that ends worse than it
     // has left its basin (measured on a test problem: 7.97 to 9.10) and is done again warm.
     const double from = next->cost(from_point).total;
     if (moves && (!a.usable() || a.cost.total > from)) {
       Attempt warm =
-          session.attempt(*next, s.best.trajectory, s.best.start, {}, true, &s.best.duals);
+          session.attempt(*next, s.best.trajectory, s.best.start, {}, true, &s.best.duals, cap);
       add_effort(warm, a);
       if (warm.usable() && (!a.usable() || warm.cost.total < a.cost.total)) a = std::move(warm);
     }
@@ -847,11 +856,23 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
   SolveOptions patient = options;
   if (PlanningNlp::uses_exact_hessian(options))
     patient.max_iterations = std::min(options.max_iterations, options.exact_hessian_patience);
-  Session session{problem, model,
-                  options, make_application(patient),
-                  {},      std::make_shared<const Formulation>(problem, model, plain),
+  Session session{problem,
+                  model,
+                  options,
+                  make_application(patient),
+                  {},
+                  patient.max_iterations,
+                  std::make_shared<const Formulation>(problem, model, plain),
                   {}};
   check_cap_at_endpoints(*session.f);
+  const CorridorSearch corridors = find_corridors(problem);
+  if (corridors.blocked) {
+    Summary& s = session.summary;
+    s.termination = s.best.termination = Termination::no_corridor;
+    s.message = s.best.message = corridors.reason;
+    s.formulation = session.f;
+    return std::move(s);
+  }
   const std::vector<Trajectory> guesses =
       initial_guesses(problem, std::max(1, options.starts), options);
   first_formulation(session, guesses);
@@ -872,6 +893,23 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
                    {}};
   }
   run_starts(session, guesses, kept);
+  // No start converged: the ways round the keep-outs, each from its own curve. They are
+  // not the first starts: where the straight line is free, or nearly (the grown discs
+  // block it more often than the clearances), the smooth curves converged in fewer
+  // iterations on random scenes (docs/performance.md).
+  if (!session.found && !kept) {
+    const std::vector<Trajectory> ways = corridor_guesses(problem, corridors, options);
+    if (!ways.empty()) {
+      const std::size_t before = session.summary.attempts.size();
+      first_formulation(session, ways);
+      run_starts(session, ways, std::nullopt);
+      // Numbered after the other starts.
+      const auto offset = static_cast<int>(guesses.size());
+      for (std::size_t i = before; i < session.summary.attempts.size(); ++i)
+        session.summary.attempts[i].start += offset;
+      if (session.found) session.summary.best.start += offset;
+    }
+  }
   if (kept) keep_or_polish(session, *kept);
   if (session.summary.best.usable()) refine(session);
   Summary& s = session.summary;

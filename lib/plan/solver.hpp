@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "model/model.hpp"
+#include "plan/corridor.hpp"
 #include "plan/formulation.hpp"
 #include "plan/problem.hpp"
 #include "plan/trajectory.hpp"
@@ -90,6 +91,10 @@ struct SolveOptions {
   double penalty_agreement = 0.01;
   double penalty_agreement_absolute = 1e-9;
   int max_refinements = 8;
+  // A refinement pass's re-solve is capped at the iterations of the solve it refines, and
+  // at least this many: on random scenes a cold re-solve after a split of the speed pieces
+  // ran 1,200 iterations (exact, then limited-memory) where the warm one took 45.
+  int least_pass_iterations = 50;
   // Tight, not only safe: a bounded control point of the split velocity or acceleration
   // curve that is at its limit may exceed the curve (at its Greville abscissa) by at most
   // this fraction of the limit; the pieces where it does are halved (down to
@@ -135,6 +140,7 @@ enum class Termination {
   abandoned,             // stopped by screening: clearly worse than an earlier start
   time_limit,            // stopped at SolveOptions::deadline
   failed,                // any other Ipopt failure (restoration, numerical trouble)
+  no_corridor,           // the keep-outs close every way from start to goal (no solve)
 };
 const char* termination_name(Termination t);
 
@@ -185,11 +191,18 @@ struct Summary {
   int iterations() const;            // of every attempt
 };
 
+// The least degree whose curves follow a corridor's way (the fit needs interior points).
+inline constexpr int kLeastCorridorDegree = 5;
+
 // The initial guesses: the problem's own (if any) first, then a smooth curve from start to
 // goal, then curves bowed to alternating sides by growing amounts. Each has the boundary
 // velocities and meets the speed and acceleration limits on its control points.
 std::vector<Trajectory> initial_guesses(const Problem& problem, int count,
                                         const SolveOptions& options = {});
+// The starts tried when none of those converged: in 2-D (degree >= kLeastCorridorDegree)
+// a curve along each way of the corridor search (plan/corridor.hpp), the shortest first.
+std::vector<Trajectory> corridor_guesses(const Problem& problem, const CorridorSearch& corridors,
+                                         const SolveOptions& options = {});
 
 // Solves from the initial guesses, keeps the best, refines the discretisation until the
 // reported penalty is the dense rule's (and the arousal cap holds between nodes).

@@ -87,8 +87,8 @@ cat > "$TMP/blocked.json" <<'JSON'
  "region_m": {"min": [-12, -3], "max": [12, 3]},
  "obstacles": [{"shape": "circle", "center_m": [0, 0], "radius_m": 4}]}
 JSON
-expect 1 'no path found' "$BIN/path-plan" --problem "$TMP/blocked.json" -o "$TMP/blocked-path.json"
-check "the reason is on stderr" grep -qE "start [0-9]: [a-z_]+ \(Ipopt [A-Za-z_]+" "$TMP/err"
+expect 1 'no corridor from the start to the goal: .*closed by obstacle 1' "$BIN/path-plan" --problem "$TMP/blocked.json" -o "$TMP/blocked-path.json"
+check "found before any solve" test "$(grep -c "Ipopt" "$TMP/err")" -eq 0
 check "no output for a failed plan" test ! -e "$TMP/blocked-path.json"
 
 # Bad input: a clear message and 65 before any solve; usage errors 64; missing files 66.
@@ -99,6 +99,27 @@ bad() {  # bad JSON_EDIT MESSAGE: the sample problem edited by the Python expres
 }
 bad 'p["start"]["position_m"] = [8, 12.5]' 'the start is inside obstacle 1'
 bad 'p["goal"]["position_m"] = [0.5, 0]' 'the goal is inside human 1'
+bad 'p["humans"][0]["head_position_m"] = [-4, 3.2, 1.2]' "'/humans/0' has the head inside obstacle 3"
+# People whose clearances close the road between two walls of trees: no corridor (exit 1,
+# naming them), found before any solve, and nothing written.
+bad_scene() {
+  "$PY" -c "import json,sys; p=json.load(open(sys.argv[1])); $1; json.dump(p, open(sys.argv[2],'w'))" "$problem" "$TMP/closed.json"
+}
+bad_scene 'p["region_m"] = {"min": [-10, -45], "max": [10, 45]}; p["humans"] = [{"head_position_m": [x, 0, 1.6], "clearance_m": 2.6} for x in (-8, -4, 0, 4, 8)]'
+expect 1 'no corridor from the start to the goal: .*human 1, human 2, human 3, human 4, human 5' \
+  "$BIN/path-plan" --problem "$TMP/closed.json" --model "$TMP/model.json" -o "$TMP/closed-path.json"
+check "no output without a corridor" test ! -e "$TMP/closed-path.json"
+# A deadline: a path or a clear status, never much later than it.
+began=$(date +%s%N)
+rc=0
+"$BIN/path-plan" --problem "$SRC/sample_data/problems/three-trees.json" --model "$TMP/model.json" \
+  --time-limit 0.05 -o "$TMP/limited.json" 2>"$TMP/err" || rc=$?
+elapsed_ms=$((($(date +%s%N) - began) / 1000000))
+check "--time-limit: exit 0 with a path or 1 with the status ($rc)" test "$rc" -eq 0 -o "$rc" -eq 1
+if [ "$rc" -eq 0 ]; then validate path.schema.json "$TMP/limited.json"; else
+  check "the time limit named" grep -q "time_limit" "$TMP/err"; fi
+# The whole process (start-up and output included), with room for a busy machine.
+check "--time-limit 0.05 ends within 1 s ($elapsed_ms ms)" test "$elapsed_ms" -lt 1000
 bad 'p["limits"]["max_speed_mps"] = 0' "'/limits/max_speed_mps' = 0 is outside the speed limit range 0.001 to 1000 m/s"
 bad 'p["limits"]["max_acceleration_mps2"] = -1' "'/limits/max_acceleration_mps2' = -1 is outside the acceleration limit range"
 bad 'p["limits"]["max_speed_mps"] = 4' "'/start/velocity_mps' is faster than /limits/max_speed_mps"

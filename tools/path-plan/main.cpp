@@ -1,5 +1,6 @@
 // path-plan: the fastest flight from start to goal that keeps predicted arousal under a
 // threshold, with speed, acceleration and clearance guaranteed on the continuous curve.
+#include <chrono>
 #include <optional>
 
 #include "cli/tool.hpp"
@@ -120,12 +121,23 @@ int main(int argc, char** argv) {
       {{"exact", plan::Hessian::exact}, {"limited-memory", plan::Hessian::limited_memory}},
       options.hessian)
       ->type_name("KIND");
+  double time_limit_s = 0.0;
+  app.add_option("--time-limit", time_limit_s,
+                 "Wall-clock limit on the solver (s; 0: none), 0 to 1e6: an Ipopt run still going "
+                 "then stops at its next iteration, and the best path that converged before is "
+                 "refined no further and written (verified as always, with a warning); without "
+                 "one, exit 1 with the status time_limit")
+      ->type_name("S")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   app.add_flag("--verbose", options.verbose,
                "Ipopt's iteration log and each start's result on stderr");
   cli::add_common_options(
       app,
-      "Exit status 1: no path: Ipopt did not converge, or its result breaks a limit or a\n"
-      "clearance (the status and the reason are on stderr; nothing is written). When no start\n"
+      "Exit status 1: no path: the people's clearances and the obstacles close every way from\n"
+      "start to goal (status no_corridor, naming them), Ipopt did not converge, or its result\n"
+      "breaks a limit or a clearance (the status and the reason are on stderr; nothing is\n"
+      "written). When no start\n"
       "improves on a feasible --initial path, that path is written (status kept_initial_guess,\n"
       "a warning on stderr, exit 0).\n"
       "Example: path-plan --problem problem.json --model hmm.json -o path.json --samples 500 \\\n"
@@ -142,7 +154,13 @@ int main(int argc, char** argv) {
                                 problem.degree, problem.dimension);
     }
     const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
+    if (time_limit_s > 0.0)
+      options.deadline = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(time_limit_s));
     const plan::Summary result = plan::solve(problem, model ? &*model : nullptr, options);
+    if (result.termination == plan::Termination::no_corridor)
+      throw io::Error(io::ExitCode::no_path, result.message);
     const plan::Verification check = plan::verify(*result.formulation, result.best.trajectory);
     if (!result.usable() || !check.limits_hold) {
       plan::report_failure(result, check);
