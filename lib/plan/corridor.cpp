@@ -37,7 +37,7 @@ Chord chord_of(const Problem& p) {
   return c;
 }
 
-// The keep-outs as discs in the plane (see the header); `exact`: no growth.
+// The keep-outs as discs in the plane (see the header), grown as the options say.
 std::vector<Disc> discs_of(const Problem& p, const Chord& chord, const CorridorOptions& o) {
   const std::vector<KeepOut> keep = keep_outs(p);
   const double t_line = straight_line_time(p, chord.length);

@@ -1,6 +1,7 @@
 // The planner's front end: before any NLP, a search for the ways past the people and
-// obstacles, so that the optimiser starts in each way that matters instead of from curves
-// that know nothing of the scene (a straight line through a group, a bow into a tree).
+// obstacles. It proves that a scene has no corridor before any solve, and its ways are
+// the starts of a 2-D problem that none of the smooth curves solves (a straight line
+// through a group, a bow into a tree).
 //
 // The search works in the horizontal plane. Every keep-out becomes a disc: a person's
 // clearance (2-D: cut by the flight altitude's height difference), a circle or cylinder,
