@@ -271,15 +271,25 @@ std::string blocked_reason(const Problem& p, const std::vector<Disc>& walls, int
          " (clearances and obstacles that overlap or meet the region's edge)";
 }
 
-// The largest ratio of a control point's speed or acceleration to its limit (1: at it).
-double limit_excess(const Problem& p, const Trajectory& t) {
-  double excess = 0.0;
+// The largest speed and acceleration on the control points of the trajectory's derivative
+// curves over their limits (0 without one): by the convex-hull property, bounds on the
+// whole flight; 1 is at the limit.
+struct LimitRatios {
+  double speed = 0.0, acceleration = 0.0;
+};
+LimitRatios limit_ratios(const Problem& p, const Trajectory& t) {
+  LimitRatios r;
   if (p.max_speed_mps)
-    excess = std::sqrt(t.velocity_points().rowwise().squaredNorm().maxCoeff()) / *p.max_speed_mps;
+    r.speed = std::sqrt(t.velocity_points().rowwise().squaredNorm().maxCoeff()) / *p.max_speed_mps;
   if (p.max_acceleration_mps2)
-    excess = std::max(excess, std::sqrt(t.acceleration_points().rowwise().squaredNorm().maxCoeff() /
-                                        *p.max_acceleration_mps2));
-  return excess;
+    r.acceleration = std::sqrt(t.acceleration_points().rowwise().squaredNorm().maxCoeff()) /
+                     *p.max_acceleration_mps2;
+  return r;
+}
+// The larger of the two ratios: at most 1 where the trajectory meets both limits.
+double excess_over_limits(const Problem& p, const Trajectory& t) {
+  const LimitRatios r = limit_ratios(p, t);
+  return std::max(r.speed, r.acceleration);
 }
 
 }  // namespace
@@ -340,14 +350,9 @@ CorridorSearch find_corridors(const Problem& p, const CorridorOptions& o) {
 double least_feasible_duration(const Problem& p, const std::function<Trajectory(double)>& curve,
                                double duration_s) {
   for (int step = 0; step < 50; ++step) {
-    const Trajectory t = curve(duration_s);
-    const double speed = std::sqrt(t.velocity_points().rowwise().squaredNorm().maxCoeff());
-    const double acceleration =
-        std::sqrt(t.acceleration_points().rowwise().squaredNorm().maxCoeff());
-    double stretch = 1.0;
-    if (p.max_speed_mps) stretch = std::max(stretch, speed / *p.max_speed_mps);
-    if (p.max_acceleration_mps2)
-      stretch = std::max(stretch, std::sqrt(acceleration / *p.max_acceleration_mps2));
+    // A curve's speed scales with 1 / t_f, its acceleration with 1 / t_f^2.
+    const LimitRatios r = limit_ratios(p, curve(duration_s));
+    const double stretch = std::max({1.0, r.speed, std::sqrt(r.acceleration)});
     if (stretch <= 1.0 + 1e-9) break;
     duration_s *= stretch;
   }
@@ -410,12 +415,12 @@ Trajectory curve_along(const Problem& p, const Way& way, double time_factor) {
   const double shortest = straight_line_time(p, at.back());
   double best = shortest, best_excess = INFINITY, below = 0.0;
   for (double t = 0.8 * shortest; t < 8.0 * shortest; t *= 1.15) {
-    const double e = limit_excess(p, curve(t));
+    const double e = excess_over_limits(p, curve(t));
     if (e <= 1.0) {
       double low = below > 0.0 ? below : 0.5 * t, high = t;
       for (int step = 0; step < 6; ++step) {
         const double mid = 0.5 * (low + high);
-        (limit_excess(p, curve(mid)) <= 1.0 ? high : low) = mid;
+        (excess_over_limits(p, curve(mid)) <= 1.0 ? high : low) = mid;
       }
       return curve(time_factor * high);
     }

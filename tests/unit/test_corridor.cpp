@@ -169,6 +169,19 @@ TEST_CASE("a curve along a way keeps the boundary states and the limits, and cle
   }
 }
 
+TEST_CASE("a curve along a way meets an acceleration limit below 1 m/s^2 too", "[corridor]") {
+  // The ratio to the limit, not to its square root: a_max = 0.4 allows 0.4, not 0.63.
+  const Problem p = parse(R"({"start": {"position_m": [0, 0]}, "goal": {"position_m": [60, 0]},
+    "limits": {"max_speed_mps": 5, "max_acceleration_mps2": 0.4},
+    "obstacles": [{"shape": "circle", "center_m": [30, 0], "radius_m": 3}],
+    "polynomial": {"degree": 10}})");
+  for (const Way& w : find_corridors(p).ways) {
+    const Trajectory t = curve_along(p, w, 1.0);
+    CHECK(t.acceleration_points().rowwise().squaredNorm().maxCoeff() <= 0.16 * (1 + 1e-9));
+    CHECK(t.velocity_points().rowwise().squaredNorm().maxCoeff() <= 25.0 * (1 + 1e-9));
+  }
+}
+
 TEST_CASE("random scenes: the same document for the same seed and index, every one valid",
           "[corridor][scenes]") {
   for (int dimension : {2, 3}) {
