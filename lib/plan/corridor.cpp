@@ -38,8 +38,8 @@ Chord chord_of(const Problem& p) {
 }
 
 // The keep-outs as discs in the plane (see the header), grown as the options say.
-std::vector<Disc> discs_of(const Problem& p, const Chord& chord, const CorridorOptions& o) {
-  const std::vector<KeepOut> keep = keep_outs(p);
+std::vector<Disc> discs_of(const Problem& p, const std::vector<KeepOut>& keep, const Chord& chord,
+                           const CorridorOptions& o) {
   const double t_line = straight_line_time(p, chord.length);
   double low = -INFINITY, high = INFINITY;  // the heights flown between start and goal
   if (p.dimension == 3) {
@@ -231,8 +231,8 @@ double region_span(const Problem& p) {
 }
 
 // Why no way exists: the groups of overlapping walls whose removal opens one.
-std::string blocked_reason(const Problem& p, const std::vector<Disc>& walls, int vertices) {
-  const std::vector<KeepOut> keep = keep_outs(p);
+std::string blocked_reason(const Problem& p, const std::vector<KeepOut>& keep,
+                           const std::vector<Disc>& walls, int vertices) {
   std::vector<int> group(walls.size(), -1);
   int groups = 0;
   for (std::size_t i = 0; i < walls.size(); ++i) {
@@ -297,27 +297,26 @@ double excess_over_limits(const Problem& p, const Trajectory& t) {
 CorridorSearch find_corridors(const Problem& p, const CorridorOptions& o) {
   CorridorSearch out;
   const Chord chord = chord_of(p);
-  const std::size_t count = keep_outs(p).size();
-  const std::vector<Disc> discs = discs_of(p, chord, o);
+  const std::vector<KeepOut> keep = keep_outs(p);
+  const std::size_t count = keep.size();
+  const std::vector<Disc> discs = discs_of(p, keep, chord, o);
   const Graph graph = visibility_graph(p, discs, o.polygon_vertices);
   std::optional<std::vector<Eigen::Vector2d>> first = shortest_way(graph, std::nullopt);
-  std::vector<Disc> searched = discs;
   if (!first) {
     // The grown discs may close a gap that the exact ones leave: search among the exact
-    // walls, finely; none there is the proof that no corridor exists.
+    // walls (fixed: nothing to grow by), finely; none there is the proof that no corridor
+    // exists.
     constexpr int kFine = 32;
     CorridorOptions exact = o;
     exact.inflation = 1.0;
     exact.margin_m = 0.0;
     std::vector<Disc> walls;
-    for (Disc d : discs_of(p, chord, exact)) {
-      d.grown = d.radius;
+    for (const Disc& d : discs_of(p, keep, chord, exact))
       if (d.wall) walls.push_back(d);
-    }
     first = shortest_way(visibility_graph(p, walls, kFine), std::nullopt);
     if (!first) {
       out.blocked = true;
-      out.reason = blocked_reason(p, walls, kFine);
+      out.reason = blocked_reason(p, keep, walls, kFine);
       return out;
     }
     out.ways.push_back(make_way(*first, walls, count, chord));

@@ -58,11 +58,12 @@ struct CorridorSearch {
 
 CorridorSearch find_corridors(const Problem& problem, const CorridorOptions& options = {});
 
-// A Bernstein curve of the problem's degree (at least 5) along a way: the boundary
-// positions and velocities, the interior control points a least-squares fit to the
-// polyline at constant speed (in 3-D the height from the start's to the goal's in
-// proportion to the distance flown), the duration the least that meets the speed and
-// acceleration limits on its derivative curves' control points, times `time_factor`.
+// A Bernstein curve of the problem's degree along a way: the end control points from the
+// boundary positions and velocities, the interior ones on the way (in 3-D the height from
+// the start's to the goal's in proportion to the distance flown), the duration the least
+// that meets the speed and acceleration limits on its derivative curves' control points
+// (else the one that exceeds them least), times `time_factor`. A start for the solver: it
+// cuts the polygons' corners.
 Trajectory curve_along(const Problem& problem, const Way& way, double time_factor);
 
 // The least duration, from `duration_s` up, at which `curve` (a curve for each duration:

@@ -156,8 +156,7 @@ Replan Follower::replan_warm(const Observation& o) {
   solve_options.max_refinements = options_.replan_refinements;
   solve_options.initial_guess_name = "the rest of the previous plan";
   const auto began = std::chrono::steady_clock::now();
-  solve_options.deadline = began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                       std::chrono::duration<double>(options_.budget_s));
+  solve_options.deadline = time_after(began, options_.budget_s);
 
   const auto wall_s = [&] {  // since the replan began
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
@@ -203,9 +202,7 @@ Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
     p.initial_guess.reset();
     SolveOptions solve_options = options_.solve;
     const auto began = std::chrono::steady_clock::now();
-    solve_options.deadline =
-        began + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                    std::chrono::duration<double>(options_.recovery_budget_s));
+    solve_options.deadline = time_after(began, options_.recovery_budget_s);
     try {
       const Summary s = solve(p, model_, solve_options);
       r.iterations = s.iterations();

@@ -16,6 +16,7 @@
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/log.hpp"
+#include "plan/corridor.hpp"
 #include "plan/ipopt_linear_solver.hpp"
 #include "plan/refinement.hpp"
 #include "plan/verify.hpp"
@@ -580,16 +581,17 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
   return guesses;
 }
 
-std::vector<Trajectory> corridor_guesses(const Problem& p, const CorridorSearch& corridors,
-                                         const SolveOptions& options) {
+namespace {
+
+// The starts tried when none of initial_guesses' converged: in 2-D a curve along each way
+// round the keep-outs, the shortest first (none in 3-D, where the ways do not fly over).
+std::vector<Trajectory> corridor_guesses(const Problem& p, const SolveOptions& options) {
   std::vector<Trajectory> guesses;
-  if (p.dimension != 2 || p.degree < kLeastCorridorDegree) return guesses;
-  for (const Way& way : corridors.ways)
+  if (p.dimension != 2) return guesses;
+  for (const Way& way : find_corridors(p).ways)
     guesses.push_back(curve_along(p, way, options.guess_time_factor));
   return guesses;
 }
-
-namespace {
 
 // What the stages of one solve() share.
 struct Session {
@@ -689,7 +691,8 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
 // The first discretisation: the clearance rows near any start, and, when the problem has
 // its own guess (it may come from a refined solve), the equal derivative pieces it needs
 // to show that it meets its limits.
-void first_formulation(Session& session, const std::vector<Trajectory>& guesses) {
+void first_formulation(Session& session, const std::vector<Trajectory>& guesses,
+                       bool own_guess_first) {
   Discretisation d;
   d.margin = session.options.constraint_margin;
   set_breaks(d, session.options.start_breaks);
@@ -697,7 +700,7 @@ void first_formulation(Session& session, const std::vector<Trajectory>& guesses)
   for (const Trajectory& g : guesses) starts.push_back(session.f->pack(g));
   d.working_rows = near_rows(*session.f, starts, session.options);
   session.f = session.formulation(d);
-  if (!session.problem.initial_guess) return;
+  if (!own_guess_first) return;
   const double tolerance = session.options.feasibility_tolerance;
   for (int pieces = 2; pieces <= session.options.max_derivative_pieces; pieces *= 2) {
     if (feasible_everywhere(*session.f, session.f->pack(guesses.front()), tolerance)) return;
@@ -737,19 +740,19 @@ bool own_guess_is_warm(const Session& session) {
   return session.options.warm_initial_guess && session.problem.initial_guess.has_value();
 }
 
-// Every start; the usable one of least cost is the best.
+// Every start, numbered from `first_start`; the usable one of least cost is the best.
+// `own_guess_first`: guesses[0] is the problem's own initial guess.
 void run_starts(Session& session, const std::vector<Trajectory>& guesses,
-                const std::optional<Attempt>& kept) {
+                const std::optional<Attempt>& kept, bool own_guess_first, int first_start) {
   const SolveOptions& o = session.options;
   Screening screening{std::nullopt, o.screening_iterations, o.screening_ratio,
                       o.screening_infeasibility, o.screening_infeasible_iterations};
   if (kept) screening.incumbent = kept->cost.total;
   Summary& s = session.summary;
-  for (int g : screening_order(*session.f, guesses, session.problem.initial_guess.has_value(),
-                               o.feasibility_tolerance)) {
-    Attempt a = session.complete_working_set(session.f,
-                                             session.attempt(*session.f, guesses[g], g, screening,
-                                                             g == 0 && own_guess_is_warm(session)));
+  for (int g : screening_order(*session.f, guesses, own_guess_first, o.feasibility_tolerance)) {
+    const bool warm = g == 0 && own_guess_first && own_guess_is_warm(session);
+    Attempt a = session.complete_working_set(
+        session.f, session.attempt(*session.f, guesses[g], first_start + g, screening, warm));
     session.record(a);
     if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
       s.best = a;
@@ -865,17 +868,20 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
                   std::make_shared<const Formulation>(problem, model, plain),
                   {}};
   check_cap_at_endpoints(*session.f);
-  const CorridorSearch corridors = find_corridors(problem);
-  if (corridors.blocked) {
+  // Whether any way exists (the first way only: the others are searched for if needed).
+  CorridorOptions first_way;
+  first_way.ways = 1;
+  if (const CorridorSearch search = find_corridors(problem, first_way); search.blocked) {
     Summary& s = session.summary;
     s.termination = s.best.termination = Termination::no_corridor;
-    s.message = s.best.message = corridors.reason;
+    s.message = s.best.message = search.reason;
     s.formulation = session.f;
     return std::move(s);
   }
+  const bool own_guess = problem.initial_guess.has_value();
   const std::vector<Trajectory> guesses =
       initial_guesses(problem, std::max(1, options.starts), options);
-  first_formulation(session, guesses);
+  first_formulation(session, guesses, own_guess);
   // The problem's own initial guess, if it already meets every constraint, is a result
   // that no start may make worse.
   std::optional<Attempt> kept;
@@ -892,22 +898,16 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
                    guesses.front(),
                    {}};
   }
-  run_starts(session, guesses, kept);
-  // No start converged: the ways round the keep-outs, each from its own curve. They are
-  // not the first starts: where the straight line is free, or nearly (the grown discs
-  // block it more often than the clearances), the smooth curves converged in fewer
-  // iterations on random scenes (docs/performance.md).
+  run_starts(session, guesses, kept, own_guess, 0);
+  // No start converged: the ways round the keep-outs, each from its own curve, numbered
+  // after the other starts. They are not the first starts: where the straight line is
+  // free, or nearly (the grown discs block it more often than the clearances), the smooth
+  // curves converged in fewer iterations on random scenes (docs/performance.md).
   if (!session.found && !kept) {
-    const std::vector<Trajectory> ways = corridor_guesses(problem, corridors, options);
+    const std::vector<Trajectory> ways = corridor_guesses(problem, options);
     if (!ways.empty()) {
-      const std::size_t before = session.summary.attempts.size();
-      first_formulation(session, ways);
-      run_starts(session, ways, std::nullopt);
-      // Numbered after the other starts.
-      const auto offset = static_cast<int>(guesses.size());
-      for (std::size_t i = before; i < session.summary.attempts.size(); ++i)
-        session.summary.attempts[i].start += offset;
-      if (session.found) session.summary.best.start += offset;
+      first_formulation(session, ways, false);
+      run_starts(session, ways, std::nullopt, false, static_cast<int>(guesses.size()));
     }
   }
   if (kept) keep_or_polish(session, *kept);

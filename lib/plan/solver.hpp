@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "model/model.hpp"
-#include "plan/corridor.hpp"
 #include "plan/formulation.hpp"
 #include "plan/problem.hpp"
 #include "plan/trajectory.hpp"
@@ -131,6 +130,13 @@ struct SolveOptions {
   PieceBreaks start_breaks;
 };
 
+// The deadline `seconds` after `from`, as SolveOptions::deadline takes it.
+inline std::chrono::steady_clock::time_point time_after(std::chrono::steady_clock::time_point from,
+                                                        double seconds) {
+  return from + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double>(seconds));
+}
+
 enum class Termination {
   converged,             // Ipopt converged to a point that meets every constraint
   converged_acceptable,  // Ipopt's acceptable level, every constraint met
@@ -191,18 +197,11 @@ struct Summary {
   int iterations() const;            // of every attempt
 };
 
-// The least degree whose curves follow a corridor's way (the fit needs interior points).
-inline constexpr int kLeastCorridorDegree = 5;
-
 // The initial guesses: the problem's own (if any) first, then a smooth curve from start to
 // goal, then curves bowed to alternating sides by growing amounts. Each has the boundary
 // velocities and meets the speed and acceleration limits on its control points.
 std::vector<Trajectory> initial_guesses(const Problem& problem, int count,
                                         const SolveOptions& options = {});
-// The starts tried when none of those converged: in 2-D (degree >= kLeastCorridorDegree)
-// a curve along each way of the corridor search (plan/corridor.hpp), the shortest first.
-std::vector<Trajectory> corridor_guesses(const Problem& problem, const CorridorSearch& corridors,
-                                         const SolveOptions& options = {});
 
 // Solves from the initial guesses, keeps the best, refines the discretisation until the
 // reported penalty is the dense rule's (and the arousal cap holds between nodes).

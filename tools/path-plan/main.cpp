@@ -155,9 +155,7 @@ int main(int argc, char** argv) {
     }
     const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
     if (time_limit_s > 0.0)
-      options.deadline = std::chrono::steady_clock::now() +
-                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(time_limit_s));
+      options.deadline = plan::time_after(std::chrono::steady_clock::now(), time_limit_s);
     const plan::Summary result = plan::solve(problem, model ? &*model : nullptr, options);
     if (result.termination == plan::Termination::no_corridor)
       throw io::Error(io::ExitCode::no_path, result.message);
