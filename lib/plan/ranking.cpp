@@ -221,16 +221,16 @@ double kendall_tau(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 RankingReport rank_models(const Problem& problem, const std::vector<Candidate>& family,
-                          const NamedModel& truth, const std::vector<NamedModel>& models,
-                          int threads) {
+                          const model::NamedModel& truth,
+                          const std::vector<model::NamedModel>& models, int threads) {
   RankingReport report;
   report.family = family;
-  std::vector<NamedModel> all{truth};
-  all.insert(all.end(), models.begin(), models.end());
+  std::vector<const model::NamedModel*> all{&truth};
+  for (const model::NamedModel& m : models) all.push_back(&m);
   report.arousal.assign(all.size(), std::vector<PathArousal>(family.size()));
   for (std::size_t m = 0; m < all.size(); ++m) {
-    report.models.push_back(all[m].name);
-    const ArousalField field(*all[m].model);
+    report.models.push_back(all[m]->name);
+    const ArousalField field(all[m]->model);
     const std::vector<double> levels = far_levels_of(problem, field);
     model::run_lanes(family.size(), threads, [&](std::size_t c) {
       report.arousal[m][c] = arousal_on(problem, family[c].trajectory, field, levels, 2001);
@@ -243,13 +243,14 @@ RankingReport rank_models(const Problem& problem, const std::vector<Candidate>& 
   };
   // A model that gives every path the same value orders none of them: 0.
   const auto defined = [](double c) { return std::isnan(c) ? 0.0 : c; };
+  const auto true_peak = series(0, &PathArousal::peak),
+             true_excess = series(0, &PathArousal::excess);
   for (std::size_t m = 1; m < all.size(); ++m) {
     const auto peak = series(m, &PathArousal::peak), excess = series(m, &PathArousal::excess);
-    const auto true_peak = series(0, &PathArousal::peak),
-               true_excess = series(0, &PathArousal::excess);
-    report.agreement.push_back(
-        {all[m].name, defined(kendall_tau(peak, true_peak)), defined(spearman_rho(peak, true_peak)),
-         defined(kendall_tau(excess, true_excess)), defined(spearman_rho(excess, true_excess))});
+    report.agreement.push_back({all[m]->name, defined(kendall_tau(peak, true_peak)),
+                                defined(spearman_rho(peak, true_peak)),
+                                defined(kendall_tau(excess, true_excess)),
+                                defined(spearman_rho(excess, true_excess))});
   }
   return report;
 }

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "model/evaluate.hpp"
 #include "model/model.hpp"
 #include "plan/problem.hpp"
 #include "plan/trajectory.hpp"
@@ -82,16 +83,12 @@ struct RankingReport {
   std::vector<std::vector<PathArousal>> arousal;  // [model][candidate]
   std::vector<RankAgreement> agreement;           // each model but the truth against it
 };
-struct NamedModel {
-  std::string name;
-  const model::ArousalModel* model;
-};
 // Scores the family under `truth` and each model and ranks them against the truth (0 for
 // a model, or a truth, that gives every path the same value: it orders none of them); on
 // `threads` threads (0: all cores), the same figures for any count.
 RankingReport rank_models(const Problem& problem, const std::vector<Candidate>& family,
-                          const NamedModel& truth, const std::vector<NamedModel>& models,
-                          int threads = 0);
+                          const model::NamedModel& truth,
+                          const std::vector<model::NamedModel>& models, int threads = 0);
 
 // The agreement table (model, paths, kendall_tau_peak, spearman_peak, kendall_tau_excess,
 // spearman_excess) and the per-path table (path, its draws, then per model min_distance,

@@ -96,8 +96,8 @@ TEST_CASE(
   wider.response.shape.distance_scale_m = 4.0;
   reversed.response.gain = -t.response.gain;
   const std::vector<Candidate> family = candidate_family(p, {});
-  const RankingReport r = rank_models(p, family, {"truth", &t},
-                                      {{"same", &t}, {"wider", &wider}, {"reversed", &reversed}});
+  const RankingReport r =
+      rank_models(p, family, {"truth", t}, {{"same", t}, {"wider", wider}, {"reversed", reversed}});
   REQUIRE(r.agreement.size() == 3);
   CHECK(r.agreement[0].tau_peak == Approx(1.0));
   CHECK(r.agreement[0].tau_excess == Approx(1.0));
@@ -108,7 +108,7 @@ TEST_CASE(
   CHECK(r.agreement[2].tau_peak < 0.3);
   // The same figures on any number of threads.
   const RankingReport one =
-      rank_models(p, family, {"truth", &t}, {{"same", &t}, {"wider", &wider}}, 1);
+      rank_models(p, family, {"truth", t}, {{"same", t}, {"wider", wider}}, 1);
   CHECK(one.agreement[1].tau_excess == r.agreement[1].tau_excess);
 }
 

@@ -81,15 +81,14 @@ int main(int argc, char** argv) {
     const plan::Problem problem = plan::read_problem(problem_file);
     if (problem.humans.empty())
       io::fail_data("the problem has no people: nothing to rank", {problem_file});
-    const model::ArousalModel truth = model::read_model(truth_file);
-    std::vector<model::ArousalModel> models;
-    for (const std::string& file : model_files) models.push_back(model::read_model(file));
-    std::vector<plan::NamedModel> named;
+    const model::NamedModel truth{cli::stem_names({truth_file}, "truth").front(),
+                                  model::read_model(truth_file)};
+    std::vector<model::NamedModel> models;
     const std::vector<std::string> names = cli::stem_names(model_files, "models");
-    for (std::size_t m = 0; m < models.size(); ++m) named.push_back({names[m], &models[m]});
+    for (std::size_t m = 0; m < model_files.size(); ++m)
+      models.push_back({names[m], model::read_model(model_files[m])});
     const plan::RankingReport report =
-        plan::rank_models(problem, plan::candidate_family(problem, family),
-                          {cli::stem_names({truth_file}, "truth").front(), &truth}, named, threads);
+        plan::rank_models(problem, plan::candidate_family(problem, family), truth, models, threads);
     io::OutputSet outputs;
     if (!family_out.empty()) outputs.add_text(family_out, plan::family_csv(report));
     outputs.add_text(output, plan::agreement_csv(report));
