@@ -22,7 +22,7 @@ if [ "${CI:-}" = true ] || [ -n "${SAFEROUTE_CLEAN_INSTALL:-}" ]; then
 else
   cmake --install "$BUILD" --prefix "$PREFIX" >/dev/null
 fi
-tools=(vr-simulate eda-preprocess eda-track feature-extract hmm-fit arousal-eval arousal-track subject-split path-plan path-eval path-follow)
+tools=(vr-simulate eda-preprocess eda-track feature-extract hmm-fit arousal-eval arousal-track subject-split path-plan path-eval path-follow path-rank)
 version=$(sed -nE 's/^project\(saferoute VERSION ([0-9.]+).*/\1/p' "$SRC/CMakeLists.txt")
 check "the schemas are installed" test -f "$PREFIX/share/saferoute/schemas/path.schema.json"
 # The options of the option lines of a text (an indented line that starts with a dash),
