@@ -899,11 +899,12 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
                    {}};
   }
   run_starts(session, guesses, kept, own_guess, 0);
-  // No start converged: the ways round the keep-outs, each from its own curve, numbered
-  // after the other starts. They are not the first starts: where the straight line is
-  // free, or nearly (the grown discs block it more often than the clearances), the smooth
-  // curves converged in fewer iterations on random scenes (docs/performance.md).
-  if (!session.found && !kept) {
+  // No start converged (and time is left): the ways round the keep-outs, each from its own
+  // curve, numbered after the other starts. They are not the first starts: where the straight line
+  // is free, or nearly (the grown discs block it more often than the clearances), the smooth curves
+  // converged in fewer iterations on random scenes (docs/performance.md).
+  const bool out_of_time = options.deadline && std::chrono::steady_clock::now() > *options.deadline;
+  if (!session.found && !kept && !out_of_time) {
     const std::vector<Trajectory> ways = corridor_guesses(problem, options);
     if (!ways.empty()) {
       first_formulation(session, ways, false);

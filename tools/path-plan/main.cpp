@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
                  "refined no further and written (verified as always, with a warning); without "
                  "one, exit 1 with the status time_limit")
       ->type_name("S")
-      ->check(CLI::Range(0.0, 1e6))
+      ->check(cli::real(0.0, 1e6))
       ->capture_default_str();
   app.add_flag("--verbose", options.verbose,
                "Ipopt's iteration log and each start's result on stderr");
