@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 
 #include "plan/formulation.hpp"
 
 namespace saferoute::plan {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Disc {
   Eigen::Vector2d centre;
@@ -84,13 +83,13 @@ std::vector<Disc> discs_of(const Problem& p, const std::vector<KeepOut>& keep, c
   return discs;
 }
 
-// Does the segment a-b come within `radius` of c?
-bool segment_meets_disc(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
-                        const Eigen::Vector2d& c, double radius) {
+// The distance from c to the segment a-b.
+double distance_to_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                           const Eigen::Vector2d& c) {
   const Eigen::Vector2d ab = b - a;
   const double l2 = ab.squaredNorm();
   const double s = l2 > 0.0 ? std::clamp((c - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (a + s * ab - c).squaredNorm() < radius * radius;
+  return (a + s * ab - c).norm();
 }
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -118,10 +117,10 @@ bool inside_region(const Problem& p, const Eigen::Vector2d& x) {
 Graph visibility_graph(const Problem& p, const std::vector<Disc>& discs, int vertices) {
   Graph g;
   g.nodes = {p.start.position.head(2), p.goal.position.head(2)};
-  const double stretch = 1.0 / std::cos(kPi / vertices);  // sides tangent to the disc
+  const double stretch = 1.0 / std::cos(std::numbers::pi / vertices);  // sides tangent to the disc
   for (const Disc& d : discs) {
     for (int v = 0; v < vertices; ++v) {
-      const double angle = 2.0 * kPi * (v + 0.5) / vertices;
+      const double angle = 2.0 * std::numbers::pi * (v + 0.5) / vertices;
       const Eigen::Vector2d x =
           d.centre + d.grown * stretch * Eigen::Vector2d(std::cos(angle), std::sin(angle));
       bool free = inside_region(p, x);
@@ -138,7 +137,7 @@ Graph visibility_graph(const Problem& p, const std::vector<Disc>& discs, int ver
       bool clear = true;
       for (const Disc& d : discs) {
         // Tangent sides touch their own disc: a hair's shrink keeps them.
-        if (segment_meets_disc(a, b, d.centre, d.grown * (1.0 - 1e-9))) {
+        if (distance_to_segment(a, b, d.centre) < d.grown * (1.0 - 1e-9)) {
           clear = false;
           break;
         }
@@ -205,12 +204,8 @@ int side_of(const std::vector<Eigen::Vector2d>& way, const Chord& chord,
 
 double distance_to(const std::vector<Eigen::Vector2d>& way, const Eigen::Vector2d& c) {
   double best = INFINITY;
-  for (std::size_t i = 0; i + 1 < way.size(); ++i) {
-    const Eigen::Vector2d ab = way[i + 1] - way[i];
-    const double l2 = ab.squaredNorm();
-    const double s = l2 > 0.0 ? std::clamp((c - way[i]).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (way[i] + s * ab - c).norm());
-  }
+  for (std::size_t i = 0; i + 1 < way.size(); ++i)
+    best = std::min(best, distance_to_segment(way[i], way[i + 1], c));
   return best;
 }
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "random/random.hpp"
@@ -9,7 +10,6 @@
 namespace saferoute::plan {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // A walker is kept clear of the goal and of obstacles over this long (s): longer than any
 // flight of the family (100 m at 3 m/s is 33 s).
 constexpr double kWalkHorizon_s = 40.0;
@@ -54,7 +54,7 @@ std::vector<Person> draw_people(Rng& rng, const Chord& chord, const Eigen::Vecto
   for (int tries = 0; static_cast<int>(people.size()) < count && tries < kPlacementTries; ++tries) {
     Person p;
     if (!people.empty() && rng.uniform() < 1.0 / 3.0) {
-      const double angle = rng.uniform(0.0, 2.0 * kPi);
+      const double angle = rng.uniform(0.0, 2.0 * std::numbers::pi);
       p.head = people.back().head +
                rng.uniform(1.5, 4.0) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
     } else {
@@ -64,7 +64,7 @@ std::vector<Person> draw_people(Rng& rng, const Chord& chord, const Eigen::Vecto
     p.clearance_m = rng.uniform(1.5, 3.0);
     p.velocity.setZero();
     if (rng.uniform() < 0.25) {
-      const double angle = rng.uniform(0.0, 2.0 * kPi);
+      const double angle = rng.uniform(0.0, 2.0 * std::numbers::pi);
       p.velocity = rng.uniform(0.5, 1.5) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
     }
     // Far enough from the start that a cruising robot can go round, never on the goal.
@@ -80,7 +80,7 @@ std::vector<Person> draw_people(Rng& rng, const Chord& chord, const Eigen::Vecto
 io::Json random_scene(const SceneFamily& family, std::uint64_t index) {
   Rng rng(derive_seed(family.seed * 2 + static_cast<std::uint64_t>(family.dimension == 3), index));
   const bool three_d = family.dimension == 3;
-  const double heading = rng.uniform(0.0, 2.0 * kPi);
+  const double heading = rng.uniform(0.0, 2.0 * std::numbers::pi);
   Chord chord{Eigen::Vector2d::Zero(), {std::cos(heading), std::sin(heading)}, {}, 0.0};
   chord.normal = {-chord.direction.y(), chord.direction.x()};
   chord.length = rng.uniform(60.0, 100.0);
