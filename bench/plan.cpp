@@ -42,7 +42,7 @@ Timing time_solve(const Problem& p, const model::ArousalModel* m, SolveOptions o
   return {ms[kRuns / 2],
           ms.front(),
           ms.back(),
-          r.iterations(),
+          r.ipopt_iterations,
           r.usable(),
           r.best.trajectory.duration_s,
           r.solve_time_s > 0.0 ? r.evaluation_time_s / r.solve_time_s : 0.0};

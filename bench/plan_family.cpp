@@ -32,7 +32,7 @@ Outcome run(const Problem& p, const model::ArousalModel& m) {
   Outcome o;
   o.ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began).count();
-  o.iterations = s.iterations();
+  o.iterations = s.ipopt_iterations;
   for (const Attempt& a : s.attempts) {
     o.most_iterations = std::max(o.most_iterations, a.iterations);
     o.hit_iteration_limit |= a.termination == Termination::iteration_limit ||

@@ -163,7 +163,7 @@ Replan Follower::replan_warm(const Observation& o) {
   };
   try {
     const Summary s = solve(p, model_, solve_options);
-    r.iterations = s.iterations();
+    r.iterations = s.ipopt_iterations;
     std::optional<std::string> why = unsound(s);
     r.solve_time_s = wall_s();
     // The deadline stops Ipopt, not the set-up and the checks around it.
@@ -205,7 +205,7 @@ Replan Follower::replan_fresh(const Observation& o, const std::string& why) {
     solve_options.deadline = time_after(began, options_.recovery_budget_s);
     try {
       const Summary s = solve(p, model_, solve_options);
-      r.iterations = s.iterations();
+      r.iterations = s.ipopt_iterations;
       if (const auto unsound_because = unsound(s)) failure = *unsound_because;
       if (failure.empty()) {
         adopt(s);

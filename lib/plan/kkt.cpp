@@ -205,15 +205,22 @@ bool Factorisation::eliminate(Plan& plan, const double* values, double pivot_thr
     return false;
   };
 
+  // A chain pivot that fails is skipped and the rest are still tested (on diagonals that
+  // lack its update): every failure of the round goes to the core at once. Stopping at the
+  // first made a plan per failing pivot, and near convergence, with hundreds of active
+  // rows, hundreds of plans per factorisation (80 ms an iteration on a random scene).
+  bool all_ok = true;
   for (int i = 0; i < plan.chain_count; ++i) {
     Pivot& pivot = plan.pivots[i];
-    if (!pivot_ok(pivot)) return false;
+    if (!pivot_ok(pivot)) {
+      all_ok = false;
+      continue;
+    }
     for (const auto& [u, e] : pivot.later) diagonal[u] -= off_[e] * off_[e] * pivot.p;
     if (pivot.fill_edge >= 0)
       off_[pivot.fill_edge] -= off_[pivot.later[0].second] * off_[pivot.later[1].second] * pivot.p;
   }
   // The independent set's pivots do not change one another: test them all at once.
-  bool all_ok = true;
   for (std::size_t i = plan.chain_count; i < plan.pivots.size(); ++i)
     all_ok = pivot_ok(plan.pivots[i]) && all_ok;
   if (!all_ok) return false;
@@ -285,6 +292,7 @@ Factorisation::Status Factorisation::factorise(const double* values, double pivo
     if (found == plans_.end()) {
       if (plans_.size() >= kMaxPlans) plans_.clear();
       found = plans_.emplace(in_core, make_plan(in_core)).first;
+      ++plans_made_;
     }
     plan_ = &found->second;
     if (eliminate(found->second, values, pivot_threshold, in_core)) break;

@@ -57,6 +57,9 @@ class Factorisation {
 
   int dimension() const { return n_; }
   int core_size() const { return plan_ ? static_cast<int>(plan_->core.size()) : 0; }
+  // How many elimination plans have been made (each pivot failure that changes the core
+  // makes one): a measure of the factorisations' overhead.
+  int plans_made() const { return plans_made_; }
 
   // One pivot of the elimination: a node, or a chain node and the node it hangs on.
   struct Pivot {
@@ -106,6 +109,7 @@ class Factorisation {
   static constexpr std::size_t kMaxPlans = 32;
   std::map<std::vector<char>, Plan> plans_;
   const Plan* plan_ = nullptr;  // of the last factorisation
+  int plans_made_ = 0;
 
   // The numbers.
   std::vector<double> off_;  // per edge: the value

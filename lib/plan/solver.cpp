@@ -121,6 +121,10 @@ class ScopedTimer {
   std::chrono::steady_clock::time_point began_;
 };
 
+// Ipopt's bound_relax_factor (its default): bounds are relaxed by this, relative to
+// max(1, |bound|).
+constexpr double kBoundRelaxation = 1e-8;
+
 // Stop a start once it is feasible and clearly worse than the best cost found so far.
 struct Screening {
   std::optional<double> incumbent;  // the best cost (s) of an earlier start
@@ -172,6 +176,10 @@ class PlanningNlp : public Ipopt::TNLP {
     Eigen::VectorXd lower, upper;
     f_.variable_bounds(lower, upper);
     copy_bounds(lower, upper, n, x_l, x_u);
+    for (Index i = 0; i < n; ++i) {
+      if (std::isfinite(lower(i))) x_l[i] += kBoundRelaxation * std::max(1.0, std::abs(x_l[i]));
+      if (std::isfinite(upper(i))) x_u[i] -= kBoundRelaxation * std::max(1.0, std::abs(x_u[i]));
+    }
     f_.constraint_bounds(lower, upper);
     copy_bounds(lower, upper, m, g_l, g_u);
     return true;
@@ -371,6 +379,13 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   // corrected steps that cut a 1e-3 violation and multiplied the objective by 60, then
   // spent a hundred iterations coming back (431 iterations against 112, measured).
   set_option(*app, "max_soc", 0);
+  // The variables' bounds are given to Ipopt tightened by its relaxation (see
+  // get_bounds_info), so its iterates never leave them and its final point needs no
+  // projection onto them: the projection moved a control point at the geofence by 1e-8
+  // (scaled) and broke a clearance row, whose derivative there was 800, by 8e-6 after
+  // Ipopt had converged (a random scene, whose every refinement was then lost).
+  set_option(*app, "bound_relax_factor", kBoundRelaxation);
+  set_option(*app, "honor_original_bounds", "no");
   set_option(*app, "tol", options.tolerance);
   set_option(*app, "constr_viol_tol", options.tolerance);
   set_option(*app, "max_iter", options.max_iterations);
@@ -516,12 +531,6 @@ bool Summary::usable() const {
   return best.usable();
 }
 
-int Summary::iterations() const {
-  int n = 0;
-  for (const Attempt& a : attempts) n += a.iterations;
-  return n;
-}
-
 std::string Summary::brief_report() const {
   std::string line = std::string(termination_name(termination)) + ": t_f " +
                      io::format_general(best.cost.time_s, 6) + " s, penalty " +
@@ -529,7 +538,7 @@ std::string Summary::brief_report() const {
   if (!refinements.empty() && formulation->problem().gamma > 0.0)
     line += " (dense rule " + io::format_general(refinements.back().dense_penalty, 4) + ")";
   return line + ", " + std::to_string(attempts.size()) + " solves, " +
-         std::to_string(iterations()) + " iterations, " +
+         std::to_string(ipopt_iterations) + " iterations, " +
          io::format_general(solve_time_s * 1e3, 3) + " ms";
 }
 
@@ -611,8 +620,6 @@ struct Session {
     return std::make_shared<const Formulation>(*f, d);
   }
   void record(const Attempt& a) {
-    summary.solve_time_s += a.solve_time_s;
-    summary.evaluation_time_s += a.evaluation_time_s;
     if (options.verbose) log_attempt(a);
     summary.attempts.push_back(a);
   }
@@ -622,6 +629,15 @@ struct Session {
                   const Screening& screening, bool from_solution, const Duals* duals = nullptr,
                   int cap = 0);
   Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a);
+  // Every Ipopt run counts in the summary's effort, also those whose result is dropped.
+  Attempt run(Ipopt::IpoptApplication& application, const Formulation& on, const Trajectory& from,
+              int start, const SolveOptions& with, const Screening& screening, const Duals* duals) {
+    Attempt a = run_attempt(application, on, on.pack(from), start, with, screening, duals);
+    summary.solve_time_s += a.solve_time_s;
+    summary.evaluation_time_s += a.evaluation_time_s;
+    summary.ipopt_iterations += a.iterations;
+    return a;
+  }
 };
 
 // A later solve of the same start counts the iterations and time of the earlier ones.
@@ -645,7 +661,7 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
                           : from_solution        ? BarrierStart::point
                                                  : BarrierStart::guess);
   if (cap > 0) set_option(*app, "max_iter", std::min(cap, iteration_limit));
-  Attempt a = run_attempt(*app, on, on.pack(from), start, options, screening, multipliers);
+  Attempt a = run(*app, on, from, start, options, screening, multipliers);
   if (cap > 0) set_option(*app, "max_iter", iteration_limit);
   if (a.usable() || a.termination == Termination::abandoned ||
       a.termination == Termination::time_limit || cap > 0 ||
@@ -654,7 +670,7 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
   SolveOptions limited = options;
   limited.hessian = Hessian::limited_memory;
   if (!Ipopt::IsValid(fallback)) fallback = make_application(limited);
-  Attempt retry = run_attempt(*fallback, on, on.pack(from), start, limited, screening);
+  Attempt retry = run(*fallback, on, from, start, limited, screening, nullptr);
   add_effort(retry, a);
   retry.message += "; with the exact Hessian: " + a.message;
   return retry;
@@ -662,7 +678,10 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
 
 // Solves again, from the attempt's own solution, with the rows its solution comes near,
 // until the working set holds every such row; then the attempt must meet every row. A
-// re-solve that fails is repeated once with every row imposed.
+// warm re-solve that fails within SolveOptions::least_pass_iterations is done once with
+// every row imposed, and that ends the rounds: with every row imposed the set is complete
+// (a random scene went round eight times between the same two sets, each round a failed
+// warm solve, its limited-memory retry and the solve with every row: 5 s of 6).
 Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a) {
   for (int round = 0; round < 8 && a.usable(); ++round) {
     auto rows = near_rows(*on, {on->pack(a.trajectory)}, options);
@@ -670,15 +689,20 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
     Discretisation d = on->discretisation();
     d.working_rows = std::move(rows);
     auto larger = formulation(d);
-    Attempt again = attempt(*larger, a.trajectory, a.start, {}, true, &a.duals);
-    if (!again.usable()) {
+    Attempt again =
+        attempt(*larger, a.trajectory, a.start, {}, true, &a.duals, options.least_pass_iterations);
+    const bool every_row = !again.usable();
+    if (every_row) {
       d.working_rows.clear();
       larger = formulation(d);
-      again = attempt(*larger, a.trajectory, a.start, {}, true);
+      Attempt all = attempt(*larger, a.trajectory, a.start, {}, true);
+      add_effort(all, again);
+      again = std::move(all);
     }
     add_effort(again, a);
     a = std::move(again);
     on = larger;
+    if (every_row) break;
   }
   if (a.usable() &&
       !feasible_everywhere(*on, on->pack(a.trajectory), options.feasibility_tolerance)) {
@@ -927,6 +951,7 @@ void prepend_effort(Summary& later, const Summary& earlier) {
   later.attempts.insert(later.attempts.begin(), earlier.attempts.begin(), earlier.attempts.end());
   later.solve_time_s += earlier.solve_time_s;
   later.evaluation_time_s += earlier.evaluation_time_s;
+  later.ipopt_iterations += earlier.ipopt_iterations;
 }
 
 bool continues_from_lower_degree(const Problem& p, const SolveOptions& o) {

@@ -185,16 +185,18 @@ struct Summary {
   Attempt best;                   // the usable attempt of least cost, else the last one
   std::vector<Attempt> attempts;  // every start, then every re-solve of the refinement
   std::vector<Refinement> refinements;
-  bool penalty_agrees = true;      // the last pass's penalties agree (and the cap holds)
-  bool hulls_tight = true;         // the last pass's hull gaps are within hull_agreement
-  double solve_time_s = 0.0;       // all of Ipopt's solves
+  bool penalty_agrees = true;  // the last pass's penalties agree (and the cap holds)
+  bool hulls_tight = true;     // the last pass's hull gaps are within hull_agreement
+  // All of Ipopt's runs, also those whose result was dropped (a retry that did better, a
+  // working set's failed re-solve): the effort, where `attempts` are the results.
+  double solve_time_s = 0.0;
   double evaluation_time_s = 0.0;  // of it, in the formulation's cost and constraints
+  int ipopt_iterations = 0;
   // The formulation of the final discretisation, for verification and output.
   std::shared_ptr<const Formulation> formulation;
 
   bool usable() const;
   std::string brief_report() const;  // one line: status, t_f, penalty, iterations, time
-  int iterations() const;            // of every attempt
 };
 
 // The initial guesses: the problem's own (if any) first, then a smooth curve from start to

@@ -92,19 +92,19 @@ TEST_CASE("kkt: the variables and the equality multipliers form the core") {
   CHECK(f.core_size() == 13);
 }
 
-TEST_CASE("kkt: the penalty's excess variables are eliminated without fill") {
-  // Variables x (n, the last is t_f) and e (one per excess row), the excess rows
-  // f(x) - e <= b with slacks: e is adjacent to its row's multiplier and to t_f only, and
-  // those two are adjacent, so e is a chain node of degree 2.
+// Variables x (n, the last is t_f) and e (one per excess row), the excess rows
+// f(x) - e <= b with slacks: e is adjacent to its row's multiplier and to t_f only, and
+// those two are adjacent, so e is a chain node of degree 2. `excess_diagonal` scales e's
+// diagonal (2 gamma t_f w_j / T).
+Triplets excess_system(int n, int rows, double excess_diagonal) {
   Rng rng(13);
-  const int n = 9, rows = 20;
   Triplets t;
   t.n = n + rows + rows + rows;  // x, e, slacks, multipliers
   const int excess = n, slack = n + rows, multiplier = n + 2 * rows;
   for (int r = 0; r < n; ++r)
     for (int c = 0; c <= r; ++c) t.add(r, c, rng.normal() + (r == c ? 2.0 : 0.0));
   for (int k = 0; k < rows; ++k) {
-    t.add(excess + k, excess + k, rng.uniform(0.5, 2.0));
+    t.add(excess + k, excess + k, excess_diagonal * rng.uniform(0.5, 2.0));
     t.add(excess + k, n - 1, rng.normal());
     t.add(slack + k, slack + k, rng.uniform(0.1, 10.0));
     t.add(multiplier + k, multiplier + k, 0.0);
@@ -112,10 +112,29 @@ TEST_CASE("kkt: the penalty's excess variables are eliminated without fill") {
     t.add(multiplier + k, excess + k, -1.0);
     for (int c = 0; c < n; ++c) t.add(multiplier + k, c, rng.normal());
   }
+  return t;
+}
+
+TEST_CASE("kkt: the penalty's excess variables are eliminated without fill") {
+  const int n = 9;
+  const Triplets t = excess_system(n, 20, 1.0);
   check(t, 1e-10);
   Factorisation f(t.n, t.rows, t.columns);
   REQUIRE(f.factorise(t.values.data(), 1e-8) == Factorisation::Status::ok);
   CHECK(f.core_size() == n);
+}
+
+TEST_CASE("kkt: chain pivots that fail together go to the core together") {
+  // Excess diagonals of 1e-12 against couplings of order 1: every one of the 30 chain
+  // pivots fails the threshold test in the same factorisation. All of them move to the
+  // core in one round: two plans in all (the first, and the one with them in the core),
+  // where stopping at each failure made 31.
+  const Triplets t = excess_system(9, 30, 1e-12);
+  check(t, 1e-8);
+  Factorisation f(t.n, t.rows, t.columns);
+  REQUIRE(f.factorise(t.values.data(), 1e-8) == Factorisation::Status::ok);
+  CHECK(f.plans_made() <= 2);
+  CHECK(f.core_size() > 9);
 }
 
 TEST_CASE("kkt: tiny and huge slack diagonals (near convergence) stay accurate") {
