@@ -24,6 +24,7 @@ struct Outcome {
   double ms = 0.0;
   int iterations = 0, most_iterations = 0;
   bool solved = false, hit_iteration_limit = false;
+  double cost = 0.0;  // the best path's J
 };
 
 Outcome run(const Problem& p, const model::ArousalModel& m) {
@@ -39,6 +40,7 @@ Outcome run(const Problem& p, const model::ArousalModel& m) {
                              a.message.find("Maximum_Iterations") != std::string::npos;
   }
   o.solved = s.usable() && verify(*s.formulation, s.best.trajectory).limits_hold;
+  o.cost = s.best.cost.total;
   return o;
 }
 
@@ -91,8 +93,8 @@ int main(int argc, char** argv) {
                              std::to_string(i) + ".json",
                          scene);
         }
-        std::fprintf(stderr, "%s %dd %d: %s %.1f ms %d iterations\n", name.c_str(), dimension, i,
-                     o.solved ? "ok" : "FAILED", o.ms, o.iterations);
+        std::fprintf(stderr, "%s %dd %d: %s %.1f ms %d iterations, J %.6g\n", name.c_str(),
+                     dimension, i, o.solved ? "ok" : "FAILED", o.ms, o.iterations, o.cost);
       }
       if (ms.empty()) continue;
       std::printf(

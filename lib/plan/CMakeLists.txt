@@ -1,7 +1,21 @@
-# Ipopt is used by solver.cpp and ipopt_linear_solver.cpp only; everything else is
-# solver-independent.
-add_library(saferoute_plan STATIC problem.cpp track.cpp arousal.cpp trajectory.cpp formulation.cpp score.cpp ranking.cpp scenes.cpp corridor.cpp follow.cpp
-                                  solver.cpp verify.cpp output.cpp quadrature.cpp refinement.cpp
-                                  kkt.cpp dense_ldlt.cpp nnls.cpp ipopt_linear_solver.cpp)
-target_link_libraries(saferoute_plan PUBLIC saferoute_bernstein saferoute_model saferoute_io saferoute_random
-                      Eigen3::Eigen PRIVATE PkgConfig::IPOPT saferoute_warnings)
+# Three layers. saferoute_plan_nlp: the problem as a nonlinear program (variables, cost,
+# constraint blocks, their derivatives), its verification and refinement, without any
+# solver. saferoute_plan_ipopt: Ipopt behind plan/nlp_solver.hpp, with the condensed KKT
+# factorisation; the only target that links Ipopt. saferoute_plan: the strategy of a solve
+# (starts, corridor, working set, continuation, refinement, deadline) and what is built on
+# it (replanning, ranking, scoring, output).
+add_library(saferoute_plan_nlp STATIC problem.cpp track.cpp arousal.cpp trajectory.cpp
+                                      formulation.cpp quadrature.cpp verify.cpp refinement.cpp
+                                      nnls.cpp solve_types.cpp)
+target_link_libraries(saferoute_plan_nlp PUBLIC saferoute_bernstein saferoute_model saferoute_io
+                      Eigen3::Eigen PRIVATE saferoute_warnings)
+
+add_library(saferoute_plan_ipopt STATIC ipopt_solver.cpp ipopt_linear_solver.cpp kkt.cpp
+                                        dense_ldlt.cpp)
+target_link_libraries(saferoute_plan_ipopt PUBLIC saferoute_plan_nlp
+                      PRIVATE PkgConfig::IPOPT saferoute_warnings)
+
+add_library(saferoute_plan STATIC solver.cpp corridor.cpp scenes.cpp follow.cpp ranking.cpp
+                                  score.cpp output.cpp)
+target_link_libraries(saferoute_plan PUBLIC saferoute_plan_nlp saferoute_plan_ipopt
+                      saferoute_random PRIVATE saferoute_warnings)

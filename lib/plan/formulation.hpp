@@ -1,5 +1,5 @@
 // The planning problem as a finite-dimensional nonlinear program, independent of the
-// solver (Ipopt's adapter is in solver.cpp; the unit tests check every derivative here,
+// solver (Ipopt's adapter is in ipopt_solver.cpp; the unit tests check every derivative here,
 // first and second, against finite differences).
 //
 // Variables: the interior control points P_1 .. P_{N-1} (P_0 and P_N are the start and the

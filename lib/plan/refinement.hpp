@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "plan/formulation.hpp"
-#include "plan/solver.hpp"
+#include "plan/solve_types.hpp"
 
 namespace saferoute::plan {
 

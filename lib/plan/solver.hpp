@@ -1,203 +1,19 @@
-// Solving the planning problem with Ipopt 3.11 (interior point, exact Hessian of the
-// Lagrangian, MUMPS) from several initial guesses, then refining the discretisation until
-// the cost that is minimised is the cost that is reported: an Options struct in, a Summary
-// out. Ipopt's own status codes stay inside solver.cpp.
+// The strategy of a solve: the initial guesses and the corridor's ways as starts, the
+// working set of clearance rows, the continuation in the degree, the refinement of the
+// discretisation until the cost that is minimised is the cost that is reported, and the
+// deadline. It drives an NLP solver through plan/nlp_solver.hpp (Ipopt 3.11, interior
+// point with the exact Hessian and the condensed KKT factorisation: plan/ipopt_solver.hpp).
+// Options in, a Summary out (plan/solve_types.hpp).
 #pragma once
 
-#include <chrono>
-#include <cstdint>
-#include <memory>
-#include <string>
 #include <vector>
 
 #include "model/model.hpp"
-#include "plan/formulation.hpp"
 #include "plan/problem.hpp"
+#include "plan/solve_types.hpp"
 #include "plan/trajectory.hpp"
 
 namespace saferoute::plan {
-
-enum class Derivatives {
-  exact,               // the formulation's own derivatives (the default)
-  finite_differences,  // forward differences, as BeBOT's SLSQP does: for comparison only
-                       // (always with the limited-memory Hessian)
-};
-
-enum class Hessian {
-  exact,           // the Lagrangian's exact second derivatives (the default)
-  limited_memory,  // Ipopt's L-BFGS approximation, for comparison
-};
-
-enum class LinearSolver {
-  condensed,  // the planner's own KKT factorisation (plan/kkt.hpp): the default
-  mumps,      // Ipopt's MUMPS, for comparison
-};
-
-struct SolveOptions {
-  int starts = 3;             // initial guesses: the straight line, then detours to alternate sides
-  int max_iterations = 1000;  // per start and per re-solve
-  Derivatives derivatives = Derivatives::exact;
-  Hessian hessian = Hessian::exact;
-  LinearSolver linear_solver = LinearSolver::condensed;
-  bool verbose = false;  // Ipopt's iteration log and each start's result on stderr
-  // A solve that the exact Hessian has not brought to convergence in this many iterations
-  // is done again with the limited-memory Hessian (every problem of the tests that the
-  // exact Hessian solves, it mostly solves in under 200; those it stalls on rarely converge).
-  int exact_hessian_patience = 200;
-
-  // Ipopt's tol and constr_viol_tol: well below the constraint margin, so a converged
-  // point meets every limit.
-  double tolerance = 1e-8;
-  // Every inequality's margin (scaled units): larger than Ipopt's bound relaxation and
-  // violation tolerance (1e-8), so that the exact verification never finds a limit
-  // exceeded; small enough to cost nothing measurable (t_f changes by ~1e-7 relative).
-  double constraint_margin = 1e-7;
-  // A converged point is accepted when every scaled constraint holds to this: a point
-  // beyond it is a solver failure, not rounding.
-  double feasibility_tolerance = 1e-6;
-  // A refined discretisation is not solved when the last solution, which meets its rows,
-  // is already stationary on it: the rows and bounds within `active_tolerance` of their
-  // bounds (scaled; 10 times the margin) balance the cost's gradient to
-  // `stationarity_tolerance` (relative, max norm; 100 times Ipopt's tol: where a split
-  // kept the optimum the residual was 1e-16, where the solution moved 0.45 to 1, rest to
-  // rest at N = 5 to 40).
-  double active_tolerance = 1e-6;
-  double stationarity_tolerance = 1e-6;
-  // Initial guesses: smooth curves (cubic Hermite with the boundary velocities, plus a
-  // bump to the side); each bowed guess swings out by this fraction of the chord more than
-  // the last (0.25: the detours of an intersection's corners). Its duration is the least
-  // that meets the speed and acceleration limits on its derivative curves' control points,
-  // times this factor (slightly above 1: every limit strictly met at the start).
-  double bow_fraction = 0.25;
-  double guess_time_factor = 1.02;
-  // A later start is abandoned once, after `screening_iterations` iterations, it is
-  // nearly feasible (scaled violation below `screening_infeasibility`) with a cost above
-  // `screening_ratio` times the best found: a nearly feasible interior-point iterate's
-  // objective rarely falls by a quarter, and the losing starts of the sample problem end
-  // 38 and 40 times above the winner.
-  int screening_iterations = 10;
-  double screening_ratio = 1.25;
-  double screening_infeasibility = 1.0;
-  // A later start infeasible (above screening_infeasibility) for this many iterations in
-  // a row is abandoned too: the straight line through the obstacles of three-trees
-  // at N = 30 ran into the iteration cap (1200 iterations) after the others had converged
-  // in 13 and 22; on the intersection, a bowed start that crosses a tree took 50
-  // iterations before it was dropped at 50, 20 at 20, with the same results everywhere.
-  int screening_infeasible_iterations = 20;
-  // The penalty the optimiser sees and the dense rule's must agree to this (relative, or
-  // absolute in the penalty's units) or the quadrature is refined and the problem solved
-  // again from the last solution, at most `max_refinements` times.
-  double penalty_agreement = 0.01;
-  double penalty_agreement_absolute = 1e-9;
-  int max_refinements = 8;
-  // A refinement pass's re-solve is capped at the iterations of the solve it refines, and
-  // at least this many: on random scenes a cold re-solve after a split of the speed pieces
-  // ran 1,200 iterations (exact, then limited-memory) where the warm one took 45.
-  int least_pass_iterations = 50;
-  // Tight, not only safe: a bounded control point of the split velocity or acceleration
-  // curve that is at its limit may exceed the curve (at its Greville abscissa) by at most
-  // this fraction of the limit; the pieces where it does are halved (down to
-  // 1 / max_derivative_pieces of the flight) and the problem solved again. A gap of 0.5%
-  // leaves t_f within about 0.5% of the optimum with the limits sampled (time scaling).
-  double hull_agreement = 0.005;
-  int max_derivative_pieces = 32;
-  // The working set: a clearance row is imposed when within this scaled distance of its
-  // bound (squared-distance coefficient below (1 + window) r^2) at a start or a solution;
-  // a solve is repeated until its solution leaves every other row further than that.
-  // (Speed and acceleration rows are always imposed: a working set there was measured to
-  // cost more re-solves than it saves.)
-  double clearance_window = 3.0;
-  // Continuation in the degree: a problem with a penalty or cap (and no initial guess of
-  // its own) of at least twice this degree is solved first at this degree from every
-  // start, then at its own from that optimum as its initial guess (elevated: the same
-  // curve, so never worse), with every start only if that fails. The exact Hessian through
-  // the arousal model is most indefinite far from an optimum: on the intersection problem
-  // with the HMM, the straight-line start wandered for 186 iterations at N = 40 and hit
-  // the iteration cap at N = 32 and 45; from the degree-10 optimum N = 20 to 50 converge in
-  // 28 to 64 iterations (measured, M = 4N). Below twice this degree the direct solve is as fast
-  // (N = 15: 31 iterations against 74 in all). 0: off.
-  int continuation_degree = 10;
-  // What the problem's own initial guess is, in the messages about it.
-  std::string initial_guess_name = "the feasible initial guess";
-  // A wall-clock deadline (a replanner's time budget): an Ipopt run still going then stops
-  // at its next iteration (Termination::time_limit), and so does every later one.
-  std::optional<std::chrono::steady_clock::time_point> deadline;
-  // The problem's own initial guess is nearly optimal (a replan from the rest of the last
-  // plan): solved with the warm barrier (small mu and push), not Ipopt's cold start.
-  bool warm_initial_guess = false;
-  // The pieces of the first formulation (a replan's: its plan's on the rest of the flight,
-  // where the rest of that plan meets every row); empty lists: the problem's equal pieces.
-  PieceBreaks start_breaks;
-};
-
-// The deadline `seconds` after `from`, as SolveOptions::deadline takes it.
-inline std::chrono::steady_clock::time_point time_after(std::chrono::steady_clock::time_point from,
-                                                        double seconds) {
-  return from + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                    std::chrono::duration<double>(seconds));
-}
-
-enum class Termination {
-  converged,             // Ipopt converged to a point that meets every constraint
-  converged_acceptable,  // Ipopt's acceptable level, every constraint met
-  kept_initial_guess,    // no start did better than the feasible initial guess: it is returned
-  infeasible,            // Ipopt reports local infeasibility, or its point breaks a constraint
-  iteration_limit,       // max_iterations reached
-  abandoned,             // stopped by screening: clearly worse than an earlier start
-  time_limit,            // stopped at SolveOptions::deadline
-  failed,                // any other Ipopt failure (restoration, numerical trouble)
-  no_corridor,           // the keep-outs close every way from start to goal (no solve)
-};
-const char* termination_name(Termination t);
-
-struct Attempt {
-  int start = 0;  // -1: the initial guess itself; refinements keep the start they refine
-  Termination termination = Termination::failed;
-  std::string message;  // what happened, in words (includes Ipopt's status)
-  int iterations = 0;
-  double solve_time_s = 0.0;
-  double evaluation_time_s = 0.0;  // of it, in the formulation's cost and constraints
-  Cost cost;
-  Trajectory trajectory;
-  Duals duals;     // the solution's multipliers (empty for the initial guess itself)
-  int degree = 0;  // of the curve solved for (lower than the problem's in a continuation)
-  bool usable() const;
-};
-
-// One pass of the refinement: the rule in force, the penalty by it and by the dense rule.
-struct Refinement {
-  int panels = 1, nodes = 0, cap_nodes = 0, speed_pieces = 1, acceleration_pieces = 1;
-  double quadrature_penalty = 0.0;  // gamma * the integral by the optimiser's rule
-  double dense_penalty = 0.0;       // gamma * the integral by adaptive Gauss-Kronrod
-  double max_arousal = 0.0;         // the largest local maximum of f_beta (with a cap)
-  // The largest hull gap (see hull_gaps) of each derivative limit, 0 where it is absent,
-  // and whether a piece with a gap above hull_agreement can still be split.
-  double speed_hull_gap = 0.0, acceleration_hull_gap = 0.0;
-  bool hulls_refinable = false;
-  int iterations = 0;  // of the solve that produced this pass's path; 0: none, the last
-                       // path was already stationary on it
-  int imposed_rows = 0, all_rows = 0;  // constraint rows in the working set, and in all
-};
-
-struct Summary {
-  Termination termination = Termination::failed;
-  std::string message;
-  Attempt best;                   // the usable attempt of least cost, else the last one
-  std::vector<Attempt> attempts;  // every start, then every re-solve of the refinement
-  std::vector<Refinement> refinements;
-  bool penalty_agrees = true;  // the last pass's penalties agree (and the cap holds)
-  bool hulls_tight = true;     // the last pass's hull gaps are within hull_agreement
-  // All of Ipopt's runs, also those whose result was dropped (a retry that did better, a
-  // working set's failed re-solve): the effort, where `attempts` are the results.
-  double solve_time_s = 0.0;
-  double evaluation_time_s = 0.0;  // of it, in the formulation's cost and constraints
-  int ipopt_iterations = 0;
-  // The formulation of the final discretisation, for verification and output.
-  std::shared_ptr<const Formulation> formulation;
-
-  bool usable() const;
-  std::string brief_report() const;  // one line: status, t_f, penalty, iterations, time
-};
 
 // The initial guesses: the problem's own (if any) first, then a smooth curve from start to
 // goal, then curves bowed to alternating sides by growing amounts. Each has the boundary
@@ -209,9 +25,5 @@ std::vector<Trajectory> initial_guesses(const Problem& problem, int count,
 // reported penalty is the dense rule's (and the arousal cap holds between nodes).
 Summary solve(const Problem& problem, const model::ArousalModel* model,
               const SolveOptions& options);
-
-// How often Ipopt has read its clock through this library's CpuTime (see solver.cpp): it
-// grows during a solve when the library's cheap clock has replaced Ipopt's own.
-std::uint64_t ipopt_clock_reads();
 
 }  // namespace saferoute::plan

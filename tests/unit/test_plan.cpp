@@ -5,6 +5,7 @@
 #include "model/model_json.hpp"
 #include "plan/follow.hpp"
 #include "plan/formulation.hpp"
+#include "plan/ipopt_solver.hpp"
 #include "plan/output.hpp"
 #include "plan/refinement.hpp"
 #include "plan/solver.hpp"
