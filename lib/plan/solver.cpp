@@ -111,7 +111,8 @@ struct Session {
   Attempt attempt(const Formulation& on, const Trajectory& from, int start,
                   const Screening& screening, bool from_solution, const Duals* duals = nullptr,
                   int cap = 0);
-  Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a);
+  Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a,
+                               const Trajectory* guess = nullptr);
   // Every Ipopt run counts in the summary's effort, also those whose result is dropped.
   Attempt run(NlpSolver& solver, const Formulation& on, const Trajectory& from, int start,
               BarrierStart barrier, const Screening& screening, const Duals* duals,
@@ -162,12 +163,16 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
 // Solves again, from the attempt's own solution, with the rows its solution comes near,
 // until the working set holds every such row; then the attempt must meet every row. The
 // warm re-solve may take as many iterations as the solve it completes (at least
-// SolveOptions::least_pass_iterations) and has no limited-memory retry; one that fails is
-// done once with every row imposed (uncapped: capped, a refined random scene lost its
-// refinement and kept a cost 100 times higher), and that ends the rounds, the set being
-// complete (a random scene went round eight times between the same two sets, each round a
-// failed warm solve, its limited-memory retry and the solve with every row: 5 s of 6).
-Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a) {
+// SolveOptions::least_pass_iterations) and has no limited-memory retry. One that fails is
+// done once with every row imposed, and that ends the rounds (the set is then complete: a
+// random scene went round eight times between the same two sets, 5 s of its 6). That
+// solve is not capped (capped, it cost a refined scene its refinement: the scene kept a
+// cost 100 times higher), and it starts from `guess`, the start's own, when given: a
+// solution that crossed an obstacle whose rows were left out is a poor point to start
+// from, and warm from it the restoration phase failed (random 3-D scenes with the HMM);
+// else (a refinement) from the solution.
+Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a,
+                                      const Trajectory* guess) {
   const int cap = std::max(options.least_pass_iterations, a.iterations);
   for (int round = 0; round < 8 && a.usable(); ++round) {
     auto rows = near_rows(*on, {on->pack(a.trajectory)}, options);
@@ -180,7 +185,8 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
     if (every_row) {
       d.working_rows.clear();
       larger = formulation(d);
-      Attempt all = attempt(*larger, a.trajectory, a.start, {}, true);
+      Attempt all = guess != nullptr ? attempt(*larger, *guess, a.start, {}, false)
+                                     : attempt(*larger, a.trajectory, a.start, {}, true);
       add_effort(all, again);
       again = std::move(all);
     }
@@ -261,7 +267,8 @@ void run_starts(Session& session, const std::vector<Trajectory>& guesses,
   for (int g : screening_order(*session.f, guesses, own_guess_first, o.feasibility_tolerance)) {
     const bool warm = g == 0 && own_guess_first && own_guess_is_warm(session);
     Attempt a = session.complete_working_set(
-        session.f, session.attempt(*session.f, guesses[g], first_start + g, screening, warm));
+        session.f, session.attempt(*session.f, guesses[g], first_start + g, screening, warm),
+        warm ? nullptr : &guesses[g]);
     session.record(a);
     if (a.usable() && (!session.found || a.cost.total < s.best.cost.total)) {
       s.best = a;
