@@ -22,9 +22,21 @@ Eigen::VectorXd restricted(const Support& s, const double* z) {
 
 }  // namespace
 
+// A loop with no temporaries, leaving a point once its partial sum is past the nearest so
+// far: path-plan's verification asks for every sample of the flight and every person (4,001
+// times each), and the matrix expression's allocations were a quarter of a short run.
 double Support::nearest(const double* z) const {
   const Eigen::VectorXd v = restricted(*this, z);
-  return std::sqrt((points.rowwise() - v.transpose()).rowwise().squaredNorm().minCoeff());
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    double d = 0.0;
+    for (Eigen::Index j = 0; j < points.cols() && d < best; ++j) {
+      const double e = points(i, j) - v(j);
+      d += e * e;
+    }
+    best = std::min(best, d);
+  }
+  return std::sqrt(best);
 }
 
 Support fit_support(const Eigen::MatrixXd& z, const std::vector<bool>& used, std::size_t count,
