@@ -23,10 +23,6 @@ void log_attempt(const Attempt& a) {
            io::format_general(a.cost.total, 8));
 }
 
-}  // namespace
-
-namespace {
-
 // A smooth curve from start to goal: the cubic Hermite curve with the boundary velocities
 // over `duration_s`, plus `bow` times the bump 16 s^2 (1 - s)^2 along `side` (zero value and
 // slope at both ends, 1 in the middle), elevated to the problem's degree.
