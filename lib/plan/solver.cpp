@@ -87,8 +87,7 @@ struct Session {
   const model::ArousalModel* model;
   const SolveOptions& options;
   // Solvers are reused: setting one up costs about as much as a small solve. `app` has
-  // the options' Hessian; `fallback` is the
-  // limited-memory one.
+  // the options' Hessian; `fallback` is the limited-memory one.
   std::unique_ptr<NlpSolver> app, fallback;
   int iteration_limit;                   // app's
   std::shared_ptr<const Formulation> f;  // the current discretisation

@@ -137,9 +137,8 @@ int main(int argc, char** argv) {
       "Exit status 1: no path: the people's clearances and the obstacles close every way from\n"
       "start to goal (status no_corridor, naming them), Ipopt did not converge, or its result\n"
       "breaks a limit or a clearance (the status and the reason are on stderr; nothing is\n"
-      "written). When no start\n"
-      "improves on a feasible --initial path, that path is written (status kept_initial_guess,\n"
-      "a warning on stderr, exit 0).\n"
+      "written). When no start improves on a feasible --initial path, that path is written\n"
+      "(status kept_initial_guess, a warning on stderr, exit 0).\n"
       "Example: path-plan --problem problem.json --model hmm.json -o path.json --samples 500 \\\n"
       "           --samples-out path.csv");
   return cli::run_tool(app, argc, argv, [&] {
