@@ -5,8 +5,10 @@
 # (starts, corridor, working set, continuation, refinement, deadline) and what is built on
 # it (replanning, ranking, scoring, output).
 add_library(saferoute_plan_nlp STATIC problem.cpp track.cpp arousal.cpp trajectory.cpp
-                                      formulation.cpp quadrature.cpp verify.cpp refinement.cpp
-                                      nnls.cpp solve_types.cpp)
+                                      formulation.cpp blocks/node_chain_rule.cpp
+                                      blocks/boundary_velocity.cpp blocks/derivative_hull.cpp
+                                      blocks/clearance.cpp blocks/arousal_nodes.cpp quadrature.cpp
+                                      verify.cpp refinement.cpp nnls.cpp solve_types.cpp)
 target_link_libraries(saferoute_plan_nlp PUBLIC saferoute_bernstein saferoute_model saferoute_io
                       Eigen3::Eigen PRIVATE saferoute_warnings)
 
