@@ -42,6 +42,10 @@ inline constexpr Range distance_rate{"distance rate", "m/s", -2e3, 2e3};
 // A planner's limits: below 1 mm/s (1 mm/s^2) a flight of 100 km takes longer than a year.
 inline constexpr Range speed_limit{"speed limit", "m/s", 1e-3, 1e3};
 inline constexpr Range acceleration_limit{"acceleration limit", "m/s^2", 1e-3, 1e4};
+// How far a bounded control point at a speed or acceleration limit may exceed the curve
+// (a fraction of the limit): below 1e-4 the pieces it asks for are many more than a
+// flight's 32 allow.
+inline constexpr Range hull_tolerance{"hull tolerance", "fraction of the limit", 1e-4, 0.5};
 // Skin conductance: human skin is 0.05 to 60 uS; values below kSkinConductanceOff_uS
 // mean an electrode is off (a warning), values above 100 are nS or ADC counts.
 inline constexpr Range skin_conductance{"skin conductance", "uS", 0.0, 100.0};

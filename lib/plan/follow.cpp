@@ -146,15 +146,15 @@ Replan Follower::replan_warm(const Observation& o) {
   SolveOptions solve_options = options_.solve;
   solve_options.starts = 1;
   solve_options.max_iterations = std::min(solve_options.max_iterations, options_.replan_iterations);
-  solve_options.warm_initial_guess = true;
+  solve_options.start.warm_initial_guess = true;
   // The plan's own pieces on the rest of the flight: the rest of the plan meets their rows
   // (where the drone is on it), and the pieces that its refinement split stay split.
   const double flown = std::clamp(elapsed / plan_.duration_s, 0.0, 1.0);
-  solve_options.start_breaks = {rest_breaks(breaks_.clearance, flown, base_.clearance_pieces),
+  solve_options.start.breaks = {rest_breaks(breaks_.clearance, flown, base_.clearance_pieces),
                                 rest_breaks(breaks_.speed, flown, base_.derivative_pieces),
                                 rest_breaks(breaks_.acceleration, flown, base_.derivative_pieces)};
   solve_options.max_refinements = options_.replan_refinements;
-  solve_options.initial_guess_name = "the rest of the previous plan";
+  solve_options.start.initial_guess_name = "the rest of the previous plan";
   const auto began = std::chrono::steady_clock::now();
   solve_options.deadline = time_after(began, options_.budget_s);
 

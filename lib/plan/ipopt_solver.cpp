@@ -372,8 +372,8 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolveOptions& op
   // Ipopt had converged (a random scene, whose every refinement was then lost).
   set_option(*app, "bound_relax_factor", kBoundRelaxation);
   set_option(*app, "honor_original_bounds", "no");
-  set_option(*app, "tol", options.tolerance);
-  set_option(*app, "constr_viol_tol", options.tolerance);
+  set_option(*app, "tol", options.tuning.tolerance);
+  set_option(*app, "constr_viol_tol", options.tuning.tolerance);
   set_option(*app, "max_iter", options.max_iterations);
   // With the limited-memory Hessian: 20 pairs make it nearly a full BFGS approximation for
   // these tens of variables (Ipopt's default of 6 needs far more iterations here).
@@ -454,18 +454,19 @@ Attempt run_attempt(Ipopt::IpoptApplication& app, const Formulation& f, const Ei
   if (Ipopt::IsValid(app.Statistics())) a.iterations = app.Statistics()->IterationCount();
   a.trajectory = f.unpack(nlp->solution());
   a.cost = f.cost(f.pack(a.trajectory));  // the trajectory's own cost by the rule
-  const bool meets = feasible(f, nlp->solution(), options.feasibility_tolerance);
+  const bool meets = feasible(f, nlp->solution(), options.tuning.feasibility_tolerance);
   a.termination = nlp->out_of_time() ? Termination::time_limit : termination_of(status, meets);
   a.message = std::string(termination_name(a.termination)) + " (Ipopt " + ipopt_status_name(status);
   if ((status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level) && !meets)
     a.message += ", constraints not met";
   if (nlp->abandoned_infeasible())
-    a.message += ", infeasible for " + std::to_string(options.screening_infeasible_iterations) +
+    a.message += ", infeasible for " +
+                 std::to_string(options.tuning.screening_infeasible_iterations) +
                  " iterations in a row with a solution found";
   else if (nlp->abandoned())
-    a.message += ", above " + io::format_general(options.screening_ratio, 3) +
-                 " times the best cost after " + std::to_string(options.screening_iterations) +
-                 " iterations";
+    a.message += ", above " + io::format_general(options.tuning.screening_ratio, 3) +
+                 " times the best cost after " +
+                 std::to_string(options.tuning.screening_iterations) + " iterations";
   a.message += ")";
   return a;
 }

@@ -13,7 +13,7 @@
 namespace saferoute::plan {
 
 // Stop a start once it is feasible and clearly worse than the best cost found so far
-// (SolveOptions::screening_*); without an incumbent, never.
+// (SolveTuning::screening_*); without an incumbent, never.
 struct Screening {
   std::optional<double> incumbent;  // the best cost (s) of an earlier start
   int iterations = 0;

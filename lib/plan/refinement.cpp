@@ -141,7 +141,7 @@ bool penalty_checked(const Formulation& f) {
 // A piece is split when its hull gap is above the agreement and it is wider than the
 // narrowest allowed.
 bool loose(double gap, double width, const SolveOptions& o) {
-  return gap > o.hull_agreement && width > 1.5 / o.max_derivative_pieces;
+  return gap > o.hull_tolerance && width > 1.5 / o.tuning.max_derivative_pieces;
 }
 
 // Control points this close to the limit (a fraction of it) may reach it at the next
@@ -186,10 +186,11 @@ HullState hull_state(const Trajectory& t, int order, const std::vector<double>& 
 }
 
 // The penalty by the optimiser's rule against the dense rule's, within
-// SolveOptions::penalty_agreement (relative) or penalty_agreement_absolute.
+// SolveTuning::penalty_agreement (relative) or penalty_agreement_absolute.
 bool penalty_rules_agree(const Refinement& r, const SolveOptions& o) {
   return std::abs(r.quadrature_penalty - r.dense_penalty) <=
-         std::max(o.penalty_agreement * r.dense_penalty, o.penalty_agreement_absolute);
+         std::max(o.tuning.penalty_agreement * r.dense_penalty,
+                  o.tuning.penalty_agreement_absolute);
 }
 
 double excess(const Eigen::VectorXd& g, const Eigen::VectorXd& lower,
@@ -222,7 +223,7 @@ double violation(const Formulation& f, const Eigen::VectorXd& x) {
 }
 
 // The clearance rows to impose: those already imposed and those within
-// SolveOptions::clearance_window of their bound at any of the points.
+// SolveTuning::clearance_window of their bound at any of the points.
 std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
                                                    const std::vector<Eigen::VectorXd>& points,
                                                    const SolveOptions& o) {
@@ -238,7 +239,7 @@ std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
     std::vector<char>& imposed = rows[name];
     imposed.resize(static_cast<std::size_t>(block->rows()), 0);
     for (const Eigen::VectorXd& g : values)
-      if (g(i) - lower(i) < o.clearance_window) imposed[static_cast<std::size_t>(row)] = 1;
+      if (g(i) - lower(i) < o.tuning.clearance_window) imposed[static_cast<std::size_t>(row)] = 1;
   }
   return rows;
 }

@@ -31,7 +31,7 @@ bool stationary(const Formulation& f, const Eigen::VectorXd& x, double active, d
                 Duals& duals);
 
 // The clearance rows to impose: those already imposed and those within
-// SolveOptions::clearance_window of their bound at any of the points.
+// SolveTuning::clearance_window of their bound at any of the points.
 std::map<std::string, std::vector<char>> near_rows(const Formulation& f,
                                                    const std::vector<Eigen::VectorXd>& points,
                                                    const SolveOptions& options);

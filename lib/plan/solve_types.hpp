@@ -30,18 +30,13 @@ enum class LinearSolver {
   mumps,      // Ipopt's MUMPS, for comparison
 };
 
-struct SolveOptions {
-  int starts = 3;             // initial guesses: the straight line, then detours to alternate sides
-  int max_iterations = 1000;  // per start and per re-solve
-  Derivatives derivatives = Derivatives::exact;
-  Hessian hessian = Hessian::exact;
-  LinearSolver linear_solver = LinearSolver::condensed;
-  bool verbose = false;  // Ipopt's iteration log and each start's result on stderr
+// The planner's constants, each with the reason for its value. A user has no reason to
+// change them; the tests and benchmarks vary some to compare.
+struct SolveTuning {
   // A solve that the exact Hessian has not brought to convergence in this many iterations
   // is done again with the limited-memory Hessian (every problem of the tests that the
   // exact Hessian solves, it mostly solves in under 200; those it stalls on rarely converge).
   int exact_hessian_patience = 200;
-
   // Ipopt's tol and constr_viol_tol: well below the constraint margin, so a converged
   // point meets every limit.
   double tolerance = 1e-8;
@@ -55,9 +50,8 @@ struct SolveOptions {
   // A refined discretisation is not solved when the last solution, which meets its rows,
   // is already stationary on it: the rows and bounds within `active_tolerance` of their
   // bounds (scaled; 10 times the margin) balance the cost's gradient to
-  // `stationarity_tolerance` (relative, max norm; 100 times Ipopt's tol: where a split
-  // kept the optimum the residual was 1e-16, where the solution moved 0.45 to 1, rest to
-  // rest at N = 5 to 40).
+  // `stationarity_tolerance` (relative, max norm; 100 times Ipopt's tol, well above the
+  // residual where a split keeps the optimum and well below it where the solution moves).
   double active_tolerance = 1e-6;
   double stationarity_tolerance = 1e-6;
   // Initial guesses: smooth curves (cubic Hermite with the boundary velocities, plus a
@@ -70,61 +64,78 @@ struct SolveOptions {
   // A later start is abandoned once, after `screening_iterations` iterations, it is
   // nearly feasible (scaled violation below `screening_infeasibility`) with a cost above
   // `screening_ratio` times the best found: a nearly feasible interior-point iterate's
-  // objective rarely falls by a quarter, and the losing starts of the sample problem end
-  // 38 and 40 times above the winner.
+  // objective rarely falls by a quarter.
   int screening_iterations = 10;
   double screening_ratio = 1.25;
   double screening_infeasibility = 1.0;
   // A later start infeasible (above screening_infeasibility) for this many iterations in
-  // a row is abandoned too: the straight line through the obstacles of three-trees
-  // at N = 30 ran into the iteration cap (1200 iterations) after the others had converged
-  // in 13 and 22; on the intersection, a bowed start that crosses a tree took 50
-  // iterations before it was dropped at 50, 20 at 20, with the same results everywhere.
+  // a row is abandoned too: a straight line through obstacles can run to the iteration cap
+  // after the other starts have converged.
   int screening_infeasible_iterations = 20;
   // The penalty the optimiser sees and the dense rule's must agree to this (relative, or
   // absolute in the penalty's units) or the quadrature is refined and the problem solved
-  // again from the last solution, at most `max_refinements` times.
+  // again from the last solution.
   double penalty_agreement = 0.01;
   double penalty_agreement_absolute = 1e-9;
-  int max_refinements = 8;
   // A refinement pass's re-solve is capped at the iterations of the solve it refines, and
-  // at least this many: on random scenes a cold re-solve after a split of the speed pieces
-  // ran 1,200 iterations (exact, then limited-memory) where the warm one took 45.
+  // at least this many: the last solution meets every refined row, so a pass that has not
+  // converged by then ends the refinement with that solution.
   int least_pass_iterations = 50;
-  // Tight, not only safe: a bounded control point of the split velocity or acceleration
-  // curve that is at its limit may exceed the curve (at its Greville abscissa) by at most
-  // this fraction of the limit; the pieces where it does are halved (down to
-  // 1 / max_derivative_pieces of the flight) and the problem solved again. A gap of 0.5%
-  // leaves t_f within about 0.5% of the optimum with the limits sampled (time scaling).
-  double hull_agreement = 0.005;
+  // The velocity and acceleration curves are split into at most this many pieces.
   int max_derivative_pieces = 32;
   // The working set: a clearance row is imposed when within this scaled distance of its
   // bound (squared-distance coefficient below (1 + window) r^2) at a start or a solution;
   // a solve is repeated until its solution leaves every other row further than that.
-  // (Speed and acceleration rows are always imposed: a working set there was measured to
-  // cost more re-solves than it saves.)
+  // (Speed and acceleration rows are always imposed: a working set there cost more
+  // re-solves than it saved.)
   double clearance_window = 3.0;
-  // Continuation in the degree: a problem with a penalty or cap (and no initial guess of
-  // its own) of at least twice this degree is solved first at this degree from every
-  // start, then at its own from that optimum as its initial guess (elevated: the same
-  // curve, so never worse), with every start only if that fails. The exact Hessian through
-  // the arousal model is most indefinite far from an optimum: on the intersection problem
-  // with the HMM, the straight-line start wandered for 186 iterations at N = 40 and hit
-  // the iteration cap at N = 32 and 45; from the degree-10 optimum N = 20 to 50 converge in
-  // 28 to 64 iterations (measured, M = 4N). Below twice this degree the direct solve is as fast
-  // (N = 15: 31 iterations against 74 in all). 0: off.
-  int continuation_degree = 10;
+};
+
+// Where a solve starts when its caller has a solution of its own: path-follow's replans
+// and the continuation in the degree.
+struct StartContext {
   // What the problem's own initial guess is, in the messages about it.
   std::string initial_guess_name = "the feasible initial guess";
-  // A wall-clock deadline (a replanner's time budget): an Ipopt run still going then stops
-  // at its next iteration (Termination::time_limit), and so does every later one.
-  std::optional<std::chrono::steady_clock::time_point> deadline;
   // The problem's own initial guess is nearly optimal (a replan from the rest of the last
   // plan): solved with the warm barrier (small mu and push), not Ipopt's cold start.
   bool warm_initial_guess = false;
   // The pieces of the first formulation (a replan's: its plan's on the rest of the flight,
   // where the rest of that plan meets every row); empty lists: the problem's equal pieces.
-  PieceBreaks start_breaks;
+  PieceBreaks breaks;
+};
+
+// What a user of the planner sets (path-plan's and path-follow's options), the tuning and
+// the start.
+struct SolveOptions {
+  int starts = 3;             // initial guesses: the straight line, then detours to alternate sides
+  int max_iterations = 1000;  // Ipopt iterations per start and per re-solve
+  Derivatives derivatives = Derivatives::exact;
+  Hessian hessian = Hessian::exact;
+  LinearSolver linear_solver = LinearSolver::condensed;
+  bool verbose = false;  // Ipopt's iteration log and each start's result on stderr
+  // Re-solves of the refinement at most (a refined quadrature, cap or derivative pieces).
+  int max_refinements = 8;
+  // Tight, not only safe: a bounded control point of the split velocity or acceleration
+  // curve that is at its limit may exceed the curve (at its Greville abscissa) by at most
+  // this fraction of the limit; the pieces where it does are halved and the problem solved
+  // again. A gap of 0.5% leaves t_f within about 0.5% of the optimum (time scaling).
+  double hull_tolerance = 0.005;
+  // Continuation in the degree: a problem with a penalty or cap (and no initial guess of
+  // its own) of at least twice this degree is solved first at this degree from every
+  // start, then at its own from that optimum as its initial guess (elevated: the same
+  // curve, so never worse), with every start only if that fails. The exact Hessian through
+  // the arousal model is most indefinite far from an optimum (docs/performance.md). 0: off.
+  int continuation_degree = 10;
+  // A wall-clock deadline (a replanner's time budget): an Ipopt run still going then stops
+  // at its next iteration (Termination::time_limit), and so does every later one.
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+
+  SolveTuning tuning;
+  StartContext start;
+
+  // Whether every setting is within its range; if not, `error` (when given) says which
+  // and why. solve() refuses invalid options.
+  bool validate(std::string* error = nullptr) const;
 };
 
 // The deadline `seconds` after `from`, as SolveOptions::deadline takes it.
@@ -168,7 +179,7 @@ struct Refinement {
   double dense_penalty = 0.0;       // gamma * the integral by adaptive Gauss-Kronrod
   double max_arousal = 0.0;         // the largest local maximum of f_beta (with a cap)
   // The largest hull gap (see hull_gaps) of each derivative limit, 0 where it is absent,
-  // and whether a piece with a gap above hull_agreement can still be split.
+  // and whether a piece with a gap above hull_tolerance can still be split.
   double speed_hull_gap = 0.0, acceleration_hull_gap = 0.0;
   bool hulls_refinable = false;
   int iterations = 0;  // of the solve that produced this pass's path; 0: none, the last
@@ -183,7 +194,7 @@ struct Summary {
   std::vector<Attempt> attempts;  // every start, then every re-solve of the refinement
   std::vector<Refinement> refinements;
   bool penalty_agrees = true;  // the last pass's penalties agree (and the cap holds)
-  bool hulls_tight = true;     // the last pass's hull gaps are within hull_agreement
+  bool hulls_tight = true;     // the last pass's hull gaps are within hull_tolerance
   // All of Ipopt's runs, also those whose result was dropped (a retry that did better, a
   // working set's failed re-solve): the effort, where `attempts` are the results.
   double solve_time_s = 0.0;

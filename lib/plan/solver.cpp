@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "io/csv.hpp"
+#include "io/error.hpp"
 #include "io/log.hpp"
 #include "plan/corridor.hpp"
 #include "plan/ipopt_solver.hpp"
@@ -59,12 +60,12 @@ std::vector<Trajectory> initial_guesses(const Problem& p, int count, const Solve
     side(0) = 1.0;
   }
   for (int g = 0; guesses.size() < wanted; ++g) {
-    const double bow =
-        (g % 2 == 1 ? 1.0 : -1.0) * ((g + 1) / 2) * options.bow_fraction * std::max(length, 1.0);
+    const double bow = (g % 2 == 1 ? 1.0 : -1.0) * ((g + 1) / 2) * options.tuning.bow_fraction *
+                       std::max(length, 1.0);
     const auto curve = [&](double duration) { return smooth_curve(p, duration, bow, side); };
     const double duration = least_feasible_duration(
         p, curve, straight_line_time(p, length * (1.0 + std::abs(bow) / std::max(length, 1.0))));
-    guesses.push_back(curve(options.guess_time_factor * duration));
+    guesses.push_back(curve(options.tuning.guess_time_factor * duration));
   }
   return guesses;
 }
@@ -77,7 +78,7 @@ std::vector<Trajectory> corridor_guesses(const Problem& p, const SolveOptions& o
   std::vector<Trajectory> guesses;
   if (p.dimension != 2) return guesses;
   for (const Way& way : find_corridors(p).ways)
-    guesses.push_back(curve_along(p, way, options.guess_time_factor));
+    guesses.push_back(curve_along(p, way, options.tuning.guess_time_factor));
   return guesses;
 }
 
@@ -128,7 +129,7 @@ void add_effort(Attempt& later, const Attempt& earlier) {
 }
 
 // A solve that the exact Hessian does not bring to convergence within
-// SolveOptions::exact_hessian_patience iterations is done again with the limited-memory
+// SolveTuning::exact_hessian_patience iterations is done again with the limited-memory
 // one: with a cubic arousal model, or with the acceleration limit's t_f^4 term, the
 // Lagrangian can be so indefinite that Ipopt's regularisation stalls (measured: rest to
 // rest over 10 m, |a| <= 1, N = 12, 16, 24 and 40; the intersection problem with the HMM
@@ -158,7 +159,7 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
 // Solves again, from the attempt's own solution, with the rows its solution comes near,
 // until the working set holds every such row; then the attempt must meet every row. The
 // warm re-solve may take as many iterations as the solve it completes (at least
-// SolveOptions::least_pass_iterations) and has no limited-memory retry. One that fails is
+// SolveTuning::least_pass_iterations) and has no limited-memory retry. One that fails is
 // done once with every row imposed, and that ends the rounds (the set is then complete: a
 // random scene went round eight times between the same two sets, 5 s of its 6). That
 // solve is not capped (capped, it cost a refined scene its refinement: the scene kept a
@@ -168,7 +169,7 @@ Attempt Session::attempt(const Formulation& on, const Trajectory& from, int star
 // else (a refinement) from the solution.
 Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a,
                                       const Trajectory* guess) {
-  const int cap = std::max(options.least_pass_iterations, a.iterations);
+  const int cap = std::max(options.tuning.least_pass_iterations, a.iterations);
   for (int round = 0; round < 8 && a.usable(); ++round) {
     auto rows = near_rows(*on, {on->pack(a.trajectory)}, options);
     if (rows == on->discretisation().working_rows) break;
@@ -191,7 +192,7 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
     if (every_row) break;
   }
   if (a.usable() &&
-      !feasible_everywhere(*on, on->pack(a.trajectory), options.feasibility_tolerance)) {
+      !feasible_everywhere(*on, on->pack(a.trajectory), options.tuning.feasibility_tolerance)) {
     a.termination = Termination::infeasible;
     a.message += ", rows outside the working set not met";
   }
@@ -204,15 +205,15 @@ Attempt Session::complete_working_set(std::shared_ptr<const Formulation>& on, At
 void first_formulation(Session& session, const std::vector<Trajectory>& guesses,
                        bool own_guess_first) {
   Discretisation d;
-  d.margin = session.options.constraint_margin;
-  set_breaks(d, session.options.start_breaks);
+  d.margin = session.options.tuning.constraint_margin;
+  set_breaks(d, session.options.start.breaks);
   std::vector<Eigen::VectorXd> starts;
   for (const Trajectory& g : guesses) starts.push_back(session.f->pack(g));
   d.working_rows = near_rows(*session.f, starts, session.options);
   session.f = session.formulation(d);
   if (!own_guess_first) return;
-  const double tolerance = session.options.feasibility_tolerance;
-  for (int pieces = 2; pieces <= session.options.max_derivative_pieces; pieces *= 2) {
+  const double tolerance = session.options.tuning.feasibility_tolerance;
+  for (int pieces = 2; pieces <= session.options.tuning.max_derivative_pieces; pieces *= 2) {
     if (feasible_everywhere(*session.f, session.f->pack(guesses.front()), tolerance)) return;
     Discretisation finer = d;
     finer.speed_breaks = finer.acceleration_breaks = uniform_breaks(pieces);
@@ -245,9 +246,9 @@ std::vector<int> screening_order(const Formulation& f, const std::vector<Traject
   return order;
 }
 
-// The problem's own guess solved with the warm barrier (SolveOptions::warm_initial_guess).
+// The problem's own guess solved with the warm barrier (StartContext::warm_initial_guess).
 bool own_guess_is_warm(const Session& session) {
-  return session.options.warm_initial_guess && session.problem.initial_guess.has_value();
+  return session.options.start.warm_initial_guess && session.problem.initial_guess.has_value();
 }
 
 // Every start, numbered from `first_start`; the usable one of least cost is the best.
@@ -255,11 +256,12 @@ bool own_guess_is_warm(const Session& session) {
 void run_starts(Session& session, const std::vector<Trajectory>& guesses,
                 const std::optional<Attempt>& kept, bool own_guess_first, int first_start) {
   const SolveOptions& o = session.options;
-  Screening screening{std::nullopt, o.screening_iterations, o.screening_ratio,
-                      o.screening_infeasibility, o.screening_infeasible_iterations};
+  Screening screening{std::nullopt, o.tuning.screening_iterations, o.tuning.screening_ratio,
+                      o.tuning.screening_infeasibility, o.tuning.screening_infeasible_iterations};
   if (kept) screening.incumbent = kept->cost.total;
   Summary& s = session.summary;
-  for (int g : screening_order(*session.f, guesses, own_guess_first, o.feasibility_tolerance)) {
+  for (int g :
+       screening_order(*session.f, guesses, own_guess_first, o.tuning.feasibility_tolerance)) {
     const bool warm = g == 0 && own_guess_first && own_guess_is_warm(session);
     Attempt a = session.complete_working_set(
         session.f, session.attempt(*session.f, guesses[g], first_start + g, screening, warm),
@@ -289,7 +291,7 @@ void keep_or_polish(Session& session, const Attempt& kept) {
   if (!better) {
     io::warn(
         std::string(session.found ? "every start ended worse than " : "no start converged from ") +
-        session.options.initial_guess_name + ": returning it");
+        session.options.start.initial_guess_name + ": returning it");
   }
 }
 
@@ -300,11 +302,12 @@ void refine(Session& session) {
   const SolveOptions& o = session.options;
   bool solved = true;  // the pass's path was solved for on its discretisation
   // Each re-solve may take as many iterations as the solve it refines took (at least
-  // SolveOptions::least_pass_iterations): the last solution meets every refined row, so a
+  // SolveTuning::least_pass_iterations): the last solution meets every refined row, so a
   // pass that does not converge by then ends the refinement with that solution, which
   // costs less than the tail it cuts.
   // (The limited-memory Hessian, a comparison, needs many more iterations: uncapped.)
-  const int cap = uses_exact_hessian(o) ? std::max(o.least_pass_iterations, s.best.iterations) : 0;
+  const int cap =
+      uses_exact_hessian(o) ? std::max(o.tuning.least_pass_iterations, s.best.iterations) : 0;
   for (int pass = 0;; ++pass) {
     Refinement r = measure(*session.f, s.best, o);
     if (!solved) r.iterations = 0;
@@ -331,8 +334,9 @@ void refine(Session& session) {
                              now.cap_peaks == then.cap_peaks;
     const Eigen::VectorXd from_point = next->pack(s.best.trajectory);
     Duals duals;
-    if (only_pieces && feasible_everywhere(*next, from_point, o.feasibility_tolerance) &&
-        stationary(*next, from_point, o.active_tolerance, o.stationarity_tolerance, duals)) {
+    if (only_pieces && feasible_everywhere(*next, from_point, o.tuning.feasibility_tolerance) &&
+        stationary(*next, from_point, o.tuning.active_tolerance, o.tuning.stationarity_tolerance,
+                   duals)) {
       s.best.cost = next->cost(from_point);
       s.best.duals = std::move(duals);
       session.f = next;
@@ -364,11 +368,12 @@ void refine(Session& session) {
 Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model,
                         const SolveOptions& options) {
   Discretisation plain;
-  plain.margin = options.constraint_margin;
-  set_breaks(plain, options.start_breaks);
+  plain.margin = options.tuning.constraint_margin;
+  set_breaks(plain, options.start.breaks);
   SolveOptions patient = options;
   if (uses_exact_hessian(options))
-    patient.max_iterations = std::min(options.max_iterations, options.exact_hessian_patience);
+    patient.max_iterations =
+        std::min(options.max_iterations, options.tuning.exact_hessian_patience);
   Session session{problem,
                   model,
                   options,
@@ -397,10 +402,10 @@ Summary solve_at_degree(const Problem& problem, const model::ArousalModel* model
   std::optional<Attempt> kept;
   const Eigen::VectorXd guess = session.f->pack(guesses.front());
   if (problem.initial_guess &&
-      feasible_everywhere(*session.f, guess, options.feasibility_tolerance)) {
+      feasible_everywhere(*session.f, guess, options.tuning.feasibility_tolerance)) {
     kept = Attempt{-1,
                    Termination::kept_initial_guess,
-                   options.initial_guess_name,
+                   options.start.initial_guess_name,
                    0,
                    0.0,
                    0.0,
@@ -449,6 +454,7 @@ bool continues_from_lower_degree(const Problem& p, const SolveOptions& o) {
 
 Summary solve(const Problem& problem, const model::ArousalModel* model,
               const SolveOptions& options) {
+  if (std::string why; !options.validate(&why)) io::fail_usage("invalid solve options: " + why);
   if (!continues_from_lower_degree(problem, options))
     return solve_at_degree(problem, model, options);
   // The starts at the lower degree, then one start at the problem's degree from its
@@ -465,8 +471,8 @@ Summary solve(const Problem& problem, const model::ArousalModel* model,
     // pieces that first_formulation would find for it are finer: three trees at N = 40
     // started with 16 speed and 16 acceleration pieces (1,232 rows, 505 ms) where the
     // degree-10 optimum's 6 and 8 (about 400 rows, 200 ms) are as tight (measured).
-    one.start_breaks = breaks_of(earlier.formulation->discretisation());
-    one.initial_guess_name =
+    one.start.breaks = breaks_of(earlier.formulation->discretisation());
+    one.start.initial_guess_name =
         "the degree-" + std::to_string(options.continuation_degree) + " optimum (elevated)";
     Problem finer = problem;
     finer.initial_guess =

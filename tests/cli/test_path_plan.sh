@@ -54,6 +54,31 @@ checks=$((checks + 1))
 # An ipopt.opt in the working directory is not read (it would stop Ipopt after 1 iteration).
 (cd "$TMP" && printf 'max_iter 1\n' > ipopt.opt && "$BIN/path-plan" --problem "$problem" --gamma 0 --starts 1 --quiet -o opt.json) || fail "ipopt.opt was read"
 checks=$((checks + 1))
+# --hull-tolerance: a tighter guarantee costs time, never a limit. Rest to rest over 20 m:
+# every tolerance's last hull gaps within it, t_f falling as it tightens and within about
+# the tolerance of the tightest (the gap bounds how much of the limit a hull wastes).
+cat > "$TMP/rest.json" <<'EOF'
+{"format": "saferoute-path-problem", "format_version": 1, "dimension": 2, "altitude_m": 1.6,
+ "start": {"position_m": [0, 0]}, "goal": {"position_m": [20, 0]},
+ "limits": {"max_speed_mps": 5, "max_acceleration_mps2": 1.5}, "polynomial": {"degree": 10}}
+EOF
+for tolerance in 0.5 0.05 0.005 0.0005; do
+  expect 0 '' "$BIN/path-plan" --problem "$TMP/rest.json" --hull-tolerance "$tolerance" -o "$TMP/rest-$tolerance.json" --quiet
+done
+"$PY" - "$TMP" <<'PYEOF' || fail "--hull-tolerance"
+import json, sys
+tolerances = [0.5, 0.05, 0.005, 0.0005]
+paths = [json.load(open(f"{sys.argv[1]}/rest-{t}.json")) for t in tolerances]
+times = [p["duration_s"] for p in paths]
+for t, p in zip(tolerances, paths):
+    r, v = p["refinements"][-1], p["verification"]
+    assert r["speed_hull_gap"] <= t and r["acceleration_hull_gap"] <= t, (t, r)
+    assert v["max_speed_mps"]["exact"] <= 5 * (1 + 1e-9) and v["max_acceleration_mps2"]["exact"] <= 1.5 * (1 + 1e-9)
+    assert p["duration_s"] <= times[-1] * (1 + t + tolerances[-1]), (t, times)
+assert all(a > b for a, b in zip(times, times[1:])), times
+PYEOF
+checks=$((checks + 1))
+expect 64 'hull tolerance range 0.0001 to 0.5' "$BIN/path-plan" --problem "$TMP/rest.json" --hull-tolerance 0.9
 # Continuing from a previous path (also of a lower degree) reaches the same optimum.
 expect 0 '' "$BIN/path-plan" --problem "$problem" --gamma 0 --degree 12 --initial "$TMP/fast.json" --starts 1 -o "$TMP/fast12.json" --quiet
 validate path.schema.json "$TMP/fast12.json"

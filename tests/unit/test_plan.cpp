@@ -559,7 +559,7 @@ TEST_CASE("a refinement that the last solution already solves is not solved agai
   CHECK(r.attempts.size() == 2);
   // The same optimum as a solve on the final pieces.
   SolveOptions on_final = one;
-  on_final.start_breaks = breaks_of(r.formulation->discretisation());
+  on_final.start.breaks = breaks_of(r.formulation->discretisation());
   on_final.max_refinements = 0;
   const Summary direct = solve(p, nullptr, on_final);
   REQUIRE(direct.usable());
@@ -568,25 +568,25 @@ TEST_CASE("a refinement that the last solution already solves is not solved agai
   const Formulation& f = *r.formulation;
   const Eigen::VectorXd x = f.pack(r.best.trajectory);
   Duals duals;
-  REQUIRE(stationary(f, x, one.active_tolerance, one.stationarity_tolerance, duals));
+  REQUIRE(stationary(f, x, one.tuning.active_tolerance, one.tuning.stationarity_tolerance, duals));
   // Upper bounds only: the rows' multipliers are non-negative, and some are positive.
   CHECK(duals.rows.at("speed").minCoeff() >= 0.0);
   CHECK(duals.rows.at("speed").maxCoeff() + duals.rows.at("acceleration").maxCoeff() > 0.0);
   // Feasible but slower is not stationary; nor is the whole curves' optimum on two pieces.
   Trajectory slower = r.best.trajectory;
   slower.duration_s *= 1.01;
-  CHECK_FALSE(
-      stationary(f, f.pack(slower), one.active_tolerance, one.stationarity_tolerance, duals));
+  CHECK_FALSE(stationary(f, f.pack(slower), one.tuning.active_tolerance,
+                         one.tuning.stationarity_tolerance, duals));
   SolveOptions unrefined = one;
   unrefined.max_refinements = 0;
   const Summary first = solve(p, nullptr, unrefined);
   REQUIRE(first.usable());
   Discretisation two;
-  two.margin = one.constraint_margin;
+  two.margin = one.tuning.constraint_margin;
   two.speed_breaks = uniform_breaks(2);
   const Formulation split(p, nullptr, two);
-  CHECK_FALSE(stationary(split, split.pack(first.best.trajectory), one.active_tolerance,
-                         one.stationarity_tolerance, duals));
+  CHECK_FALSE(stationary(split, split.pack(first.best.trajectory), one.tuning.active_tolerance,
+                         one.tuning.stationarity_tolerance, duals));
 }
 
 TEST_CASE("a speed-limited detour around a circle converges to the shortest path",

@@ -1,7 +1,10 @@
 // The solver's strategy round Ipopt: what every run costs, and what a converged run's
 // point must meet.
 #include <catch2/catch.hpp>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "plan/solver.hpp"
 #include "plan/verify.hpp"
@@ -61,4 +64,32 @@ TEST_CASE("the summary's effort counts every Ipopt run, also those it drops", "[
   CHECK(s.ipopt_iterations >= iterations);
   CHECK(s.solve_time_s >= seconds * (1.0 - 1e-12));
   CHECK(s.ipopt_iterations > 0);
+}
+
+TEST_CASE("solve options are validated, and solve() refuses any out of its range",
+          "[plan][solver]") {
+  std::string why = "unset";
+  CHECK(SolveOptions{}.validate(&why));
+  CHECK(why.empty());
+  const std::vector<std::pair<std::function<void(SolveOptions&)>, std::string>> broken = {
+      {[](SolveOptions& o) { o.starts = 0; }, "starts"},
+      {[](SolveOptions& o) { o.max_iterations = 0; }, "max_iterations"},
+      {[](SolveOptions& o) { o.max_refinements = -1; }, "max_refinements"},
+      {[](SolveOptions& o) { o.hull_tolerance = 0.0; }, "hull_tolerance"},
+      {[](SolveOptions& o) { o.hull_tolerance = 1.0; }, "hull_tolerance"},
+      {[](SolveOptions& o) { o.continuation_degree = 2; }, "continuation_degree"},
+      {[](SolveOptions& o) { o.tuning.constraint_margin = 1e-9; }, "constraint_margin"},
+      {[](SolveOptions& o) { o.tuning.guess_time_factor = 0.9; }, "guess_time_factor"},
+      {[](SolveOptions& o) { o.tuning.screening_ratio = 0.5; }, "screening_ratio"},
+      {[](SolveOptions& o) { o.tuning.clearance_window = -1.0; }, "clearance_window"},
+  };
+  for (const auto& [spoil, name] : broken) {
+    SolveOptions o;
+    spoil(o);
+    INFO(name);
+    CHECK_FALSE(o.validate(&why));
+    CHECK(why.find(name) != std::string::npos);
+    CHECK_FALSE(o.validate());  // no message asked for
+    CHECK_THROWS_WITH(solve(fenced_pass(-0.25), nullptr, o), Catch::Contains(name));
+  }
 }

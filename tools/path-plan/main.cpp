@@ -114,6 +114,15 @@ int main(int argc, char** argv) {
       ->type_name("N")
       ->check(cli::integer(0, 100))
       ->capture_default_str();
+  app.add_option("--hull-tolerance", options.hull_tolerance,
+                 "How tight the speed and acceleration guarantee is: a control point of the "
+                 "split velocity or acceleration curve at its limit may exceed the curve by at "
+                 "most this fraction of the limit (t_f is then within about as much of the "
+                 "optimum); looser pieces are halved, down to 1/32 of the flight, and the "
+                 "problem solved again. 1e-4 to 0.5")
+      ->type_name("F")
+      ->check(cli::within(io::range::hull_tolerance))
+      ->capture_default_str();
   cli::add_choice_option<plan::Hessian>(
       app, "--hessian",
       "exact (the Lagrangian's second derivatives), or limited-memory (Ipopt's L-BFGS, for "
