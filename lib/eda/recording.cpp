@@ -7,6 +7,7 @@
 #include <fstream>
 #include <optional>
 
+#include "eda/units.hpp"
 #include "formats/edf.hpp"
 #include "formats/isolated.hpp"
 #include "formats/xdf.hpp"
@@ -30,25 +31,50 @@ constexpr double kFlatLine_uS = 1e-9;  // a range below this is no signal
 
 // Every sample within io::range::skin_conductance (the message says what a value above it
 // usually is), and a warning for the samples where an electrode is probably off.
+// Most samples below that: not skin conductance in uS, but a unit to state (mS or S).
 void check_conductance(const io::CsvTable& table, const std::string& column,
-                       const std::vector<double>& sc_uS) {
+                       const std::vector<double>& sc_uS, const std::string& read_as) {
   const std::size_t col = table.column_index(column);
   const io::Range& range = io::range::skin_conductance;
   std::size_t off = 0, first_off = 0;
   for (std::size_t i = 0; i < sc_uS.size(); ++i) {
     if (sc_uS[i] > range.highest && sc_uS[i] <= 1e8) {  // the size of nS and ADC counts
       io::fail_data("'" + column + "' = " + std::string(table.cell(i, col)) + " is outside the " +
-                        range.describe() + " (values in nS or mS? say so with " +
+                        range.describe() +
+                        " (values in nS, or a resistance in Ohm or kOhm? "
+                        "say so with " +
                         io::option("sc-unit") + "; raw ADC counts? the tools expect uS)",
                     table.location(i, col));
     }
     if (!range.contains(sc_uS[i])) io::check_range(range, sc_uS[i], column, table.location(i, col));
     if (sc_uS[i] < io::range::kSkinConductanceOff_uS && off++ == 0) first_off = i;
   }
+  if (2 * off > sc_uS.size()) {
+    io::fail_data(
+        std::to_string(off) + " of " + std::to_string(sc_uS.size()) + " samples, read as " +
+            read_as + ", are below " + io::format_general(io::range::kSkinConductanceOff_uS, 3) +
+            " uS, the least of skin (values in mS or S? say so with " + io::option("sc-unit") + ")",
+        table.location(first_off, col));
+  }
   if (off > 0) {
     io::warn(io::format_location(table.location(first_off, col)) + std::to_string(off) +
              " samples below " + io::format_general(io::range::kSkinConductanceOff_uS, 3) +
              " uS (an electrode off?); they are decomposed as they are");
+  }
+}
+
+// The samples in uS. A resistance must be positive: Error(data) at the first that is not.
+void to_conductance(const io::CsvTable& table, const std::string& column,
+                    const ConductanceUnit& unit, std::vector<double>& values) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double uS = unit.to_uS(values[i]);
+    if (std::isnan(uS)) {
+      const std::size_t col = table.column_index(column);
+      io::fail_data("'" + column + "' = " + std::string(table.cell(i, col)) +
+                        " is not a resistance (in " + unit.name + ", it must be positive)",
+                    table.location(i, col));
+    }
+    values[i] = uS;
   }
 }
 
@@ -70,7 +96,40 @@ struct Loaded {
   io::CsvTable table;
   std::string column;
   std::optional<double> start_s, rate_hz;
+  // The unit the file states for the column ("" when it states none) and where it does.
+  std::string unit, unit_source;
 };
+
+// The unit of the samples: the user's (warning where the file states another), else the
+// file's, else uS. A unit the file states that is neither conductance nor resistance (an EEG
+// channel's uV) is Error(data) unless the user states one.
+ConductanceUnit input_unit(const Loaded& l, const ReadOptions& o, const io::Location& where,
+                           Recording& r) {
+  const bool stated = !states_no_unit(l.unit);
+  const std::optional<ConductanceUnit> file =
+      stated ? parse_conductance_unit(l.unit) : std::nullopt;
+  if (o.sc_unit) {
+    if (stated && !(file && *file == *o.sc_unit)) {
+      io::warn(io::format_location(where) + l.unit_source + " is '" + l.unit + "'; read as " +
+               o.sc_unit->name + ", as " + io::option("sc-unit") + " says");
+    }
+    r.input_unit = o.sc_unit->name;
+    r.input_unit_source = "the option";
+    return *o.sc_unit;
+  }
+  if (!stated) return ConductanceUnit{};
+  if (!file) {
+    io::fail_data(l.unit_source + " is '" + l.unit +
+                      "', neither a conductance nor a resistance: not skin conductance (choose "
+                      "the channel with " +
+                      io::option("column") + ", or state its unit with " + io::option("sc-unit") +
+                      ")",
+                  where);
+  }
+  r.input_unit = file->name;
+  r.input_unit_source = l.unit_source;
+  return *file;
+}
 
 // The first `count` lines of a text (without their newlines).
 std::vector<std::string_view> first_lines(std::string_view text, std::size_t count) {
@@ -116,7 +175,8 @@ Loaded load_e4(const std::string& text, const std::string& source) {
                   {source});
   const std::size_t data = text.find('\n', text.find('\n') + 1) + 1;
   std::string body = "EDA\n" + text.substr(data);
-  Loaded l{io::CsvTable::parse(std::move(body), source, {false, 2}), "EDA", {}, {}};
+  Loaded l{
+      io::CsvTable::parse(std::move(body), source, {false, 2}), "EDA", {}, {}, "uS", "E4's format"};
   const std::string start(head[0].substr(0, head[0].find(','))),
       rate(head[1].substr(0, head[1].find(',')));
   l.start_s = io::check_range(io::range::time, io::parse_number(start, {source, 1, 1}),
@@ -165,6 +225,28 @@ std::string bids_sidecar(const std::string& path) {
   return path.substr(0, path.size() - std::min(path.size(), extension)) + ".json";
 }
 
+// The unit a BIDS sidecar states for column `chosen`: the column's own description
+// ({"EDA": {"Units": "uS"}}, as BIDS describes tabular columns), else a top-level "Units",
+// one name for every column or a list beside "Columns".
+std::pair<std::string, std::string> bids_unit(const io::Json& meta, const io::JsonReader& r,
+                                              const std::vector<std::string>& names,
+                                              std::size_t chosen) {
+  const std::string& column = names[chosen];
+  if (meta.contains(column) && meta[column].is_object() && meta[column].contains("Units")) {
+    const std::string pointer = "/" + column + "/Units";
+    if (!meta[column]["Units"].is_string()) r.fail(pointer, "must be a unit's name");
+    return {meta[column]["Units"].get<std::string>(), "the sidecar's " + pointer};
+  }
+  if (!meta.contains("Units")) return {};
+  const io::Json& units = meta["Units"];
+  if (units.is_string()) return {units.get<std::string>(), "the sidecar's /Units"};
+  if (!units.is_array() || units.size() != names.size())
+    r.fail("/Units", "must be a unit's name, or one per entry of /Columns");
+  const std::string pointer = "/Units/" + std::to_string(chosen);
+  if (!units[chosen].is_string()) r.fail(pointer, "must be a unit's name");
+  return {units[chosen].get<std::string>(), "the sidecar's " + pointer};
+}
+
 // BIDS physio: the sidecar names the columns and states the rate and start.
 Loaded load_bids(const std::string& path, const std::string& text, const ReadOptions& o) {
   const std::string sidecar = bids_sidecar(path);
@@ -185,8 +267,13 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
   if (!chosen) fail_no_label("column", o.column, names, {io::display_name(path)});
   std::string header;
   for (const std::string& name : names) header += (header.empty() ? "" : "\t") + name;
+  const auto [unit, where] = bids_unit(meta, r, names, *chosen);
   return {io::CsvTable::parse(header + "\n" + text, io::display_name(path), {false, 0}),
-          names[*chosen], start, rate};
+          names[*chosen],
+          start,
+          rate,
+          unit,
+          where};
 }
 
 // EDF, BDF, GDF, AcqKnowledge and the other formats libbiosig reads: the channel whose
@@ -284,8 +371,7 @@ std::string read_biosig_channel(const Biosig& lib, const std::string& path, cons
   const auto chosen = static_cast<long>(*found);
   CHANNEL_TYPE* channel = lib.channel(hdr, static_cast<int>(chosen));
   for (long k = 0; k < channels; ++k) hdr->CHANNEL[k].OnOff = k == chosen ? 1 : 0;
-  const std::string unit = lib.unit(channel);
-  const double scale = unit == "nS" ? 1e-3 : unit == "mS" ? 1e3 : unit == "S" ? 1e6 : 1.0;
+  const char* unit = lib.unit(channel);
   if (channel->SPR == 0 || hdr->SPR % channel->SPR != 0)
     io::fail_data("channel '" + std::string(channel->Label) + "' is not sampled regularly",
                   {source});
@@ -297,8 +383,8 @@ std::string read_biosig_channel(const Biosig& lib, const std::string& path, cons
   const std::size_t rows = hdr->data.size[0];
   io::check_sample_count(static_cast<double>(rows / step), "the recording", {source});
   std::vector<double> values;
-  for (std::size_t i = 0; i < rows; i += step) values.push_back(hdr->data.block[i] * scale);
-  return formats::Packer().number(rate).numbers(values).release();
+  for (std::size_t i = 0; i < rows; i += step) values.push_back(hdr->data.block[i]);
+  return formats::Packer().number(rate).text(unit != nullptr ? unit : "").numbers(values).release();
 }
 
 // EDF, BDF, GDF, AcqKnowledge by libbiosig, in a child process (formats::run_isolated):
@@ -313,8 +399,13 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
       [&] { return read_biosig_channel(lib, path, o, source); }, source, "libbiosig");
   formats::Unpacker reply(bytes);
   const double rate = reply.number();
-  return {io::CsvTable::of_numbers({"EDA"}, {reply.numbers()}, source, {false, 0}), "EDA", 0.0,
-          rate};
+  std::string unit = reply.text();
+  return {io::CsvTable::of_numbers({"EDA"}, {reply.numbers()}, source, {false, 0}),
+          "EDA",
+          0.0,
+          rate,
+          std::move(unit),
+          "the channel's physical dimension"};
 }
 
 // XDF (formats::read_xdf): the stream named or typed as `stream` says, else the first saying skin
@@ -340,8 +431,12 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
     io::fail_data("stream '" + stream->name + "' has no channel '" + o.column + "'", {source});
   const std::size_t channel = found.value_or(0);  // an unlabelled stream's first channel
   const double start = stream->time_s.empty() ? 0.0 : stream->time_s.front();
-  return {io::CsvTable::of_numbers({"EDA"}, {stream->channels[channel]}, source, {false, 0}), "EDA",
-          start, stream->nominal_rate_hz};
+  return {io::CsvTable::of_numbers({"EDA"}, {stream->channels[channel]}, source, {false, 0}),
+          "EDA",
+          start,
+          stream->nominal_rate_hz,
+          channel < stream->units.size() ? stream->units[channel] : std::string(),
+          "the unit of stream '" + stream->name + "' (type '" + stream->type + "')"};
 }
 
 Loaded load(const std::string& path, const ReadOptions& o) {
@@ -363,7 +458,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
       io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");
     return load_bids(path, text, o);
   }
-  return {io::CsvTable::parse(std::move(text), io::display_name(path)), o.column, {}, {}};
+  return {io::CsvTable::parse(std::move(text), io::display_name(path)), o.column, {}, {}, {}, {}};
 }
 
 // Onto the grid t0 + k / rate by linear interpolation; split into segments, each on its
@@ -425,10 +520,11 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   if (!loaded.rate_hz) r.t_s = io::read_sample_times(table, clock).t_s;
   if (loaded.rate_hz && o.ignore_time && !clock.rate_hz)
     io::fail_usage(io::option("ignore-time") + " needs " + io::option("rate"));
+  const ConductanceUnit unit = input_unit(loaded, o, table.header_location(), r);
   r.sc_uS = table.numbers(column);
-  for (double& v : r.sc_uS) v *= o.uS_per_sc_unit;
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
-  check_conductance(table, column, r.sc_uS);
+  to_conductance(table, column, unit, r.sc_uS);
+  check_conductance(table, column, r.sc_uS, r.input_unit + " (" + r.input_unit_source + ")");
   const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
   if (*highest - *lowest < kFlatLine_uS) {
     io::fail_data("the conductance is a flat line (range " +
@@ -513,6 +609,7 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
                   {"tau1_s", d.tau1_s},
                   {"tau2_s", d.tau2_s},
                   {"scrs", scrs},
+                  {"input_unit", {{"unit", r.input_unit}, {"source", r.input_unit_source}}},
                   {"options", options}};
   if (method == "cda") {
     out["criteria"] = {{"indistinctness", d.criteria.indistinctness},

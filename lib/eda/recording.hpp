@@ -3,10 +3,12 @@
 #pragma once
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "eda/cda.hpp"
+#include "eda/units.hpp"
 #include "io/json.hpp"
 
 namespace saferoute::eda {
@@ -17,6 +19,10 @@ struct Recording {
   // The first sample of each segment, ascending from 0: resampling (resample_hz) splits a recording
   // at the gaps longer than max_gap_s, and each segment has its own grid t0 + k / rate_hz.
   std::vector<std::size_t> segment_starts{0};
+  // The unit the samples were read in (converted to uS) and what said so: "the EDF physical
+  // dimension", "the sidecar's Units", "the XDF channel's unit", "E4's format", the option,
+  // or "assumed" when nothing did.
+  std::string input_unit = "uS", input_unit_source = "assumed";
 };
 
 // The segments of a recording, each a recording of its own.
@@ -58,7 +64,11 @@ struct ReadOptions {
   double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3
-  double uS_per_sc_unit = 1.0;         // conductance in nS: 1e-3
+  // The conductance's unit as the user states it; it overrides a unit the file states (with a
+  // warning where they differ). Without it: the file's (EDF physical dimension, BIDS
+  // sidecar Units, XDF channel unit), else uS. A stated unit that is neither conductance nor
+  // resistance is refused.
+  std::optional<ConductanceUnit> sc_unit;
   // > 0: time stamps with jitter or dropped samples are brought onto the grid
   // t0 + k / resample_hz by linear interpolation; a step longer than max_gap_s splits the
   // recording into segments (Recording::segment_starts), each on its own grid.

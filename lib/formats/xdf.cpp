@@ -54,7 +54,8 @@ ReadFunction plugin_reader() {
 }
 
 // The plugin's callback, in the reading child: packs each stream for the way back (a flag,
-// then name, type, rate, time stamps, labels and channels; a zero flag ends the list).
+// then name, type, rate, time stamps, labels with units and channels; a zero flag ends the
+// list).
 // Nothing may unwind through the plugin, so a failure is kept and rethrown once the plugin
 // has returned.
 struct Collected {
@@ -69,7 +70,8 @@ void collect(void* context, const saferoute_xdf_stream* s) {
     out.packer.reserve(256 + n * (sizeof(double) + channels * sizeof(float)));
     out.packer.count(1).text(s->name).text(s->type).number(s->nominal_rate_hz);
     out.packer.numbers(s->time_s, n).count(s->channel_count);
-    for (std::size_t c = 0; c < s->channel_count; ++c) out.packer.text(s->labels[c]);
+    for (std::size_t c = 0; c < s->channel_count; ++c)
+      out.packer.text(s->labels[c]).text(s->units[c]);
     out.packer.count(channels);
     for (std::size_t c = 0; c < channels; ++c) out.packer.floats(s->channels[c], n);
   } catch (...) {
@@ -99,8 +101,13 @@ std::vector<XdfStream> unpack(const std::string& bytes) {
     s.type = u.text();
     s.nominal_rate_hz = u.number();
     s.time_s = u.numbers();
-    s.labels.resize(u.count());
-    for (std::string& label : s.labels) label = u.text();
+    const std::size_t count = u.count();
+    s.labels.resize(count);
+    s.units.resize(count);
+    for (std::size_t c = 0; c < count; ++c) {
+      s.labels[c] = u.text();
+      s.units[c] = u.text();
+    }
     s.channels.resize(u.count());
     for (std::vector<double>& channel : s.channels) channel = u.floats();
   }

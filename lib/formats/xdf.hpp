@@ -14,6 +14,7 @@ struct XdfStream {
   std::vector<std::string> labels;  // one per channel; "" where the file gives none
   std::vector<double> time_s;       // per sample, on the recording's clock (offsets applied)
   std::vector<std::vector<double>> channels;  // per channel; empty for string streams
+  std::vector<std::string> units;  // one per channel, as labels; "" where the file gives none
 };
 
 // Every stream of the file that holds samples (scan_xdf checks the file first; a stream

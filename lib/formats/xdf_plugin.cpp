@@ -33,21 +33,30 @@ int load_quietly(Xdf& xdf, const std::string& path) {
 
 void report(const Xdf::Stream& s, saferoute_xdf_stream_fn each, void* context) {
   const std::size_t count = s.time_series.size();
-  std::vector<std::string> labels(count);  // "" where the file gives none
-  std::vector<const char*> label_texts(count);
+  std::vector<std::string> labels(count), units(count);  // "" where the file gives none
+  std::vector<const char*> label_texts(count), unit_texts(count);
   std::vector<const float*> channels(count);
+  const auto field = [&](std::size_t c, const char* key) {
+    if (c >= s.info.channels.size()) return std::string();
+    const auto found = s.info.channels[c].find(key);
+    return found != s.info.channels[c].end() ? found->second : std::string();
+  };
   for (std::size_t c = 0; c < count; ++c) {
-    if (c < s.info.channels.size()) {
-      const auto found = s.info.channels[c].find("label");
-      if (found != s.info.channels[c].end()) labels[c] = found->second;
-    }
+    labels[c] = field(c, "label");
+    units[c] = field(c, "unit");
     label_texts[c] = labels[c].c_str();
+    unit_texts[c] = units[c].c_str();
     channels[c] = s.time_series[c].data();
   }
-  const saferoute_xdf_stream view{s.info.name.c_str(),  s.info.type.c_str(),
-                                  s.info.nominal_srate, count,
-                                  label_texts.data(),   s.time_stamps.size(),
-                                  s.time_stamps.data(), count == 0 ? nullptr : channels.data()};
+  const saferoute_xdf_stream view{s.info.name.c_str(),
+                                  s.info.type.c_str(),
+                                  s.info.nominal_srate,
+                                  count,
+                                  label_texts.data(),
+                                  unit_texts.data(),
+                                  s.time_stamps.size(),
+                                  s.time_stamps.data(),
+                                  count == 0 ? nullptr : channels.data()};
   each(context, &view);
 }
 

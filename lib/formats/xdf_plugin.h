@@ -18,6 +18,7 @@ struct saferoute_xdf_stream {
   double nominal_rate_hz; /* 0: irregular */
   size_t channel_count;
   const char* const* labels; /* channel_count labels, "" where the file gives none */
+  const char* const* units;  /* channel_count units, "" where the file gives none */
   size_t sample_count;
   const double* time_s;          /* sample_count time stamps, clock offsets applied */
   const float* const* channels; /* channel_count arrays of sample_count values (libxdf's

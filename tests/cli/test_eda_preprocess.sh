@@ -406,4 +406,65 @@ open(f"{d}/joined.csv", "w").write("sc_uS\n" + "\n".join(r.split(",")[1] for r i
 PYEOF
 expect 0 "cvx: tau 0.7, 2 s" "$E" "$TMP/khz/joined.csv" --rate 1000 --method cvx --report "$TMP/khz/r.json" -o /dev/null
 validate eda-report.schema.json "$TMP/khz/r.json"
+# Units from the files' own metadata. The same recording in uS, nS, mS, Ohm and kOhm: as CSV
+# with --sc-unit, the same decomposition as in uS (to the 1e-5 uS of the output's rounding);
+# as BIDS with its sidecar's Units (a column's description, or a top-level list), and as EDF
+# with the channel's physical dimension, read without the option, the bytes of the CSV
+# read with it. A unit that is no conductance (an EEG channel's) is refused by name; the
+# option overrides it with a warning. A recording in mS read as uS asks for --sc-unit.
+mkdir -p "$TMP/units"
+"$PY" - "$REAL" "$TMP/units" <<'PYEOF'
+import gzip, json, sys
+values = [float(r) for r in open(sys.argv[1]).read().split("\n")[1:] if r][:6000]
+out = sys.argv[2]
+to = {"uS": lambda v: v, "nS": lambda v: v * 1e3, "mS": lambda v: v * 1e-3,
+      "Ohm": lambda v: 1e6 / v, "kOhm": lambda v: 1e3 / v}
+for unit, f in to.items():
+    rows = [repr(f(v)) for v in values]
+    open(f"{out}/{unit}.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k / 100:.2f},{r}\n" for k, r in enumerate(rows)))
+    open(f"{out}/{unit}-column.csv", "w").write("sc\n" + "".join(r + "\n" for r in rows))
+    with gzip.open(f"{out}/sub-{unit}_physio.tsv.gz", "wt") as g:
+        g.write("".join(f"0.5\t{r}\n" for r in rows))
+    sidecar = {"SamplingFrequency": 100, "StartTime": 0, "Columns": ["cardiac", "EDA"]}
+    if unit == "nS":
+        sidecar["Units"] = ["mV", unit]
+    else:
+        sidecar["EDA"] = {"Units": unit, "Description": "skin conductance"}
+    json.dump(sidecar, open(f"{out}/sub-{unit}_physio.json", "w"))
+PYEOF
+expect 0 "" "$E" "$TMP/units/uS.csv" -q -o "$TMP/units/uS-out.csv" --report "$TMP/units/uS-out.json"
+for unit in nS mS Ohm kOhm; do
+  expect 0 "" "$E" "$TMP/units/$unit.csv" --sc-unit "$unit" -q -o "$TMP/units/$unit-out.csv" --report "$TMP/units/$unit-out.json"
+  "$PY" - "$TMP/units/uS-out" "$TMP/units/$unit-out" "$unit" <<'PYEOF' || fail "--sc-unit $unit: not the uS recording's decomposition"
+import csv, json, sys
+a, b = (list(csv.DictReader(open(p + ".csv"))) for p in sys.argv[1:3])
+ja, jb = (json.load(open(p + ".json")) for p in sys.argv[1:3])
+assert (ja["tau1_s"], ja["tau2_s"], len(ja["scrs"])) == (jb["tau1_s"], jb["tau2_s"], len(jb["scrs"]))
+assert max(abs(float(x[k]) - float(y[k])) for x, y in zip(a, b) for k in ("sc_uS", "tonic_uS", "driver")) <= 1e-5
+assert jb["input_unit"] == {"unit": sys.argv[3], "source": "the option"}, jb["input_unit"]
+PYEOF
+  checks=$((checks + 1))
+  expect 0 "" "$E" "$TMP/units/sub-${unit}_physio.tsv.gz" -q -o "$TMP/units/bids-$unit-out.csv"
+  check "BIDS Units $unit: the CSV's decomposition" same_decomposition "$TMP/units/$unit-out.csv" "$TMP/units/bids-$unit-out.csv"
+done
+expect 0 "" "$E" "$TMP/units/sub-kOhm_physio.tsv.gz" -q -o /dev/null --report "$TMP/units/bids-kOhm.json"
+check "the report says which unit and why" "$PY" -c 'import json, sys; assert json.load(open(sys.argv[1]))["input_unit"] == {"unit": "kOhm", "source": "the sidecar'"'"'s /EDA/Units"}' "$TMP/units/bids-kOhm.json"
+validate eda-report.schema.json "$TMP/units/bids-kOhm.json"
+for spec in "kOhm 200" "nS 40000"; do
+  read -r unit physmax <<<"$spec"
+  "$PY" "$SRC/tests/tools/write_edf.py" "$TMP/units/$unit-column.csv" "$TMP/units/$unit.edf" "$TMP/units/$unit-phys.csv" "$unit" "$physmax"
+  expect 0 "" "$E" "$TMP/units/$unit-phys.csv" --rate 100 --sc-unit "$unit" -q -o "$TMP/units/$unit-phys-out.csv"
+  expect 0 "" "$E" "$TMP/units/$unit.edf" -q -o "$TMP/units/$unit-edf-out.csv"
+  check "EDF in $unit: its physical dimension read" same_decomposition "$TMP/units/$unit-phys-out.csv" "$TMP/units/$unit-edf-out.csv"
+done
+"$PY" "$SRC/tests/tools/write_edf.py" "$TMP/units/uS-column.csv" "$TMP/units/uV.edf" "$TMP/units/uV-phys.csv" uV 40
+expect 65 "uV.edf: the channel's physical dimension is 'uV', neither a conductance nor a resistance: not skin conductance \(choose the channel with --column, or state its unit with --sc-unit\)" "$E" "$TMP/units/uV.edf" -o "$TMP/x.csv"
+expect 0 "the channel's physical dimension is 'uV'; read as uS, as --sc-unit says" "$E" "$TMP/units/uV.edf" --sc-unit uS -o /dev/null
+"$PY" "$SRC/tests/tools/write_xdf.py" "$TMP/units/uS-column.csv" "$TMP/units/eeg.xdf" microvolts > /dev/null
+expect 65 "eeg.xdf: the unit of stream 'Shimmer' \(type 'GSR'\) is 'microvolts', neither a conductance" "$E" "$TMP/units/eeg.xdf" -o "$TMP/x.csv"
+expect 65 "mS.csv:2:6: 6000 of 6000 samples, read as uS \(assumed\), are below 0.05 uS, the least of skin \(values in mS or S\? say so with --sc-unit\)" "$E" "$TMP/units/mS.csv" -o "$TMP/x.csv"
+printf 't_s,sc_uS\n0,10\n0.01,0\n0.02,11\n' > "$TMP/units/zero.csv"
+expect 65 "zero.csv:3:6: 'sc_uS' = 0 is not a resistance \(in kOhm, it must be positive\)" "$E" "$TMP/units/zero.csv" --sc-unit kOhm -o "$TMP/x.csv"
+expect 64 "" "$E" "$TMP/units/uS.csv" --sc-unit volts -o "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

@@ -16,6 +16,7 @@
 #include "eda/ledalab.hpp"
 #include "eda/process.hpp"
 #include "eda/recording.hpp"
+#include "eda/units.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
 #include "io/json.hpp"
@@ -745,4 +746,50 @@ TEST_CASE("fixed-lag CDA, sample by sample: each sample once, in order, lag + st
     driver.push_back(f.driver);
   }
   CHECK(driver == fixed_lag_driver(p.sc_uS, 32.0, o, lag));
+}
+
+TEST_CASE("conductance units as files spell them, resistance converted sample by sample",
+          "[eda][units]") {
+  using Kind = ConductanceUnit::Kind;
+  const std::vector<std::pair<std::string, std::string>> spellings = {{"uS", "uS"},
+                                                                      {"\xC2\xB5S", "uS"},
+                                                                      {"\xCE\xBCS", "uS"},
+                                                                      {" microsiemens ", "uS"},
+                                                                      {"MicroSiemens", "uS"},
+                                                                      {"umho", "uS"},
+                                                                      {"nS", "nS"},
+                                                                      {"nanosiemens", "nS"},
+                                                                      {"mS", "mS"},
+                                                                      {"S", "S"},
+                                                                      {"siemens", "S"},
+                                                                      {"Ohm", "Ohm"},
+                                                                      {"\xE2\x84\xA6", "Ohm"},
+                                                                      {"ohms", "Ohm"},
+                                                                      {"kOhm", "kOhm"},
+                                                                      {"k\xCE\xA9", "kOhm"},
+                                                                      {"kiloohm", "kOhm"},
+                                                                      {"MOhm", "MOhm"},
+                                                                      {"M\xE2\x84\xA6", "MOhm"}};
+  for (const auto& [text, name] : spellings) {
+    INFO(text);
+    const auto unit = parse_conductance_unit(text);
+    REQUIRE(unit);
+    CHECK(unit->name == name);
+  }
+  // SI prefixes keep their case: "ms" and "MS" are no conductance units; volts are none.
+  for (const char* text : {"ms", "MS", "uV", "microvolts", "mV", "", "deg C", "Siemens per m"})
+    CHECK_FALSE(parse_conductance_unit(text));
+  for (const char* text : {"", "  ", "-", "n/a", "None", "unknown"}) CHECK(states_no_unit(text));
+  CHECK_FALSE(states_no_unit("uS"));
+
+  const ConductanceUnit nS = *parse_conductance_unit("nS");
+  CHECK(nS.kind == Kind::conductance);
+  CHECK(nS.to_uS(13196.868) == Approx(13.196868).epsilon(1e-15));
+  // 75 kOhm is 13.33 uS; 0 and negative resistances are no conductance.
+  const ConductanceUnit k = *parse_conductance_unit("kOhm");
+  CHECK(k.kind == Kind::resistance);
+  CHECK(k.to_uS(75.0) == Approx(1e3 / 75.0).epsilon(1e-15));
+  CHECK(parse_conductance_unit("MOhm")->to_uS(0.075) == Approx(1e3 / 75.0).epsilon(1e-15));
+  CHECK(std::isnan(k.to_uS(0.0)));
+  CHECK(std::isnan(k.to_uS(-3.0)));
 }

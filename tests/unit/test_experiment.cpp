@@ -279,10 +279,10 @@ TEST_CASE("An XDF stream is chosen by name or type, else by the guess, never wit
           "[experiment][xdf]") {
   using formats::XdfStream;
   const std::vector<XdfStream> streams = {
-      {"Markers", "Markers", 0.0, {""}, {1.0}, {}},                 // strings: no values
-      {"Empty", "Mocap", 90.0, {"x", "y", "z"}, {}, {{}, {}, {}}},  // no samples
-      {"DroneMocap", "Mocap", 0.0, {"x", "y", "z"}, {0.0}, {{1.0}, {2.0}, {3.0}}},
-      {"HeadTracker", "Position", 50.0, {"", "", ""}, {0.0}, {{0.0}, {0.0}, {1.6}}}};
+      {"Markers", "Markers", 0.0, {""}, {1.0}, {}, {}},                 // strings: no values
+      {"Empty", "Mocap", 90.0, {"x", "y", "z"}, {}, {{}, {}, {}}, {}},  // no samples
+      {"DroneMocap", "Mocap", 0.0, {"x", "y", "z"}, {0.0}, {{1.0}, {2.0}, {3.0}}, {}},
+      {"HeadTracker", "Position", 50.0, {"", "", ""}, {0.0}, {{0.0}, {0.0}, {1.6}}, {}}};
   const auto never = [](const XdfStream&) { return false; };
   CHECK(formats::find_stream(streams, "Mocap", never)->name == "DroneMocap");
   CHECK(formats::find_stream(streams, "HeadTracker", never)->name == "HeadTracker");

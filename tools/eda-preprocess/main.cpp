@@ -86,8 +86,18 @@ int main(int argc, char** argv) {
       reading.format);
   cli::add_unit_option(app, "--time-unit", "Unit of the t_s column",
                        {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}, reading.seconds_per_time_unit);
-  cli::add_unit_option(app, "--sc-unit", "Unit of the conductance column",
-                       {{"uS", 1.0}, {"nS", 1e-3}, {"mS", 1e3}}, reading.uS_per_sc_unit);
+  app.add_option_function<std::string>(
+         "--sc-unit",
+         [&reading](const std::string& name) {
+           reading.sc_unit = eda::parse_conductance_unit(name);
+         },
+         "Unit of the conductance column: uS, nS, mS or S, or a resistance in Ohm, kOhm or MOhm "
+         "(converted to conductance sample by sample). Default: the unit the file states (an "
+         "EDF/BDF/GDF physical dimension, a BIDS sidecar's Units, an XDF channel's unit; E4 "
+         "files are uS), else uS; given, it overrides the file's, with a warning where they "
+         "differ. A stated unit that is neither conductance nor resistance is refused (exit 65)")
+      ->type_name("UNIT")
+      ->check(CLI::IsMember({"uS", "nS", "mS", "S", "Ohm", "kOhm", "MOhm"}));
   cli::add_choice_option<eda::Method>(
       app, "--method", "cda, cvx or highpass",
       {{"cda", eda::Method::cda}, {"cvx", eda::Method::cvx}, {"highpass", eda::Method::highpass}},
