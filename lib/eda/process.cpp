@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 
+#include "eda/plausibility.hpp"
 #include "eda/plot.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -111,7 +112,7 @@ double minimum_s(const ProcessOptions& o) {
 // recording made of them.
 std::vector<Recording> decomposable(Recording& whole, const ProcessOptions& o) {
   std::vector<Recording> kept;
-  Recording joined{{}, {}, whole.rate_hz, {}};
+  Recording joined{{}, {}, whole.rate_hz, {}, whole.origin};
   for (Recording& part : segments(whole)) {
     const double span = static_cast<double>(part.t_s.size()) / part.rate_hz;
     if (span < minimum_s(o)) {
@@ -197,11 +198,17 @@ Processed process_recording(const std::string& path, const std::string& events_p
                                            : std::vector<Recording>{};
   if (parts.size() > 1) {
     process_segments(p, parts, o);
-    return p;
+  } else {
+    p.decomposition = decompose(p.recording, o);
+    if (!events_path.empty())
+      p.measures = event_measures(p.recording, p.decomposition, p.events.events, o.window);
   }
-  p.decomposition = decompose(p.recording, o);
-  if (!events_path.empty())
-    p.measures = event_measures(p.recording, p.decomposition, p.events.events, o.window);
+  p.warnings =
+      plausibility_warnings(p.recording, p.decomposition, o.method == Method::cda && o.cda.fit_tau);
+  for (std::string& w : p.warnings) {
+    io::warn(p.recording.origin.file + ": " + w);
+    w = io::spelled(w);  // for the report
+  }
   return p;
 }
 
@@ -303,7 +310,7 @@ void write_batch_outputs(const BatchItem& item, const Processed& p, const Proces
     write_decomposition_csv(csv, p.recording, p.decomposition);
   });
   const io::Json report = report_json(method_name(o.method), p.recording, p.decomposition,
-                                      method_options(o), p.segments);
+                                      method_options(o), p.segments, p.warnings);
   outputs.add_text(item.base.string() + ".json",
                    io::json_text(report, item.base.string() + ".json"));
   outputs.commit();

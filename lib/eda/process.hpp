@@ -37,6 +37,7 @@ struct Processed {
   EventFile events;
   std::vector<EventMeasures> measures;  // with an events file, in its order
   std::vector<SegmentReport> segments;  // empty for a recording in one piece
+  std::vector<std::string> warnings;    // the plausibility checks that failed (also logged)
 };
 
 // What eda-preprocess takes once for every method: the Bateman response's time constants

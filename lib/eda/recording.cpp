@@ -98,6 +98,7 @@ struct Loaded {
   std::optional<double> start_s, rate_hz;
   // The unit the file states for the column ("" when it states none) and where it does.
   std::string unit, unit_source;
+  std::string format = "csv", channel;  // channel: the label chosen
 };
 
 // The unit of the samples: the user's (warning where the file states another), else the
@@ -113,8 +114,8 @@ ConductanceUnit input_unit(const Loaded& l, const ReadOptions& o, const io::Loca
       io::warn(io::format_location(where) + l.unit_source + " is '" + l.unit + "'; read as " +
                o.sc_unit->name + ", as " + io::option("sc-unit") + " says");
     }
-    r.input_unit = o.sc_unit->name;
-    r.input_unit_source = "the option";
+    r.origin.unit = o.sc_unit->name;
+    r.origin.unit_source = "the option";
     return *o.sc_unit;
   }
   if (!stated) return ConductanceUnit{};
@@ -126,8 +127,8 @@ ConductanceUnit input_unit(const Loaded& l, const ReadOptions& o, const io::Loca
                       ")",
                   where);
   }
-  r.input_unit = file->name;
-  r.input_unit_source = l.unit_source;
+  r.origin.unit = file->name;
+  r.origin.unit_source = l.unit_source;
   return *file;
 }
 
@@ -175,8 +176,14 @@ Loaded load_e4(const std::string& text, const std::string& source) {
                   {source});
   const std::size_t data = text.find('\n', text.find('\n') + 1) + 1;
   std::string body = "EDA\n" + text.substr(data);
-  Loaded l{
-      io::CsvTable::parse(std::move(body), source, {false, 2}), "EDA", {}, {}, "uS", "E4's format"};
+  Loaded l{io::CsvTable::parse(std::move(body), source, {false, 2}),
+           "EDA",
+           {},
+           {},
+           "uS",
+           "E4's format",
+           "e4",
+           "EDA"};
   const std::string start(head[0].substr(0, head[0].find(','))),
       rate(head[1].substr(0, head[1].find(',')));
   l.start_s = io::check_range(io::range::time, io::parse_number(start, {source, 1, 1}),
@@ -273,7 +280,9 @@ Loaded load_bids(const std::string& path, const std::string& text, const ReadOpt
           start,
           rate,
           unit,
-          where};
+          where,
+          "bids",
+          names[*chosen]};
 }
 
 // EDF, BDF, GDF, AcqKnowledge and the other formats libbiosig reads: the channel whose
@@ -384,7 +393,12 @@ std::string read_biosig_channel(const Biosig& lib, const std::string& path, cons
   io::check_sample_count(static_cast<double>(rows / step), "the recording", {source});
   std::vector<double> values;
   for (std::size_t i = 0; i < rows; i += step) values.push_back(hdr->data.block[i]);
-  return formats::Packer().number(rate).text(unit != nullptr ? unit : "").numbers(values).release();
+  return formats::Packer()
+      .number(rate)
+      .text(channel->Label)
+      .text(unit != nullptr ? unit : "")
+      .numbers(values)
+      .release();
 }
 
 // EDF, BDF, GDF, AcqKnowledge by libbiosig, in a child process (formats::run_isolated):
@@ -399,13 +413,16 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
       [&] { return read_biosig_channel(lib, path, o, source); }, source, "libbiosig");
   formats::Unpacker reply(bytes);
   const double rate = reply.number();
+  std::string label = reply.text();
   std::string unit = reply.text();
   return {io::CsvTable::of_numbers({"EDA"}, {reply.numbers()}, source, {false, 0}),
           "EDA",
           0.0,
           rate,
           std::move(unit),
-          "the channel's physical dimension"};
+          "the channel's physical dimension",
+          "biosig",
+          std::move(label)};
 }
 
 // XDF (formats::read_xdf): the stream named or typed as `stream` says, else the first saying skin
@@ -436,7 +453,11 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
           start,
           stream->nominal_rate_hz,
           channel < stream->units.size() ? stream->units[channel] : std::string(),
-          "the unit of stream '" + stream->name + "' (type '" + stream->type + "')"};
+          "the unit of stream '" + stream->name + "' (type '" + stream->type + "')",
+          "xdf",
+          stream->name + "/" +
+              (stream->labels[channel].empty() ? std::to_string(channel + 1)
+                                               : stream->labels[channel])};
 }
 
 Loaded load(const std::string& path, const ReadOptions& o) {
@@ -458,7 +479,14 @@ Loaded load(const std::string& path, const ReadOptions& o) {
       io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");
     return load_bids(path, text, o);
   }
-  return {io::CsvTable::parse(std::move(text), io::display_name(path)), o.column, {}, {}, {}, {}};
+  return {io::CsvTable::parse(std::move(text), io::display_name(path)),
+          o.column,
+          {},
+          {},
+          {},
+          {},
+          "csv",
+          o.column};
 }
 
 // Onto the grid t0 + k / rate by linear interpolation; split into segments, each on its
@@ -472,6 +500,7 @@ Recording resampled(const Recording& r, const ReadOptions& o) {
     if (r.t_s[i] - r.t_s[i - 1] > o.max_gap_s) cuts.push_back(i);
   cuts.push_back(r.t_s.size());
   Recording out;
+  out.origin = r.origin;
   out.rate_hz = rate;
   out.segment_starts.clear();
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
@@ -520,11 +549,14 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   if (!loaded.rate_hz) r.t_s = io::read_sample_times(table, clock).t_s;
   if (loaded.rate_hz && o.ignore_time && !clock.rate_hz)
     io::fail_usage(io::option("ignore-time") + " needs " + io::option("rate"));
+  r.origin.file = io::display_name(path);
+  r.origin.format = loaded.format;
+  r.origin.channel = loaded.channel;
   const ConductanceUnit unit = input_unit(loaded, o, table.header_location(), r);
   r.sc_uS = table.numbers(column);
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
   to_conductance(table, column, unit, r.sc_uS);
-  check_conductance(table, column, r.sc_uS, r.input_unit + " (" + r.input_unit_source + ")");
+  check_conductance(table, column, r.sc_uS, r.origin.unit + " (" + r.origin.unit_source + ")");
   const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
   if (*highest - *lowest < kFlatLine_uS) {
     io::fail_data("the conductance is a flat line (range " +
@@ -576,7 +608,8 @@ std::vector<Recording> segments(const Recording& r) {
     out.push_back({{r.t_s.begin() + from, r.t_s.begin() + to},
                    {r.sc_uS.begin() + from, r.sc_uS.begin() + to},
                    r.rate_hz,
-                   {0}});
+                   {0},
+                   r.origin});
   }
   return out;
 }
@@ -593,7 +626,8 @@ void write_decomposition_csv(std::ostream& out, const Recording& r, const Decomp
 }
 
 io::Json report_json(const std::string& method, const Recording& r, const Decomposition& d,
-                     const io::Json& options, const std::vector<SegmentReport>& segments) {
+                     const io::Json& options, const std::vector<SegmentReport>& segments,
+                     const std::vector<std::string>& warnings) {
   io::Json scrs = io::Json::array();
   for (const Scr& s : d.scrs) {
     scrs.push_back({{"onset_s", r.t_s.front() + s.onset_s},
@@ -609,7 +643,14 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
                   {"tau1_s", d.tau1_s},
                   {"tau2_s", d.tau2_s},
                   {"scrs", scrs},
-                  {"input_unit", {{"unit", r.input_unit}, {"source", r.input_unit_source}}},
+                  {"input_unit", {{"unit", r.origin.unit}, {"source", r.origin.unit_source}}},
+                  {"recording",
+                   {{"file", r.origin.file},
+                    {"format", r.origin.format},
+                    {"channel", r.origin.channel},
+                    {"start_s", r.t_s.front()},
+                    {"duration_s", r.t_s.back() - r.t_s.front()}}},
+                  {"warnings", warnings},
                   {"options", options}};
   if (method == "cda") {
     out["criteria"] = {{"indistinctness", d.criteria.indistinctness},

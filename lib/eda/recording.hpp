@@ -13,16 +13,24 @@
 
 namespace saferoute::eda {
 
+// Where a recording's samples came from, for the report and messages.
+struct RecordingOrigin {
+  std::string file;     // as messages name it ("stdin" for -)
+  std::string format;   // csv, e4, bids, biosig, xdf
+  std::string channel;  // the column, the channel's label, or XDF's "stream/channel"
+  // The unit the samples were read in (converted to uS) and what said so: the file
+  // ("the channel's physical dimension", "the sidecar's /EDA/Units", ...), "the option",
+  // or "assumed" when nothing did.
+  std::string unit = "uS", unit_source = "assumed";
+};
+
 struct Recording {
   std::vector<double> t_s, sc_uS;
   double rate_hz = 0.0;
   // The first sample of each segment, ascending from 0: resampling (resample_hz) splits a recording
   // at the gaps longer than max_gap_s, and each segment has its own grid t0 + k / rate_hz.
   std::vector<std::size_t> segment_starts{0};
-  // The unit the samples were read in (converted to uS) and what said so: "the EDF physical
-  // dimension", "the sidecar's Units", "the XDF channel's unit", "E4's format", the option,
-  // or "assumed" when nothing did.
-  std::string input_unit = "uS", input_unit_source = "assumed";
+  RecordingOrigin origin;
 };
 
 // The segments of a recording, each a recording of its own.
@@ -95,9 +103,11 @@ std::vector<std::string> files_read(const std::string& path, const ReadOptions& 
 // tonic_uS, phasic_uS, driver (uS/s).
 void write_decomposition_csv(std::ostream& out, const Recording& recording, const Decomposition& d);
 
-// The report: method, tau, criteria, the SCR list and the run's options; for a recording
-// split into segments, each segment's span, tau and SCR count.
+// The report: the recording (file, format, channel, start, duration, rate), method, tau,
+// criteria, the SCR list and the run's options; for a recording split into segments, each
+// segment's span, tau and SCR count; the plausibility warnings of the run.
 io::Json report_json(const std::string& method, const Recording& recording, const Decomposition& d,
-                     const io::Json& options, const std::vector<SegmentReport>& segments = {});
+                     const io::Json& options, const std::vector<SegmentReport>& segments = {},
+                     const std::vector<std::string>& warnings = {});
 
 }  // namespace saferoute::eda

@@ -467,4 +467,11 @@ printf 't_s,sc_uS\n0,10\n0.01,0\n0.02,11\n' > "$TMP/units/zero.csv"
 expect 65 "zero.csv:3:6: 'sc_uS' = 0 is not a resistance \(in kOhm, it must be positive\)" "$E" "$TMP/units/zero.csv" --sc-unit kOhm -o "$TMP/x.csv"
 expect 64 "" "$E" "$TMP/units/uS.csv" --sc-unit volts -o "$TMP/x.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# Plausibility on every run: time constants within 20% of each other are named with the
+# options to look at, in the log and in the report (spelled as the tool's options); the
+# summary line says the rate, span, channel and unit.
+expect 0 "uS.csv: tau1 0.7 s and tau2 0.8 s are within 20% of each other.*look at --tau1 and --tau2" "$E" "$TMP/units/uS.csv" --fixed-tau --tau1 0.7 --tau2 0.8 -o /dev/null --report "$TMP/units/close.json"
+check "the report's warnings, spelled" "$PY" -c 'import json, sys; w = json.load(open(sys.argv[1]))["warnings"]; assert any("--tau1" in x for x in w) and not any("\x01" in x for x in w), w' "$TMP/units/close.json"
+expect 0 "cda: tau .* SCRs \([0-9.]+ per minute\); 59.99 s at 100 Hz, csv channel 'sc_uS' in kOhm" "$E" "$TMP/units/kOhm.csv" --sc-unit kOhm -o /dev/null --report "$TMP/units/k.json"
+check "the report's recording" "$PY" -c 'import json, sys; r = json.load(open(sys.argv[1]))["recording"]; assert r == {"file": r["file"], "format": "csv", "channel": "sc_uS", "start_s": 0, "duration_s": 59.99} and r["file"].endswith("kOhm.csv"), r' "$TMP/units/k.json"
 done_testing

@@ -14,6 +14,7 @@
 #include "eda/fixed_lag.hpp"
 #include "eda/highpass.hpp"
 #include "eda/ledalab.hpp"
+#include "eda/plausibility.hpp"
 #include "eda/process.hpp"
 #include "eda/recording.hpp"
 #include "eda/units.hpp"
@@ -792,4 +793,45 @@ TEST_CASE("conductance units as files spell them, resistance converted sample by
   CHECK(parse_conductance_unit("MOhm")->to_uS(0.075) == Approx(1e3 / 75.0).epsilon(1e-15));
   CHECK(std::isnan(k.to_uS(0.0)));
   CHECK(std::isnan(k.to_uS(-3.0)));
+}
+
+TEST_CASE("plausibility: close time constants, a negative tonic and SCR rates out of range",
+          "[eda][plausibility]") {
+  Recording r;
+  for (int i = 0; i <= 6000; ++i) r.t_s.push_back(i * 0.1);  // 10 minutes
+  Decomposition d;
+  d.tau1_s = 0.7;
+  d.tau2_s = 3.0;
+  d.tonic_uS.assign(r.t_s.size(), 5.0);
+  for (int k = 0; k < 50; ++k) d.scrs.push_back({k * 12.0, k * 12.0 + 2.0, 0.2});  // 5 a minute
+  CHECK(plausibility_warnings(r, d, true).empty());
+  CHECK(scrs_per_minute(r, d) == Approx(5.0));
+
+  Decomposition close = d;
+  close.tau2_s = 0.8;  // within 20% of tau1
+  auto w = plausibility_warnings(r, close, true);
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("within 20%") && Catch::Contains("fixed-tau"));
+  CHECK_THAT(plausibility_warnings(r, close, false)[0], Catch::Contains("tau2"));
+
+  Decomposition negative = d;
+  negative.tonic_uS[3000] = -0.26;
+  w = plausibility_warnings(r, negative, true);
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("-0.26 uS at t = 300 s"));
+
+  // 40 a minute of 0.2 uS: artefacts; the same count of 0.02 uS is not counted at all.
+  Decomposition busy = d, small = d;
+  busy.scrs.clear();
+  small.scrs.clear();
+  for (int k = 0; k < 400; ++k) {
+    busy.scrs.push_back({k * 1.5, k * 1.5 + 0.5, 0.2});
+    small.scrs.push_back({k * 1.5, k * 1.5 + 0.5, 0.02});
+  }
+  w = plausibility_warnings(r, busy, true);
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("40 SCRs") && Catch::Contains("motion artefacts"));
+  w = plausibility_warnings(r, small, true);
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("0 SCRs") && Catch::Contains("flat or clipped"));
 }

@@ -5,6 +5,7 @@
 #include "eda/cvx.hpp"
 #include "eda/events.hpp"
 #include "eda/highpass.hpp"
+#include "eda/plausibility.hpp"
 #include "eda/plot.hpp"
 #include "eda/process.hpp"
 #include "eda/recording.hpp"
@@ -265,7 +266,7 @@ int main(int argc, char** argv) {
     if (!report.empty()) {
       outputs.add_text(
           report, io::json_text(eda::report_json(method, recording, d, eda::method_options(process),
-                                                 processed.segments),
+                                                 processed.segments, processed.warnings),
                                 report));
     }
     if (!measures.empty())
@@ -274,9 +275,13 @@ int main(int argc, char** argv) {
         output, [&](std::ostream& out) { eda::write_decomposition_csv(out, recording, d); });
     outputs.commit();
     io::info(method + ": tau " + io::format_general(d.tau1_s, 4) + ", " +
-             io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs" +
+             io::format_general(d.tau2_s, 4) + " s, " + std::to_string(d.scrs.size()) + " SCRs (" +
+             io::format_general(eda::scrs_per_minute(recording, d), 3) + " per minute)" +
              (processed.segments.empty() ? ""
                                          : " in " + std::to_string(processed.segments.size()) +
-                                               " segments (tau: the longest's)"));
+                                               " segments (tau: the longest's)") +
+             "; " + io::format_general(recording.t_s.back() - recording.t_s.front(), 5) + " s at " +
+             io::format_general(recording.rate_hz, 6) + " Hz, " + recording.origin.format +
+             " channel '" + recording.origin.channel + "' in " + recording.origin.unit);
   });
 }
