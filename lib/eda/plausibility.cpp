@@ -39,14 +39,13 @@ std::vector<std::string> plausibility_warnings(const Recording& r, const Decompo
   }
   const double rate = scrs_per_minute(r, d, p.counted_amplitude_uS);
   if (rate < p.least_scrs_per_minute || rate > p.most_scrs_per_minute) {
-    out.push_back(io::format_general(rate, 3) + " SCRs of " +
-                  io::format_general(p.counted_amplitude_uS, 3) +
-                  " uS or more per minute, outside the " +
-                  io::format_general(p.least_scrs_per_minute, 3) + " to " +
-                  io::format_general(p.most_scrs_per_minute, 3) + " of skin conductance (" +
-                  (rate > p.most_scrs_per_minute ? "motion artefacts taken for responses? "
-                                                 : "a flat or clipped signal? ") +
-                  "look at " + io::option("plot") + " and " + io::option("scr-min") + ")");
+    out.push_back(
+        io::format_general(rate, 3) + " SCRs of " + io::format_general(p.counted_amplitude_uS, 3) +
+        " uS or more per minute, outside the " + io::format_general(p.least_scrs_per_minute, 3) +
+        " to " + io::format_general(p.most_scrs_per_minute, 3) + " of skin conductance (" +
+        (rate > p.most_scrs_per_minute ? "motion artefacts taken for responses? "
+                                       : "a flat or clipped signal? ") +
+        "look at " + io::option("plot") + " and " + io::option("scr-min") + ")");
   }
   return out;
 }

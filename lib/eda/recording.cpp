@@ -7,6 +7,7 @@
 #include <fstream>
 #include <optional>
 
+#include "eda/text_export.hpp"
 #include "eda/units.hpp"
 #include "formats/edf.hpp"
 #include "formats/isolated.hpp"
@@ -76,6 +77,19 @@ void to_conductance(const io::CsvTable& table, const std::string& column,
     }
     values[i] = uS;
   }
+}
+
+// Time stamps 0, 1, 2, ... (or from 1): more likely a sample counter than a recording at
+// 1 Hz; read as given, with a warning.
+void warn_if_sample_index(const io::CsvTable& table, const std::vector<double>& t_s) {
+  if (t_s.size() < 3 || (t_s.front() != 0.0 && t_s.front() != 1.0)) return;
+  for (std::size_t i = 1; i < t_s.size(); ++i)
+    if (t_s[i] - t_s[i - 1] != 1.0) return;
+  io::warn(io::format_location(table.location(0, table.column_index("t_s"))) + "t_s counts " +
+           io::format_general(t_s[0], 1) + ", " + io::format_general(t_s[1], 1) + ", " +
+           io::format_general(t_s[2], 1) +
+           ", ...: a sample index? (read as 1 Hz; else give the rate with " + io::option("rate") +
+           " and " + io::option("ignore-time") + ")");
 }
 
 }  // namespace
@@ -460,6 +474,26 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
                                                : stream->labels[channel])};
 }
 
+// A delimited text export (eda/text_export.hpp) as strict CSV.
+Loaded load_text(std::string text, const ReadOptions& o, const std::string& source) {
+  TextLayout layout;
+  layout.header = !o.no_header;
+  layout.column = o.column;
+  layout.column_given = o.column != ReadOptions{}.column;
+  layout.time_column = o.time_column;
+  layout.find_time = !(o.rate_hz > 0.0);
+  PreparedText p = prepare_text_export(std::move(text), layout, source);
+  for (const std::string& note : p.notes) io::info(source + ": " + note);
+  return {io::CsvTable::parse(std::move(p.text), source, {false, p.first_line}),
+          p.column,
+          {},
+          {},
+          std::move(p.unit),
+          std::move(p.unit_source),
+          "csv",
+          p.column};
+}
+
 Loaded load(const std::string& path, const ReadOptions& o) {
   RecordingFormat format = o.format;
   for (const char* extension : {".edf", ".bdf", ".gdf", ".acq", ".EDF", ".BDF", ".GDF", ".ACQ"})
@@ -479,14 +513,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
       io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");
     return load_bids(path, text, o);
   }
-  return {io::CsvTable::parse(std::move(text), io::display_name(path)),
-          o.column,
-          {},
-          {},
-          {},
-          {},
-          "csv",
-          o.column};
+  return load_text(std::move(text), o, io::display_name(path));
 }
 
 // Onto the grid t0 + k / rate by linear interpolation; split into segments, each on its
@@ -577,6 +604,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     return r;
   }
   if (o.resample_hz > 0.0) return resampled(r, o);
+  warn_if_sample_index(table, r.t_s);
   const double step = signal::median_step(r.t_s);
   for (std::size_t i = 1; i < r.t_s.size(); ++i) {
     const double here = r.t_s[i] - r.t_s[i - 1];

@@ -67,8 +67,13 @@ enum class RecordingFormat { automatic, csv, e4, bids, biosig, xdf };
 
 struct ReadOptions {
   RecordingFormat format = RecordingFormat::automatic;
-  std::string column = "sc_uS";        // E4: its one column; BIDS: one of Columns
-  std::string stream;                  // xdf: the stream's name or type
+  std::string column = "sc_uS";  // E4: its one column; BIDS: one of Columns
+  std::string stream;            // xdf: the stream's name or type
+  // CSV: the first line is data, not a header (its columns are numbered from 1); the time
+  // column (a name or a number; default: t_s, else one named time), renamed t_s. `column`
+  // may be a number too. (eda/text_export.hpp)
+  bool no_header = false;
+  std::string time_column;
   double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3

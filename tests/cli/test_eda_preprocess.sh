@@ -180,7 +180,7 @@ check "BIDS: the CSV's decomposition (the EDA column)" same_decomposition "$TMP/
 check "BIDS: time from StartTime" grep -q '^-2.49,' "$TMP/bids-out.csv"
 expect 64 "states its own rate" "$E" "$TMP/EDA.csv" --rate 100 -o "$TMP/x.csv"
 printf '13.1\n13.2\n13.3\n' > "$TMP/headerless.csv"  # two numbers first, but no E4 start or rate
-expect 65 "headerless.csv:1: no column 'sc_uS'" "$E" "$TMP/headerless.csv" -o "$TMP/x.csv"
+expect 65 "headerless.csv: no t_s column: give the sampling rate with --rate" "$E" "$TMP/headerless.csv" -o "$TMP/x.csv"
 expect 65 "sub-01_task-rest_physio.tsv.gz: no column 'Temp' \\(columns: cardiac, EDA; choose one with --column\\)" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" --column Temp -o "$TMP/x.csv"
 rm "$TMP/sub-01_task-rest_physio.json"
 expect 66 "sub-01_task-rest_physio.json: no such file" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" -o "$TMP/x.csv"
@@ -462,7 +462,7 @@ expect 65 "uV.edf: the channel's physical dimension is 'uV', neither a conductan
 expect 0 "the channel's physical dimension is 'uV'; read as uS, as --sc-unit says" "$E" "$TMP/units/uV.edf" --sc-unit uS -o /dev/null
 "$PY" "$SRC/tests/tools/write_xdf.py" "$TMP/units/uS-column.csv" "$TMP/units/eeg.xdf" microvolts > /dev/null
 expect 65 "eeg.xdf: the unit of stream 'Shimmer' \(type 'GSR'\) is 'microvolts', neither a conductance" "$E" "$TMP/units/eeg.xdf" -o "$TMP/x.csv"
-expect 65 "mS.csv:2:6: 6000 of 6000 samples, read as uS \(assumed\), are below 0.05 uS, the least of skin \(values in mS or S\? say so with --sc-unit\)" "$E" "$TMP/units/mS.csv" -o "$TMP/x.csv"
+expect 65 "mS.csv:2:6: 6000 of 6000 samples, read as uS \(the name of column 'sc_uS'\), are below 0.05 uS, the least of skin \(values in mS or S\? say so with --sc-unit\)" "$E" "$TMP/units/mS.csv" -o "$TMP/x.csv"
 printf 't_s,sc_uS\n0,10\n0.01,0\n0.02,11\n' > "$TMP/units/zero.csv"
 expect 65 "zero.csv:3:6: 'sc_uS' = 0 is not a resistance \(in kOhm, it must be positive\)" "$E" "$TMP/units/zero.csv" --sc-unit kOhm -o "$TMP/x.csv"
 expect 64 "" "$E" "$TMP/units/uS.csv" --sc-unit volts -o "$TMP/x.csv"
@@ -474,4 +474,39 @@ expect 0 "uS.csv: tau1 0.7 s and tau2 0.8 s are within 20% of each other.*look a
 check "the report's warnings, spelled" "$PY" -c 'import json, sys; w = json.load(open(sys.argv[1]))["warnings"]; assert any("--tau1" in x for x in w) and not any("\x01" in x for x in w), w' "$TMP/units/close.json"
 expect 0 "cda: tau .* SCRs \([0-9.]+ per minute\); 59.99 s at 100 Hz, csv channel 'sc_uS' in kOhm" "$E" "$TMP/units/kOhm.csv" --sc-unit kOhm -o /dev/null --report "$TMP/units/k.json"
 check "the report's recording" "$PY" -c 'import json, sys; r = json.load(open(sys.argv[1]))["recording"]; assert r == {"file": r["file"], "format": "csv", "channel": "sc_uS", "start_s": 0, "duration_s": 59.99} and r["file"].endswith("kOhm.csv"), r' "$TMP/units/k.json"
+# Text exports as lab software writes them, each the decomposition of the same samples
+# from the plain CSV: Ledalab's text type 1 (no header, time and conductance, tab, 16 Hz
+# written as 0.0625 s steps), a BioTrace-style export (a separator after the last field, a
+# units row, "Skin Conductance"), a semicolon file with decimal commas whose columns are
+# Time and GSR, and columns chosen by number.
+mkdir -p "$TMP/text"
+"$PY" - "$TMP/units/uS.csv" "$TMP/text" <<'PYEOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+out = sys.argv[2]
+sc = [r["sc_uS"] for r in rows]
+open(f"{out}/plain16.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k * 0.0625},{v}\n" for k, v in enumerate(sc)))
+open(f"{out}/ledalab1.txt", "w").write("".join(f"{k * 0.0625}\t{v}\n" for k, v in enumerate(sc)))
+open(f"{out}/ledalab3.txt", "w").write("".join(f"0\t{v}\t{k * 0.0625}\n" for k, v in enumerate(sc)))
+open(f"{out}/biotrace.txt", "w").write("Time\tHR\tSkin Conductance\t\n[s]\t[bpm]\t[\u00b5S]\t\n" +
+    "".join(f"{k * 0.0625}\t70\t{v}\t\n" for k, v in enumerate(sc)))
+open(f"{out}/semicolon.csv", "w").write("Time;GSR\n" + "".join(f"{k * 0.0625};{v.replace('.', ',')}\n" for k, v in enumerate(sc)))
+open(f"{out}/index.csv", "w").write("t_s,EDA\n" + "".join(f"{k},{v}\n" for k, v in enumerate(sc[:200])))
+PYEOF
+expect 0 "" "$E" "$TMP/text/plain16.csv" -q -o "$TMP/text/plain16-out.csv"
+expect 0 "ledalab1.txt: read as Ledalab's text type 1: time in column 1, conductance in 2" "$E" "$TMP/text/ledalab1.txt" -o "$TMP/text/ledalab1-out.csv"
+check "Ledalab's text type 1: the CSV's decomposition" cmp "$TMP/text/plain16-out.csv" "$TMP/text/ledalab1-out.csv"
+expect 0 "" "$E" "$TMP/text/ledalab3.txt" --no-header --column 2 --time-column 3 -q -o "$TMP/text/ledalab3-out.csv"
+check "columns by number: the CSV's decomposition" cmp "$TMP/text/plain16-out.csv" "$TMP/text/ledalab3-out.csv"
+expect 0 "biotrace.txt: line 2 is a row of units" "$E" "$TMP/text/biotrace.txt" -o "$TMP/text/biotrace-out.csv" --report "$TMP/text/biotrace.json"
+check "a units row and trailing tabs: the CSV's decomposition" cmp "$TMP/text/plain16-out.csv" "$TMP/text/biotrace-out.csv"
+check "the units row's unit" "$PY" -c 'import json, sys; assert json.load(open(sys.argv[1]))["input_unit"] == {"unit": "uS", "source": "the units row"}' "$TMP/text/biotrace.json"
+expect 0 "semicolon.csv: 'GSR' is the conductance column" "$E" "$TMP/text/semicolon.csv" -o "$TMP/text/semicolon-out.csv"
+check "Time;GSR with decimal commas: the CSV's decomposition" cmp "$TMP/text/plain16-out.csv" "$TMP/text/semicolon-out.csv"
+expect 65 "biotrace.txt:1: no column 'Temp' \(columns: Time,HR,Skin Conductance; choose one with --column, by name or number\)" "$E" "$TMP/text/biotrace.txt" --column Temp -o "$TMP/x.csv"
+expect 65 "biotrace.txt:1: no time column 'Zeit' \(columns: Time,HR,Skin Conductance; choose one with --time-column" "$E" "$TMP/text/biotrace.txt" --time-column Zeit -o "$TMP/x.csv"
+printf 'a,b\n1,2\n3,4\n' > "$TMP/text/none.csv"
+expect 65 "none.csv:1: no column 'sc_uS' or other saying skin conductance \(columns: a,b; choose one" "$E" "$TMP/text/none.csv" -o "$TMP/x.csv"
+expect 0 "index.csv:2:1: t_s counts 0, 1, 2, ...: a sample index\? \(read as 1 Hz; else give the rate with --rate and --ignore-time\)" "$E" "$TMP/text/index.csv" -o /dev/null
+check "no output from the refused runs" test ! -e "$TMP/x.csv"
 done_testing

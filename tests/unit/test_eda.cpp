@@ -17,6 +17,7 @@
 #include "eda/plausibility.hpp"
 #include "eda/process.hpp"
 #include "eda/recording.hpp"
+#include "eda/text_export.hpp"
 #include "eda/units.hpp"
 #include "io/csv.hpp"
 #include "io/file.hpp"
@@ -834,4 +835,38 @@ TEST_CASE("plausibility: close time constants, a negative tonic and SCR rates ou
   w = plausibility_warnings(r, small, true);
   REQUIRE(w.size() == 1);
   CHECK_THAT(w[0], Catch::Contains("0 SCRs") && Catch::Contains("flat or clipped"));
+}
+
+TEST_CASE("text exports: names that say skin conductance, units rows, numbered columns",
+          "[eda][text]") {
+  for (const char* name : {"SC", "EDA", "eda_uS", "GSR (kOhm)", "Skin Conductance",
+                           "skin_conductance", "SC/GSR", "Conductance [uS]"})
+    CHECK(says_skin_conductance(name));
+  for (const char* name : {"t_s", "Time", "ECG", "scl_baseline", "Resp"})
+    CHECK_FALSE(says_skin_conductance(name));
+
+  TextLayout layout;
+  // A units row is made a comment (the lines keep their numbers), the trailing tab goes,
+  // the time column is renamed t_s.
+  PreparedText p =
+      prepare_text_export("Time\tGSR\t\n[s]\t[kOhm]\t\n0\t75\t\n0.5\t74\t\n", layout, "x.txt");
+  CHECK(p.text == "t_s\tGSR\n#[s]\t[kOhm]\t\n0\t75\n0.5\t74\n");
+  CHECK(p.column == "GSR");
+  CHECK(p.unit == "kOhm");
+  CHECK(p.unit_source == "the units row");
+  CHECK(p.first_line == 1);
+  // No header: numbered columns under a header of its own, line 1 still the file's first.
+  p = prepare_text_export("0,1.5\n0.0625,1.52\n", layout, "y.csv");
+  CHECK(p.text == "t_s,2\n0,1.5\n0.0625,1.52\n");
+  CHECK(p.first_line == 0);
+  CHECK(p.column == "2");
+  // A unit in a column's name; a column by number; not found: Error(data) with the columns.
+  layout.column = "3";
+  layout.column_given = true;
+  p = prepare_text_export("t_s,ECG,EDA (nS)\n0,1,2\n", layout, "z.csv");
+  CHECK(p.column == "EDA (nS)");
+  CHECK(p.unit == "nS");
+  layout.column = "Temp";
+  CHECK_THROWS_WITH(prepare_text_export("t_s,ECG\n0,1\n", layout, "z.csv"),
+                    Catch::Contains("columns: t_s,ECG"));
 }

@@ -22,12 +22,14 @@ int main(int argc, char** argv) {
       "'phasic activation', uS/s). Methods: cda, Continuous Decomposition Analysis (Benedek &\n"
       "Kaernbach 2010) with tau1, tau2 fitted; cvx, cvxEDA (Greco et al. 2016), a convex QP\n"
       "with a sparse non-negative driver; highpass, a zero-phase 0.05 Hz Butterworth split\n"
-      "(NeuroKit2's default). The README lists every deviation from Ledalab and cvxEDA.",
+      "(NeuroKit2's default). docs/methods/eda.md lists every deviation from Ledalab and\n"
+      "cvxEDA.",
       "eda-preprocess"};
   std::string input = "-", output = "-", report, column = "sc_uS";
   std::string events, measures;
   double rate = 0.0;
   eda::ProcessOptions process;
+  eda::ReadOptions& reading = process.reading;
   eda::CdaOptions& cda = process.cda;
   eda::CvxOptions& cvx = process.cvx;
   eda::SharedSettings shared;
@@ -39,9 +41,22 @@ int main(int argc, char** argv) {
          "Skin conductance CSV (a t_s column in s and the conductance in uS), or - for stdin")
       ->type_name("FILE")
       ->capture_default_str();
-  app.add_option("--column", column, "The conductance column (uS), e.g. EDA for NeuroKit exports")
-      ->type_name("NAME")
+  app.add_option("--column", column,
+                 "The conductance column, by name or by number (1 is the first). Default: sc_uS, "
+                 "else the first column whose name says skin conductance (SC, EDA, GSR, skin "
+                 "conductance; any case), e.g. EDA in NeuroKit exports")
+      ->type_name("NAME|N")
       ->capture_default_str();
+  app.add_option("--time-column", reading.time_column,
+                 "The time column of a text export, by name or number, in the unit "
+                 "--time-unit says. Default: t_s, else a column named time, time_s, timestamp "
+                 "or t (any case, a unit in brackets ignored), unless --rate is given")
+      ->type_name("NAME|N");
+  app.add_flag("--no-header", reading.no_header,
+               "The text file has no header row: its columns are numbered from 1 (a first row "
+               "of numbers only is taken as data anyway). Without --column: one column is the "
+               "conductance; two or more are Ledalab's text type 1, time in column 1 and "
+               "conductance in column 2");
   app.add_option("--rate", rate,
                  "Sampling rate in Hz for a file without a t_s column, 1 to 100000 (also "
                  "non-integer); a file with one takes its rate from t_s (see --ignore-time)")
@@ -63,7 +78,6 @@ int main(int argc, char** argv) {
   bool ignore_time = false;
   app.add_flag("--ignore-time", ignore_time,
                "With --rate: replace the file's t_s column by i / rate instead of refusing it");
-  eda::ReadOptions& reading = process.reading;
   cli::add_choice_option<eda::RecordingFormat>(
       app, "--format",
       "The input's format: auto (BIDS by a *_physio.tsv[.gz] name, E4 by its two numeric "
