@@ -222,14 +222,26 @@ std::string stem_of(const fs::path& p) {
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
 
-bool is_recording(const fs::path& p) {
+// Why a file of the folder is not a recording to decompose, or "" when it is one: by its
+// extension, BIDS's tables that are not recordings, events files, E4's other signals, a
+// previous batch's summary, files being written.
+std::string not_a_recording(const fs::path& p) {
   const std::string name = p.filename().string();
-  if (name.find("events") != std::string::npos || name.find(".tmp.") != std::string::npos)
-    return false;
-  for (const char* e : {".csv", ".tsv", ".csv.gz", ".tsv.gz", ".edf", ".bdf", ".gdf", ".acq",
-                        ".EDF", ".BDF", ".GDF", ".ACQ"})
-    if (name.ends_with(e)) return true;
-  return false;
+  if (name.find(".tmp.") != std::string::npos) return "a file being written";
+  if (name.find("events") != std::string::npos) return "an events file";
+  bool known = false;
+  for (const char* e : {".csv", ".tsv", ".txt", ".csv.gz", ".tsv.gz", ".txt.gz", ".edf", ".bdf",
+                        ".gdf", ".acq", ".xdf", ".EDF", ".BDF", ".GDF", ".ACQ", ".XDF"})
+    known = known || name.ends_with(e);
+  if (!known) return "not a recording's extension";
+  for (const char* table : {"participants.tsv", "_scans.tsv", "_sessions.tsv", "_channels.tsv",
+                            "_electrodes.tsv", "summary.csv"})
+    if (name.ends_with(table)) return "a table, not a recording";
+  // An Empatica session folder: EDA.csv beside ACC, BVP, HR, IBI, TEMP and tags.
+  for (const char* e4 : {"ACC.csv", "BVP.csv", "HR.csv", "IBI.csv", "TEMP.csv", "tags.csv"})
+    if (name == e4 && io::file_exists((p.parent_path() / "EDA.csv").string()))
+      return "another signal of an E4 session";
+  return {};
 }
 
 std::string events_of(const fs::path& recording, const std::string& fallback) {
@@ -249,9 +261,29 @@ std::string events_of(const fs::path& recording, const std::string& fallback) {
 struct BatchItem {
   fs::path recording;
   std::string events;  // its events file, or the one for all, or ""
-  std::string name;    // the outputs' stem
+  std::string name;    // the outputs' stem, with the folders below the batch's ("ses-1/EDA")
   fs::path base;       // out_dir / name
 };
+
+// The files below `folder` (any depth; hidden folders and `skip`, the output folder, left
+// out), in order.
+std::vector<fs::path> files_below(const fs::path& folder, const fs::path& skip) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  const fs::path skipped = fs::weakly_canonical(skip, ec);
+  for (auto it = fs::recursive_directory_iterator(folder, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    const bool hidden = it->path().filename().string().starts_with(".");
+    if (it->is_directory(ec) && (hidden || fs::weakly_canonical(it->path(), ec) == skipped)) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_regular_file(ec) && !hidden) files.push_back(it->path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
 
 struct Outcome {
   std::string status = "ok";
@@ -263,21 +295,29 @@ struct Outcome {
 // a BIDS sidecar, an events file: -o onto the folder itself), refuse the whole batch.
 std::vector<BatchItem> plan_batch(const std::string& folder, const std::string& out_dir,
                                   const std::string& events_path, const ProcessOptions& o,
-                                  const std::string& plots) {
+                                  const std::string& plots, std::vector<std::string>& skipped) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
     throw io::Error(io::ExitCode::no_input, "no such folder", {folder});
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(folder, ec))
-    if (entry.is_regular_file() && is_recording(entry.path())) files.push_back(entry.path());
-  std::sort(files.begin(), files.end());
-  if (files.empty()) io::fail_data("no recordings in the folder", {folder});
+  for (const fs::path& file : files_below(folder, out_dir)) {
+    const std::string why = not_a_recording(file);
+    if (why.empty()) {
+      files.push_back(file);
+    } else if (why != "not a recording's extension" && why != "a file being written") {
+      skipped.push_back(fs::relative(file, folder, ec).string() + ": " + why);
+    }
+  }
+  if (files.empty()) io::fail_data("no recordings in the folder or below it", {folder});
   std::vector<BatchItem> items;
   std::map<std::string, fs::path> by_name;
   std::vector<io::NamedFile> inputs, outputs{{"the summary", summary_path(out_dir)}};
   if (!events_path.empty()) inputs.push_back({io::option("events"), events_path});
   for (const fs::path& file : files) {
-    BatchItem item{file, events_of(file, events_path), stem_of(file), {}};
+    const fs::path below = fs::relative(file.parent_path(), folder, ec);
+    const std::string name =
+        below.empty() || below == "." ? stem_of(file) : (below / stem_of(file)).generic_string();
+    BatchItem item{file, events_of(file, events_path), name, {}};
     item.base = fs::path(out_dir) / item.name;
     if (const auto [at, added] = by_name.emplace(item.name, file); !added)
       io::fail_usage("the recordings " + at->second.string() + " and " + file.string() +
@@ -322,13 +362,20 @@ std::string summary_path(const std::string& out_dir) {
   return (fs::path(out_dir) / "summary.csv").string();
 }
 
-void process_folder(const std::string& folder, const std::string& out_dir,
-                    const std::string& events_path, const ProcessOptions& o, int threads,
-                    const std::string& plots) {
-  const std::vector<BatchItem> items = plan_batch(folder, out_dir, events_path, o, plots);
+BatchCounts process_folder(const std::string& folder, const std::string& out_dir,
+                           const std::string& events_path, const ProcessOptions& o, int threads,
+                           const std::string& plots) {
+  std::vector<std::string> skipped;
+  const std::vector<BatchItem> items = plan_batch(folder, out_dir, events_path, o, plots, skipped);
+  for (const std::string& s : skipped) io::info("skipped " + s);
   std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw io::Error(io::ExitCode::io, "cannot create the folder: " + ec.message(), {out_dir});
+  for (const BatchItem& item : items) {
+    fs::create_directories(item.base.parent_path(), ec);
+    if (ec) {
+      throw io::Error(io::ExitCode::io, "cannot create the folder: " + ec.message(),
+                      {item.base.parent_path().string()});
+    }
+  }
   std::vector<Outcome> outcomes(items.size());
   // The recordings are the lanes: each decomposition's own starts then run one by one.
   ProcessOptions one_lane = o;
@@ -340,7 +387,9 @@ void process_folder(const std::string& folder, const std::string& out_dir,
       write_batch_outputs(items[i], out.processed, o, plots);
     } catch (const std::exception& e) {  // io::Error above all; one file never stops the rest
       out.status = "failed: " + io::spelled(e.what());
-      io::warn(items[i].recording.string() + ": " + e.what() + " (skipped)");
+      // An io::Error's message starts with the file already.
+      const std::string what = e.what(), file = items[i].recording.string();
+      io::warn((what.starts_with(file) ? what : file + ": " + what) + " (skipped)");
     }
   });
   io::CsvWriter w({{"recording", 0},
@@ -359,11 +408,12 @@ void process_folder(const std::string& folder, const std::string& out_dir,
     const Outcome& out = outcomes[i];
     const Decomposition& d = out.processed.decomposition;
     const auto head = [&] {
-      w.add(items[i].name).add(out.status).add(method_name(o.method));
+      w.add(items[i].name).add(out.status);
       if (out.status != "ok") {
-        w.add_empty().add_empty().add_empty();
+        w.add_empty().add_empty().add_empty().add_empty();
       } else {
-        w.add(d.tau1_s).add(d.tau2_s).add(static_cast<long long>(d.scrs.size()));
+        w.add(method_name(o.method)).add(d.tau1_s).add(d.tau2_s);
+        w.add(static_cast<long long>(d.scrs.size()));
       }
     };
     if (out.processed.measures.empty()) {
@@ -384,7 +434,17 @@ void process_folder(const std::string& folder, const std::string& out_dir,
       w.end_row();
     }
   }
+  for (const std::string& s : skipped) {
+    const std::size_t colon = s.find(": ");
+    w.add(s.substr(0, colon)).add("skipped: " + s.substr(colon + 2));
+    for (int k = 0; k < 10; ++k) w.add_empty();
+    w.end_row();
+  }
   io::write_text(summary_path(out_dir), std::move(w).text());
+  BatchCounts counts;
+  counts.skipped = skipped.size();
+  for (const Outcome& out : outcomes) ++(out.status == "ok" ? counts.decomposed : counts.failed);
+  return counts;
 }
 
 }  // namespace saferoute::eda

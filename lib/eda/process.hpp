@@ -66,23 +66,30 @@ std::size_t working_memory_bytes(const std::string& path);
 Processed process_recording(const std::string& path, const std::string& events_path,
                             const ProcessOptions& options);
 
-// A folder: every recording in it (by extension: .csv, .tsv, their .gz, .edf, .bdf, .gdf,
-// .acq; files named *events* are events, not recordings) decomposed into out_dir as
-// <name>.csv and <name>.json (all of a recording's outputs or none), each with its events (BIDS's
-// sibling *_events.tsv for a
-// *_physio file, else <name>_events.tsv or .csv beside it, else `events_path` for all).
+// A folder and the folders below it (hidden ones and out_dir left out): every recording (by
+// extension: .csv, .tsv, .txt, their .gz, .edf, .bdf, .gdf, .acq, .xdf) decomposed into
+// out_dir as <name>.csv and <name>.json (all of a recording's outputs or none), <name> its
+// stem under the folders below the batch's (out_dir/sub-01/ses-1/..., an E4 session's
+// s1/EDA), each with its events (BIDS's sibling *_events.tsv for a *_physio file, else
+// <name>_events.tsv or .csv beside it, else `events_path` for all). Files that are no
+// recordings are skipped with the reason (events files, BIDS's participants and scans
+// tables, an E4 session's ACC, BVP, HR, IBI, TEMP and tags beside its EDA.csv, a summary).
 // With `plots` "png" or "pdf", each recording is drawn into <name>.png or .pdf too
 // (draw_plot). Before any work, Error(usage) when two recordings share a name (P01.csv and
 // P01.tsv) or an output would land on an input (a recording, a BIDS sidecar, an events file;
 // -o onto the folder itself): nothing is written. On `threads` threads (0: all cores). A
 // recording that fails is reported on stderr and in the summary, and the others go on.
 // Writes the summary to summary_path(out_dir): one row per recording and event
-// (long format; one row with empty event cells for a recording without events):
-// recording, status, method, tau1_s, tau2_s, scr_count, then the event's onset_s, label,
-// scr_count_window, amplitude_sum_uS, iscr_uS, latency_s.
-void process_folder(const std::string& folder, const std::string& out_dir,
-                    const std::string& events_path, const ProcessOptions& options, int threads = 0,
-                    const std::string& plots = "");
+// (long format; one row with empty event cells for a recording without events), then one
+// per skipped file: recording, status (ok, "failed: why", "skipped: why"), method (empty
+// unless ok), tau1_s, tau2_s, scr_count, then the event's onset_s, label,
+// scr_count_window, amplitude_sum_uS, iscr_uS, latency_s. Returns the counts.
+struct BatchCounts {
+  std::size_t decomposed = 0, skipped = 0, failed = 0;
+};
+BatchCounts process_folder(const std::string& folder, const std::string& out_dir,
+                           const std::string& events_path, const ProcessOptions& options,
+                           int threads = 0, const std::string& plots = "");
 
 // OUTDIR/summary.csv.
 std::string summary_path(const std::string& out_dir);

@@ -353,14 +353,20 @@ for i in range(4):
 open(f"{out}/damaged.csv", "w").write("t_s,sc_uS\n0,1\n0.01,oops\n")
 PYEOF
 printf 'onset_s,label\n49.57,image\n' > "$TMP/all-events.csv"
-expect 0 "damaged.csv: .*oops.* \\(skipped\\)" "$E" --batch "$TMP/lab" --events "$TMP/all-events.csv" -o "$TMP/lab-out"
+expect 65 "damaged.csv:3:6: .*oops.* \\(skipped\\)" "$E" --batch "$TMP/lab" --events "$TMP/all-events.csv" -o "$TMP/lab-out"
+check "the last line: the counts" bash -c "tail -1 '$TMP/err' | grep -q 'lab: 1 of 21 recordings failed (the others are written; 20 decomposed, 2 skipped, 1 failed)'"
 "$PY" - "$TMP/lab-out" <<'PYEOF' || fail "the folder's summary"
 import csv, os, sys
 rows = list(csv.DictReader(open(f"{sys.argv[1]}/summary.csv")))
+skipped = [r for r in rows if r["status"].startswith("skipped: ")]
+assert sorted(r["recording"] for r in skipped) == ["sub-00_events.tsv", "sub-01_events.tsv"], skipped
+assert all(r["status"] == "skipped: an events file" for r in skipped)
+rows = [r for r in rows if r not in skipped]
 names = sorted({r["recording"] for r in rows})
 assert len(names) == 21, names
 bad = [r for r in rows if r["recording"] == "damaged"]
 assert len(bad) == 1 and bad[0]["status"].startswith("failed: ") and "oops" in bad[0]["status"], bad
+assert bad[0]["method"] == "" and bad[0]["tau1_s"] == "", bad
 good = [r for r in rows if r["recording"] != "damaged"]
 assert all(r["status"] == "ok" for r in good)
 # BIDS recordings with their own two events, the others with the folder's one.
@@ -377,7 +383,7 @@ checks=$((checks + 1))
 expect 64 "--batch needs -o OUTDIR" "$E" --batch "$TMP/lab"
 # A plot of every recording of a folder: --plots beside each report (none for the damaged one).
 mkdir -p "$TMP/lab2" && cp "$TMP/lab/tsv0.tsv" "$TMP/lab/edf0.edf" "$TMP/lab/damaged.csv" "$TMP/lab2/"
-expect 0 "damaged.csv" "$E" --batch "$TMP/lab2" --plots png -o "$TMP/lab2-out"
+expect 65 "damaged.csv" "$E" --batch "$TMP/lab2" --plots png -o "$TMP/lab2-out"
 check "a PNG per recording" bash -c "head -c 8 '$TMP/lab2-out/tsv0.png' | od -An -c | grep -q 'P   N   G' && head -c 8 '$TMP/lab2-out/edf0.png' | od -An -c | grep -q 'P   N   G' && test ! -e '$TMP/lab2-out/damaged.png'"
 expect 64 "--plots goes with --batch" "$E" "$REAL" --rate 100 --plots png -o "$TMP/x.csv"
 # XDF through libxdf: a file written from the XDF specification by a test script (a marker
@@ -509,4 +515,55 @@ printf 'a,b\n1,2\n3,4\n' > "$TMP/text/none.csv"
 expect 65 "none.csv:1: no column 'sc_uS' or other saying skin conductance \(columns: a,b; choose one" "$E" "$TMP/text/none.csv" -o "$TMP/x.csv"
 expect 0 "index.csv:2:1: t_s counts 0, 1, 2, ...: a sample index\? \(read as 1 Hz; else give the rate with --rate and --ignore-time\)" "$E" "$TMP/text/index.csv" -o /dev/null
 check "no output from the refused runs" test ! -e "$TMP/x.csv"
+# A study as labs keep it: a BIDS tree (two subjects, two sessions each, with
+# participants.tsv at its root) and Empatica E4 session folders (EDA.csv beside ACC, TEMP
+# and tags), a damaged recording: every recording found at any depth and written under its
+# own folders, the other files skipped with the reason, the summary listing all, exit 65
+# with the counts.
+mkdir -p "$TMP/study"
+"$PY" - "$TMP/units/uS-column.csv" "$TMP/study" <<'PYEOF'
+import gzip, json, os, sys
+values = [r for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+root = sys.argv[2]
+open(f"{root}/participants.tsv", "w").write("participant_id\tage\nsub-01\t30\nsub-02\t31\n")
+for sub in ("01", "02"):
+    for ses in ("1", "2"):
+        d = f"{root}/bids/sub-{sub}/ses-{ses}/beh"
+        os.makedirs(d)
+        stem = f"{d}/sub-{sub}_ses-{ses}_task-flight"
+        with gzip.open(f"{stem}_physio.tsv.gz", "wt") as f:
+            f.write("".join(v + "\n" for v in values))
+        json.dump({"SamplingFrequency": 100, "StartTime": 0, "Columns": ["EDA"], "EDA": {"Units": "uS"}},
+                  open(f"{stem}_physio.json", "w"))
+for session in ("e4-a", "e4-b"):
+    d = f"{root}/{session}"
+    os.makedirs(d)
+    open(f"{d}/EDA.csv", "w").write("1495437325.0\n100.0\n" + "".join(v + "\n" for v in values))
+    open(f"{d}/TEMP.csv", "w").write("1495437325.0\n4.0\n" + "33.1\n" * 400)
+    open(f"{d}/ACC.csv", "w").write("1495437325.0,1495437325.0,1495437325.0\n32.0,32.0,32.0\n" + "1,2,3\n" * 400)
+    open(f"{d}/tags.csv", "w").write("1495437330.5\n")
+open(f"{root}/e4-b/broken.csv", "w").write("t_s,sc_uS\n0,1\n0.01,x\n")
+PYEOF
+expect 65 "study: 1 of 7 recordings failed \(the others are written; 6 decomposed, 7 skipped, 1 failed\)" "$E" --batch "$TMP/study" -o "$TMP/study-out"
+check "no warning names its file twice" bash -c "! grep -q 'broken.csv: [^ ]*broken.csv' '$TMP/err'"
+"$PY" - "$TMP/study-out" <<'PYEOF' || fail "the study's outputs and summary"
+import csv, os, sys
+out = sys.argv[1]
+rows = {r["recording"]: r for r in csv.DictReader(open(f"{out}/summary.csv"))}
+bids = [f"bids/sub-{s}/ses-{e}/beh/sub-{s}_ses-{e}_task-flight_physio" for s in ("01", "02") for e in ("1", "2")]
+for name in bids + ["e4-a/EDA", "e4-b/EDA"]:
+    assert rows[name]["status"] == "ok", (name, rows.get(name))
+    assert os.path.exists(f"{out}/{name}.csv") and os.path.exists(f"{out}/{name}.json"), name
+assert rows["e4-b/broken"]["status"].startswith("failed: ") and not os.path.exists(f"{out}/e4-b/broken.csv")
+skipped = {k: v["status"] for k, v in rows.items() if v["status"].startswith("skipped")}
+assert skipped["participants.tsv"] == "skipped: a table, not a recording", skipped
+for s in ("e4-a", "e4-b"):
+    for f in ("TEMP.csv", "ACC.csv", "tags.csv"):
+        assert skipped[f"{s}/{f}"] == "skipped: another signal of an E4 session", skipped
+assert len(skipped) == 7, skipped
+# The same samples everywhere: one decomposition.
+assert len({(r["tau1_s"], r["tau2_s"], r["scr_count"]) for r in rows.values() if r["status"] == "ok"}) == 1
+PYEOF
+checks=$((checks + 1))
+check "nothing written beside the inputs" bash -c "test -z \"\$(find '$TMP/study' -newer '$TMP/study-out/summary.csv' -type f)\" && ! find '$TMP/study' -name '*.json' -path '*e4*' | grep -q ."
 done_testing

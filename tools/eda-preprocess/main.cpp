@@ -181,11 +181,13 @@ int main(int argc, char** argv) {
   int threads = 0;
   app.add_option(
          "--batch", batch,
-         "Decompose every recording of folder DIR (CSV, TSV, .gz, E4, BIDS physio, EDF, BDF, "
-         "GDF, .acq) into -o OUTDIR: <name>.csv and <name>.json each, with its events "
-         "(BIDS's *_events.tsv beside a *_physio file, <name>_events.tsv or .csv, else "
-         "--events for all), and OUTDIR/summary.csv, one row per recording and event; a "
-         "recording that fails is reported and skipped")
+         "Decompose every recording of folder DIR and the folders below it (CSV, TSV, text, "
+         ".gz, E4, BIDS physio, EDF, BDF, GDF, .acq, XDF) into -o OUTDIR: <name>.csv and "
+         "<name>.json each, under the same folders, with its events (BIDS's *_events.tsv "
+         "beside a *_physio file, <name>_events.tsv or .csv, else --events for all), and "
+         "OUTDIR/summary.csv, one row per recording and event and one per file skipped, with "
+         "the reason; a recording that fails is reported and the others go on, and the run "
+         "then exits with 65")
       ->type_name("DIR");
   cli::add_threads_option(app, threads);
   app.add_option("--plots", plots,
@@ -252,8 +254,17 @@ int main(int argc, char** argv) {
     cda.threads = threads;  // the tau fit's starts (with --batch, the recordings instead)
     if (!batch.empty()) {
       if (output == "-") io::fail_usage("--batch needs -o OUTDIR, the folder to write into");
-      eda::process_folder(batch, output, events, process, threads, plots);
-      io::info("processed the folder " + batch + " into " + output);
+      const eda::BatchCounts n =
+          eda::process_folder(batch, output, events, process, threads, plots);
+      const std::string counts = std::to_string(n.decomposed) + " decomposed, " +
+                                 std::to_string(n.skipped) + " skipped, " +
+                                 std::to_string(n.failed) + " failed";
+      if (n.failed > 0) {
+        io::fail_data(std::to_string(n.failed) + " of " + std::to_string(n.decomposed + n.failed) +
+                          " recordings failed (the others are written; " + counts + ")",
+                      {batch});
+      }
+      io::info("processed the folder " + batch + " into " + output + ": " + counts);
       return;
     }
     eda::check_plot_path(plot);
