@@ -1,12 +1,14 @@
 #include "eda/events.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 
 #include "eda/ledalab.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/file.hpp"
 #include "io/log.hpp"
 
 namespace saferoute::eda {
@@ -17,10 +19,26 @@ std::string first_column(const io::CsvTable& table, std::initializer_list<const 
     if (table.has_column(n)) return n;
   return "";
 }
+
+// An events file as a table: E4's tags.csv (a Unix time per line, no header) under a
+// header of its own, keeping the file's line numbers.
+io::CsvTable events_table(const std::string& path) {
+  std::string text = io::read_text(path);
+  const std::size_t start = text.find_first_not_of(" \t\r\n");
+  const std::size_t end = text.find_first_of("\r\n", start);
+  if (start != std::string::npos && text[start] != '#') {
+    const std::string first = text.substr(start, end == std::string::npos ? end : end - start);
+    double v = 0.0;
+    const auto [stop, ec] = std::from_chars(first.data(), first.data() + first.size(), v);
+    if (ec == std::errc() && stop == first.data() + first.size())
+      return io::CsvTable::parse("onset_s\n" + text, io::display_name(path), {false, 0});
+  }
+  return io::CsvTable::parse(std::move(text), io::display_name(path));
+}
 }  // namespace
 
 EventFile read_events(const std::string& path) {
-  const io::CsvTable table = io::CsvTable::read(path);
+  const io::CsvTable table = events_table(path);
   const std::string onset = first_column(table, {"onset", "onset_s", "start_s"});
   if (onset.empty())
     io::fail_data("no onset (BIDS), onset_s or start_s column", table.header_location());
@@ -93,6 +111,26 @@ std::vector<EventMeasures> event_measures(const Recording& r, const Decompositio
     m.global_mean_uS /= count;
     out.push_back(m);
   }
+  if (!events.empty() && out.empty()) {
+    const auto [first, last] =
+        std::minmax_element(events.begin(), events.end(),
+                            [](const Event& a, const Event& b) { return a.onset_s < b.onset_s; });
+    io::fail_data("every one of the " + std::to_string(events.size()) +
+                      " events lies outside the recording: its time runs from " +
+                      io::format_general(r.t_s.front(), 10) + " to " +
+                      io::format_general(r.t_s.back(), 10) + " s, the events' from " +
+                      io::format_general(first->onset_s, 10) + " to " +
+                      io::format_general(last->onset_s, 10) +
+                      " s (events relative to the start of a recording on a clock of its own, "
+                      "as an E4's Unix time?)",
+                  {r.origin.file});
+  }
+  return out;
+}
+
+std::vector<Event> marker_events(const Recording& r) {
+  std::vector<Event> out;
+  for (const Marker& m : r.markers) out.push_back({m.t_s, m.label, {}});
   return out;
 }
 

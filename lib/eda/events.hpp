@@ -50,10 +50,14 @@ struct EventFile {
   std::vector<Event> events;
   std::vector<std::string> other_columns;
 };
+// E4's tags.csv (one Unix time per line, no header) is read as onsets.
 EventFile read_events(const std::string& path);
 
+// The events the recording marks itself (ReadOptions::events_column).
+std::vector<Event> marker_events(const Recording& r);
+
 // Windows are clipped to the recording; an event whose window lies outside it is left out
-// with a warning naming it.
+// with a warning naming it, and when every one does, Error(data) with both time spans.
 std::vector<EventMeasures> event_measures(const Recording& recording, const Decomposition& d,
                                           const std::vector<Event>& events,
                                           const EventWindow& window);

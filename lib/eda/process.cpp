@@ -112,7 +112,7 @@ double minimum_s(const ProcessOptions& o) {
 // recording made of them.
 std::vector<Recording> decomposable(Recording& whole, const ProcessOptions& o) {
   std::vector<Recording> kept;
-  Recording joined{{}, {}, whole.rate_hz, {}, whole.origin};
+  Recording joined{{}, {}, whole.rate_hz, {}, whole.origin, whole.markers};
   for (Recording& part : segments(whole)) {
     const double span = static_cast<double>(part.t_s.size()) / part.rate_hz;
     if (span < minimum_s(o)) {
@@ -192,7 +192,11 @@ Processed process_recording(const std::string& path, const std::string& events_p
                             const ProcessOptions& o) {
   Processed p;
   p.recording = read_recording(path, o.reading);
+  if (!events_path.empty() && !o.reading.events_column.empty())
+    io::fail_usage("events come from a file or from the recording's marker column, not both");
   if (!events_path.empty()) p.events = read_events(events_path);
+  if (!o.reading.events_column.empty()) p.events.events = marker_events(p.recording);
+  const bool has_events = !events_path.empty() || !o.reading.events_column.empty();
   const std::vector<Recording> parts = p.recording.segment_starts.size() > 1
                                            ? decomposable(p.recording, o)
                                            : std::vector<Recording>{};
@@ -200,7 +204,7 @@ Processed process_recording(const std::string& path, const std::string& events_p
     process_segments(p, parts, o);
   } else {
     p.decomposition = decompose(p.recording, o);
-    if (!events_path.empty())
+    if (has_events)
       p.measures = event_measures(p.recording, p.decomposition, p.events.events, o.window);
   }
   p.warnings =

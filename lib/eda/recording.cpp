@@ -92,6 +92,43 @@ void warn_if_sample_index(const io::CsvTable& table, const std::vector<double>& 
            " and " + io::option("ignore-time") + ")");
 }
 
+// The rows a marker column marks (a name or a number; each non-empty cell that is not 0),
+// with their labels; none without one.
+std::vector<std::pair<std::size_t, std::string>> marked_rows(const io::CsvTable& table,
+                                                             const std::string& column) {
+  if (column.empty()) return {};
+  const std::vector<std::string>& names = table.header();
+  std::optional<std::size_t> col;
+  for (std::size_t c = 0; c < names.size() && !col; ++c)
+    if (names[c] == column) col = c;
+  std::size_t number = 0;
+  const auto [end, ec] = std::from_chars(column.data(), column.data() + column.size(), number);
+  if (!col && ec == std::errc() && end == column.data() + column.size() && number >= 1 &&
+      number <= names.size())
+    col = number - 1;
+  if (!col) {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    io::fail_data("no marker column '" + column + "' (columns: " + list + "; choose one with " +
+                      io::option("events-from") + ")",
+                  table.header_location());
+  }
+  std::vector<std::pair<std::size_t, std::string>> out;
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    const std::string cell(table.cell(i, *col));
+    double v = 1.0;
+    const auto [stop, bad] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+    const bool zero = bad == std::errc() && stop == cell.data() + cell.size() && v == 0.0;
+    if (!cell.empty() && !zero) out.emplace_back(i, cell);
+  }
+  return out;
+}
+
+// The markers at their rows' times (before any resampling).
+void mark(Recording& r, const std::vector<std::pair<std::size_t, std::string>>& rows) {
+  for (const auto& [row, label] : rows) r.markers.push_back({r.t_s[row], label});
+}
+
 }  // namespace
 
 double rate_of(const std::vector<double>& t_s) {
@@ -528,6 +565,7 @@ Recording resampled(const Recording& r, const ReadOptions& o) {
   cuts.push_back(r.t_s.size());
   Recording out;
   out.origin = r.origin;
+  out.markers = r.markers;
   out.rate_hz = rate;
   out.segment_starts.clear();
   for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
@@ -584,6 +622,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
   to_conductance(table, column, unit, r.sc_uS);
   check_conductance(table, column, r.sc_uS, r.origin.unit + " (" + r.origin.unit_source + ")");
+  const auto marked = marked_rows(table, o.events_column);
   const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
   if (*highest - *lowest < kFlatLine_uS) {
     io::fail_data("the conductance is a flat line (range " +
@@ -597,8 +636,10 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
     r.rate_hz = o.rate_hz > 0.0 ? o.rate_hz : *loaded.rate_hz;
     for (std::size_t i = 0; i < r.sc_uS.size(); ++i)
       r.t_s.push_back(*loaded.start_s + static_cast<double>(i) / r.rate_hz);
+    mark(r, marked);
     return r;
   }
+  mark(r, marked);
   if (clock.rate_hz) {
     r.rate_hz = *clock.rate_hz;
     return r;
@@ -637,7 +678,8 @@ std::vector<Recording> segments(const Recording& r) {
                    {r.sc_uS.begin() + from, r.sc_uS.begin() + to},
                    r.rate_hz,
                    {0},
-                   r.origin});
+                   r.origin,
+                   r.markers});
   }
   return out;
 }

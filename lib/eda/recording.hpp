@@ -24,6 +24,12 @@ struct RecordingOrigin {
   std::string unit = "uS", unit_source = "assumed";
 };
 
+// An event a recording marks itself: a marker column's non-empty, non-zero cell.
+struct Marker {
+  double t_s;
+  std::string label;
+};
+
 struct Recording {
   std::vector<double> t_s, sc_uS;
   double rate_hz = 0.0;
@@ -31,6 +37,7 @@ struct Recording {
   // at the gaps longer than max_gap_s, and each segment has its own grid t0 + k / rate_hz.
   std::vector<std::size_t> segment_starts{0};
   RecordingOrigin origin;
+  std::vector<Marker> markers;  // with ReadOptions::events_column
 };
 
 // The segments of a recording, each a recording of its own.
@@ -74,6 +81,10 @@ struct ReadOptions {
   // may be a number too. (eda/text_export.hpp)
   bool no_header = false;
   std::string time_column;
+  // CSV: a column of event markers (a name or a number), each non-empty cell that is not 0
+  // an event at its row's time, labelled with the cell (Ledalab's text type 1 event column,
+  // BioTrace's Events).
+  std::string events_column;
   double rate_hz = 0.0;                // > 0: t = i / rate_hz, for a file without a t_s column
   bool ignore_time = false;            // with rate_hz: a t_s column is there but replaced
   double seconds_per_time_unit = 1.0;  // t_s in ms: 1e-3

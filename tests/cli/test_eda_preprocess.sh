@@ -86,7 +86,7 @@ expect 65 "eda.csv:1: no onset \(BIDS\), onset_s or start_s column" "$E" "$P01/e
 check "no output after bad events" test ! -e "$TMP/bad.csv"
 
 # Usage and files.
-expect 64 "--events and --measures go together" "$E" "$P01/eda.csv" --events "$P01/events.csv"
+expect 64 "--events \\(or --events-from\\) and --measures go together" "$E" "$P01/eda.csv" --events "$P01/events.csv"
 expect 64 "" "$E" "$P01/eda.csv" --method ledalab
 expect 64 "--tau1 must be below --tau2" "$E" "$P01/eda.csv" --tau1 3 --tau2 2
 expect 66 "missing.csv" "$E" "$TMP/missing.csv"
@@ -119,7 +119,7 @@ expect 64 "s.csv has a t_s column, which gives the rate: --rate is for files wit
 expect 0 "" "$E" "$TMP/s.csv" --rate 100 --ignore-time -q -o "$TMP/i-out.csv"
 check "--ignore-time with the file's own rate: the same output" cmp "$TMP/s-out.csv" "$TMP/i-out.csv"
 expect 64 "--ignore-time needs --rate" "$E" "$TMP/s.csv" --ignore-time -o "$TMP/x.csv"
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # CSV variants a lab's software writes: TSV, semicolons with decimal commas, gzip of any
 # (written here by Python's csv and gzip modules): the same output as the plain CSV.
 "$PY" - "$TMP" <<'PYEOF'
@@ -184,7 +184,7 @@ expect 65 "headerless.csv: no t_s column: give the sampling rate with --rate" "$
 expect 65 "sub-01_task-rest_physio.tsv.gz: no column 'Temp' \\(columns: cardiac, EDA; choose one with --column\\)" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" --column Temp -o "$TMP/x.csv"
 rm "$TMP/sub-01_task-rest_physio.json"
 expect 66 "sub-01_task-rest_physio.json: no such file" "$E" "$TMP/sub-01_task-rest_physio.tsv.gz" -o "$TMP/x.csv"
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # A plot of one's own recording: both real recordings (PNG, PDF) and the BIDS one.
 printf 'onset\tduration\ttrial_type\n10.24\t2\timage\n49.57\t2\timage\n92.24\t2\timage\n129.84\t2\timage\n' > "$TMP/a-events.tsv"
 expect 0 "" "$E" "$REAL" --rate 100 --events "$TMP/a-events.tsv" --measures "$TMP/a-m.csv" --plot "$TMP/A plot.png" -q -o /dev/null
@@ -233,7 +233,7 @@ assert r > 0.999, (sys.argv[3], r)
 PYEOF
   checks=$((checks + 1))
 done
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # A gap over --max-gap splits the recording: each segment is decomposed on its own, exactly
 # as the same samples alone; a segment under 10 s between two gaps is left out; an event
 # in a gap is left out with a warning, the others measured in their segments, in order.
@@ -320,7 +320,7 @@ field = 256 + 2 * 16 + 80  # the second signal's transducer
 b[field:field + 19] = b'ALPHA-TRACE-MEDICAL'
 open(sys.argv[2], 'wb').write(bytes(b))" "$TMP/a.edf" "$TMP/alpha.edf"
 expect 65 "alpha.edf: (libbiosig failed on the file|not a recording libbiosig can read)" "$E" "$TMP/alpha.edf" -o "$TMP/x.csv"
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # A folder of 20 recordings in mixed formats and one damaged file: one summary table (one
 # row per recording and event), every good recording decomposed, the damaged one reported
 # and skipped.
@@ -343,6 +343,7 @@ for i in range(2):
     open(f"{out}/semi{i}.csv", "w").write("t_s;sc_uS\n" + "".join(f"{t.replace('.', ',')};{v.replace('.', ',')}\n" for t, v in rows))
 for i in range(2):
     open(f"{out}/e4_{i}.csv", "w").write("1495437325.0\n100.0\n" + "".join(v + "\n" for v in values))
+    open(f"{out}/e4_{i}_events.csv", "w").write("onset_s,label\n1495437374.57,image\n")  # on E4's clock
 for i in range(2):
     with gzip.open(f"{out}/sub-0{i}_physio.tsv.gz", "wt") as f:
         f.write("".join(v + "\n" for v in values))
@@ -354,12 +355,12 @@ open(f"{out}/damaged.csv", "w").write("t_s,sc_uS\n0,1\n0.01,oops\n")
 PYEOF
 printf 'onset_s,label\n49.57,image\n' > "$TMP/all-events.csv"
 expect 65 "damaged.csv:3:6: .*oops.* \\(skipped\\)" "$E" --batch "$TMP/lab" --events "$TMP/all-events.csv" -o "$TMP/lab-out"
-check "the last line: the counts" bash -c "tail -1 '$TMP/err' | grep -q 'lab: 1 of 21 recordings failed (the others are written; 20 decomposed, 2 skipped, 1 failed)'"
+check "the last line: the counts" bash -c "tail -1 '$TMP/err' | grep -q 'lab: 1 of 21 recordings failed (the others are written; 20 decomposed, 4 skipped, 1 failed)'"
 "$PY" - "$TMP/lab-out" <<'PYEOF' || fail "the folder's summary"
 import csv, os, sys
 rows = list(csv.DictReader(open(f"{sys.argv[1]}/summary.csv")))
 skipped = [r for r in rows if r["status"].startswith("skipped: ")]
-assert sorted(r["recording"] for r in skipped) == ["sub-00_events.tsv", "sub-01_events.tsv"], skipped
+assert sorted(r["recording"] for r in skipped) == ["e4_0_events.csv", "e4_1_events.csv", "sub-00_events.tsv", "sub-01_events.tsv"], skipped
 assert all(r["status"] == "skipped: an events file" for r in skipped)
 rows = [r for r in rows if r not in skipped]
 names = sorted({r["recording"] for r in rows})
@@ -399,7 +400,7 @@ check "XDF: time from the first stamp, the clock offset applied" grep -q '^5000.
 expect 65 "a.xdf: no stream 'ECG' \\(streams: Markers \\(Markers\\), Shimmer \\(GSR\\); choose one with --stream\\)" \
   "$E" "$TMP/a.xdf" --stream ECG -o "$TMP/x.csv"
 expect 65 "a.xdf: stream 'Shimmer' has no channel 'temp'" "$E" "$TMP/a.xdf" --column temp -o "$TMP/x.csv"
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # cvx on a long recording at a lab's rate: two simulated 1000 Hz sessions joined end to end
 # (1228 s, a step in the conductance at the join). Rounding stops the QP one iteration short
 # of this tool's own stopping test; the point meets cvxopt's, as cvxEDA would accept it.
@@ -472,7 +473,7 @@ expect 65 "mS.csv:2:6: 6000 of 6000 samples, read as uS \(the name of column 'sc
 printf 't_s,sc_uS\n0,10\n0.01,0\n0.02,11\n' > "$TMP/units/zero.csv"
 expect 65 "zero.csv:3:6: 'sc_uS' = 0 is not a resistance \(in kOhm, it must be positive\)" "$E" "$TMP/units/zero.csv" --sc-unit kOhm -o "$TMP/x.csv"
 expect 64 "" "$E" "$TMP/units/uS.csv" --sc-unit volts -o "$TMP/x.csv"
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # Plausibility on every run: time constants within 20% of each other are named with the
 # options to look at, in the log and in the report (spelled as the tool's options); the
 # summary line says the rate, span, channel and unit.
@@ -514,7 +515,7 @@ expect 65 "biotrace.txt:1: no time column 'Zeit' \(columns: Time,HR,Skin Conduct
 printf 'a,b\n1,2\n3,4\n' > "$TMP/text/none.csv"
 expect 65 "none.csv:1: no column 'sc_uS' or other saying skin conductance \(columns: a,b; choose one" "$E" "$TMP/text/none.csv" -o "$TMP/x.csv"
 expect 0 "index.csv:2:1: t_s counts 0, 1, 2, ...: a sample index\? \(read as 1 Hz; else give the rate with --rate and --ignore-time\)" "$E" "$TMP/text/index.csv" -o /dev/null
-check "no output from the refused runs" test ! -e "$TMP/x.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # A study as labs keep it: a BIDS tree (two subjects, two sessions each, with
 # participants.tsv at its root) and Empatica E4 session folders (EDA.csv beside ACC, TEMP
 # and tags), a damaged recording: every recording found at any depth and written under its
@@ -566,4 +567,33 @@ assert len({(r["tau1_s"], r["tau2_s"], r["scr_count"]) for r in rows.values() if
 PYEOF
 checks=$((checks + 1))
 check "nothing written beside the inputs" bash -c "test -z \"\$(find '$TMP/study' -newer '$TMP/study-out/summary.csv' -type f)\" && ! find '$TMP/study' -name '*.json' -path '*e4*' | grep -q ."
+# Events inside recordings and on their clocks: the marker column of Ledalab's text type 1
+# (--events-from 3) gives the measures of the same events from an events file; E4's
+# tags.csv (Unix times) measures an E4 recording; events that all miss the recording
+# (relative times against E4's Unix clock) are an error, not an empty file.
+"$PY" - "$TMP/text/plain16.csv" "$TMP/text" <<'PYEOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+out = sys.argv[2]
+marks = {160: "image", 480: "sound"}  # 10 s and 30 s at 16 Hz
+open(f"{out}/marked.txt", "w").write("".join(f"{r['t_s']}\t{r['sc_uS']}\t{marks.get(k, '0')}\n" for k, r in enumerate(rows)))
+open(f"{out}/marks.csv", "w").write("onset_s,label\n10,image\n30,sound\n")
+open(f"{out}/EDA.csv", "w").write("1495437325.0\n16.0\n" + "".join(r["sc_uS"] + "\n" for r in rows))
+open(f"{out}/tags.csv", "w").write("1495437335.0\n1495437355.0\n")
+PYEOF
+expect 0 "" "$E" "$TMP/text/plain16.csv" --events "$TMP/text/marks.csv" --measures "$TMP/text/file-m.csv" -q -o /dev/null
+expect 0 "" "$E" "$TMP/text/marked.txt" --events-from 3 --measures "$TMP/text/marked-m.csv" -q -o /dev/null
+check "a marker column: the events file's measures" cmp "$TMP/text/file-m.csv" "$TMP/text/marked-m.csv"
+expect 0 "" "$E" "$TMP/text/EDA.csv" --events "$TMP/text/tags.csv" --measures "$TMP/text/e4-m.csv" -q -o /dev/null
+"$PY" - "$TMP/text/file-m.csv" "$TMP/text/e4-m.csv" <<'PYEOF' || fail "E4 tags: the same windows on the Unix clock"
+import csv, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:])
+assert len(a) == len(b) == 2 and [float(r["onset_s"]) for r in b] == [1495437335.0, 1495437355.0], b
+assert [r["scr_count"] for r in a] == [r["scr_count"] for r in b] and [r["iscr_uS"] for r in a] == [r["iscr_uS"] for r in b]
+PYEOF
+checks=$((checks + 1))
+expect 65 "EDA.csv: every one of the 2 events lies outside the recording: its time runs from 1495437325 to 1495437700 s, the events' from 10 to 30 s" "$E" "$TMP/text/EDA.csv" --events "$TMP/text/marks.csv" --measures "$TMP/x.csv" -o "$TMP/y.csv"
+expect 65 "marked.txt: no marker column 'Events' \(columns: t_s, 2, 3; choose one with --events-from\)" "$E" "$TMP/text/marked.txt" --events-from Events --measures "$TMP/x.csv" -o "$TMP/y.csv"
+expect 64 "not both" "$E" "$TMP/text/marked.txt" --events-from 3 --events "$TMP/text/marks.csv" --measures "$TMP/x.csv" -o "$TMP/y.csv"
+check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 done_testing

@@ -170,9 +170,16 @@ int main(int argc, char** argv) {
          "--events", events,
          "Events file (CSV or TSV): BIDS's onset (s), or onset_s or start_s, on the "
          "recording's clock; the label from trial_type, label, flight or trial; every other "
-         "column is carried into --measures; an event outside the recording is left out "
-         "with a warning; needs --measures")
+         "column is carried into --measures; E4's tags.csv (Unix times, no header) too; an "
+         "event outside the recording is left out with a warning, and when all are, the run "
+         "fails (exit 65); needs --measures")
       ->type_name("FILE");
+  app.add_option("--events-from", reading.events_column,
+                 "The recording's own column of event markers (CSV, TSV, text, BIDS physio), "
+                 "by name or number: each non-empty cell that is not 0 is an event at its row's "
+                 "time, labelled with the cell (Ledalab's text type 1 column 3, BioTrace's "
+                 "Events); instead of --events; needs --measures")
+      ->type_name("NAME|N");
   app.add_option("--stream", reading.stream,
                  "xdf: the stream's name or type (default: the first whose name or type says skin "
                  "conductance: SC, or holding EDA or GSR, any case)")
@@ -228,8 +235,9 @@ int main(int argc, char** argv) {
                           "Example: eda-preprocess P01/eda.csv -o P01/phasic.csv --report "
                           "P01/eda-report.json --events P01/events.csv --measures P01/scr.csv");
   return cli::run_tool(app, argc, argv, [&] {
-    if (batch.empty() && events.empty() != measures.empty())
-      io::fail_usage("--events and --measures go together");
+    const bool has_events = !events.empty() || !reading.events_column.empty();
+    if (batch.empty() && has_events != !measures.empty())
+      io::fail_usage("--events (or --events-from) and --measures go together");
     if (batch.empty() && !plots.empty())
       io::fail_usage("--plots goes with --batch (one recording: --plot FILE)");
     if (!batch.empty() && (input != "-" || !measures.empty() || !report.empty() || !plot.empty()))
