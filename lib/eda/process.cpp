@@ -64,7 +64,7 @@ io::Json method_options(const ProcessOptions& o) {
 
 namespace {
 
-Decomposition decompose(const Recording& r, const ProcessOptions& o) {
+Decomposition decompose_samples(const Recording& r, const ProcessOptions& o) {
   switch (o.method) {
     case Method::cda:
       return cda(r.sc_uS, r.rate_hz, o.cda);
@@ -74,6 +74,21 @@ Decomposition decompose(const Recording& r, const ProcessOptions& o) {
       break;
   }
   return highpass(r.sc_uS, r.rate_hz, o.highpass);
+}
+
+// The methods know samples, not files: a failure that names no file names the recording and
+// its length.
+Decomposition decompose(const Recording& r, const ProcessOptions& o) {
+  try {
+    return decompose_samples(r, o);
+  } catch (const io::Error& e) {
+    if (!e.where().file.empty() || r.origin.file.empty()) throw;
+    const double length_s = static_cast<double>(r.sc_uS.size()) / r.rate_hz;
+    throw io::Error(e.code(),
+                    e.message() + " (the recording has " + io::format_general(length_s, 4) +
+                        " s at " + io::format_general(r.rate_hz, 6) + " Hz)",
+                    {r.origin.file});
+  }
 }
 
 // The later segment's series and SCRs after the earlier's; its SCR times from the

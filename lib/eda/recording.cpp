@@ -659,7 +659,7 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   const double implied = rate_of(r.t_s);
   if (!(implied >= kPlausibleRateLow_Hz && implied <= kPlausibleRateHigh_Hz)) {
     io::fail_data("t_s implies a sampling rate of " + io::format_general(implied, 4) +
-                      " Hz, outside the 1 Hz to 10 kHz of skin conductance: are the time stamps "
+                      " Hz, outside the 1 Hz to 100 kHz of skin conductance: are the time stamps "
                       "in ms or us? (say so with " +
                       io::option("time-unit") + " ms or us)",
                   table.location(1, table.column_index("t_s")));

@@ -101,14 +101,14 @@ struct ReadOptions {
 };
 
 // The rates of EDA that time stamps can plausibly imply (Hz): outside, the unit is wrong.
-inline constexpr double kPlausibleRateLow_Hz = 1.0, kPlausibleRateHigh_Hz = 1e4;
+inline constexpr double kPlausibleRateLow_Hz = 1.0, kPlausibleRateHigh_Hz = 1e5;
 
 // A CSV with the conductance in the options' column and either a t_s column of uniform
 // time stamps (the rate: rate_of; a step more than 1% off their median spacing is an error
 // naming the line) or, with a rate, no time column. Exports such as NeuroKit's have an
 // EDA column and no time. Error(usage) for a rate given with a t_s column (unless
 // ignore_time: then t = i / rate); Error(data), naming the option that fixes it, for a
-// rate the time stamps imply outside 1 Hz to 10 kHz (a time unit to state) or a conductance
+// rate the time stamps imply outside 1 Hz to 100 kHz (a time unit to state) or a conductance
 // outside 0 to 100 uS (a conductance unit to state).
 Recording read_recording(const std::string& path, const ReadOptions& options);
 

@@ -45,7 +45,7 @@ rows = list(csv.reader(open(sys.argv[1])))
 w = csv.writer(open(sys.argv[2], 'w'))
 w.writerow(rows[0])
 w.writerows([[repr(float(t) * 1000), v] for t, v in rows[1:]])" "$P/eda.csv" "$TMP/ms.csv"
-fast 65 "ms.csv:3:[0-9]+: t_s implies a sampling rate of 0.032 Hz, outside the 1 Hz to 10 kHz .*--time-unit ms" \
+fast 65 "ms.csv:3:[0-9]+: t_s implies a sampling rate of 0.032 Hz, outside the 1 Hz to 100 kHz .*--time-unit ms" \
   "$BIN/eda-preprocess" "$TMP/ms.csv" -o "$TMP/out.csv"
 
 # feature-extract: a robot coordinate, a phasic value, the head position.

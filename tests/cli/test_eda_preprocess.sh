@@ -76,7 +76,7 @@ expect 65 "backwards.csv:302:[0-9]+: time goes backwards" "$E" "$TMP/backwards.c
 expect 65 "duplicate.csv:302:[0-9]+: duplicate time stamp" "$E" "$TMP/duplicate.csv" -o "$TMP/bad.csv"
 expect 65 "too short for CDA" "$E" "$TMP/short.csv" -o "$TMP/bad.csv"
 head -100 "$TMP/nan.csv" > "$TMP/ten-s.csv"
-expect 65 "too short for cvx" "$E" "$TMP/ten-s.csv" --method cvx -o "$TMP/bad.csv"
+expect 65 "ten-s.csv: the recording is too short for cvx: .*\\(the recording has [0-9.]+ s at [0-9.]+ Hz\\)" "$E" "$TMP/ten-s.csv" --method cvx -o "$TMP/bad.csv"
 expect 65 "too short for a 0.05 Hz high-pass" "$E" "$TMP/ten-s.csv" --method highpass -o "$TMP/bad.csv"
 expect 65 "flat line" "$E" "$TMP/flat.csv" -o "$TMP/bad.csv"
 check "no output is left by a failure" test ! -e "$TMP/bad.csv"
