@@ -6,7 +6,7 @@ if(NOT benchmark_FOUND)
   return()
 endif()
 add_executable(saferoute_bench kernels.cpp)
-target_link_libraries(saferoute_bench PRIVATE saferoute_sim saferoute_experiment saferoute_model benchmark::benchmark
+target_link_libraries(saferoute_bench PRIVATE saferoute_sim saferoute_experiment saferoute_model saferoute_eda benchmark::benchmark
                       saferoute_warnings)
 set_target_properties(saferoute_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 add_executable(saferoute_plan_bench plan.cpp)

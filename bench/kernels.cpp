@@ -1,6 +1,10 @@
-// Library kernels: the per-participant costs behind vr-simulate and feature-extract.
+// Library kernels: the per-participant costs behind vr-simulate and feature-extract, and
+// eda-preprocess's artefact rules.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
+#include "eda/artefacts.hpp"
 #include "experiment/extract.hpp"
 #include "features/features.hpp"
 #include "io/csv.hpp"
@@ -161,6 +165,24 @@ void BM_TrackSamples(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(d.size()));
 }
 BENCHMARK(BM_TrackSamples)->Unit(benchmark::kMillisecond);
+
+// Kleckner et al.'s rules and the repair on a 20-minute recording at 1000 Hz (1.2 million
+// samples) with an artefact a minute: what --artefacts repair adds to a run.
+void BM_FindAndRepairArtefacts(benchmark::State& state) {
+  eda::Recording r;
+  r.rate_hz = 1000.0;
+  for (int i = 0; i < 1200000; ++i) {
+    r.t_s.push_back(i / 1000.0);
+    r.sc_uS.push_back(5.0 + 0.5 * std::sin(i * 1e-4) + (i % 60000 == 30000 ? 3.0 : 0.0));
+  }
+  for (auto _ : state) {
+    eda::Recording copy = r;
+    const std::vector<eda::Artefact> found = eda::find_artefacts(copy);
+    eda::repair_artefacts(copy, found);
+    benchmark::DoNotOptimize(copy.sc_uS.data());
+  }
+}
+BENCHMARK(BM_FindAndRepairArtefacts)->Unit(benchmark::kMillisecond);
 
 void BM_EmFit(benchmark::State& state) {
   // A fit capped at range(1) EM iterations on range(0) subjects, one thread: the

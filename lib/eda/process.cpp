@@ -203,15 +203,75 @@ std::size_t working_memory_bytes(const std::string& path) {
   return ec ? 0 : static_cast<std::size_t>(kPerFileByte * size);
 }
 
+namespace {
+
+// Artefacts found, reported, and (with repair) interpolated across.
+void handle_artefacts(Processed& p, const ProcessOptions& o) {
+  if (o.artefacts == ArtefactHandling::off) return;
+  p.artefacts = find_artefacts(p.recording, o.artefact_rules);
+  if (p.artefacts.empty()) return;
+  double flagged_s = 0.0;
+  for (const Artefact& a : p.artefacts) flagged_s += a.end_s - a.start_s;
+  const Recording& r = p.recording;
+  io::warn(r.origin.file + ": " + std::to_string(p.artefacts.size()) + " artefact" +
+           (p.artefacts.size() == 1 ? "" : "s") + ", " + io::format_general(flagged_s, 4) +
+           " s of " + io::format_general(r.t_s.back() - r.t_s.front(), 5) + " s (the first at " +
+           io::format_general(p.artefacts.front().start_s, 8) +
+           " s: " + p.artefacts.front().reason + "), " +
+           (o.artefacts == ArtefactHandling::repair ? "interpolated across"
+                                                    : "flagged, decomposed as they are") +
+           "; their SCRs and events are left out");
+  if (o.artefacts == ArtefactHandling::repair) repair_artefacts(p.recording, p.artefacts);
+}
+
+// Events whose window meets an artefact, left out with a warning each.
+void drop_events_in_artefacts(Processed& p, const EventWindow& w) {
+  std::vector<Event>& events = p.events.events;
+  const std::size_t before = events.size();
+  std::erase_if(events, [&](const Event& e) {
+    const double from = e.onset_s + w.from_s, to = e.onset_s + w.to_s;
+    const bool met = std::any_of(p.artefacts.begin(), p.artefacts.end(), [&](const Artefact& a) {
+      return from <= a.end_s && to >= a.start_s;
+    });
+    if (met) {
+      io::warn("the window of the event at " + io::format_general(e.onset_s, 6) + " s" +
+               (e.label.empty() ? "" : " (" + e.label + ")") + " meets an artefact: left out");
+    }
+    return met;
+  });
+  p.events_in_artefacts = before - events.size();
+}
+
+}  // namespace
+
+io::Json artefacts_json(const Processed& p, ArtefactHandling handling) {
+  io::Json intervals = io::Json::array();
+  double flagged_s = 0.0;
+  for (const Artefact& a : p.artefacts) {
+    intervals.push_back({{"start_s", a.start_s}, {"end_s", a.end_s}, {"reason", a.reason}});
+    flagged_s += a.end_s - a.start_s;
+  }
+  const char* name = handling == ArtefactHandling::repair ? "repair"
+                     : handling == ArtefactHandling::flag ? "flag"
+                                                          : "off";
+  return {{"handling", name},
+          {"intervals", intervals},
+          {"flagged_s", flagged_s},
+          {"scrs_left_out", p.scrs_in_artefacts},
+          {"events_left_out", p.events_in_artefacts}};
+}
+
 Processed process_recording(const std::string& path, const std::string& events_path,
                             const ProcessOptions& o) {
   Processed p;
   p.recording = read_recording(path, o.reading);
+  handle_artefacts(p, o);
   if (!events_path.empty() && !o.reading.events_column.empty())
     io::fail_usage("events come from a file or from the recording's marker column, not both");
   if (!events_path.empty()) p.events = read_events(events_path);
   if (!o.reading.events_column.empty()) p.events.events = marker_events(p.recording);
   const bool has_events = !events_path.empty() || !o.reading.events_column.empty();
+  drop_events_in_artefacts(p, o.window);
   const std::vector<Recording> parts = p.recording.segment_starts.size() > 1
                                            ? decomposable(p.recording, o)
                                            : std::vector<Recording>{};
@@ -222,6 +282,7 @@ Processed process_recording(const std::string& path, const std::string& events_p
     if (has_events)
       p.measures = event_measures(p.recording, p.decomposition, p.events.events, o.window);
   }
+  p.scrs_in_artefacts = drop_scrs_in_artefacts(p.decomposition, p.recording, p.artefacts);
   p.warnings =
       plausibility_warnings(p.recording, p.decomposition, o.method == Method::cda && o.cda.fit_tau);
   for (std::string& w : p.warnings) {
@@ -368,8 +429,9 @@ void write_batch_outputs(const BatchItem& item, const Processed& p, const Proces
   outputs.add_generated(item.base.string() + ".csv", [&](std::ostream& csv) {
     write_decomposition_csv(csv, p.recording, p.decomposition);
   });
-  const io::Json report = report_json(method_name(o.method), p.recording, p.decomposition,
-                                      method_options(o), p.segments, p.warnings);
+  io::Json report = report_json(method_name(o.method), p.recording, p.decomposition,
+                                method_options(o), p.segments, p.warnings);
+  report["artefacts"] = artefacts_json(p, o.artefacts);
   outputs.add_text(item.base.string() + ".json",
                    io::json_text(report, item.base.string() + ".json"));
   outputs.commit();

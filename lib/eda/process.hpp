@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "eda/artefacts.hpp"
 #include "eda/cda.hpp"
 #include "eda/cvx.hpp"
 #include "eda/events.hpp"
@@ -25,6 +26,8 @@ struct ProcessOptions {
   HighpassOptions highpass;
   ReadOptions reading;
   EventWindow window;
+  ArtefactHandling artefacts = ArtefactHandling::repair;
+  ArtefactRules artefact_rules;
 };
 
 // A recording split into segments (ReadOptions::resample_hz, max_gap_s) is decomposed
@@ -38,7 +41,15 @@ struct Processed {
   std::vector<EventMeasures> measures;  // with an events file, in its order
   std::vector<SegmentReport> segments;  // empty for a recording in one piece
   std::vector<std::string> warnings;    // the plausibility checks that failed (also logged)
+  // The artefacts found (eda/artefacts.hpp), and the SCRs and events they cost: an SCR whose
+  // onset or peak lies in one, an event whose window meets one, left out.
+  std::vector<Artefact> artefacts;
+  std::size_t scrs_in_artefacts = 0, events_in_artefacts = 0;
 };
+
+// The report's "artefacts": how they were handled, each interval, the time flagged and what
+// was left out.
+io::Json artefacts_json(const Processed& p, ArtefactHandling handling);
 
 // What eda-preprocess takes once for every method: the Bateman response's time constants
 // (s), where given (cda: the fit's starting values; else each method's defaults; the

@@ -596,4 +596,60 @@ expect 65 "EDA.csv: every one of the 2 events lies outside the recording: its ti
 expect 65 "marked.txt: no marker column 'Events' \(columns: t_s, 2, 3; choose one with --events-from\)" "$E" "$TMP/text/marked.txt" --events-from Events --measures "$TMP/x.csv" -o "$TMP/y.csv"
 expect 64 "not both" "$E" "$TMP/text/marked.txt" --events-from 3 --events "$TMP/text/marks.csv" --measures "$TMP/x.csv" -o "$TMP/y.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
+# Artefacts (Kleckner et al.'s rules): recording A with a dropout to 0 for 2 s, a spike of
+# 3 uS in 0.25 s and a step of 3 uS held for 10 s injected. Every artefact is found and
+# the flagged time is no more than theirs with the rules' margins (5 s and half the 0.25 s
+# slope span either side); repaired, the SCRs of 0.05 uS or more outside the artefacts and
+# the mean tonic there are within 10% of the clean recording's, where the same recording
+# decomposed as it is (--artefacts off) loses more than half of those SCRs. On the clean
+# recording nothing is flagged and the output is --artefacts off's, byte for byte.
+mkdir -p "$TMP/art"
+"$PY" - "$REAL" "$TMP/art" <<'PYEOF'
+import sys
+rows = [float(r) for r in open(sys.argv[1]).read().split("\n")[1:] if r]
+x = list(rows)
+for i in range(3000, 3200): x[i] = 0.0                       # dropout, 30 to 32 s
+for k in range(25): x[7000 + k] += 3.0 * (1 - abs(k - 12) / 12.5)  # spike at 70 s
+for i in range(10000, 11000): x[i] += 3.0                    # step, 100 to 110 s
+for name, v in (("clean", rows), ("dirty", x)):
+    open(f"{sys.argv[2]}/{name}.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k / 100:.2f},{s!r}\n" for k, s in enumerate(v)))
+PYEOF
+expect 0 "" "$E" "$TMP/art/clean.csv" -q -o "$TMP/art/clean-out.csv" --report "$TMP/art/clean.json"
+expect 0 "" "$E" "$TMP/art/clean.csv" --artefacts off -q -o "$TMP/art/clean-off.csv"
+check "clean: the output of --artefacts off" cmp "$TMP/art/clean-out.csv" "$TMP/art/clean-off.csv"
+expect 0 "dirty.csv: 3 artefacts, [0-9.]+ s of 149.99 s \(the first at 24.87 s: below 0.05 uS; faster than 10 uS/s\), interpolated across" "$E" "$TMP/art/dirty.csv" -o "$TMP/art/dirty-out.csv" --report "$TMP/art/dirty.json"
+validate eda-report.schema.json "$TMP/art/dirty.json"
+expect 0 "" "$E" "$TMP/art/dirty.csv" --artefacts off -q -o "$TMP/art/dirty-off.csv" --report "$TMP/art/dirty-off.json"
+expect 0 "flagged, decomposed as they are" "$E" "$TMP/art/dirty.csv" --artefacts flag -o "$TMP/art/dirty-flag.csv" --report "$TMP/art/dirty-flag.json"
+"$PY" - "$TMP/art" <<'PYEOF' || fail "artefacts: detection and repair"
+import csv, json, sys
+d = sys.argv[1]
+load = lambda n: json.load(open(f"{d}/{n}.json"))
+clean, dirty, off, flag = load("clean"), load("dirty"), load("dirty-off"), load("dirty-flag")
+assert clean["artefacts"]["intervals"] == [] and off["artefacts"]["handling"] == "off"
+iv = dirty["artefacts"]["intervals"]
+assert flag["artefacts"]["intervals"] == iv
+injected = [(30.0, 31.99), (70.0, 70.24), (100.0, 109.99)]
+for a, b in injected:  # recall: each inside one flagged interval
+    assert any(i["start_s"] <= a and b <= i["end_s"] for i in iv), (a, b, iv)
+most = sum(b - a + 2 * (5.0 + 0.125) + 0.02 for a, b in injected)  # precision
+assert dirty["artefacts"]["flagged_s"] <= most, (dirty["artefacts"]["flagged_s"], most)
+outside = lambda t: not any(i["start_s"] <= t <= i["end_s"] for i in iv)
+scrs = lambda j: sum(1 for s in j["scrs"] if s["amplitude_uS"] >= 0.05 and outside(s["peak_s"]))
+def tonic(name):
+    v = [float(r["tonic_uS"]) for r in csv.DictReader(open(f"{d}/{name}.csv")) if outside(float(r["t_s"]))]
+    return sum(v) / len(v)
+assert abs(scrs(dirty) - scrs(clean)) <= 0.1 * scrs(clean), (scrs(dirty), scrs(clean))
+assert abs(tonic("dirty-out") - tonic("clean-out")) <= 0.1 * tonic("clean-out")
+assert scrs(off) < 0.5 * scrs(clean), (scrs(off), scrs(clean))  # the control: without repair
+# Left out: SCRs inside the artefacts (none of the listed ones is inside one).
+assert dirty["artefacts"]["scrs_left_out"] > 0 and all(outside(s["peak_s"]) for s in dirty["scrs"])
+# flag: the samples decomposed as they are; repair: the dropout interpolated.
+f, r = (list(csv.DictReader(open(f"{d}/{n}.csv"))) for n in ("dirty-flag", "dirty-out"))
+assert float(f[3100]["sc_uS"]) == 0.0 and float(r[3100]["sc_uS"]) > 1.0
+PYEOF
+checks=$((checks + 1))
+printf 'onset_s,label\n30.5,in\n50,out\n' > "$TMP/art/events.csv"
+expect 0 "the window of the event at 30.5 s \(in\) meets an artefact: left out" "$E" "$TMP/art/dirty.csv" --events "$TMP/art/events.csv" --measures "$TMP/art/m.csv" -o /dev/null --report "$TMP/art/ev.json"
+check "an event in an artefact left out and counted" "$PY" -c 'import csv, json, sys; m = list(csv.DictReader(open(sys.argv[1]))); assert [r["label"] for r in m] == ["out"] and json.load(open(sys.argv[2]))["artefacts"]["events_left_out"] == 1' "$TMP/art/m.csv" "$TMP/art/ev.json"
 done_testing

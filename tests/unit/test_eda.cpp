@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "eda/artefacts.hpp"
 #include "eda/cda.hpp"
 #include "eda/compare.hpp"
 #include "eda/cvx.hpp"
@@ -869,4 +870,43 @@ TEST_CASE("text exports: names that say skin conductance, units rows, numbered c
   layout.column = "Temp";
   CHECK_THROWS_WITH(prepare_text_export("t_s,ECG\n0,1\n", layout, "z.csv"),
                     Catch::Contains("columns: t_s,ECG"));
+}
+
+TEST_CASE("artefacts: each rule flags its samples with the margin, repair interpolates",
+          "[eda][artefacts]") {
+  Recording r;
+  r.rate_hz = 10.0;
+  for (int i = 0; i < 600; ++i) {  // 60 s, a slow wave around 5 uS
+    r.t_s.push_back(i * 0.1);
+    r.sc_uS.push_back(5.0 + 0.5 * std::sin(i * 0.01));
+  }
+  CHECK(find_artefacts(r).empty());
+  Recording dirty = r;
+  dirty.sc_uS[100] = 0.0;   // 10 s: below 0.05 uS (and a jump faster than 10 uS/s)
+  dirty.sc_uS[400] = 70.0;  // 40 s: above 60 uS
+  const std::vector<Artefact> a = find_artefacts(dirty);
+  REQUIRE(a.size() == 2);
+  CHECK(a[0].start_s == Approx(4.9));  // 5 s before, less the slope's half span
+  CHECK(a[0].end_s == Approx(15.1));
+  CHECK(a[0].reason == "below 0.05 uS; faster than 10 uS/s");
+  CHECK(a[1].reason == "above 60 uS; faster than 10 uS/s");
+  // Margins that meet merge: two spikes 8 s apart are one interval.
+  Recording two = r;
+  two.sc_uS[100] = two.sc_uS[180] = 0.0;
+  CHECK(find_artefacts(two).size() == 1);
+  // Repair: the straight line between the valid samples either side.
+  repair_artefacts(dirty, a);
+  const double left = r.sc_uS[48], right = r.sc_uS[152];
+  CHECK(dirty.sc_uS[100] == Approx(left + (right - left) * 52.0 / 104.0));
+  CHECK(dirty.sc_uS[300] == r.sc_uS[300]);  // untouched between them
+  // SCRs whose peak or onset lies in an artefact are dropped.
+  Decomposition d;
+  d.scrs = {{3.0, 4.0, 0.2}, {9.0, 11.0, 0.2}, {20.0, 21.0, 0.2}};
+  CHECK(drop_scrs_in_artefacts(d, r, a) == 1);
+  CHECK(d.scrs.size() == 2);
+  // Nothing valid left: Error(data).
+  Recording dead = r;
+  std::fill(dead.sc_uS.begin(), dead.sc_uS.end(), 0.0);
+  CHECK_THROWS_WITH(repair_artefacts(dead, find_artefacts(dead)),
+                    Catch::Contains("nothing is left to decompose"));
 }

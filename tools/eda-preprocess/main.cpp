@@ -113,6 +113,17 @@ int main(int argc, char** argv) {
          "differ. A stated unit that is neither conductance nor resistance is refused (exit 65)")
       ->type_name("UNIT")
       ->check(CLI::IsMember({"uS", "nS", "mS", "S", "Ohm", "kOhm", "MOhm"}));
+  cli::add_choice_option<eda::ArtefactHandling>(
+      app, "--artefacts",
+      "repair (find artefacts by Kleckner et al.'s rules: outside 0.05 to 60 uS, faster than "
+      "10 uS/s over 0.25 s, and 5 s either side; interpolate across them, then decompose), "
+      "flag (find them, decompose the samples as they are), or off. Either way an SCR or an "
+      "event window inside one is left out; the report lists them",
+      {{"repair", eda::ArtefactHandling::repair},
+       {"flag", eda::ArtefactHandling::flag},
+       {"off", eda::ArtefactHandling::off}},
+      process.artefacts)
+      ->type_name("HOW");
   cli::add_choice_option<eda::Method>(
       app, "--method", "cda, cvx or highpass",
       {{"cda", eda::Method::cda}, {"cvx", eda::Method::cvx}, {"highpass", eda::Method::highpass}},
@@ -297,10 +308,10 @@ int main(int argc, char** argv) {
                                             recording, d, event_file.events, process.window));
     }
     if (!report.empty()) {
-      outputs.add_text(
-          report, io::json_text(eda::report_json(method, recording, d, eda::method_options(process),
-                                                 processed.segments, processed.warnings),
-                                report));
+      io::Json document = eda::report_json(method, recording, d, eda::method_options(process),
+                                           processed.segments, processed.warnings);
+      document["artefacts"] = eda::artefacts_json(processed, process.artefacts);
+      outputs.add_text(report, io::json_text(document, report));
     }
     if (!measures.empty())
       outputs.add_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
