@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 
@@ -21,6 +22,16 @@ namespace fs = std::filesystem;
 constexpr std::size_t kMaxPoints = 20000;  // plotted samples: beyond, lines merge anyway
 
 // gnuplot's single-quoted string: a quote is doubled.
+// A Unix time as the UTC clock time ("2017-05-22 06:35:25 UTC").
+std::string clock_time(double unix_s) {
+  const auto seconds = static_cast<std::time_t>(std::floor(unix_s));
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M:%S UTC", &utc);
+  return text;
+}
+
 std::string quoted(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
@@ -49,7 +60,7 @@ std::string plot_title(const std::string& name, const std::string& method, const
 
 std::string draw_plot(const std::string& path, const std::string& title, const Recording& r,
                       const Decomposition& d, const std::vector<Event>& events,
-                      const EventWindow& w) {
+                      const EventWindow& w, const std::vector<Artefact>& artefacts) {
   check_plot_path(path);
   const std::string extension = fs::path(path).extension().string();
   // A folder of its own per plot (a folder run draws on several threads at once).
@@ -66,10 +77,13 @@ std::string draw_plot(const std::string& path, const std::string& title, const R
       fs::remove_all(p, e);
     }
   } cleanup{folder};
+  // Time from the recording's start: an E4's Unix seconds would label every tick 1.5e9.
+  const double t0 = r.t_s.front();
+  const auto from_start = [&](double t) { return io::format_fixed(t - t0, 4); };
   const std::size_t step = std::max<std::size_t>(1, r.t_s.size() / kMaxPoints);
   std::string samples;
   for (std::size_t i = 0; i < r.t_s.size(); i += step) {
-    samples += io::format_fixed(r.t_s[i], 4) + ' ' + io::format_fixed(r.sc_uS[i], 6) + ' ' +
+    samples += from_start(r.t_s[i]) + ' ' + io::format_fixed(r.sc_uS[i], 6) + ' ' +
                io::format_fixed(d.tonic_uS[i], 6) + ' ' + io::format_fixed(d.driver[i], 6) + '\n';
   }
   std::string scrs;
@@ -77,8 +91,7 @@ std::string draw_plot(const std::string& path, const std::string& title, const R
     // By time, not by index: a recording in segments has gaps in t_s.
     const auto at = std::lower_bound(r.t_s.begin(), r.t_s.end(), r.t_s.front() + s.peak_s);
     const auto i = std::min(r.t_s.size() - 1, static_cast<std::size_t>(at - r.t_s.begin()));
-    scrs += io::format_fixed(r.t_s.front() + s.peak_s, 4) + ' ' + io::format_fixed(d.driver[i], 6) +
-            '\n';
+    scrs += io::format_fixed(s.peak_s, 4) + ' ' + io::format_fixed(d.driver[i], 6) + '\n';
   }
   write_file(folder / "samples.dat", samples);
   write_file(folder / "scrs.dat", scrs.empty() ? std::string("nan nan\n") : scrs);
@@ -92,18 +105,31 @@ std::string draw_plot(const std::string& path, const std::string& title, const R
   script += "set key outside right top box opaque\nset grid lc rgb '#dddddd'\n";
   // The same margins for both panels, so that their time axes line up.
   script += "set lmargin at screen 0.07\nset rmargin at screen 0.8\n";
-  // Each event: its onset as a line, its measurement window shaded, on both panels.
+  // Each artefact shaded, each event's onset a line with its label and its measurement
+  // window shaded, on both panels.
+  for (const Artefact& a : artefacts) {
+    script += "set object rectangle from " + from_start(a.start_s) + ", graph 0 to " +
+              from_start(a.end_s) +
+              ", graph 1 behind fillcolor rgb '#d62728' fillstyle transparent solid 0.12 "
+              "noborder\n";
+  }
   for (const Event& e : events) {
-    const std::string onset = io::format_fixed(e.onset_s, 4);
+    const std::string onset = from_start(e.onset_s);
     script +=
-        "set object rectangle from " + io::format_fixed(e.onset_s + w.from_s, 4) + ", graph 0 to " +
-        io::format_fixed(e.onset_s + w.to_s, 4) +
+        "set object rectangle from " + from_start(e.onset_s + w.from_s) + ", graph 0 to " +
+        from_start(e.onset_s + w.to_s) +
         ", graph 1 behind fillcolor rgb '#9467bd' fillstyle transparent solid 0.15 noborder\n";
     script += "set arrow from " + onset + ", graph 0 to " + onset +
               ", graph 1 nohead lc rgb '#9467bd' dashtype 2\n";
+    if (!e.label.empty()) {
+      script += "set label " + quoted(e.label) + " at " + onset +
+                ", graph 0.97 left offset 0.3,0 font ',8' tc rgb '#6a3d9a'\n";
+    }
   }
-  script += "set multiplot layout 2,1 title " + quoted(title) + "\n";
-  script += "set xlabel 't (s)'\nset ylabel 'skin conductance (uS)'\n";
+  const std::string start =
+      t0 > 1e9 ? "start " + clock_time(t0) : "start at t_s " + io::format_general(t0, 8) + " s";
+  script += "set multiplot layout 2,1 title " + quoted(title + " (" + start + ")") + "\n";
+  script += "set xlabel 'time from the start (s)'\nset ylabel 'skin conductance (uS)'\n";
   script += "plot " + quoted(data + "samples.dat") +
             " using 1:2 with lines lw 1.5 lc rgb '#444444' title 'SC', \\\n"
             "     '' using 1:3 with lines lw 1.5 lc rgb '#1f77b4' title 'tonic'\n";

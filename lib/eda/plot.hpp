@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "eda/artefacts.hpp"
 #include "eda/cda.hpp"
 #include "eda/events.hpp"
 #include "eda/recording.hpp"
@@ -22,8 +23,10 @@ std::string plot_title(const std::string& name, const std::string& method, const
 // The picture's bytes, in the format `path`'s extension names (the file is not written:
 // that is the caller's output). Error(usage) for another extension; Error(io) when gnuplot
 // is missing or fails.
+// Time runs from the recording's start (the start in the title: a Unix start as UTC clock
+// time); each artefact is shaded, each event labelled.
 std::string draw_plot(const std::string& path, const std::string& title, const Recording& recording,
                       const Decomposition& d, const std::vector<Event>& events,
-                      const EventWindow& window);
+                      const EventWindow& window, const std::vector<Artefact>& artefacts = {});
 
 }  // namespace saferoute::eda

@@ -422,9 +422,9 @@ void write_batch_outputs(const BatchItem& item, const Processed& p, const Proces
   io::OutputSet outputs;
   if (!plots.empty()) {
     const std::string plot = item.base.string() + "." + plots;
-    outputs.add_text(plot,
-                     draw_plot(plot, plot_title(item.name, method_name(o.method), p.decomposition),
-                               p.recording, p.decomposition, p.events.events, o.window));
+    outputs.add_text(
+        plot, draw_plot(plot, plot_title(item.name, method_name(o.method), p.decomposition),
+                        p.recording, p.decomposition, p.events.events, o.window, p.artefacts));
   }
   outputs.add_generated(item.base.string() + ".csv", [&](std::ostream& csv) {
     write_decomposition_csv(csv, p.recording, p.decomposition);

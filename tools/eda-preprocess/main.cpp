@@ -301,11 +301,12 @@ int main(int argc, char** argv) {
     // All outputs or none; the plot first: if gnuplot fails, no other output is written.
     io::OutputSet outputs;
     if (!plot.empty()) {
-      outputs.add_text(plot, eda::draw_plot(plot,
-                                            eda::plot_title(input == "-" ? std::string("stdin")
-                                                                         : io::display_name(input),
-                                                            method, d),
-                                            recording, d, event_file.events, process.window));
+      outputs.add_text(
+          plot, eda::draw_plot(
+                    plot,
+                    eda::plot_title(input == "-" ? std::string("stdin") : io::display_name(input),
+                                    method, d),
+                    recording, d, event_file.events, process.window, processed.artefacts));
     }
     if (!report.empty()) {
       io::Json document = eda::report_json(method, recording, d, eda::method_options(process),
