@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <optional>
 
@@ -511,6 +512,70 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
                                                : stream->labels[channel])};
 }
 
+// BioTrace+ / NeXus raw exports, by their first line (English or German).
+bool looks_like_biotrace(std::string_view text) {
+  const std::vector<std::string_view> head = first_lines(text, 1);
+  return !head.empty() && (head[0].starts_with("RAW Data export file (tab separated)") ||
+                           head[0].starts_with("Unbearbeiteter Daten-Export (tab separat)"));
+}
+
+// A BioTrace raw export as strict CSV: its metadata lines, the two after the labels and the
+// footer made comments (the file's lines keep their numbers), the labels the header, the
+// rate from "Output rate:" (German "Ausgabegeschwindigkeit:").
+Loaded load_biotrace(std::string text, const ReadOptions& o, const std::string& source) {
+  constexpr std::size_t kLabelsLine = 12, kFirstDataLine = 15;
+  std::vector<std::string> lines;
+  for (std::size_t pos = 0; pos <= text.size();) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (end < text.size() || !line.empty()) lines.push_back(std::move(line));
+    pos = end + 1;
+  }
+  if (lines.size() < kFirstDataLine)
+    io::fail_data("a BioTrace export has its samples from line 15: this one has " +
+                      std::to_string(lines.size()) + " lines",
+                  {source});
+  std::optional<double> rate;
+  std::size_t rate_line = 0;
+  for (std::size_t k = 0; k < kLabelsLine - 1 && !rate; ++k) {
+    for (const char* key : {"Output rate:", "Ausgabegeschwindigkeit:"}) {
+      if (!lines[k].starts_with(key)) continue;
+      const std::string value =
+          lines[k].substr(lines[k].find_first_not_of(" \t", std::strlen(key)));
+      rate = io::parse_number(value.substr(0, value.find_first_of(" \t")),
+                              {source, k + 1, std::strlen(key) + 1});
+      rate_line = k + 1;
+    }
+  }
+  if (!rate) io::fail_data("a BioTrace export without an \"Output rate:\" line", {source});
+  io::check_range(io::range::eda_rate, *rate, "BioTrace output rate", {source, rate_line, 1});
+  // The footer: the lines after the last that starts with a number.
+  std::size_t last = lines.size();
+  while (last > kFirstDataLine &&
+         !leading_number(lines[last - 1].substr(0, lines[last - 1].find('\t'))))
+    --last;
+  std::string strict;
+  strict.reserve(text.size() + 64);
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    std::string& line = lines[k];
+    const bool data = k + 1 >= kFirstDataLine && k < last;
+    if (k + 1 == kLabelsLine || data) {
+      if (!line.empty() && line.back() == '\t') line.pop_back();  // its trailing tab
+      strict += line;
+    } else {
+      strict += "#" + line;
+    }
+    strict += '\n';
+  }
+  io::CsvTable table = io::CsvTable::parse(std::move(strict), source);
+  const auto chosen = choose_label(table.header(), o.column);
+  if (!chosen) fail_no_label("column", o.column, table.header(), {source, kLabelsLine, 0});
+  std::string column = table.header()[*chosen];
+  return {std::move(table), column, 0.0, rate, {}, {}, "biotrace", column};
+}
+
 // A delimited text export (eda/text_export.hpp) as strict CSV.
 Loaded load_text(std::string text, const ReadOptions& o, const std::string& source) {
   TextLayout layout;
@@ -542,9 +607,13 @@ Loaded load(const std::string& path, const ReadOptions& o) {
   if (format == RecordingFormat::automatic && is_bids(path, o)) format = RecordingFormat::bids;
   std::string text = io::read_text(path);
   if (format == RecordingFormat::automatic) {
-    format = looks_like_e4(text) ? RecordingFormat::e4 : RecordingFormat::csv;
+    format = looks_like_biotrace(text) ? RecordingFormat::biotrace
+             : looks_like_e4(text)     ? RecordingFormat::e4
+                                       : RecordingFormat::csv;
   }
   if (format == RecordingFormat::e4) return load_e4(text, io::display_name(path));
+  if (format == RecordingFormat::biotrace)
+    return load_biotrace(std::move(text), o, io::display_name(path));
   if (format == RecordingFormat::bids) {
     if (path == "-")
       io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");

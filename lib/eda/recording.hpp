@@ -70,7 +70,12 @@ double rate_of(const std::vector<double>& t_s);
 // (else the first whose name or type says skin conductance), its channel labelled `column`
 // (else the first saying skin conductance, else the first); time from the stream's first time
 // stamp, clock offsets applied, at its nominal rate.
-enum class RecordingFormat { automatic, csv, e4, bids, biosig, xdf };
+// biotrace: a BioTrace+ / NeXus "RAW Data export file (tab separated)" (English or German):
+// the rate from its "Output rate:" line, the signals' labels on line 12, the samples from
+// line 15, its two footer lines left out (the layout Ledalab's importer reads); the column
+// named `column`, else the first saying skin conductance (SC/GSR); t = i / rate; its
+// Events column can be the marker column. automatic: by its first line.
+enum class RecordingFormat { automatic, csv, e4, bids, biosig, xdf, biotrace };
 
 struct ReadOptions {
   RecordingFormat format = RecordingFormat::automatic;

@@ -652,4 +652,29 @@ checks=$((checks + 1))
 printf 'onset_s,label\n30.5,in\n50,out\n' > "$TMP/art/events.csv"
 expect 0 "the window of the event at 30.5 s \(in\) meets an artefact: left out" "$E" "$TMP/art/dirty.csv" --events "$TMP/art/events.csv" --measures "$TMP/art/m.csv" -o /dev/null --report "$TMP/art/ev.json"
 check "an event in an artefact left out and counted" "$PY" -c 'import csv, json, sys; m = list(csv.DictReader(open(sys.argv[1]))); assert [r["label"] for r in m] == ["out"] and json.load(open(sys.argv[2]))["artefacts"]["events_left_out"] == 1' "$TMP/art/m.csv" "$TMP/art/ev.json"
+# BioTrace+ / NeXus raw exports, written as Ledalab's importer reads them (14 lines before
+# the samples, the rate on line 9, the labels on line 12, a tab after every field, two
+# footer lines), in English and German: the decomposition of the same samples from CSV,
+# and the Events column as the marker column.
+"$PY" - "$TMP/units/uS.csv" "$TMP/text" <<'PYEOF'
+import csv, sys
+sc = [r["sc_uS"] for r in csv.DictReader(open(sys.argv[1]))]
+out = sys.argv[2]
+open(f"{out}/plain32.csv", "w").write("t_s,sc_uS\n" + "".join(f"{k / 32},{v}\n" for k, v in enumerate(sc)))
+for lang, first, rate in (("en", "RAW Data export file (tab separated)", "Output rate:\t32\tSamples/sec."),
+                          ("de", "Unbearbeiteter Daten-Export (tab separat)", "Ausgabegeschwindigkeit:\t32\tSamples/sek.")):
+    head = [first, "", "Client:\tX", "Session:\t1", "Date:\t01.01.2020", "Time:\t10:00:00", "", "", rate,
+            "", "", "TIME\tSensor-A:SC/GSR\tSensor-B:BVP\tEvents\t", "", ""]
+    rows = [f"{k}\t{v}\t0.5\t{1 if k == 320 else 0}\t" for k, v in enumerate(sc)]
+    open(f"{out}/biotrace-{lang}.txt", "w").write("\n".join(head + rows + ["", "End of data"]) + "\n")
+PYEOF
+expect 0 "" "$E" "$TMP/text/plain32.csv" -q -o "$TMP/text/plain32-out.csv"
+for lang in en de; do
+  expect 0 "biotrace channel 'Sensor-A:SC/GSR'" "$E" "$TMP/text/biotrace-$lang.txt" -o "$TMP/text/biotrace-$lang-out.csv"
+  check "BioTrace ($lang): the CSV's decomposition" cmp "$TMP/text/plain32-out.csv" "$TMP/text/biotrace-$lang-out.csv"
+done
+expect 0 "" "$E" "$TMP/text/biotrace-en.txt" --events-from Events --measures "$TMP/text/bt-m.csv" -q -o /dev/null
+check "BioTrace's Events column: one event at 10 s" "$PY" -c 'import csv, sys; m = list(csv.DictReader(open(sys.argv[1]))); assert [float(r["onset_s"]) for r in m] == [10.0], m' "$TMP/text/bt-m.csv"
+head -12 "$TMP/text/biotrace-en.txt" > "$TMP/text/bt-short.txt"
+expect 65 "bt-short.txt: a BioTrace export has its samples from line 15: this one has 12 lines" "$E" "$TMP/text/bt-short.txt" -o "$TMP/x.csv"
 done_testing

@@ -1,6 +1,6 @@
 # libFuzzer targets (make fuzz): built with clang, -fsanitize=fuzzer plus the sanitizers the
 # whole build uses (SAFEROUTE_SANITIZE). Each links the one library module it exercises.
-foreach(target csv json study model problem path xdf biosig)
+foreach(target csv json study model problem path xdf biosig eda_text)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
@@ -13,3 +13,4 @@ target_link_libraries(fuzz_problem PRIVATE saferoute_plan)
 target_link_libraries(fuzz_path PRIVATE saferoute_plan)
 target_link_libraries(fuzz_xdf PRIVATE saferoute_formats)
 target_link_libraries(fuzz_biosig PRIVATE saferoute_eda)
+target_link_libraries(fuzz_eda_text PRIVATE saferoute_eda)

@@ -91,13 +91,16 @@ int main(int argc, char** argv) {
       "start), xdf (Lab Streaming Layer by libxdf: the stream named or typed --stream, else "
       "the first saying skin conductance; its channel labelled --column, else the first "
       "saying skin conductance, else the first; time from "
-      "its first time stamp, clock offsets applied, at its nominal rate)",
+      "its first time stamp, clock offsets applied, at its nominal rate), biotrace "
+      "(BioTrace+/NeXus raw export: the rate from its Output rate line, the labels on line 12, "
+      "the samples from line 15; told by its first line)",
       {{"auto", eda::RecordingFormat::automatic},
        {"csv", eda::RecordingFormat::csv},
        {"e4", eda::RecordingFormat::e4},
        {"bids", eda::RecordingFormat::bids},
        {"biosig", eda::RecordingFormat::biosig},
-       {"xdf", eda::RecordingFormat::xdf}},
+       {"xdf", eda::RecordingFormat::xdf},
+       {"biotrace", eda::RecordingFormat::biotrace}},
       reading.format);
   cli::add_unit_option(app, "--time-unit", "Unit of the t_s column",
                        {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}, reading.seconds_per_time_unit);
