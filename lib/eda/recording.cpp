@@ -479,6 +479,27 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
 
 // XDF (formats::read_xdf): the stream named or typed as `stream` says, else the first saying skin
 // conductance; its channel by label.
+// A stream whose type names another signal (LSL's types: EEG, ECG, EMG, EOG, Audio, Gaze,
+// Mocap, Markers, ...) and that states no conductance unit is not skin conductance, even
+// when chosen by name: Error(data) naming its type, unless the user states the unit.
+void check_stream_type(const formats::XdfStream& stream, const std::string& unit,
+                       const ReadOptions& o, const std::string& source) {
+  if (o.sc_unit || says_eda(stream.type) || parse_conductance_unit(unit)) return;
+  std::string type = stream.type;
+  std::transform(type.begin(), type.end(), type.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  for (const char* other : {"EEG", "ECG", "EKG", "EMG", "EOG", "MEG", "NIRS", "AUDIO", "GAZE",
+                            "MOCAP", "MARKERS", "VIDEO", "ACCELEROMETER", "PPG"}) {
+    if (type == other) {
+      io::fail_data("stream '" + stream.name + "' is of type '" + stream.type + "'" +
+                        (unit.empty() ? "" : " in '" + unit + "'") +
+                        ", not skin conductance (choose another with " + io::option("stream") +
+                        ", or state its unit with " + io::option("sc-unit") + ")",
+                    {source});
+    }
+  }
+}
+
 Loaded load_xdf(const std::string& path, const ReadOptions& o) {
   const std::string source = io::display_name(path);
   const std::vector<formats::XdfStream> streams = formats::read_xdf(path);
@@ -499,12 +520,14 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
   if (!found && o.column != ReadOptions{}.column)
     io::fail_data("stream '" + stream->name + "' has no channel '" + o.column + "'", {source});
   const std::size_t channel = found.value_or(0);  // an unlabelled stream's first channel
+  const std::string unit = channel < stream->units.size() ? stream->units[channel] : "";
+  check_stream_type(*stream, unit, o, source);
   const double start = stream->time_s.empty() ? 0.0 : stream->time_s.front();
   return {io::CsvTable::of_numbers({"EDA"}, {stream->channels[channel]}, source, {false, 0}),
           "EDA",
           start,
           stream->nominal_rate_hz,
-          channel < stream->units.size() ? stream->units[channel] : std::string(),
+          unit,
           "the unit of stream '" + stream->name + "' (type '" + stream->type + "')",
           "xdf",
           stream->name + "/" +

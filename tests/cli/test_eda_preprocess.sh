@@ -469,6 +469,9 @@ expect 65 "uV.edf: the channel's physical dimension is 'uV', neither a conductan
 expect 0 "the channel's physical dimension is 'uV'; read as uS, as --sc-unit says" "$E" "$TMP/units/uV.edf" --sc-unit uS -o /dev/null
 "$PY" "$SRC/tests/tools/write_xdf.py" "$TMP/units/uS-column.csv" "$TMP/units/eeg.xdf" microvolts > /dev/null
 expect 65 "eeg.xdf: the unit of stream 'Shimmer' \(type 'GSR'\) is 'microvolts', neither a conductance" "$E" "$TMP/units/eeg.xdf" -o "$TMP/x.csv"
+"$PY" "$SRC/tests/tools/write_xdf.py" "$TMP/units/uS-column.csv" "$TMP/units/eeg-type.xdf" "" EEG > /dev/null
+expect 65 "eeg-type.xdf: stream 'Shimmer' is of type 'EEG', not skin conductance \(choose another with --stream, or state its unit with --sc-unit\)" "$E" "$TMP/units/eeg-type.xdf" --stream Shimmer -o "$TMP/x.csv"
+expect 0 "" "$E" "$TMP/units/eeg-type.xdf" --stream Shimmer --sc-unit uS -q -o /dev/null
 expect 65 "mS.csv:2:6: 6000 of 6000 samples, read as uS \(the name of column 'sc_uS'\), are below 0.05 uS, the least of skin \(values in mS or S\? say so with --sc-unit\)" "$E" "$TMP/units/mS.csv" -o "$TMP/x.csv"
 printf 't_s,sc_uS\n0,10\n0.01,0\n0.02,11\n' > "$TMP/units/zero.csv"
 expect 65 "zero.csv:3:6: 'sc_uS' = 0 is not a resistance \(in kOhm, it must be positive\)" "$E" "$TMP/units/zero.csv" --sc-unit kOhm -o "$TMP/x.csv"
