@@ -151,6 +151,7 @@ struct Loaded {
   // The unit the file states for the column ("" when it states none) and where it does.
   std::string unit, unit_source;
   std::string format = "csv", channel;  // channel: the label chosen
+  std::vector<Marker> markers = {};     // XDF: a marker stream's events
 };
 
 // The unit of the samples: the user's (warning where the file states another), else the
@@ -523,16 +524,30 @@ Loaded load_xdf(const std::string& path, const ReadOptions& o) {
   const std::string unit = channel < stream->units.size() ? stream->units[channel] : "";
   check_stream_type(*stream, unit, o, source);
   const double start = stream->time_s.empty() ? 0.0 : stream->time_s.front();
-  return {io::CsvTable::of_numbers({"EDA"}, {stream->channels[channel]}, source, {false, 0}),
-          "EDA",
-          start,
-          stream->nominal_rate_hz,
-          unit,
-          "the unit of stream '" + stream->name + "' (type '" + stream->type + "')",
-          "xdf",
-          stream->name + "/" +
-              (stream->labels[channel].empty() ? std::to_string(channel + 1)
-                                               : stream->labels[channel])};
+  std::vector<Marker> markers;
+  if (!o.events_column.empty()) {
+    const auto marker = std::find_if(streams.begin(), streams.end(), [&](const auto& s) {
+      return s.name == o.events_column || s.type == o.events_column;
+    });
+    if (marker == streams.end()) {
+      io::fail_data("no marker stream '" + o.events_column +
+                        "' (streams: " + formats::describe_streams(streams) + "; choose one with " +
+                        io::option("events-from") + ")",
+                    {source});
+    }
+    for (const auto& [time_s, label] : marker->events) markers.push_back({time_s, label});
+  }
+  return {
+      io::CsvTable::of_numbers({"EDA"}, {stream->channels[channel]}, source, {false, 0}),
+      "EDA",
+      start,
+      stream->nominal_rate_hz,
+      unit,
+      "the unit of stream '" + stream->name + "' (type '" + stream->type + "')",
+      "xdf",
+      stream->name + "/" +
+          (stream->labels[channel].empty() ? std::to_string(channel + 1) : stream->labels[channel]),
+      std::move(markers)};
 }
 
 // BioTrace+ / NeXus raw exports, by their first line (English or German).
@@ -714,7 +729,10 @@ Recording read_recording(const std::string& path, const ReadOptions& o) {
   if (r.sc_uS.size() < 3) io::fail_data("fewer than 3 samples", table.header_location());
   to_conductance(table, column, unit, r.sc_uS);
   check_conductance(table, column, r.sc_uS, r.origin.unit + " (" + r.origin.unit_source + ")");
-  const auto marked = marked_rows(table, o.events_column);
+  // A marker column of the table; XDF's markers are a stream's, on the recording's clock.
+  const auto marked = loaded.format == "xdf" ? std::vector<std::pair<std::size_t, std::string>>{}
+                                             : marked_rows(table, o.events_column);
+  r.markers = loaded.markers;
   const auto [lowest, highest] = std::minmax_element(r.sc_uS.begin(), r.sc_uS.end());
   if (*highest - *lowest < kFlatLine_uS) {
     io::fail_data("the conductance is a flat line (range " +

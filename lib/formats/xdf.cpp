@@ -74,6 +74,9 @@ void collect(void* context, const saferoute_xdf_stream* s) {
       out.packer.text(s->labels[c]).text(s->units[c]);
     out.packer.count(channels);
     for (std::size_t c = 0; c < channels; ++c) out.packer.floats(s->channels[c], n);
+    out.packer.count(s->event_count);
+    for (std::size_t e = 0; e < s->event_count; ++e)
+      out.packer.text(s->event_names[e]).number(s->event_times[e]);
   } catch (...) {
     out.failure = std::current_exception();
   }
@@ -110,6 +113,11 @@ std::vector<XdfStream> unpack(const std::string& bytes) {
     }
     s.channels.resize(u.count());
     for (std::vector<double>& channel : s.channels) channel = u.floats();
+    s.events.resize(u.count());
+    for (auto& [time_s, label] : s.events) {
+      label = u.text();
+      time_s = u.number();
+    }
   }
   return streams;
 }

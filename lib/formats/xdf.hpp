@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace saferoute::formats {
@@ -15,6 +16,8 @@ struct XdfStream {
   std::vector<double> time_s;       // per sample, on the recording's clock (offsets applied)
   std::vector<std::vector<double>> channels;  // per channel; empty for string streams
   std::vector<std::string> units;  // one per channel, as labels; "" where the file gives none
+  // A stream of strings (markers): each event's time (the recording's clock) and text.
+  std::vector<std::pair<double, std::string>> events = {};
 };
 
 // Every stream of the file that holds samples (scan_xdf checks the file first; a stream

@@ -31,7 +31,8 @@ int load_quietly(Xdf& xdf, const std::string& path) {
   return rc;
 }
 
-void report(const Xdf::Stream& s, saferoute_xdf_stream_fn each, void* context) {
+void report(const Xdf& xdf, std::size_t index, saferoute_xdf_stream_fn each, void* context) {
+  const Xdf::Stream& s = xdf.streams[index];
   const std::size_t count = s.time_series.size();
   std::vector<std::string> labels(count), units(count);  // "" where the file gives none
   std::vector<const char*> label_texts(count), unit_texts(count);
@@ -48,6 +49,13 @@ void report(const Xdf::Stream& s, saferoute_xdf_stream_fn each, void* context) {
     unit_texts[c] = units[c].c_str();
     channels[c] = s.time_series[c].data();
   }
+  std::vector<const char*> event_names;
+  std::vector<double> event_times;
+  for (const auto& [event, stream] : xdf.eventMap) {
+    if (stream != static_cast<int>(index)) continue;
+    event_names.push_back(event.first.c_str());
+    event_times.push_back(event.second);
+  }
   const saferoute_xdf_stream view{s.info.name.c_str(),
                                   s.info.type.c_str(),
                                   s.info.nominal_srate,
@@ -56,7 +64,10 @@ void report(const Xdf::Stream& s, saferoute_xdf_stream_fn each, void* context) {
                                   unit_texts.data(),
                                   s.time_stamps.size(),
                                   s.time_stamps.data(),
-                                  count == 0 ? nullptr : channels.data()};
+                                  count == 0 ? nullptr : channels.data(),
+                                  event_names.size(),
+                                  event_names.data(),
+                                  event_times.data()};
   each(context, &view);
 }
 
@@ -70,7 +81,7 @@ extern "C" int saferoute_xdf_read(const char* path, saferoute_xdf_stream_fn each
       set_error(error, error_size, "not an XDF file libxdf can read");
       return 1;
     }
-    for (const Xdf::Stream& s : xdf.streams) report(s, each, context);
+    for (std::size_t i = 0; i < xdf.streams.size(); ++i) report(xdf, i, each, context);
     return 0;
   } catch (const std::exception& e) {
     set_error(error, error_size, e.what());

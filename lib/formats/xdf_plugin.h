@@ -20,9 +20,12 @@ struct saferoute_xdf_stream {
   const char* const* labels; /* channel_count labels, "" where the file gives none */
   const char* const* units;  /* channel_count units, "" where the file gives none */
   size_t sample_count;
-  const double* time_s;          /* sample_count time stamps, clock offsets applied */
+  const double* time_s;         /* sample_count time stamps, clock offsets applied */
   const float* const* channels; /* channel_count arrays of sample_count values (libxdf's
                                    own samples); NULL for a stream of strings */
+  size_t event_count;           /* a stream of strings: its events (libxdf's eventMap) */
+  const char* const* event_names;
+  const double* event_times; /* clock offsets applied */
 };
 
 typedef void (*saferoute_xdf_stream_fn)(void* context, const struct saferoute_xdf_stream* stream);

@@ -400,6 +400,11 @@ check "XDF: time from the first stamp, the clock offset applied" grep -q '^5000.
 expect 65 "a.xdf: no stream 'ECG' \\(streams: Markers \\(Markers\\), Shimmer \\(GSR\\); choose one with --stream\\)" \
   "$E" "$TMP/a.xdf" --stream ECG -o "$TMP/x.csv"
 expect 65 "a.xdf: stream 'Shimmer' has no channel 'temp'" "$E" "$TMP/a.xdf" --column temp -o "$TMP/x.csv"
+# Its marker stream as the events, on the recording's clock: the marker at 5010.24 s (its
+# stream has no clock offset) is 9.99 s after the EDA's first sample (5000 s + 0.25 s).
+expect 0 "" "$E" "$TMP/a.xdf" --events-from Markers --measures "$TMP/xdf-m.csv" -q -o /dev/null
+check "XDF markers as events" "$PY" -c 'import csv, sys; m = list(csv.DictReader(open(sys.argv[1]))); assert [(r["onset_s"], r["label"]) for r in m] == [("5010.24", "image")], m' "$TMP/xdf-m.csv"
+expect 65 "a.xdf: no marker stream 'Triggers' \(streams: Markers \(Markers\), Shimmer \(GSR\); choose one with --events-from\)" "$E" "$TMP/a.xdf" --events-from Triggers --measures "$TMP/x.csv" -o "$TMP/y.csv"
 check "no output from the refused runs" test ! -e "$TMP/x.csv" -a ! -e "$TMP/y.csv"
 # cvx on a long recording at a lab's rate: two simulated 1000 Hz sessions joined end to end
 # (1228 s, a step in the conductance at the join). Rounding stops the QP one iteration short

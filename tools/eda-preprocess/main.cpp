@@ -192,7 +192,8 @@ int main(int argc, char** argv) {
                  "The recording's own column of event markers (CSV, TSV, text, BIDS physio), "
                  "by name or number: each non-empty cell that is not 0 is an event at its row's "
                  "time, labelled with the cell (Ledalab's text type 1 column 3, BioTrace's "
-                 "Events); instead of --events; needs --measures")
+                 "Events); for an XDF file, a marker stream by name or type; instead of --events; "
+                 "needs --measures")
       ->type_name("NAME|N");
   app.add_option("--stream", reading.stream,
                  "xdf: the stream's name or type (default: the first whose name or type says skin "
