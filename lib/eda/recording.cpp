@@ -246,20 +246,13 @@ Loaded load_e4(const std::string& text, const std::string& source) {
   return l;
 }
 
-// Whether a label says skin conductance: SC, or any holding EDA or GSR (any case).
-bool says_eda(std::string label) {
-  std::transform(label.begin(), label.end(), label.begin(), ::tolower);
-  return label == "sc" || label.find("eda") != std::string::npos ||
-         label.find("gsr") != std::string::npos;
-}
-
 // The label that is `column`; while no column was named, else the first saying skin
 // conductance.
 std::optional<std::size_t> choose_label(const std::vector<std::string>& labels,
                                         const std::string& column) {
   auto chosen = std::find(labels.begin(), labels.end(), column);
   if (chosen == labels.end() && column == ReadOptions{}.column)
-    chosen = std::find_if(labels.begin(), labels.end(), says_eda);
+    chosen = std::find_if(labels.begin(), labels.end(), says_skin_conductance);
   if (chosen == labels.end()) return std::nullopt;
   return static_cast<std::size_t>(chosen - labels.begin());
 }
@@ -485,7 +478,7 @@ Loaded load_biosig(const std::string& path, const ReadOptions& o) {
 // when chosen by name: Error(data) naming its type, unless the user states the unit.
 void check_stream_type(const formats::XdfStream& stream, const std::string& unit,
                        const ReadOptions& o, const std::string& source) {
-  if (o.sc_unit || says_eda(stream.type) || parse_conductance_unit(unit)) return;
+  if (o.sc_unit || says_skin_conductance(stream.type) || parse_conductance_unit(unit)) return;
   std::string type = stream.type;
   std::transform(type.begin(), type.end(), type.begin(),
                  [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
@@ -504,9 +497,10 @@ void check_stream_type(const formats::XdfStream& stream, const std::string& unit
 Loaded load_xdf(const std::string& path, const ReadOptions& o) {
   const std::string source = io::display_name(path);
   const std::vector<formats::XdfStream> streams = formats::read_xdf(path);
-  const formats::XdfStream* stream = formats::find_stream(
-      streams, o.stream,
-      [](const formats::XdfStream& s) { return says_eda(s.name) || says_eda(s.type); });
+  const formats::XdfStream* stream =
+      formats::find_stream(streams, o.stream, [](const formats::XdfStream& s) {
+        return says_skin_conductance(s.name) || says_skin_conductance(s.type);
+      });
   if (stream == nullptr) {
     io::fail_data(
         "no stream " +
