@@ -97,7 +97,7 @@ void report_failure(const Summary& r, const Verification& v) {
   for (const std::string& what : v.violations) io::error("verification: " + what);
 }
 
-void warn_unsettled(const Summary& r) {
+void warn_unsettled(const Summary& r, double hull_tolerance) {
   const bool stopped = std::any_of(r.attempts.begin(), r.attempts.end(), [](const Attempt& a) {
     return a.termination == Termination::time_limit;
   });
@@ -106,7 +106,8 @@ void warn_unsettled(const Summary& r) {
   if (!r.penalty_agrees)
     io::warn("the penalty by the optimiser's rule and by the dense rule still differ" + after);
   if (!r.hulls_tight)
-    io::warn("a speed or acceleration hull is still looser than 0.5% of its limit" + after);
+    io::warn("a speed or acceleration hull is still looser than " +
+             io::format_general(100.0 * hull_tolerance, 3) + "% of its limit" + after);
 }
 
 io::Json path_to_json(const SolveOptions& options, const Summary& r, const Verification& v) {

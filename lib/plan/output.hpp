@@ -20,7 +20,7 @@ io::Json path_to_json(const SolveOptions& options, const Summary& result,
 void report_failure(const Summary& result, const Verification& verification);
 // On stderr: what is still unsettled in a usable result after the last refinement (the
 // penalty's rules disagree, a derivative hull is loose), a warning each.
-void warn_unsettled(const Summary& result);
+void warn_unsettled(const Summary& result, double hull_tolerance);
 
 // `count` >= 2 rows at uniform times over [0, t_f]: t_s, position (x_m, y_m, z_m), velocity,
 // acceleration, speed_mps, and per human h: d_h<h>_m and (with a model) arousal_h<h>.

@@ -110,9 +110,20 @@ struct Session {
   Attempt complete_working_set(std::shared_ptr<const Formulation>& on, Attempt a,
                                const Trajectory* guess = nullptr);
   // Every Ipopt run counts in the summary's effort, also those whose result is dropped.
+  // Past the deadline no run starts: Ipopt's set-up and first factorisation cost a few
+  // milliseconds before its first iteration could stop it.
   Attempt run(NlpSolver& solver, const Formulation& on, const Trajectory& from, int start,
               BarrierStart barrier, const Screening& screening, const Duals* duals,
               int max_iterations) {
+    if (options.deadline && std::chrono::steady_clock::now() > *options.deadline) {
+      Attempt late;
+      late.start = start;
+      late.termination = Termination::time_limit;
+      late.message = "time_limit (not started: the deadline had passed)";
+      late.trajectory = from;
+      late.cost = on.cost(on.pack(from));
+      return late;
+    }
     Attempt a = solver.run(on, on.pack(from), start, barrier, screening, duals, max_iterations);
     summary.solve_time_s += a.solve_time_s;
     summary.evaluation_time_s += a.evaluation_time_s;

@@ -93,3 +93,15 @@ TEST_CASE("solve options are validated, and solve() refuses any out of its range
     CHECK_THROWS_WITH(solve(fenced_pass(-0.25), nullptr, o), Catch::Contains(name));
   }
 }
+
+TEST_CASE("past its deadline a solve starts no Ipopt run and says time_limit", "[plan][solver]") {
+  SolveOptions o;
+  o.deadline = std::chrono::steady_clock::now();  // already passed when the starts begin
+  const Summary s = solve(fenced_pass(-0.25), nullptr, o);
+  CHECK_FALSE(s.usable());
+  CHECK(s.termination == Termination::time_limit);
+  CHECK(s.ipopt_iterations == 0);
+  CHECK(s.solve_time_s == 0.0);  // not even Ipopt's set-up
+  REQUIRE_FALSE(s.attempts.empty());
+  for (const Attempt& a : s.attempts) CHECK(a.termination == Termination::time_limit);
+}

@@ -12,7 +12,14 @@
 
 using namespace saferoute;
 
+namespace {
+// Of --time-limit, the solver's share; the rest is kept for the verification of the path
+// (4,001 samples and exact subdivision per keep-out) and its output.
+constexpr double kSolverShare = 0.7;
+}  // namespace
+
 int main(int argc, char** argv) {
+  const auto started = std::chrono::steady_clock::now();  // --time-limit counts from here
   CLI::App app{
       "Plan a drone trajectory: a Bernstein polynomial of degree N and its duration t_f that\n"
       "minimise J = t_f + gamma * integral of max(0, f_beta(x(t)) - b_a)^2 dt (LGL quadrature)\n"
@@ -132,10 +139,11 @@ int main(int argc, char** argv) {
       ->type_name("KIND");
   double time_limit_s = 0.0;
   app.add_option("--time-limit", time_limit_s,
-                 "Wall-clock limit on the solver (s; 0: none), 0 to 1e6: an Ipopt run still going "
-                 "then stops at its next iteration, and the best path that converged before is "
-                 "refined no further and written (verified as always, with a warning); without "
-                 "one, exit 1 with the status time_limit")
+                 "Wall-clock limit from path-plan's start (s; 0: none), 0 to 1e6: at 70% of it "
+                 "an Ipopt run still going stops at its next iteration, none starts after it, "
+                 "and the rest is kept for the verification and the output; the "
+                 "best path that converged before is refined no further and written (verified "
+                 "as always, with a warning); without one, exit 1 with the status time_limit")
       ->type_name("S")
       ->check(cli::real(0.0, 1e6))
       ->capture_default_str();
@@ -163,16 +171,21 @@ int main(int argc, char** argv) {
     }
     const std::optional<model::ArousalModel> model = plan::read_model_for(problem, model_file);
     if (time_limit_s > 0.0)
-      options.deadline = plan::time_after(std::chrono::steady_clock::now(), time_limit_s);
+      options.deadline = plan::time_after(started, kSolverShare * time_limit_s);
     const plan::Summary result = plan::solve(problem, model ? &*model : nullptr, options);
     if (result.termination == plan::Termination::no_corridor)
       throw io::Error(io::ExitCode::no_path, result.message);
+    // A result that did not converge is not verified: its attempts say why it failed.
+    if (!result.usable()) {
+      plan::report_failure(result, {});
+      throw io::Error(io::ExitCode::no_path, "no path found");
+    }
     const plan::Verification check = plan::verify(*result.formulation, result.best.trajectory);
-    if (!result.usable() || !check.limits_hold) {
+    if (!check.limits_hold) {
       plan::report_failure(result, check);
       throw io::Error(io::ExitCode::no_path, "no path found");
     }
-    plan::warn_unsettled(result);
+    plan::warn_unsettled(result, options.hull_tolerance);
     const std::string document = io::json_text(plan::path_to_json(options, result, check), output);
     const plan::Formulation& formulation = *result.formulation;
     io::OutputSet outputs;
