@@ -826,6 +826,10 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
                     {"duration_s", r.t_s.back() - r.t_s.front()}}},
                   {"warnings", warnings},
                   {"options", options}};
+  // As used: CDA analyses at its setting or at the recording's own rate, the lower.
+  io::Json& used = out["options"];
+  if (used.contains("analysis_rate_hz") && used["analysis_rate_hz"].is_number())
+    used["analysis_rate_hz"] = std::min(used["analysis_rate_hz"].get<double>(), r.rate_hz);
   if (method == "cda") {
     out["criteria"] = {{"indistinctness", d.criteria.indistinctness},
                        {"negativity", d.criteria.negativity},

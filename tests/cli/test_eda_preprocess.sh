@@ -508,7 +508,8 @@ open(f"{out}/biotrace.txt", "w").write("Time\tHR\tSkin Conductance\t\n[s]\t[bpm]
 open(f"{out}/semicolon.csv", "w").write("Time;GSR\n" + "".join(f"{k * 0.0625};{v.replace('.', ',')}\n" for k, v in enumerate(sc)))
 open(f"{out}/index.csv", "w").write("t_s,EDA\n" + "".join(f"{k},{v}\n" for k, v in enumerate(sc[:200])))
 PYEOF
-expect 0 "" "$E" "$TMP/text/plain16.csv" -q -o "$TMP/text/plain16-out.csv"
+expect 0 "" "$E" "$TMP/text/plain16.csv" -q -o "$TMP/text/plain16-out.csv" --report "$TMP/text/plain16.json"
+check "CDA's analysis rate as used: 16 Hz, not the 25 Hz setting" "$PY" -c 'import json, sys; assert json.load(open(sys.argv[1]))["options"]["analysis_rate_hz"] == 16' "$TMP/text/plain16.json"
 expect 0 "ledalab1.txt: read as Ledalab's text type 1: time in column 1, conductance in 2" "$E" "$TMP/text/ledalab1.txt" -o "$TMP/text/ledalab1-out.csv"
 check "Ledalab's text type 1: the CSV's decomposition" cmp "$TMP/text/plain16-out.csv" "$TMP/text/ledalab1-out.csv"
 expect 0 "" "$E" "$TMP/text/ledalab3.txt" --no-header --column 2 --time-column 3 -q -o "$TMP/text/ledalab3-out.csv"
