@@ -82,6 +82,12 @@ std::vector<Artefact> find_artefacts(const Recording& r, const ArtefactRules& ru
   return out;
 }
 
+double flagged_seconds(const std::vector<Artefact>& artefacts) {
+  double s = 0.0;
+  for (const Artefact& a : artefacts) s += a.end_s - a.start_s;
+  return s;
+}
+
 void repair_artefacts(Recording& r, const std::vector<Artefact>& artefacts) {
   for (const auto& [b, e] : segment_ranges(r)) {
     const auto first = r.t_s.begin() + static_cast<std::ptrdiff_t>(b);

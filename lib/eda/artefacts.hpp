@@ -38,6 +38,9 @@ struct Artefact {
 // their margins meet).
 std::vector<Artefact> find_artefacts(const Recording& r, const ArtefactRules& rules = {});
 
+// Their total span (s).
+double flagged_seconds(const std::vector<Artefact>& artefacts);
+
 // The samples of every artefact replaced by the straight line between the valid samples on
 // either side (the nearest valid value at a segment's ends). Error(data) when no valid
 // sample is left in a segment.

@@ -41,12 +41,13 @@ void apply_shared(ProcessOptions& o, const SharedSettings& shared) {
   if (!ordered) io::fail_usage(io::option("tau1") + " must be below " + io::option("tau2"));
 }
 
-io::Json method_options(const ProcessOptions& o) {
+io::Json method_options(const ProcessOptions& o, double rate_hz) {
   switch (o.method) {
     case Method::cda:
       return {{"fit_tau", o.cda.fit_tau},
               {"criterion", o.cda.criterion == FitCriterion::ledalab ? "ledalab" : "analysis"},
-              {"analysis_rate_hz", o.cda.analysis_rate_hz},
+              // As cda uses it: its setting or the recording's own rate, the lower.
+              {"analysis_rate_hz", std::min(o.cda.analysis_rate_hz, rate_hz)},
               {"smoothing_sd_s", o.cda.smoothing_sd_s},
               {"tonic_grid_s", o.cda.tonic_grid_s},
               {"tonic_window_s", o.cda.tonic_window_s},
@@ -210,8 +211,7 @@ void handle_artefacts(Processed& p, const ProcessOptions& o) {
   if (o.artefacts == ArtefactHandling::off) return;
   p.artefacts = find_artefacts(p.recording, o.artefact_rules);
   if (p.artefacts.empty()) return;
-  double flagged_s = 0.0;
-  for (const Artefact& a : p.artefacts) flagged_s += a.end_s - a.start_s;
+  const double flagged_s = flagged_seconds(p.artefacts);
   const Recording& r = p.recording;
   io::warn(r.origin.file + ": " + std::to_string(p.artefacts.size()) + " artefact" +
            (p.artefacts.size() == 1 ? "" : "s") + ", " + io::format_general(flagged_s, 4) +
@@ -242,23 +242,29 @@ void drop_events_in_artefacts(Processed& p, const EventWindow& w) {
   p.events_in_artefacts = before - events.size();
 }
 
-}  // namespace
-
+// The report's "artefacts": how they were handled, each interval, the time flagged and what
+// was left out.
 io::Json artefacts_json(const Processed& p, ArtefactHandling handling) {
   io::Json intervals = io::Json::array();
-  double flagged_s = 0.0;
-  for (const Artefact& a : p.artefacts) {
+  for (const Artefact& a : p.artefacts)
     intervals.push_back({{"start_s", a.start_s}, {"end_s", a.end_s}, {"reason", a.reason}});
-    flagged_s += a.end_s - a.start_s;
-  }
   const char* name = handling == ArtefactHandling::repair ? "repair"
                      : handling == ArtefactHandling::flag ? "flag"
                                                           : "off";
   return {{"handling", name},
           {"intervals", intervals},
-          {"flagged_s", flagged_s},
+          {"flagged_s", flagged_seconds(p.artefacts)},
           {"scrs_left_out", p.scrs_in_artefacts},
           {"events_left_out", p.events_in_artefacts}};
+}
+
+}  // namespace
+
+io::Json report_of(const Processed& p, const ProcessOptions& o) {
+  io::Json report = report_json(method_name(o.method), p.recording, p.decomposition,
+                                method_options(o, p.recording.rate_hz), p.segments, p.warnings);
+  report["artefacts"] = artefacts_json(p, o.artefacts);
+  return report;
 }
 
 Processed process_recording(const std::string& path, const std::string& events_path,
@@ -302,18 +308,22 @@ std::string stem_of(const fs::path& p) {
   return dot == std::string::npos ? name : name.substr(0, dot);
 }
 
-// Why a file of the folder is not a recording to decompose, or "" when it is one: by its
-// extension, BIDS's tables that are not recordings, events files, E4's other signals, a
-// previous batch's summary, files being written.
-std::string not_a_recording(const fs::path& p) {
+// Whether a file of the folder has a recording's extension (and is not one being written).
+bool has_recording_extension(const fs::path& p) {
   const std::string name = p.filename().string();
-  if (name.find(".tmp.") != std::string::npos) return "a file being written";
-  if (name.find("events") != std::string::npos) return "an events file";
-  bool known = false;
+  if (name.find(".tmp.") != std::string::npos) return false;
   for (const char* e : {".csv", ".tsv", ".txt", ".csv.gz", ".tsv.gz", ".txt.gz", ".edf", ".bdf",
                         ".gdf", ".acq", ".xdf", ".EDF", ".BDF", ".GDF", ".ACQ", ".XDF"})
-    known = known || name.ends_with(e);
-  if (!known) return "not a recording's extension";
+    if (name.ends_with(e)) return true;
+  return false;
+}
+
+// Why a file with a recording's extension is not one to decompose, or "" when it is one:
+// events files, BIDS's tables that are not recordings, E4's other signals, a previous
+// batch's summary.
+std::string not_a_recording(const fs::path& p) {
+  const std::string name = p.filename().string();
+  if (name.find("events") != std::string::npos) return "an events file";
   for (const char* table : {"participants.tsv", "_scans.tsv", "_sessions.tsv", "_channels.tsv",
                             "_electrodes.tsv", "summary.csv"})
     if (name.ends_with(table)) return "a table, not a recording";
@@ -365,6 +375,11 @@ std::vector<fs::path> files_below(const fs::path& folder, const fs::path& skip) 
   return files;
 }
 
+// A file of the folder that is not a recording, by its path below the folder, and why.
+struct SkippedFile {
+  std::string file, why;
+};
+
 struct Outcome {
   std::string status = "ok";
   Processed processed;
@@ -375,17 +390,18 @@ struct Outcome {
 // a BIDS sidecar, an events file: -o onto the folder itself), refuse the whole batch.
 std::vector<BatchItem> plan_batch(const std::string& folder, const std::string& out_dir,
                                   const std::string& events_path, const ProcessOptions& o,
-                                  const std::string& plots, std::vector<std::string>& skipped) {
+                                  const std::string& plots, std::vector<SkippedFile>& skipped) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
     throw io::Error(io::ExitCode::no_input, "no such folder", {folder});
   std::vector<fs::path> files;
   for (const fs::path& file : files_below(folder, out_dir)) {
-    const std::string why = not_a_recording(file);
+    if (!has_recording_extension(file)) continue;
+    std::string why = not_a_recording(file);
     if (why.empty()) {
       files.push_back(file);
-    } else if (why != "not a recording's extension" && why != "a file being written") {
-      skipped.push_back(fs::relative(file, folder, ec).string() + ": " + why);
+    } else {
+      skipped.push_back({fs::relative(file, folder, ec).string(), std::move(why)});
     }
   }
   if (files.empty()) io::fail_data("no recordings in the folder or below it", {folder});
@@ -429,11 +445,8 @@ void write_batch_outputs(const BatchItem& item, const Processed& p, const Proces
   outputs.add_generated(item.base.string() + ".csv", [&](std::ostream& csv) {
     write_decomposition_csv(csv, p.recording, p.decomposition);
   });
-  io::Json report = report_json(method_name(o.method), p.recording, p.decomposition,
-                                method_options(o), p.segments, p.warnings);
-  report["artefacts"] = artefacts_json(p, o.artefacts);
   outputs.add_text(item.base.string() + ".json",
-                   io::json_text(report, item.base.string() + ".json"));
+                   io::json_text(report_of(p, o), item.base.string() + ".json"));
   outputs.commit();
 }
 
@@ -446,9 +459,9 @@ std::string summary_path(const std::string& out_dir) {
 BatchCounts process_folder(const std::string& folder, const std::string& out_dir,
                            const std::string& events_path, const ProcessOptions& o, int threads,
                            const std::string& plots) {
-  std::vector<std::string> skipped;
+  std::vector<SkippedFile> skipped;
   const std::vector<BatchItem> items = plan_batch(folder, out_dir, events_path, o, plots, skipped);
-  for (const std::string& s : skipped) io::info("skipped " + s);
+  for (const SkippedFile& s : skipped) io::info("skipped " + s.file + ": " + s.why);
   std::error_code ec;
   for (const BatchItem& item : items) {
     fs::create_directories(item.base.parent_path(), ec);
@@ -515,9 +528,8 @@ BatchCounts process_folder(const std::string& folder, const std::string& out_dir
       w.end_row();
     }
   }
-  for (const std::string& s : skipped) {
-    const std::size_t colon = s.find(": ");
-    w.add(s.substr(0, colon)).add("skipped: " + s.substr(colon + 2));
+  for (const SkippedFile& s : skipped) {
+    w.add(s.file).add("skipped: " + s.why);
     for (int k = 0; k < 10; ++k) w.add_empty();
     w.end_row();
   }

@@ -47,9 +47,9 @@ struct Processed {
   std::size_t scrs_in_artefacts = 0, events_in_artefacts = 0;
 };
 
-// The report's "artefacts": how they were handled, each interval, the time flagged and what
-// was left out.
-io::Json artefacts_json(const Processed& p, ArtefactHandling handling);
+// The report of a processed recording (report_json) with its artefacts (how they were
+// handled, each interval, the time flagged and what was left out), as eda-preprocess writes it.
+io::Json report_of(const Processed& p, const ProcessOptions& options);
 
 // What eda-preprocess takes once for every method: the Bateman response's time constants
 // (s), where given (cda: the fit's starting values; else each method's defaults; the
@@ -64,8 +64,9 @@ struct SharedSettings {
 void apply_shared(ProcessOptions& options, const SharedSettings& shared);
 
 const char* method_name(Method method);
-// The method's settings, as the report records them.
-io::Json method_options(const ProcessOptions& options);
+// The method's settings as used on a recording at `rate_hz` (cda analyses at the lower of
+// its analysis rate and that), as the report records them.
+io::Json method_options(const ProcessOptions& options, double rate_hz);
 
 // The heap a run on the file at `path` uses, from the file's size (0 for stdin or a file
 // that is not there): eight times it, measured on CSV recordings at 100 Hz (recording A,

@@ -99,14 +99,7 @@ std::vector<std::pair<std::size_t, std::string>> marked_rows(const io::CsvTable&
                                                              const std::string& column) {
   if (column.empty()) return {};
   const std::vector<std::string>& names = table.header();
-  std::optional<std::size_t> col;
-  for (std::size_t c = 0; c < names.size() && !col; ++c)
-    if (names[c] == column) col = c;
-  std::size_t number = 0;
-  const auto [end, ec] = std::from_chars(column.data(), column.data() + column.size(), number);
-  if (!col && ec == std::errc() && end == column.data() + column.size() && number >= 1 &&
-      number <= names.size())
-    col = number - 1;
+  const std::optional<std::size_t> col = column_by_name_or_number(names, column);
   if (!col) {
     std::string list;
     for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
@@ -554,17 +547,9 @@ bool looks_like_biotrace(std::string_view text) {
 // A BioTrace raw export as strict CSV: its metadata lines, the two after the labels and the
 // footer made comments (the file's lines keep their numbers), the labels the header, the
 // rate from "Output rate:" (German "Ausgabegeschwindigkeit:").
-Loaded load_biotrace(std::string text, const ReadOptions& o, const std::string& source) {
+Loaded load_biotrace(const std::string& text, const ReadOptions& o, const std::string& source) {
   constexpr std::size_t kLabelsLine = 12, kFirstDataLine = 15;
-  std::vector<std::string> lines;
-  for (std::size_t pos = 0; pos <= text.size();) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (end < text.size() || !line.empty()) lines.push_back(std::move(line));
-    pos = end + 1;
-  }
+  const std::vector<std::string_view> lines = first_lines(text, text.size());
   if (lines.size() < kFirstDataLine)
     io::fail_data("a BioTrace export has its samples from line 15: this one has " +
                       std::to_string(lines.size()) + " lines",
@@ -574,7 +559,7 @@ Loaded load_biotrace(std::string text, const ReadOptions& o, const std::string& 
   for (std::size_t k = 0; k < kLabelsLine - 1 && !rate; ++k) {
     for (const char* key : {"Output rate:", "Ausgabegeschwindigkeit:"}) {
       if (!lines[k].starts_with(key)) continue;
-      const std::string value =
+      const std::string_view value =
           lines[k].substr(lines[k].find_first_not_of(" \t", std::strlen(key)));
       rate = io::parse_number(value.substr(0, value.find_first_of(" \t")),
                               {source, k + 1, std::strlen(key) + 1});
@@ -591,14 +576,14 @@ Loaded load_biotrace(std::string text, const ReadOptions& o, const std::string& 
   std::string strict;
   strict.reserve(text.size() + 64);
   for (std::size_t k = 0; k < lines.size(); ++k) {
-    std::string& line = lines[k];
+    std::string_view line = lines[k];
     const bool data = k + 1 >= kFirstDataLine && k < last;
     if (k + 1 == kLabelsLine || data) {
-      if (!line.empty() && line.back() == '\t') line.pop_back();  // its trailing tab
-      strict += line;
+      if (!line.empty() && line.back() == '\t') line.remove_suffix(1);  // its trailing tab
     } else {
-      strict += "#" + line;
+      strict += '#';
     }
+    strict += line;
     strict += '\n';
   }
   io::CsvTable table = io::CsvTable::parse(std::move(strict), source);
@@ -644,8 +629,7 @@ Loaded load(const std::string& path, const ReadOptions& o) {
                                        : RecordingFormat::csv;
   }
   if (format == RecordingFormat::e4) return load_e4(text, io::display_name(path));
-  if (format == RecordingFormat::biotrace)
-    return load_biotrace(std::move(text), o, io::display_name(path));
+  if (format == RecordingFormat::biotrace) return load_biotrace(text, o, io::display_name(path));
   if (format == RecordingFormat::bids) {
     if (path == "-")
       io::fail_usage("a BIDS recording is read from its file (its sidecar is beside it)");
@@ -826,10 +810,6 @@ io::Json report_json(const std::string& method, const Recording& r, const Decomp
                     {"duration_s", r.t_s.back() - r.t_s.front()}}},
                   {"warnings", warnings},
                   {"options", options}};
-  // As used: CDA analyses at its setting or at the recording's own rate, the lower.
-  io::Json& used = out["options"];
-  if (used.contains("analysis_rate_hz") && used["analysis_rate_hz"].is_number())
-    used["analysis_rate_hz"] = std::min(used["analysis_rate_hz"].get<double>(), r.rate_hz);
   if (method == "cda") {
     out["criteria"] = {{"indistinctness", d.criteria.indistinctness},
                        {"negativity", d.criteria.negativity},

@@ -105,19 +105,6 @@ std::string joined(const std::vector<std::string>& names) {
   return out;
 }
 
-// The column that `wanted` names: by name, else by number (1 is the first).
-std::optional<std::size_t> find_column(const std::vector<std::string>& names,
-                                       const std::string& wanted) {
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == wanted) return i;
-  std::size_t number = 0;
-  const auto [end, ec] = std::from_chars(wanted.data(), wanted.data() + wanted.size(), number);
-  if (ec == std::errc() && end == wanted.data() + wanted.size() && number >= 1 &&
-      number <= names.size())
-    return number - 1;
-  return std::nullopt;
-}
-
 [[noreturn]] void fail_no_column(const std::string& what, const std::string& wanted,
                                  const std::vector<std::string>& names, const std::string& option,
                                  const io::Location& where) {
@@ -152,6 +139,18 @@ bool says_skin_conductance(std::string name) {
   const std::string p = plain_name(name);
   return p == "sc" || p.find("eda") != std::string::npos || p.find("gsr") != std::string::npos ||
          p.find("skin conductance") != std::string::npos || p == "conductance";
+}
+
+std::optional<std::size_t> column_by_name_or_number(const std::vector<std::string>& names,
+                                                    const std::string& wanted) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == wanted) return i;
+  std::size_t number = 0;
+  const auto [end, ec] = std::from_chars(wanted.data(), wanted.data() + wanted.size(), number);
+  if (ec == std::errc() && end == wanted.data() + wanted.size() && number >= 1 &&
+      number <= names.size())
+    return number - 1;
+  return std::nullopt;
 }
 
 PreparedText prepare_text_export(std::string text, const TextLayout& layout,
@@ -208,10 +207,10 @@ PreparedText prepare_text_export(std::string text, const TextLayout& layout,
   // The conductance column.
   std::optional<std::size_t> sc;
   if (layout.column_given) {
-    sc = find_column(names, layout.column);
+    sc = column_by_name_or_number(names, layout.column);
     if (!sc) fail_no_column("column", layout.column, names, "column", header_at);
   } else {
-    sc = find_column(names, layout.column);
+    sc = column_by_name_or_number(names, layout.column);
     for (std::size_t i = 0; !sc && i < names.size(); ++i)
       if (header && says_skin_conductance(names[i])) sc = i;
     if (!sc && !header) sc = names.size() >= 2 ? 1 : 0;  // Ledalab's text type 1: time, SC
@@ -226,7 +225,7 @@ PreparedText prepare_text_export(std::string text, const TextLayout& layout,
   const bool has_t_s = std::find(names.begin(), names.end(), "t_s") != names.end();
   std::optional<std::size_t> time;
   if (!layout.time_column.empty()) {
-    time = find_column(names, layout.time_column);
+    time = column_by_name_or_number(names, layout.time_column);
     if (!time) fail_no_column("time column", layout.time_column, names, "time-column", header_at);
   } else if (!has_t_s && layout.find_time) {
     for (std::size_t i = 0; !time && i < names.size(); ++i)

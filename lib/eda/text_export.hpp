@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct PreparedText {
 // Whether a column's name says skin conductance: SC, or holding EDA or GSR, or "skin
 // conductance" (any case, '_' as a space, a unit in brackets ignored).
 bool says_skin_conductance(std::string name);
+
+// The column that `wanted` names among `names`: by name, else by number (1 is the first).
+std::optional<std::size_t> column_by_name_or_number(const std::vector<std::string>& names,
+                                                    const std::string& wanted);
 
 // Error(data) naming `source` and the columns there are when the conductance or the time
 // column is not found.

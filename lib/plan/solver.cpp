@@ -121,7 +121,6 @@ struct Session {
       late.termination = Termination::time_limit;
       late.message = "time_limit (not started: the deadline had passed)";
       late.trajectory = from;
-      late.cost = on.cost(on.pack(from));
       return late;
     }
     Attempt a = solver.run(on, on.pack(from), start, barrier, screening, duals, max_iterations);

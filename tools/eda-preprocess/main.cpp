@@ -313,10 +313,7 @@ int main(int argc, char** argv) {
                     recording, d, event_file.events, process.window, processed.artefacts));
     }
     if (!report.empty()) {
-      io::Json document = eda::report_json(method, recording, d, eda::method_options(process),
-                                           processed.segments, processed.warnings);
-      document["artefacts"] = eda::artefacts_json(processed, process.artefacts);
-      outputs.add_text(report, io::json_text(document, report));
+      outputs.add_text(report, io::json_text(eda::report_of(processed, process), report));
     }
     if (!measures.empty())
       outputs.add_text(measures, eda::event_measures_csv(per_event, event_file.other_columns));
